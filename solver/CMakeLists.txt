@@ -1,0 +1,34 @@
+# The compiled part of the project: a library of the FSI solver's pieces and thin programs
+# on top of it (deal.II tutorial style). Configure with
+#   cmake -S solver -B build/solver -DCMAKE_BUILD_TYPE=Release
+cmake_minimum_required(VERSION 3.19)
+
+find_package(deal.II 9.4 REQUIRED
+  HINTS ${deal.II_DIR} ${DEAL_II_DIR} $ENV{DEAL_II_DIR})
+deal_ii_initialize_cached_variables()
+
+project(aortic_fsci CXX)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Debug or Release" FORCE)
+endif()
+
+# The tag table shared with meshing/: one JSON file, compiled into named constants.
+set(AORTIC_TAG_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/../meshing/tags.json)
+include(cmake/generate_tags.cmake)
+aortic_generate_tag_header(${AORTIC_TAG_TABLE}
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/aortic/tags.h)
+
+add_library(aortic STATIC
+  source/mesh.cc)
+target_include_directories(aortic PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+deal_ii_setup_target(aortic)
+
+add_executable(mesh_info app/mesh_info.cc)
+target_link_libraries(mesh_info aortic)
+deal_ii_setup_target(mesh_info)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,1 @@
+# C++ tests, run by ctest (make test runs them together with pytest).
