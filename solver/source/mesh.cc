@@ -5,12 +5,29 @@
 #include <deal.II/grid/grid_in.h>
 
 #include <fstream>
+#include <stdexcept>
 #include <sstream>
 
 namespace aortic
 {
   namespace
   {
+    // Errors in a user's mesh file: a plain message, no stack trace, caught by the
+    // programs' main and printed as it is.
+    using MeshError = std::runtime_error;
+
+    template <int dim>
+    std::string
+    where(const dealii::Point<dim> &p)
+    {
+      std::ostringstream s;
+      s << '(';
+      for (unsigned int d = 0; d < dim; ++d)
+        s << (d ? ", " : "") << p[d];
+      s << ')';
+      return s.str();
+    }
+
     // Gmsh element type numbers of the 3D cells (tetrahedron, hexahedron, prism,
     // pyramid, and their second-order variants).
     bool
@@ -40,23 +57,24 @@ namespace aortic
   mesh_dimension(const std::string &msh_file)
   {
     std::ifstream in(msh_file);
-    AssertThrow(in, dealii::ExcMessage("Cannot open the mesh file '" + msh_file + "'."));
+    if (!in)
+      throw MeshError("Cannot open the mesh file '" + msh_file + "'.");
 
     std::string line;
     std::getline(in, line);
-    AssertThrow(line.rfind("$MeshFormat", 0) == 0,
-                dealii::ExcMessage("'" + msh_file + "' is not a Gmsh mesh file."));
+    if (line.rfind("$MeshFormat", 0) != 0)
+      throw MeshError("'" + msh_file + "' is not a Gmsh mesh file.");
     double version = 0;
     int    binary  = 0;
     in >> version >> binary;
-    AssertThrow(binary == 0,
-                dealii::ExcMessage("'" + msh_file +
-                                   "' is a binary Gmsh file; deal.II reads ASCII only."));
+    if (binary != 0)
+      throw MeshError("'" + msh_file + "' is a binary Gmsh file; deal.II reads ASCII only.");
 
     while (std::getline(in, line))
       if (line.rfind("$Elements", 0) == 0)
         break;
-    AssertThrow(in, dealii::ExcMessage("'" + msh_file + "' has no $Elements section."));
+    if (!in)
+      throw MeshError("'" + msh_file + "' has no $Elements section.");
 
     if (version >= 4)
       {
@@ -99,35 +117,34 @@ namespace aortic
   read_mesh(const std::string &msh_file, dealii::Triangulation<dim> &tria)
   {
     std::ifstream in(msh_file);
-    AssertThrow(in, dealii::ExcMessage("Cannot open the mesh file '" + msh_file + "'."));
+    if (!in)
+      throw MeshError("Cannot open the mesh file '" + msh_file + "'.");
     dealii::GridIn<dim> grid_in(tria);
     try
       {
         grid_in.read_msh(in);
       }
-    catch (const std::exception &e)
+    catch (const dealii::ExceptionBase &e)
       {
-        AssertThrow(false,
-                    dealii::ExcMessage("deal.II could not read the mesh '" + msh_file +
-                                       "': " + e.what()));
+        std::ostringstream reason;
+        e.print_info(reason);
+        throw MeshError("deal.II could not read the mesh '" + msh_file +
+                        "': " + reason.str());
       }
 
     // A cell without a physical group gets material id 0; a boundary face without one
     // gets boundary id 0. Neither has a meaning in the tag table.
     for (const auto &cell : tria.active_cell_iterators())
       {
-        AssertThrow(cell->material_id() != 0,
-                    dealii::ExcMessage("The mesh '" + msh_file + "' has a cell at " +
-                                       std::to_string(cell->center()[0]) + ", " +
-                                       std::to_string(cell->center()[1]) +
-                                       " in no physical group (material id 0)."));
+        if (cell->material_id() == 0)
+          throw MeshError("The mesh '" + msh_file + "' has a cell at " +
+                          where(cell->center()) +
+                          " m in no physical group (material id 0).");
         for (const auto &face : cell->face_iterators())
-          AssertThrow(!face->at_boundary() || face->boundary_id() != 0,
-                      dealii::ExcMessage("The mesh '" + msh_file +
-                                         "' has a boundary face at " +
-                                         std::to_string(face->center()[0]) + ", " +
-                                         std::to_string(face->center()[1]) +
-                                         " in no physical group (boundary id 0)."));
+          if (face->at_boundary() && face->boundary_id() == 0)
+            throw MeshError("The mesh '" + msh_file + "' has a boundary face at " +
+                            where(face->center()) +
+                            " m in no physical group (boundary id 0).");
       }
   }
 

@@ -1,0 +1,74 @@
+# The two commands of the README, and the setup they both start with.
+#
+#   make run    set everything up, then run the main job on the default scene
+#   make test   set everything up, then run every test (pytest and ctest)
+#
+# Setup is idempotent: Debian packages are installed only when missing, the Python
+# environment only when pyproject.toml changed, and the solver is rebuilt only where its
+# sources changed. A second `make setup` does no work.
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+VENV      := .venv
+PY        := $(VENV)/bin/python
+BUILD_DIR := build/solver
+STAMPS    := build/stamps
+JOBS      ?= $(shell nproc)
+
+# What a fresh Debian 12 machine lacks: the solver's toolchain (deal.II with its Trilinos,
+# PETSc, MUMPS, UMFPACK; OpenBLAS as the system BLAS), Python's venv, and the X/GL
+# libraries the gmsh and VTK wheels load even when they draw nothing on screen.
+DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
+                   python3 python3-venv libglu1-mesa libgl1 libxrender1 libxcursor1 \
+                   libxft2 libxinerama1
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: help setup run test solver clean
+
+help:
+	@echo "make run    set up, then run the main job on the default scene (results/)"
+	@echo "make test   set up, then run all tests"
+	@echo "make setup  only set up (Debian packages, .venv, solver build)"
+
+setup: $(STAMPS)/debian $(VENV)/.installed solver
+
+$(STAMPS)/debian: Makefile
+	@missing=$$(for p in $(DEBIAN_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; \
+	  done); \
+	if [ -n "$$missing" ]; then \
+	  echo "setup: installing Debian packages:" $$missing; \
+	  $(SUDO) apt-get update -qq && \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+	@mkdir -p $(STAMPS) && touch $@
+
+$(VENV)/.installed: pyproject.toml $(STAMPS)/debian
+	@echo "setup: Python environment in $(VENV)"
+	@test -x $(PY) || python3 -m venv $(VENV)
+	@$(PY) -m pip install -q --upgrade pip
+	@$(PY) -m pip install -q -e .
+	@touch $@
+
+# Configured once; afterwards ninja re-runs CMake itself when a CMakeLists.txt changes.
+$(BUILD_DIR)/build.ninja: | $(STAMPS)/debian
+	cmake -S solver -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release
+
+solver: $(BUILD_DIR)/build.ninja
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The main job on the default scene. Until the solver runs cases, it meshes the default
+# case and reports the mesh as Gmsh wrote it and as deal.II reads it.
+DEFAULT_CASE := dissection
+run: setup
+	$(PY) -m meshing channel --config config/cases/$(DEFAULT_CASE).yaml --section mesh \
+	  -o results/$(DEFAULT_CASE)/mesh.msh
+	$(BUILD_DIR)/mesh_info results/$(DEFAULT_CASE)/mesh.msh
+
+test: setup
+	$(VENV)/bin/pytest
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+clean:
+	rm -rf build results .pytest_cache
