@@ -64,22 +64,23 @@ def summarize(path: str | Path, dim: int) -> dict:
     mesh = meshio.read(path)
     cell_type, face_type = CELL_TYPE[dim], FACE_TYPE[dim]
     tags = mesh.cell_data["gmsh:physical"]
-    per_material: dict[str, int] = {}
-    per_boundary: dict[str, int] = {}
+    material_counts: dict[int, int] = {}
+    boundary_counts: dict[int, int] = {}
     blocks = []
     other_types = set()
     for block, block_tags in zip(mesh.cells, tags):
         if block.type == cell_type:
             blocks.append(block.data)
-            for tag, n in zip(*np.unique(block_tags, return_counts=True)):
-                name = MATERIAL_NAMES.get(int(tag), f"unknown({tag})")
-                per_material[name] = per_material.get(name, 0) + int(n)
+            counts = material_counts
         elif block.type == face_type:
-            for tag, n in zip(*np.unique(block_tags, return_counts=True)):
-                name = BOUNDARY_NAMES.get(int(tag), f"unknown({tag})")
-                per_boundary[name] = per_boundary.get(name, 0) + int(n)
+            counts = boundary_counts
         else:
             other_types.add(block.type)
+            continue
+        for tag, n in zip(*np.unique(block_tags, return_counts=True)):
+            counts[int(tag)] = counts.get(int(tag), 0) + int(n)
+    per_material = {MATERIAL_NAMES.get(t, f"unknown({t})"): n for t, n in sorted(material_counts.items())}
+    per_boundary = {BOUNDARY_NAMES.get(t, f"unknown({t})"): n for t, n in sorted(boundary_counts.items())}
     cells = np.concatenate(blocks)
     jac = corner_jacobians(mesh.points, cells, dim)
     edges = edge_lengths(mesh.points, cells, dim)
