@@ -58,16 +58,17 @@ $(BUILD_DIR)/build.ninja: | $(STAMPS)/debian
 solver: $(BUILD_DIR)/build.ninja
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The main job on the default scene. Until the solver runs cases, it meshes the default
-# case and reports the mesh as Gmsh wrote it and as deal.II reads it.
-DEFAULT_CASE := dissection
+# The main job on the default scene (config/config.yaml's default_case), through the
+# workflow. Until the solver runs cases, the job meshes the case and reports the mesh as
+# Gmsh wrote it and as the solver's deal.II reader sees it.
+DEFAULT_CASE = $(shell sed -n 's/^default_case: *//p' config/config.yaml)
+WITH_VENV := PATH="$(CURDIR)/$(VENV)/bin:$$PATH"
 run: setup
-	$(PY) -m meshing channel --config config/cases/$(DEFAULT_CASE).yaml --section mesh \
-	  -o results/$(DEFAULT_CASE)/mesh.msh
-	$(BUILD_DIR)/mesh_info results/$(DEFAULT_CASE)/mesh.msh
+	$(WITH_VENV) snakemake
+	@cat results/$(DEFAULT_CASE)/logs/mesh.log results/$(DEFAULT_CASE)/mesh_census.txt
 
 test: setup
-	$(VENV)/bin/pytest
+	$(WITH_VENV) pytest
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
 clean:

@@ -11,6 +11,7 @@
 #   the 0.1 mm flap next to the lumen, the 0.1 mm rupturable layer, and 2.8 mm outer wall.
 # - No entry tear: the converted layer stays closed at the fixed wall ends. The variant
 #   dissection_entry_tear.yaml opens the flap over an X-range.
+geometry: channel  # the mesh family of meshing/
 mesh:
   length: 0.05
   lumen_width: 0.0255

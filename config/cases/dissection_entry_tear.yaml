@@ -12,6 +12,7 @@
 #   the 0.1 mm flap next to the lumen, the 0.1 mm rupturable layer, and 2.8 mm outer wall.
 # - Entry tear: the flap is rupturable for X in [0.024, 0.026] m, so that blood can enter
 #   the failing layer through it (physiologically, through an entry tear).
+geometry: channel  # the mesh family of meshing/
 mesh:
   length: 0.05
   lumen_width: 0.0255
