@@ -20,7 +20,9 @@ aortic_generate_tag_header(${AORTIC_TAG_TABLE}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/aortic/tags.h)
 
 add_library(aortic STATIC
-  source/mesh.cc)
+  source/mesh.cc
+  source/parameters.cc
+  source/fsi.cc)
 target_include_directories(aortic PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -29,6 +31,11 @@ deal_ii_setup_target(aortic)
 add_executable(mesh_info app/mesh_info.cc)
 target_link_libraries(mesh_info aortic)
 deal_ii_setup_target(mesh_info)
+
+# The FSI solver program.
+add_executable(aortic_solver app/aortic_solver.cc)
+target_link_libraries(aortic_solver aortic)
+deal_ii_setup_target(aortic_solver)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,0 +1,206 @@
+// The monolithic ALE fluid-structure problem of SPEC 1-2: unknowns (v, u, p) on the whole
+// reference domain, Q_k^dim x Q_k^dim x P_{k-1}^disc, fluid and solid told apart by the
+// material id of each cell.
+#pragma once
+
+#include <aortic/parameters.h>
+
+#include <deal.II/base/function.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/vector.h>
+
+#include <functional>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace aortic
+{
+  /** det F <= 0 somewhere: the ALE map (or the solid) has inverted. */
+  class MeshInversion : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /** Newton did not converge; the message holds time, iteration and residual history. */
+  class NewtonFailure : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /**
+   * Extra source terms, used by manufactured solutions (all optional). Each is a function of
+   * the reference point X [m] and time t [s]; they enter the weak form as
+   *   -(f_v, psi_v) - (g_p, psi_p)_f - (g_u, psi_u) - <h, psi_v>_{boundary}.
+   */
+  template <int dim>
+  struct ExtraSources
+  {
+    /** Momentum source per reference volume [N/m^3], fluid and solid. */
+    std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &, double)> momentum;
+    /** Source of the incompressibility row [1/s], fluid. */
+    std::function<double(const dealii::Point<dim> &, double)> mass;
+    /** Source of the displacement rows (mesh motion in fluid [m^-1 alpha_u], kinematics in
+     * solid [m/s]). */
+    std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &, double, bool fluid)> displacement;
+    /** Boundary traction per reference area [N/m^2] on the given boundary with reference
+     * outward normal N; applied on boundaries in @p traction_boundaries. */
+    std::function<dealii::Tensor<1, dim>(const dealii::Point<dim> &, double,
+                                         const dealii::Tensor<1, dim> &)>
+                                         traction;
+    std::set<dealii::types::boundary_id> traction_boundaries;
+  };
+
+  /** What the table reports about one state. */
+  template <int dim>
+  struct Functionals
+  {
+    double min_J_fluid = 0, min_J_solid = 0; // 1
+    double p_min = 0, p_max = 0;             // Pa
+    double v_max = 0;                        // m/s
+    std::vector<dealii::Tensor<1, dim>> probe_displacement; // m
+    dealii::Tensor<1, dim>              force; // N/m (2D), N (3D): drag = force[0], lift = force[1]
+  };
+
+  struct NewtonInfo
+  {
+    unsigned int        iterations         = 0;
+    unsigned int        jacobian_builds    = 0;
+    double              initial_residual   = 0;
+    double              final_residual     = 0;
+    std::vector<double> history;
+  };
+
+  template <int dim>
+  class FSIProblem
+  {
+  public:
+    explicit FSIProblem(const parameters::All &prm);
+    ~FSIProblem();
+
+    /** Read the mesh named in the parameters, refine, attach manifolds. */
+    void
+    read_mesh();
+
+    /**
+     * Check the parameters against the mesh (every material classified, every boundary in the
+     * parameters present), attach manifolds, distribute DoFs, build sparsity and the
+     * constraints. Call after read_mesh() or after filling @p triangulation directly.
+     */
+    void
+    setup();
+
+    /** Steady problem: one Newton solve at t = End time (for time-dependent data). */
+    NewtonInfo
+    solve_steady();
+
+    /** Full run per the parameters (steady or transient) with table and snapshots. */
+    void
+    run();
+
+    /** Residual (constrained rows zeroed), returns its l2 norm. Throws MeshInversion. */
+    double
+    assemble_residual(const dealii::Vector<double> &state, dealii::Vector<double> &residual);
+
+    /** Jacobian of the residual at @p state by automatic differentiation (Sacado). */
+    void
+    assemble_jacobian(const dealii::Vector<double> &state);
+
+    /** Unconstrained cell-by-cell residual (for the finite-difference Jacobian test). */
+    void
+    assemble_raw_residual(const dealii::Vector<double> &state, dealii::Vector<double> &residual);
+    /** Unconstrained Jacobian as a dense-checkable sparse matrix (for the same test). */
+    void
+    assemble_raw_jacobian(const dealii::Vector<double> &state, dealii::SparseMatrix<double> &matrix,
+                          dealii::SparsityPattern &sparsity);
+
+    Functionals<dim>
+    compute_functionals(const dealii::Vector<double> &state) const;
+
+    /** Snapshot of @p state into the output directory (VTU + entry in the PVD). */
+    void
+    write_snapshot(const dealii::Vector<double> &state, double time, const std::string &name);
+
+    /** Set the time levels: the new step runs from t_old to t with implicitness theta. */
+    void
+    set_time(double t, double t_old, double theta);
+
+    /** Set Dirichlet values of time t in @p state. */
+    void
+    apply_dirichlet(dealii::Vector<double> &state, double t) const;
+
+    NewtonInfo
+    solve_newton(const std::string &context);
+
+    unsigned int
+    n_dofs() const
+    {
+      return dof_handler.n_dofs();
+    }
+
+    // Public state, so that tests and applications can inspect it.
+    parameters::All                      prm;
+    dealii::Triangulation<dim>           triangulation;
+    dealii::FESystem<dim>                fe;
+    dealii::MappingQ<dim>                mapping;
+    dealii::DoFHandler<dim>              dof_handler;
+    dealii::Vector<double>               solution;     // current iterate / state at t
+    dealii::Vector<double>               old_solution; // state at t_old
+    ExtraSources<dim>                    sources;
+    dealii::TimerOutput                  timer;
+    std::set<dealii::types::material_id> fluid_materials, solid_materials;
+
+    bool
+    is_fluid(const dealii::types::material_id m) const
+    {
+      return fluid_materials.count(m) > 0;
+    }
+
+  private:
+    struct ScratchData;
+    struct CopyData;
+
+    template <typename Number>
+    void
+    cell_residual(ScratchData &scratch, const std::vector<Number> &local,
+                  std::vector<Number> &residual, bool force_mode) const;
+
+    void
+    factorize();
+    void
+    solve_linear(const dealii::Vector<double> &rhs, dealii::Vector<double> &x);
+
+    void
+    make_constraints();
+
+    double                              time = 0, time_old = 0, theta = 1;
+    dealii::AffineConstraints<double>   zero_constraints;
+    dealii::TrilinosWrappers::SparseMatrix trilinos_matrix;
+    dealii::SparsityPattern                sparsity_pattern;
+    dealii::SparseMatrix<double>           umfpack_matrix;
+    dealii::SparseDirectUMFPACK            umfpack;
+    dealii::SolverControl                  direct_control;
+    std::unique_ptr<dealii::TrilinosWrappers::SolverDirect> trilinos_direct;
+    bool                                   have_factorization = false;
+    bool                                   jacobian_is_current = false;
+
+    std::vector<std::pair<double, std::string>> pvd_records;
+
+    // Body force expressions f_f, f_s [m/s^2]: [fluid, solid][at time, at time_old].
+    std::unique_ptr<dealii::Function<dim>> body_force[2][2];
+  };
+} // namespace aortic

@@ -1,0 +1,200 @@
+// Run-time parameters of the FSI solver: one struct per subsection of the parameter file,
+// each with declare_parameters / parse_parameters (deal.II tutorial style, step-44). Every
+// entry documents its unit; parse_parameters rejects physically meaningless values with a
+// message naming the entry, so a bad file stops before any expensive work.
+#pragma once
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+#include <deal.II/base/types.h>
+
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace aortic
+{
+  /** A bad parameter: the message names the subsection and entry. */
+  class ParameterError : public std::runtime_error
+  {
+  public:
+    ParameterError(const std::string &entry, const std::string &what);
+  };
+
+  /**
+   * A vector-valued Dirichlet datum on one boundary: one muparser expression per component,
+   * each a function of x, y, (z,) t and of the user constants.
+   */
+  struct BoundaryExpression
+  {
+    dealii::types::boundary_id boundary_id;
+    std::vector<std::string>   components;
+  };
+
+  namespace parameters
+  {
+    struct Mesh
+    {
+      std::string  file;
+      unsigned int global_refinements;
+      /** Boundary ids whose faces (and the cells behind them) follow a circle/sphere. */
+      std::vector<dealii::types::boundary_id> spherical_manifold_boundaries;
+      std::vector<double>                     spherical_manifold_center;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct FiniteElements
+    {
+      /** k of Q_k (velocity, displacement) / P_{k-1} discontinuous (pressure). */
+      unsigned int degree;
+      /** Degree of the MappingQ; 0 means "the velocity degree". */
+      unsigned int mapping_degree;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct Fluid
+    {
+      double                                  density;             // kg/m^3
+      double                                  kinematic_viscosity; // m^2/s
+      std::vector<dealii::types::material_id> material_ids;
+      std::vector<std::string>                body_force; // m/s^2, expressions of x,y,(z),t
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct Solid
+    {
+      double                                  density;         // kg/m^3
+      double                                  youngs_modulus;  // Pa
+      double                                  poisson_ratio;   // 1
+      std::vector<dealii::types::material_id> material_ids;
+      std::vector<std::string>                body_force; // m/s^2
+
+      /** Lamé parameters derived from E and nu (Pa). */
+      double mu() const;
+      double lambda() const;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct MeshMotion
+    {
+      double alpha_u; // 1 (scales the artificial harmonic extension)
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct BoundaryConditions
+    {
+      /** Named constants usable in all expressions, e.g. "U=0.2, H=0.41". */
+      std::map<std::string, double>   constants;
+      std::vector<BoundaryExpression> velocity;     // m/s
+      std::vector<BoundaryExpression> displacement; // m
+      std::vector<dealii::types::boundary_id> do_nothing;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
+    };
+
+    struct Time
+    {
+      bool        steady;
+      double      end_time;  // s
+      double      time_step; // s
+      std::string scheme;    // "shifted Crank-Nicolson", "Crank-Nicolson", "backward Euler", "theta"
+      double      theta;     // 1, only for scheme = theta
+
+      /** The implicitness theta of the one-step scheme for time step dt. */
+      double theta_for(double dt) const;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct Newton
+    {
+      unsigned int max_iterations;
+      double       absolute_tolerance; // residual l2 norm, in the units of the residual
+      double       relative_tolerance; // 1
+      unsigned int max_line_search_steps;
+      bool         reuse_jacobian;
+      double       reuse_contraction; // 1
+      double       divergence_limit;  // 1
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct LinearSolver
+    {
+      std::string solver; // MUMPS, UMFPACK, KLU
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
+    struct Output
+    {
+      std::string                      directory;
+      std::vector<double>              output_times; // s
+      bool                             write_snapshots;
+      std::vector<std::vector<double>> probe_points; // m
+      std::vector<dealii::types::boundary_id> force_boundaries;
+      std::vector<dealii::types::material_id> force_materials;
+      unsigned int                            threads;
+      bool                                    verbose;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
+    };
+
+    /** All subsections together. */
+    struct All
+    {
+      Mesh               mesh;
+      FiniteElements     fe;
+      Fluid              fluid;
+      Solid              solid;
+      MeshMotion         mesh_motion;
+      BoundaryConditions bc;
+      Time               time;
+      Newton             newton;
+      LinearSolver       linear_solver;
+      Output             output;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
+    };
+  } // namespace parameters
+
+  /**
+   * Declare everything, read @p file (.prm or .json; unknown entries and entries that do
+   * not match their pattern throw a ParameterError naming them), and parse it.
+   */
+  parameters::All
+  read_parameters(const std::string &file, unsigned int dim, dealii::ParameterHandler &prm);
+
+  /** The same from a string in .prm syntax (used by the tests). */
+  parameters::All
+  read_parameters_from_string(const std::string &text, unsigned int dim,
+                              dealii::ParameterHandler &prm);
+
+  /** Boundary id from a tag name of meshing/tags.json or a plain integer. */
+  dealii::types::boundary_id
+  parse_boundary(const std::string &name_or_id, const std::string &entry);
+  dealii::types::material_id
+  parse_material(const std::string &name_or_id, const std::string &entry);
+
+  /** Split @p s at @p sep where not inside parentheses, trimming blanks. */
+  std::vector<std::string>
+  split_top_level(const std::string &s, char sep);
+} // namespace aortic

@@ -1,0 +1,1252 @@
+// The monolithic ALE FSI problem: assembly, Newton, functionals, output.
+//
+// Notation (SPEC 1): reference coordinates X, F = I + grad u, J = det F. Fluid cells carry
+// ALE Navier-Stokes plus harmonic mesh motion, solid cells St. Venant-Kirchhoff in mixed
+// v-u form with the pressure pinned to zero. All integrals are over the reference domain.
+#include <aortic/fsi.h>
+#include <aortic/mesh.h>
+#include <aortic/tags.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/multithread_info.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/work_stream.h>
+#include <deal.II/differentiation/ad.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_dgp.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+namespace aortic
+{
+  using namespace dealii;
+
+  namespace
+  {
+    using ADHelper =
+      Differentiation::AD::ResidualLinearization<Differentiation::AD::NumberTypes::sacado_dfad,
+                                                 double>;
+    using ADNumber = typename ADHelper::ad_type;
+
+    inline double
+    value_of(const double x)
+    {
+      return x;
+    }
+    inline double
+    value_of(const ADNumber &x)
+    {
+      return x.val();
+    }
+
+    /** Values and reference gradients of (v, u, p) at one point. */
+    template <int dim, typename Number>
+    struct PointState
+    {
+      Tensor<1, dim, Number> v, u;
+      Tensor<2, dim, Number> grad_v, grad_u; // grad[i][j] = d(.)_i / dX_j
+      Number                 p = Number(0.);
+    };
+
+    // The terms of the weak form at one quadrature point, sorted by the test function they
+    // multiply: R_v = M_v . psi_v + P_v : grad psi_v, R_u likewise, R_p = M_p psi_p.
+    template <int dim, typename Number>
+    struct PointResidual
+    {
+      Tensor<1, dim, Number> M_v, M_u;
+      Tensor<2, dim, Number> P_v, P_u;
+      Number                 M_p = Number(0.);
+    };
+
+    // ---- Kinematics and constitutive laws, written once for double and AD numbers ----
+
+    template <int dim, typename Number>
+    Tensor<2, dim, Number>
+    deformation_gradient(const Tensor<2, dim, Number> &grad_u)
+    {
+      Tensor<2, dim, Number> F = grad_u;
+      for (unsigned int d = 0; d < dim; ++d)
+        F[d][d] += 1.;
+      return F;
+    }
+
+    /**
+     * Fluid Cauchy stress pulled back to the reference configuration (first Piola-Kirchhoff
+     * form): J sigma_f F^-T, sigma_f = -p I + rho nu (grad v F^-1 + F^-T grad v^T) [Pa].
+     */
+    template <int dim, typename Number>
+    Tensor<2, dim, Number>
+    fluid_piola_stress(const Tensor<2, dim, Number> &F, const Number &J,
+                       const Tensor<2, dim, Number> &F_inv, const Tensor<2, dim, Number> &grad_v,
+                       const Number &p, const double rho_nu, const bool with_pressure)
+    {
+      const Tensor<2, dim, Number> F_inv_T   = transpose(F_inv);
+      const Tensor<2, dim, Number> grad_x_v  = grad_v * F_inv; // spatial velocity gradient
+      Tensor<2, dim, Number>       sigma     = rho_nu * (grad_x_v + transpose(grad_x_v));
+      if (with_pressure)
+        for (unsigned int d = 0; d < dim; ++d)
+          sigma[d][d] -= p;
+      (void)F;
+      return J * sigma * F_inv_T;
+    }
+
+    /** St. Venant-Kirchhoff first Piola-Kirchhoff stress F Sigma, Sigma = 2 mu E + lambda tr E I. */
+    template <int dim, typename Number>
+    Tensor<2, dim, Number>
+    svk_piola_stress(const Tensor<2, dim, Number> &F, const double mu, const double lambda)
+    {
+      Tensor<2, dim, Number> E = 0.5 * (transpose(F) * F);
+      for (unsigned int d = 0; d < dim; ++d)
+        E[d][d] -= 0.5;
+      Number trace_E = trace(E);
+      Tensor<2, dim, Number> S = 2. * mu * E;
+      for (unsigned int d = 0; d < dim; ++d)
+        S[d][d] += lambda * trace_E;
+      return F * S;
+    }
+
+    template <int dim, typename Number>
+    void
+    evaluate_state(const FEValuesBase<dim> &fe_values, const unsigned int q,
+                   const std::vector<unsigned int> &component, const std::vector<Number> &local,
+                   PointState<dim, Number> &s)
+    {
+      s = PointState<dim, Number>();
+      for (unsigned int i = 0; i < local.size(); ++i)
+        {
+          const unsigned int c = component[i];
+          if (c < dim)
+            {
+              s.v[c] += local[i] * fe_values.shape_value(i, q);
+              const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                s.grad_v[c][j] += local[i] * g[j];
+            }
+          else if (c < 2 * dim)
+            {
+              s.u[c - dim] += local[i] * fe_values.shape_value(i, q);
+              const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                s.grad_u[c - dim][j] += local[i] * g[j];
+            }
+          else
+            s.p += local[i] * fe_values.shape_value(i, q);
+        }
+    }
+
+    // One parsed vector expression of x,y,(z),t with the user constants.
+    template <int dim>
+    std::unique_ptr<FunctionParser<dim>>
+    make_parser(const std::vector<std::string> &components, const unsigned int n_components,
+                const unsigned int first, const std::map<std::string, double> &constants)
+    {
+      std::vector<std::string> expr(n_components, "0");
+      for (unsigned int c = 0; c < components.size(); ++c)
+        expr[first + c] = components[c];
+      auto f = std::make_unique<FunctionParser<dim>>(n_components);
+      f->initialize(dim == 2 ? "x,y,t" : "x,y,z,t", expr, constants, true);
+      return f;
+    }
+
+    std::string
+    format_point(const Point<2> &p)
+    {
+      std::ostringstream s;
+      s << "(" << p[0] << ", " << p[1] << ") m";
+      return s.str();
+    }
+    std::string
+    format_point(const Point<3> &p)
+    {
+      std::ostringstream s;
+      s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ") m";
+      return s.str();
+    }
+  } // namespace
+
+  // ------------------------------------------------------------------ scratch / copy data
+
+  template <int dim>
+  struct FSIProblem<dim>::ScratchData
+  {
+    ScratchData(const Mapping<dim> &mapping, const FiniteElement<dim> &fe,
+                const Quadrature<dim> &quad, const Quadrature<dim - 1> &face_quad)
+      : fe_values(mapping, fe, quad,
+                  update_values | update_gradients | update_quadrature_points |
+                    update_JxW_values)
+      , fe_face_values(mapping, fe, face_quad,
+                       update_values | update_gradients | update_quadrature_points |
+                         update_JxW_values | update_normal_vectors)
+      , component(fe.n_dofs_per_cell())
+      , old_local(fe.n_dofs_per_cell())
+    {
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        component[i] = fe.system_to_component_index(i).first;
+    }
+    ScratchData(const ScratchData &o)
+      : fe_values(o.fe_values.get_mapping(), o.fe_values.get_fe(), o.fe_values.get_quadrature(),
+                  o.fe_values.get_update_flags())
+      , fe_face_values(o.fe_face_values.get_mapping(), o.fe_face_values.get_fe(),
+                       o.fe_face_values.get_quadrature(), o.fe_face_values.get_update_flags())
+      , component(o.component)
+      , old_local(o.old_local)
+    {}
+
+    FEValues<dim>             fe_values;
+    FEFaceValues<dim>         fe_face_values;
+    std::vector<unsigned int> component;
+    std::vector<double>       old_local;
+    // Set per cell by the caller of cell_residual.
+    typename DoFHandler<dim>::active_cell_iterator cell;
+    bool                                           fluid = true;
+    // Smallest J met in this cell and where (filled by cell_residual).
+    double     min_J = std::numeric_limits<double>::max();
+    Point<dim> min_J_point;
+  };
+
+  template <int dim>
+  struct FSIProblem<dim>::CopyData
+  {
+    FullMatrix<double>                   matrix;
+    Vector<double>                       vector;
+    std::vector<types::global_dof_index> dofs;
+    double                               min_J = std::numeric_limits<double>::max();
+    Point<dim>                           min_J_point;
+  };
+
+  // ------------------------------------------------------------------ construction
+
+  template <int dim>
+  FSIProblem<dim>::FSIProblem(const parameters::All &prm_in)
+    : prm(prm_in)
+    , fe(FE_Q<dim>(prm_in.fe.degree), dim, FE_Q<dim>(prm_in.fe.degree), dim,
+         FE_DGP<dim>(prm_in.fe.degree - 1), 1)
+    , mapping(prm_in.fe.mapping_degree)
+    , dof_handler(triangulation)
+    , timer(std::cout, TimerOutput::never, TimerOutput::wall_times)
+    , direct_control(1, 0)
+  {
+    fluid_materials.insert(prm.fluid.material_ids.begin(), prm.fluid.material_ids.end());
+    solid_materials.insert(prm.solid.material_ids.begin(), prm.solid.material_ids.end());
+    MultithreadInfo::set_thread_limit(prm.output.threads);
+    for (unsigned int level = 0; level < 2; ++level)
+      {
+        body_force[0][level] = make_parser<dim>(prm.fluid.body_force, dim, 0, prm.bc.constants);
+        body_force[1][level] = make_parser<dim>(prm.solid.body_force, dim, 0, prm.bc.constants);
+      }
+  }
+
+  template <int dim>
+  FSIProblem<dim>::~FSIProblem()
+  {
+    dof_handler.clear();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::read_mesh()
+  {
+    TimerOutput::Scope t(timer, "mesh read");
+    aortic::read_mesh<dim>(prm.mesh.file, triangulation);
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::setup()
+  {
+    TimerOutput::Scope t(timer, "setup");
+    // --- the parameters must describe this mesh ---
+    const MeshCensus census = take_census(triangulation);
+    for (const auto &[m, n] : census.cells_per_material)
+      if (!is_fluid(m) && solid_materials.count(m) == 0)
+        throw ParameterError("Fluid/Material ids, Solid/Material ids",
+                             "the mesh has " + std::to_string(n) + " cells of material " +
+                               material_name(m) + " (id " + std::to_string(m) +
+                               ") that neither list classifies");
+    auto require_material = [&](const types::material_id m, const std::string &entry) {
+      if (census.cells_per_material.count(m) == 0)
+        throw ParameterError(entry, "material " + material_name(m) + " (id " +
+                                      std::to_string(m) + ") does not occur in the mesh");
+    };
+    auto require_boundary = [&](const types::boundary_id b, const std::string &entry) {
+      if (census.faces_per_boundary.count(b) == 0)
+        throw ParameterError(entry, "boundary " + boundary_name(b) + " (id " + std::to_string(b) +
+                                      ") does not occur in the mesh");
+    };
+    for (const auto m : prm.output.force_materials)
+      require_material(m, "Output/Force materials");
+    for (const auto &be : prm.bc.velocity)
+      require_boundary(be.boundary_id, "Boundary conditions/Velocity");
+    for (const auto &be : prm.bc.displacement)
+      require_boundary(be.boundary_id, "Boundary conditions/Displacement");
+    for (const auto b : prm.bc.do_nothing)
+      require_boundary(b, "Boundary conditions/Do-nothing outflow");
+    for (const auto b : prm.output.force_boundaries)
+      require_boundary(b, "Output/Force boundaries");
+    for (const auto b : prm.mesh.spherical_manifold_boundaries)
+      require_boundary(b, "Mesh/Spherical manifold boundaries");
+
+    // --- curved boundaries: faces on the cylinder follow a circle, also under refinement ---
+    if (!prm.mesh.spherical_manifold_boundaries.empty())
+      {
+        Point<dim> center;
+        for (unsigned int d = 0; d < dim; ++d)
+          center[d] = prm.mesh.spherical_manifold_center[d];
+        const std::set<types::boundary_id> curved(prm.mesh.spherical_manifold_boundaries.begin(),
+                                                  prm.mesh.spherical_manifold_boundaries.end());
+        for (const auto &cell : triangulation.active_cell_iterators())
+          for (const auto &face : cell->face_iterators())
+            if (face->at_boundary() && curved.count(face->boundary_id()))
+              face->set_all_manifold_ids(1);
+        triangulation.set_manifold(1, SphericalManifold<dim>(center));
+      }
+    if (prm.mesh.global_refinements > 0)
+      triangulation.refine_global(prm.mesh.global_refinements);
+
+    dof_handler.distribute_dofs(fe);
+    solution.reinit(dof_handler.n_dofs());
+    old_solution.reinit(dof_handler.n_dofs());
+    make_constraints();
+
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
+    if (prm.linear_solver.solver == "UMFPACK")
+      {
+        sparsity_pattern.copy_from(dsp);
+        umfpack_matrix.reinit(sparsity_pattern);
+      }
+    else
+      trilinos_matrix.reinit(dsp);
+    have_factorization = false;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::make_constraints()
+  {
+    // Homogeneous constraints for Newton updates: Dirichlet data are put into the state
+    // itself by apply_dirichlet(), so every update vanishes on Dirichlet boundaries.
+    zero_constraints.clear();
+    const FEValuesExtractors::Vector velocity(0), displacement(dim);
+    for (const auto &be : prm.bc.velocity)
+      VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
+                                               Functions::ZeroFunction<dim>(2 * dim + 1),
+                                               zero_constraints, fe.component_mask(velocity));
+    for (const auto &be : prm.bc.displacement)
+      VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
+                                               Functions::ZeroFunction<dim>(2 * dim + 1),
+                                               zero_constraints, fe.component_mask(displacement));
+    zero_constraints.close();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::apply_dirichlet(Vector<double> &state, const double t) const
+  {
+    const FEValuesExtractors::Vector velocity(0), displacement(dim);
+    std::map<types::global_dof_index, double> values;
+    for (const auto &be : prm.bc.velocity)
+      {
+        auto f = make_parser<dim>(be.components, 2 * dim + 1, 0, prm.bc.constants);
+        f->set_time(t);
+        VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id, *f, values,
+                                                 fe.component_mask(velocity));
+      }
+    for (const auto &be : prm.bc.displacement)
+      {
+        auto f = make_parser<dim>(be.components, 2 * dim + 1, dim, prm.bc.constants);
+        f->set_time(t);
+        VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id, *f, values,
+                                                 fe.component_mask(displacement));
+      }
+    for (const auto &[i, v] : values)
+      state[i] = v;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::set_time(const double t, const double t_old, const double theta_in)
+  {
+    time     = t;
+    time_old = t_old;
+    theta    = theta_in;
+    // Body forces at both time levels, set here (serially) so that assembly threads only read.
+    for (unsigned int m = 0; m < 2; ++m)
+      {
+        body_force[m][0]->set_time(t);
+        body_force[m][1]->set_time(t_old);
+      }
+  }
+
+  // ------------------------------------------------------------------ the physics of a cell
+
+  template <int dim>
+  template <typename Number>
+  void
+  FSIProblem<dim>::cell_residual(ScratchData &s, const std::vector<Number> &local,
+                                 std::vector<Number> &R, const bool force_mode) const
+  {
+    const FEValues<dim> &fev       = s.fe_values;
+    const unsigned int   n_dofs    = local.size();
+    const bool           steady    = prm.time.steady;
+    const double         dt        = time - time_old;       // s
+    const double         th        = force_mode ? 1. : theta; // implicit weight
+    const double         rho_f     = prm.fluid.density;     // kg/m^3
+    const double         rho_nu    = rho_f * prm.fluid.kinematic_viscosity; // Pa s
+    const double         rho_s     = prm.solid.density;     // kg/m^3
+    const double         mu_s      = prm.solid.mu();        // Pa
+    const double         lambda_s  = prm.solid.lambda();    // Pa
+    const double         alpha_u   = prm.mesh_motion.alpha_u;
+    const bool           transient = !steady;
+
+    for (unsigned int i = 0; i < n_dofs; ++i)
+      R[i] = Number(0.);
+
+    PointState<dim, Number> st;
+    PointState<dim, double> so;
+    for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+      {
+        evaluate_state(fev, q, s.component, local, st);
+        if (transient)
+          evaluate_state(fev, q, s.component, s.old_local, so);
+        const Point<dim> &X  = fev.quadrature_point(q);
+        const double      dx = fev.JxW(q);
+
+        const Tensor<2, dim, Number> F     = deformation_gradient(st.grad_u);
+        const Number                 J     = determinant(F);
+        const double                 J_val = value_of(J);
+        if (J_val < s.min_J)
+          {
+            s.min_J       = J_val;
+            s.min_J_point = X;
+          }
+        PointResidual<dim, Number> r;
+
+        if (s.fluid)
+          {
+            const Tensor<2, dim, Number> F_inv = invert(F);
+            // Momentum: rho J [F^-1 (v - w) . grad] v + (J sigma F^-T) : grad psi, with the
+            // viscous part and the convection weighted by theta and the pressure implicit.
+            const Tensor<2, dim, Number> grad_v_F_inv = st.grad_v * F_inv;
+            const Tensor<1, dim, Number> conv         = Number(rho_f * J) * (grad_v_F_inv * st.v);
+            const Tensor<2, dim, Number> P_visc =
+              fluid_piola_stress(F, J, F_inv, st.grad_v, st.p, rho_nu, false);
+            const Tensor<2, dim, Number> P_pres =
+              fluid_piola_stress(F, J, F_inv, st.grad_v, st.p, 0., true);
+
+            Vector<double> f_new(dim);
+            body_force[0][0]->vector_value(X, f_new);
+
+            r.M_v = th * conv;
+            r.P_v = th * P_visc + P_pres;
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_v[d] -= th * rho_f * J * f_new[d];
+
+            if (transient)
+              {
+                const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
+                const double         J_o     = determinant(F_o);
+                const Tensor<2, dim> F_inv_o = invert(F_o);
+                const Tensor<2, dim> gvFi_o  = so.grad_v * F_inv_o;
+                const Tensor<1, dim> conv_o  = rho_f * J_o * (gvFi_o * so.v);
+                const Tensor<2, dim> P_visc_o =
+                  fluid_piola_stress(F_o, J_o, F_inv_o, so.grad_v, so.p, rho_nu, false);
+                Vector<double> f_old(dim);
+                body_force[0][1]->vector_value(X, f_old);
+
+                // J_theta rho (v - v_old)/dt, and the ALE term -rho J grad v F^-1 w with the
+                // mesh velocity w = (u - u_old)/dt, both levels weighted by theta.
+                const Number J_theta = th * J + (1. - th) * J_o;
+                Tensor<1, dim, Number> w;
+                for (unsigned int d = 0; d < dim; ++d)
+                  w[d] = (st.u[d] - so.u[d]) / dt;
+                const Tensor<1, dim, Number> ale_new = Number(rho_f * J) * (grad_v_F_inv * w);
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    Number ale_old = Number(0.);
+                    for (unsigned int j = 0; j < dim; ++j)
+                      ale_old += gvFi_o[d][j] * w[j];
+                    ale_old *= rho_f * J_o;
+                    r.M_v[d] += J_theta * rho_f * (st.v[d] - so.v[d]) / dt - th * ale_new[d] -
+                                (1. - th) * ale_old + (1. - th) * conv_o[d] -
+                                (1. - th) * rho_f * J_o * f_old[d];
+                    for (unsigned int j = 0; j < dim; ++j)
+                      r.P_v[d][j] += (1. - th) * P_visc_o[d][j];
+                  }
+              }
+            // Incompressibility div(J F^-1 v) = J tr(grad v F^-1) (Piola identity), implicit.
+            r.M_p = J * trace(grad_v_F_inv);
+            // Harmonic mesh motion with Jacobian stiffening, implicit.
+            r.P_u = Number(alpha_u / J) * st.grad_u;
+          }
+        else
+          {
+            // Solid: rho_s (dv/dt - f_s) psi_v + F Sigma : grad psi_v, and the kinematic
+            // relation du/dt - v = 0 tested with psi_u; pressure pinned: p psi_p.
+            const Tensor<2, dim, Number> P = svk_piola_stress(F, mu_s, lambda_s);
+            Vector<double>               f_new(dim);
+            body_force[1][0]->vector_value(X, f_new);
+            r.P_v = th * P;
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_v[d] = -th * rho_s * f_new[d];
+            if (transient)
+              {
+                const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
+                const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
+                Vector<double>       f_old(dim);
+                body_force[1][1]->vector_value(X, f_old);
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d];
+                    for (unsigned int j = 0; j < dim; ++j)
+                      r.P_v[d][j] += (1. - th) * P_o[d][j];
+                    r.M_u[d] = (st.u[d] - so.u[d]) / dt - th * st.v[d] - (1. - th) * so.v[d];
+                  }
+              }
+            else
+              for (unsigned int d = 0; d < dim; ++d)
+                r.M_u[d] = -st.v[d];
+            r.M_p = st.p;
+          }
+
+        // Manufactured sources (tests), theta-weighted like the other explicit data.
+        if (sources.momentum)
+          {
+            Tensor<1, dim> f = th * sources.momentum(X, time);
+            if (transient && th < 1)
+              f += (1. - th) * sources.momentum(X, time_old);
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_v[d] -= f[d];
+          }
+        if (sources.mass && s.fluid)
+          r.M_p -= sources.mass(X, time);
+        if (sources.displacement)
+          {
+            Tensor<1, dim> g = sources.displacement(X, time, s.fluid);
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_u[d] -= g[d];
+          }
+
+        // Test with every shape function of the cell.
+        for (unsigned int i = 0; i < n_dofs; ++i)
+          {
+            const unsigned int c = s.component[i];
+            if (c < dim)
+              {
+                const Tensor<1, dim> g = fev.shape_grad(i, q);
+                Number               val = r.M_v[c] * fev.shape_value(i, q);
+                for (unsigned int j = 0; j < dim; ++j)
+                  val += r.P_v[c][j] * g[j];
+                R[i] += val * dx;
+              }
+            else if (c < 2 * dim)
+              {
+                const Tensor<1, dim> g = fev.shape_grad(i, q);
+                Number               val = r.M_u[c - dim] * fev.shape_value(i, q);
+                for (unsigned int j = 0; j < dim; ++j)
+                  val += r.P_u[c - dim][j] * g[j];
+                R[i] += val * dx;
+              }
+            else
+              R[i] += r.M_p * fev.shape_value(i, q) * dx;
+          }
+      }
+
+    // Boundary terms: the do-nothing correction -<rho nu J F^-T grad v^T F^-T N, psi_v> on
+    // outflow boundaries of fluid cells, and prescribed tractions (manufactured solutions).
+    if (!s.cell->at_boundary())
+      return;
+    for (const unsigned int f : s.cell->face_indices())
+      {
+        if (!s.cell->face(f)->at_boundary())
+          continue;
+        const types::boundary_id b = s.cell->face(f)->boundary_id();
+        const bool do_nothing =
+          s.fluid && std::find(prm.bc.do_nothing.begin(), prm.bc.do_nothing.end(), b) !=
+                       prm.bc.do_nothing.end();
+        const bool traction = sources.traction && sources.traction_boundaries.count(b);
+        if (!do_nothing && !traction)
+          continue;
+        s.fe_face_values.reinit(s.cell, f);
+        const FEFaceValues<dim> &fv = s.fe_face_values;
+        for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+          {
+            Tensor<1, dim, Number> h; // force per reference area on psi_v [N/m^2]
+            const Tensor<1, dim>  &N = fv.normal_vector(q);
+            if (do_nothing)
+              {
+                evaluate_state(fv, q, s.component, local, st);
+                const Tensor<2, dim, Number> F     = deformation_gradient(st.grad_u);
+                const Number                 J     = determinant(F);
+                const Tensor<2, dim, Number> F_iT  = transpose(invert(F));
+                const Tensor<2, dim, Number> T     = Number(rho_nu * J) * (F_iT * transpose(st.grad_v) * F_iT);
+                for (unsigned int d = 0; d < dim; ++d)
+                  for (unsigned int j = 0; j < dim; ++j)
+                    h[d] -= th * T[d][j] * N[j];
+                if (transient && th < 1)
+                  {
+                    evaluate_state(fv, q, s.component, s.old_local, so);
+                    const Tensor<2, dim> F_o   = deformation_gradient(so.grad_u);
+                    const Tensor<2, dim> F_iT_o = transpose(invert(F_o));
+                    const Tensor<2, dim> T_o =
+                      rho_nu * determinant(F_o) * (F_iT_o * transpose(so.grad_v) * F_iT_o);
+                    for (unsigned int d = 0; d < dim; ++d)
+                      h[d] -= (1. - th) * (T_o * N)[d];
+                  }
+              }
+            if (traction)
+              {
+                Tensor<1, dim> t = th * sources.traction(fv.quadrature_point(q), time, N);
+                if (transient && th < 1)
+                  t += (1. - th) * sources.traction(fv.quadrature_point(q), time_old, N);
+                for (unsigned int d = 0; d < dim; ++d)
+                  h[d] -= t[d];
+              }
+            for (unsigned int i = 0; i < n_dofs; ++i)
+              if (s.component[i] < dim)
+                R[i] += h[s.component[i]] * fv.shape_value(i, q) * fv.JxW(q);
+          }
+      }
+  }
+
+  // ------------------------------------------------------------------ assembly
+
+  template <int dim>
+  double
+  FSIProblem<dim>::assemble_residual(const Vector<double> &state, Vector<double> &residual)
+  {
+    TimerOutput::Scope timer_scope(timer, "assembly: residual");
+    residual.reinit(dof_handler.n_dofs());
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    double                min_J = std::numeric_limits<double>::max();
+    Point<dim>            min_J_point;
+
+    auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, ScratchData &s,
+                      CopyData &c) {
+      const unsigned int n = fe.n_dofs_per_cell();
+      s.fe_values.reinit(cell);
+      s.cell  = cell;
+      s.fluid = is_fluid(cell->material_id());
+      s.min_J = std::numeric_limits<double>::max();
+      c.dofs.resize(n);
+      cell->get_dof_indices(c.dofs);
+      std::vector<double> local(n), R(n);
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          local[i]       = state[c.dofs[i]];
+          s.old_local[i] = old_solution[c.dofs[i]];
+        }
+      cell_residual(s, local, R, false);
+      c.vector.reinit(n);
+      for (unsigned int i = 0; i < n; ++i)
+        c.vector[i] = R[i];
+      c.min_J       = s.min_J;
+      c.min_J_point = s.min_J_point;
+    };
+    auto copier = [&](const CopyData &c) {
+      zero_constraints.distribute_local_to_global(c.vector, c.dofs, residual);
+      if (c.min_J < min_J)
+        {
+          min_J       = c.min_J;
+          min_J_point = c.min_J_point;
+        }
+    };
+    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
+                    ScratchData(mapping, fe, quad, face_quad), CopyData());
+    if (!(min_J > 0))
+      throw MeshInversion("det F = " + std::to_string(min_J) + " <= 0 at reference point " +
+                          format_point(min_J_point) + ": the mesh (or the solid) has inverted");
+    return residual.l2_norm();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assemble_raw_residual(const Vector<double> &state, Vector<double> &residual)
+  {
+    residual.reinit(dof_handler.n_dofs());
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    ScratchData           s(mapping, fe, quad, face_quad);
+    const unsigned int    n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<double>                  local(n), R(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        s.fe_values.reinit(cell);
+        s.cell  = cell;
+        s.fluid = is_fluid(cell->material_id());
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            local[i]       = state[dofs[i]];
+            s.old_local[i] = old_solution[dofs[i]];
+          }
+        cell_residual(s, local, R, false);
+        for (unsigned int i = 0; i < n; ++i)
+          residual[dofs[i]] += R[i];
+      }
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assemble_raw_jacobian(const Vector<double> &state, SparseMatrix<double> &matrix,
+                                         SparsityPattern &sparsity)
+  {
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity.copy_from(dsp);
+    matrix.reinit(sparsity);
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    ScratchData           s(mapping, fe, quad, face_quad);
+    const unsigned int    n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    FullMatrix<double>                   cell_matrix(n, n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        s.fe_values.reinit(cell);
+        s.cell  = cell;
+        s.fluid = is_fluid(cell->material_id());
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < n; ++i)
+          s.old_local[i] = old_solution[dofs[i]];
+        ADHelper ad(n, n);
+        ad.register_dof_values(state, dofs);
+        const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
+        std::vector<ADNumber>        R(n);
+        cell_residual(s, ad_local, R, false);
+        ad.register_residual_vector(R);
+        ad.compute_linearization(cell_matrix);
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < n; ++j)
+            matrix.add(dofs[i], dofs[j], cell_matrix(i, j));
+      }
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assemble_jacobian(const Vector<double> &state)
+  {
+    TimerOutput::Scope timer_scope(timer, "assembly: Jacobian");
+    const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
+    if (use_umfpack)
+      umfpack_matrix = 0;
+    else
+      trilinos_matrix = 0;
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+
+    auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, ScratchData &s,
+                      CopyData &c) {
+      const unsigned int n = fe.n_dofs_per_cell();
+      s.fe_values.reinit(cell);
+      s.cell  = cell;
+      s.fluid = is_fluid(cell->material_id());
+      c.dofs.resize(n);
+      cell->get_dof_indices(c.dofs);
+      for (unsigned int i = 0; i < n; ++i)
+        s.old_local[i] = old_solution[c.dofs[i]];
+      // Sacado forward-mode AD: the residual of the cell with every local DoF an independent
+      // variable; its derivatives are the exact local Jacobian.
+      ADHelper ad(n, n);
+      ad.register_dof_values(state, c.dofs);
+      const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
+      std::vector<ADNumber>        R(n);
+      cell_residual(s, ad_local, R, false);
+      ad.register_residual_vector(R);
+      c.matrix.reinit(n, n);
+      ad.compute_linearization(c.matrix);
+    };
+    auto copier = [&](const CopyData &c) {
+      if (use_umfpack)
+        zero_constraints.distribute_local_to_global(c.matrix, c.dofs, umfpack_matrix);
+      else
+        zero_constraints.distribute_local_to_global(c.matrix, c.dofs, trilinos_matrix);
+    };
+    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
+                    ScratchData(mapping, fe, quad, face_quad), CopyData());
+    if (!use_umfpack)
+      trilinos_matrix.compress(VectorOperation::add);
+    jacobian_is_current = true;
+    have_factorization  = false;
+  }
+
+  // ------------------------------------------------------------------ linear algebra
+
+  template <int dim>
+  void
+  FSIProblem<dim>::factorize()
+  {
+    TimerOutput::Scope timer_scope(timer, "linear: factorization");
+    if (prm.linear_solver.solver == "UMFPACK")
+      umfpack.factorize(umfpack_matrix);
+    else
+      {
+        const std::string name =
+          prm.linear_solver.solver == "MUMPS" ? "Amesos_Mumps" : "Amesos_Klu";
+        trilinos_direct = std::make_unique<TrilinosWrappers::SolverDirect>(
+          direct_control, TrilinosWrappers::SolverDirect::AdditionalData(false, name));
+        trilinos_direct->initialize(trilinos_matrix);
+      }
+    have_factorization = true;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::solve_linear(const Vector<double> &rhs, Vector<double> &x)
+  {
+    TimerOutput::Scope timer_scope(timer, "linear: solve");
+    x.reinit(rhs.size());
+    if (prm.linear_solver.solver == "UMFPACK")
+      umfpack.vmult(x, rhs);
+    else
+      {
+        const IndexSet               all = complete_index_set(rhs.size());
+        TrilinosWrappers::MPI::Vector b(all, MPI_COMM_WORLD), y(all, MPI_COMM_WORLD);
+        for (unsigned int i = 0; i < rhs.size(); ++i)
+          b[i] = rhs[i];
+        b.compress(VectorOperation::insert);
+        trilinos_direct->solve(y, b);
+        for (unsigned int i = 0; i < rhs.size(); ++i)
+          x[i] = y[i];
+      }
+    zero_constraints.distribute(x);
+  }
+
+  // ------------------------------------------------------------------ Newton
+
+  template <int dim>
+  NewtonInfo
+  FSIProblem<dim>::solve_newton(const std::string &context)
+  {
+    const auto    &np = prm.newton;
+    NewtonInfo     info;
+    Vector<double> residual, update, trial, trial_residual;
+    double         norm = assemble_residual(solution, residual);
+    info.initial_residual = norm;
+    info.history.push_back(norm);
+    auto report = [&](const std::string &why) {
+      std::ostringstream msg;
+      msg << "Newton failed at " << context << ", iteration " << info.iterations << ": " << why
+          << ". Residual history:";
+      for (const double r : info.history)
+        msg << " " << std::scientific << std::setprecision(3) << r;
+      return msg.str();
+    };
+    if (!std::isfinite(norm))
+      throw NewtonFailure(report("the initial residual is not finite"));
+
+    const double tolerance = std::max(np.absolute_tolerance, np.relative_tolerance * norm);
+    while (norm > tolerance)
+      {
+        if (info.iterations >= np.max_iterations)
+          throw NewtonFailure(report("no convergence in " + std::to_string(np.max_iterations) +
+                                     " iterations"));
+        ++info.iterations;
+        bool fresh = false;
+        if (!np.reuse_jacobian || !have_factorization || !jacobian_is_current)
+          {
+            assemble_jacobian(solution);
+            factorize();
+            ++info.jacobian_builds;
+            fresh = true;
+          }
+        solve_linear(residual, update);
+
+        // Backtracking line search on the residual norm; a step that inverts the mesh or
+        // gives a non-finite residual counts as not decreasing.
+        double step = 1., trial_norm = std::numeric_limits<double>::infinity();
+        for (unsigned int ls = 0; ls <= np.max_line_search_steps; ++ls, step *= 0.5)
+          {
+            trial = solution;
+            trial.add(-step, update);
+            try
+              {
+                trial_norm = assemble_residual(trial, trial_residual);
+              }
+            catch (const MeshInversion &)
+              {
+                trial_norm = std::numeric_limits<double>::infinity();
+              }
+            if (std::isfinite(trial_norm) && trial_norm < norm)
+              break;
+          }
+        if (!(std::isfinite(trial_norm) && trial_norm < norm))
+          {
+            if (!fresh)
+              {
+                // The old Jacobian was too stale: rebuild and retry this iteration.
+                jacobian_is_current = false;
+                info.history.push_back(norm);
+                continue;
+              }
+            if (!std::isfinite(trial_norm))
+              throw NewtonFailure(report("every line-search step inverts the mesh or gives a "
+                                         "non-finite residual"));
+            // Accept the smallest step anyway; if it keeps failing, max_iterations stops it.
+          }
+        const double contraction = trial_norm / norm;
+        solution.swap(trial);
+        residual.swap(trial_residual);
+        norm = trial_norm;
+        info.history.push_back(norm);
+        if (prm.output.verbose)
+          std::cout << "    Newton " << std::setw(2) << info.iterations << ": |R| = "
+                    << std::scientific << std::setprecision(3) << norm << (fresh ? " (J)" : "")
+                    << (step < 1 ? "  step " + std::to_string(step) : "") << std::defaultfloat
+                    << std::endl;
+        if (norm > np.divergence_limit * info.initial_residual)
+          throw NewtonFailure(report("the residual diverges"));
+        if (contraction > np.reuse_contraction)
+          jacobian_is_current = false;
+      }
+    info.final_residual = norm;
+    return info;
+  }
+
+  template <int dim>
+  NewtonInfo
+  FSIProblem<dim>::solve_steady()
+  {
+    set_time(prm.time.end_time, prm.time.end_time, 1.);
+    apply_dirichlet(solution, time);
+    old_solution = solution;
+    jacobian_is_current = false;
+    return solve_newton("the steady solve");
+  }
+
+  // ------------------------------------------------------------------ functionals
+
+  template <int dim>
+  Functionals<dim>
+  FSIProblem<dim>::compute_functionals(const Vector<double> &state) const
+  {
+    Functionals<dim> out;
+    out.min_J_fluid = out.min_J_solid = std::numeric_limits<double>::max();
+    out.p_min                         = std::numeric_limits<double>::max();
+    out.p_max                         = -std::numeric_limits<double>::max();
+
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    ScratchData           s(mapping, fe, quad, face_quad);
+    const unsigned int    n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<double>                  local(n), R(n);
+
+    // Test function of the force: psi = e_k on the velocity DoFs of the wetted body
+    // (force boundaries and solid cells of the force materials), 0 elsewhere.
+    std::vector<bool> on_body(dof_handler.n_dofs(), false);
+    const std::set<types::boundary_id> force_b(prm.output.force_boundaries.begin(),
+                                               prm.output.force_boundaries.end());
+    const std::set<types::material_id> force_m(prm.output.force_materials.begin(),
+                                               prm.output.force_materials.end());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        cell->get_dof_indices(dofs);
+        if (force_m.count(cell->material_id()))
+          for (unsigned int i = 0; i < n; ++i)
+            on_body[dofs[i]] = true;
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && force_b.count(cell->face(f)->boundary_id()))
+            for (unsigned int i = 0; i < n; ++i)
+              if (fe.has_support_on_face(i, f))
+                on_body[dofs[i]] = true;
+      }
+
+    auto self = const_cast<FSIProblem<dim> *>(this);
+    PointState<dim, double> st;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        s.fe_values.reinit(cell);
+        s.cell  = cell;
+        s.fluid = is_fluid(cell->material_id());
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            local[i]       = state[dofs[i]];
+            s.old_local[i] = old_solution[dofs[i]];
+          }
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          {
+            evaluate_state(s.fe_values, q, s.component, local, st);
+            const double J = determinant(deformation_gradient(st.grad_u));
+            if (s.fluid)
+              {
+                out.min_J_fluid = std::min(out.min_J_fluid, J);
+                out.p_min       = std::min(out.p_min, st.p);
+                out.p_max       = std::max(out.p_max, st.p);
+              }
+            else
+              out.min_J_solid = std::min(out.min_J_solid, J);
+            out.v_max = std::max(out.v_max, st.v.norm());
+          }
+        // Force on the body = minus the fluid's momentum residual tested with psi (the
+        // discrete residual vanishes for test functions inside the fluid, so this is the
+        // boundary integral of the traction, but far more accurate on coarse meshes).
+        if (s.fluid && (!force_b.empty() || !force_m.empty()))
+          {
+            bool touches = false;
+            for (unsigned int i = 0; i < n; ++i)
+              touches = touches || on_body[dofs[i]];
+            if (touches)
+              {
+                self->cell_residual(s, local, R, true);
+                for (unsigned int i = 0; i < n; ++i)
+                  if (s.component[i] < dim && on_body[dofs[i]])
+                    out.force[s.component[i]] -= R[i];
+              }
+          }
+      }
+    if (out.min_J_solid == std::numeric_limits<double>::max())
+      out.min_J_solid = std::numeric_limits<double>::quiet_NaN();
+    if (out.min_J_fluid == std::numeric_limits<double>::max())
+      {
+        out.min_J_fluid = std::numeric_limits<double>::quiet_NaN();
+        out.p_min = out.p_max = std::numeric_limits<double>::quiet_NaN();
+      }
+
+    for (const auto &pp : prm.output.probe_points)
+      {
+        Point<dim> X;
+        for (unsigned int d = 0; d < dim; ++d)
+          X[d] = pp[d];
+        Vector<double> value(2 * dim + 1);
+        VectorTools::point_value(mapping, dof_handler, state, X, value);
+        Tensor<1, dim> u;
+        for (unsigned int d = 0; d < dim; ++d)
+          u[d] = value[dim + d];
+        out.probe_displacement.push_back(u);
+      }
+    return out;
+  }
+
+  // ------------------------------------------------------------------ output
+
+  namespace
+  {
+    // J = det(I + grad u) from the displacement components.
+    template <int dim>
+    class JacobianPostprocessor : public DataPostprocessorScalar<dim>
+    {
+    public:
+      JacobianPostprocessor()
+        : DataPostprocessorScalar<dim>("J", update_gradients)
+      {}
+      void
+      evaluate_vector_field(const DataPostprocessorInputs::Vector<dim> &in,
+                            std::vector<Vector<double>> &computed) const override
+      {
+        for (unsigned int q = 0; q < in.solution_gradients.size(); ++q)
+          {
+            Tensor<2, dim> F;
+            for (unsigned int i = 0; i < dim; ++i)
+              for (unsigned int j = 0; j < dim; ++j)
+                F[i][j] = (i == j) + in.solution_gradients[q][dim + i][j];
+            computed[q](0) = determinant(F);
+          }
+      }
+    };
+  } // namespace
+
+  template <int dim>
+  void
+  FSIProblem<dim>::write_snapshot(const Vector<double> &state, const double t,
+                                  const std::string &name)
+  {
+    TimerOutput::Scope timer_scope(timer, "output");
+    for (unsigned int i = 0; i < state.size(); ++i)
+      if (!std::isfinite(state[i]))
+        throw NewtonFailure("refusing to write snapshot '" + name +
+                            "': the state holds non-finite values");
+    namespace fs = std::filesystem;
+    fs::create_directories(prm.output.directory);
+
+    std::vector<std::string> names;
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> interp;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        names.push_back("velocity");
+        interp.push_back(DataComponentInterpretation::component_is_part_of_vector);
+      }
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        names.push_back("displacement");
+        interp.push_back(DataComponentInterpretation::component_is_part_of_vector);
+      }
+    names.push_back("pressure");
+    interp.push_back(DataComponentInterpretation::component_is_scalar);
+
+    Vector<float> state_of_cell(triangulation.n_active_cells()), material(triangulation.n_active_cells());
+    for (const auto &cell : triangulation.active_cell_iterators())
+      {
+        // 0 fluid, 1 solid (2 will mean converted once rupture exists).
+        state_of_cell[cell->active_cell_index()] = is_fluid(cell->material_id()) ? 0 : 1;
+        material[cell->active_cell_index()]      = cell->material_id();
+      }
+
+    JacobianPostprocessor<dim> jac;
+    DataOut<dim>               data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(state, names, DataOut<dim>::type_dof_data, interp);
+    data_out.add_data_vector(state, jac);
+    data_out.add_data_vector(state_of_cell, "cell_state");
+    data_out.add_data_vector(material, "material_id");
+    DataOutBase::VtkFlags flags;
+    flags.time = t;
+    data_out.set_flags(flags);
+    data_out.build_patches(mapping, fe.degree, DataOut<dim>::curved_inner_cells);
+
+    // Write to a temporary name and rename, so an interrupted run leaves no half file.
+    const std::string file = name + ".vtu";
+    const fs::path    path = fs::path(prm.output.directory) / file;
+    {
+      std::ofstream out(path.string() + ".tmp");
+      data_out.write_vtu(out);
+    }
+    fs::rename(path.string() + ".tmp", path);
+
+    pvd_records.emplace_back(t, file);
+    const fs::path pvd = fs::path(prm.output.directory) / "solution.pvd";
+    {
+      std::ofstream out(pvd.string() + ".tmp");
+      DataOutBase::write_pvd_record(out, pvd_records);
+    }
+    fs::rename(pvd.string() + ".tmp", pvd);
+  }
+
+  // ------------------------------------------------------------------ the run
+
+  template <int dim>
+  void
+  FSIProblem<dim>::run()
+  {
+    namespace fs = std::filesystem;
+    fs::create_directories(prm.output.directory);
+    const auto wall_start = std::chrono::steady_clock::now();
+    auto       wall       = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    };
+
+    // Per-step table: a header naming each column with its unit.
+    const fs::path table_path = fs::path(prm.output.directory) / "statistics.txt";
+    std::ofstream  table(table_path.string() + ".tmp");
+    const std::string force_unit = dim == 2 ? "N/m" : "N";
+    table << "time[s] newton_iterations[1] jacobian_builds[1] residual_l2[-] min_J_fluid[1] "
+             "min_J_solid[1] p_min[Pa] p_max[Pa] v_max[m/s]";
+    for (unsigned int k = 0; k < prm.output.probe_points.size(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        table << " probe" << k << "_u" << "xyz"[d] << "[m]";
+    if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
+      table << " drag[" << force_unit << "] lift[" << force_unit << "]";
+    table << " wall_time[s]\n";
+    auto write_row = [&](const double t, const NewtonInfo &info, const Functionals<dim> &f,
+                         const double step_wall) {
+      table << std::setprecision(10) << t << " " << info.iterations << " " << info.jacobian_builds
+            << " " << info.final_residual << " " << f.min_J_fluid << " " << f.min_J_solid << " "
+            << f.p_min << " " << f.p_max << " " << f.v_max;
+      for (const auto &u : f.probe_displacement)
+        for (unsigned int d = 0; d < dim; ++d)
+          table << " " << u[d];
+      if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
+        table << " " << f.force[0] << " " << f.force[1];
+      table << " " << step_wall << "\n";
+      table.flush();
+    };
+    auto finish_table = [&] {
+      table.close();
+      fs::rename(table_path.string() + ".tmp", table_path);
+    };
+
+    std::cout << "Mesh: " << triangulation.n_active_cells() << " cells, " << dof_handler.n_dofs()
+              << " DoFs (Q" << fe.degree << "^" << dim << " x Q" << fe.degree << "^" << dim
+              << " x P" << fe.degree - 1 << "disc)" << std::endl;
+
+    if (prm.time.steady)
+      {
+        const double     t0   = wall();
+        const NewtonInfo info = solve_steady();
+        const auto       f    = compute_functionals(solution);
+        write_row(time, info, f, wall() - t0);
+        finish_table();
+        if (prm.output.write_snapshots)
+          write_snapshot(solution, time, "solution-steady");
+        std::cout << "Steady solve: " << info.iterations << " Newton iterations, "
+                  << info.jacobian_builds << " Jacobians, |R| = " << info.final_residual
+                  << std::endl;
+        return;
+      }
+
+    // Transient: theta scheme from t = 0 with v = u = 0 and the Dirichlet data of t = 0.
+    const double dt       = prm.time.time_step;
+    const double th       = prm.time.theta_for(dt);
+    const auto   n_steps  = static_cast<unsigned int>(std::ceil(prm.time.end_time / dt - 1e-9));
+    solution              = 0;
+    apply_dirichlet(solution, 0.);
+    old_solution = solution;
+    std::vector<bool> written(prm.output.output_times.size(), false);
+    auto              maybe_write = [&](const double t, const unsigned int step) {
+      if (!prm.output.write_snapshots)
+        return;
+      for (unsigned int k = 0; k < prm.output.output_times.size(); ++k)
+        if (!written[k] && std::abs(prm.output.output_times[k] - t) <= 0.5 * dt + 1e-12)
+          {
+            written[k] = true;
+            write_snapshot(solution, t, "solution-" + Utilities::int_to_string(step, 6));
+            break;
+          }
+    };
+    maybe_write(0., 0);
+    jacobian_is_current = false;
+    for (unsigned int step = 1; step <= n_steps; ++step)
+      {
+        const double t_old = (step - 1) * dt, t = step * dt;
+        const double t0    = wall();
+        set_time(t, t_old, th);
+        old_solution = solution;
+        apply_dirichlet(solution, t);
+        NewtonInfo info;
+        try
+          {
+            info = solve_newton("t = " + std::to_string(t) + " s (step " + std::to_string(step) +
+                                ")");
+          }
+        catch (const std::exception &)
+          {
+            // Keep the last converged state for inspection, then give up loudly.
+            solution = old_solution;
+            finish_table();
+            write_snapshot(old_solution, t_old, "last_good");
+            throw;
+          }
+        const auto f = compute_functionals(solution);
+        write_row(t, info, f, wall() - t0);
+        if (prm.output.verbose)
+          std::cout << "  step " << step << " t = " << t << " s: " << info.iterations
+                    << " Newton iterations" << std::endl;
+        maybe_write(t, step);
+      }
+    finish_table();
+  }
+
+  template class FSIProblem<2>;
+  template class FSIProblem<3>;
+} // namespace aortic

@@ -1,0 +1,670 @@
+#include <aortic/parameters.h>
+#include <aortic/tags.h>
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/patterns.h>
+#include <deal.II/base/utilities.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace aortic
+{
+  using namespace dealii;
+
+  ParameterError::ParameterError(const std::string &entry, const std::string &what)
+    : std::runtime_error("Bad parameter '" + entry + "': " + what)
+  {}
+
+  std::vector<std::string>
+  split_top_level(const std::string &s, const char sep)
+  {
+    std::vector<std::string> parts;
+    std::string              current;
+    int                      depth = 0;
+    for (const char c : s)
+      {
+        if (c == '(')
+          ++depth;
+        else if (c == ')')
+          --depth;
+        if (c == sep && depth == 0)
+          {
+            parts.push_back(Utilities::trim(current));
+            current.clear();
+          }
+        else
+          current += c;
+      }
+    parts.push_back(Utilities::trim(current));
+    // An empty string means an empty list, not one empty element.
+    if (parts.size() == 1 && parts[0].empty())
+      parts.clear();
+    return parts;
+  }
+
+  namespace
+  {
+    template <typename IdType, typename Table>
+    IdType
+    parse_tag(const std::string &name_or_id, const std::string &entry, const Table &table,
+              const char *kind)
+    {
+      const std::string s = Utilities::trim(name_or_id);
+      for (const auto &[name, id] : table)
+        if (name == s)
+          return id;
+      try
+        {
+          std::size_t pos = 0;
+          const int   id  = std::stoi(s, &pos);
+          if (pos == s.size() && id >= 0)
+            return static_cast<IdType>(id);
+        }
+      catch (...)
+        {}
+      std::string names;
+      for (const auto &[name, id] : table)
+        names += (names.empty() ? "" : ", ") + name;
+      throw ParameterError(entry, "'" + s + "' is neither a " + kind +
+                                    " tag name of meshing/tags.json (" + names +
+                                    ") nor a non-negative integer id");
+    }
+
+    // Every physical quantity must be positive (or non-negative) to mean anything.
+    void
+    require_positive(const double value, const std::string &entry, const bool allow_zero = false)
+    {
+      if (!std::isfinite(value) || value < 0 || (!allow_zero && value == 0))
+        throw ParameterError(entry, "must be " +
+                                      std::string(allow_zero ? "non-negative" : "positive") +
+                                      ", got " + std::to_string(value));
+    }
+
+    std::string
+    join(const std::vector<std::string> &parts)
+    {
+      std::string out;
+      for (const auto &p : parts)
+        out += (out.empty() ? "" : ", ") + p;
+      return out;
+    }
+
+    // Checks that an expression parses with the variables x,y,(z),t and the constants.
+    void
+    check_expression(const std::vector<std::string> &components, const unsigned int dim,
+                     const std::map<std::string, double> &constants, const std::string &entry)
+    {
+      if (components.size() != dim)
+        throw ParameterError(entry, "needs " + std::to_string(dim) +
+                                      " comma-separated components, got " +
+                                      std::to_string(components.size()));
+      try
+        {
+          FunctionParser<3> f(components.size());
+          // Dimension-independent check: parse as 3D with x,y,z,t.
+          f.initialize("x,y,z,t", components, constants, true);
+          Point<3> p(0.1, 0.1, 0.1);
+          for (unsigned int c = 0; c < components.size(); ++c)
+            (void)f.value(p, c);
+        }
+      catch (const ExceptionBase &e)
+        {
+          throw ParameterError(entry, "expression '" + join(components) +
+                                        "' does not parse: " + e.what());
+        }
+      catch (const std::exception &e)
+        {
+          throw ParameterError(entry, "expression '" + join(components) +
+                                        "' does not parse: " + e.what());
+        }
+    }
+
+    std::vector<BoundaryExpression>
+    parse_boundary_expressions(const std::string &value, const unsigned int dim,
+                               const std::map<std::string, double> &constants,
+                               const std::string &entry)
+    {
+      std::vector<BoundaryExpression> result;
+      std::set<types::boundary_id>    seen;
+      for (const auto &item : split_top_level(value, ';'))
+        {
+          const auto colon = item.find(':');
+          if (colon == std::string::npos)
+            throw ParameterError(entry, "item '" + item +
+                                          "' is not of the form 'boundary: expr_x, expr_y'");
+          BoundaryExpression be;
+          be.boundary_id = parse_boundary(item.substr(0, colon), entry);
+          be.components  = split_top_level(item.substr(colon + 1), ',');
+          if (!seen.insert(be.boundary_id).second)
+            throw ParameterError(entry, "boundary '" + Utilities::trim(item.substr(0, colon)) +
+                                          "' appears twice");
+          check_expression(be.components, dim, constants, entry);
+          result.push_back(be);
+        }
+      return result;
+    }
+
+    std::vector<types::boundary_id>
+    parse_boundary_list(const std::string &value, const std::string &entry)
+    {
+      std::vector<types::boundary_id> ids;
+      for (const auto &s : split_top_level(value, ','))
+        ids.push_back(parse_boundary(s, entry));
+      return ids;
+    }
+
+    std::vector<types::material_id>
+    parse_material_list(const std::string &value, const std::string &entry)
+    {
+      std::vector<types::material_id> ids;
+      for (const auto &s : split_top_level(value, ','))
+        ids.push_back(parse_material(s, entry));
+      return ids;
+    }
+
+    std::vector<double>
+    parse_doubles(const std::string &value, const std::string &entry)
+    {
+      std::vector<double> result;
+      for (const auto &s : split_top_level(value, ','))
+        {
+          try
+            {
+              std::size_t pos = 0;
+              result.push_back(std::stod(s, &pos));
+              if (pos != s.size())
+                throw std::invalid_argument(s);
+            }
+          catch (...)
+            {
+              throw ParameterError(entry, "'" + s + "' is not a number");
+            }
+        }
+      return result;
+    }
+  } // namespace
+
+  types::boundary_id
+  parse_boundary(const std::string &name_or_id, const std::string &entry)
+  {
+    return parse_tag<types::boundary_id>(name_or_id, entry, tags::boundary::all(), "boundary");
+  }
+
+  types::material_id
+  parse_material(const std::string &name_or_id, const std::string &entry)
+  {
+    return parse_tag<types::material_id>(name_or_id, entry, tags::material::all(), "material");
+  }
+
+  namespace parameters
+  {
+    // ------------------------------------------------------------------ Mesh
+    void
+    Mesh::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Mesh");
+      prm.declare_entry("File", "", Patterns::Anything(),
+                        "ASCII Gmsh mesh (.msh, MSH 2.2 or 4.1) written by meshing/. Lengths in "
+                        "m. Physical surface tags are material ids, physical curve tags boundary "
+                        "ids (meshing/tags.json).");
+      prm.declare_entry("Global refinements", "0", Patterns::Integer(0, 10),
+                        "Number of uniform refinements of the mesh read from the file [1].");
+      prm.declare_entry("Spherical manifold boundaries", "", Patterns::Anything(),
+                        "Comma-separated boundary names/ids that lie on a circle (sphere) with "
+                        "the center below, e.g. 'cylinder, bar_clamp' for Turek-Hron; new "
+                        "vertices on them are placed on the circle. Empty: none.");
+      prm.declare_entry("Spherical manifold center", "0.2, 0.2", Patterns::Anything(),
+                        "Center of that circle, comma-separated coordinates [m].");
+      prm.leave_subsection();
+    }
+
+    void
+    Mesh::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Mesh");
+      file               = prm.get("File");
+      global_refinements = prm.get_integer("Global refinements");
+      spherical_manifold_boundaries =
+        parse_boundary_list(prm.get("Spherical manifold boundaries"),
+                            "Mesh/Spherical manifold boundaries");
+      spherical_manifold_center =
+        parse_doubles(prm.get("Spherical manifold center"), "Mesh/Spherical manifold center");
+      prm.leave_subsection();
+    }
+
+    // ------------------------------------------------------------------ FE
+    void
+    FiniteElements::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Finite elements");
+      prm.declare_entry("Polynomial degree", "2", Patterns::Integer(2, 5),
+                        "k: continuous Q_k velocity and displacement, discontinuous P_{k-1} "
+                        "pressure (inf-sup stable for k >= 2) [1].");
+      prm.declare_entry("Mapping degree", "0", Patterns::Integer(0, 5),
+                        "Degree of the polynomial mapping that represents curved boundaries; 0 "
+                        "means the velocity degree k [1].");
+      prm.leave_subsection();
+    }
+
+    void
+    FiniteElements::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Finite elements");
+      degree         = prm.get_integer("Polynomial degree");
+      mapping_degree = prm.get_integer("Mapping degree");
+      if (mapping_degree == 0)
+        mapping_degree = degree;
+      prm.leave_subsection();
+    }
+
+    // ------------------------------------------------------------------ Fluid
+    void
+    Fluid::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Fluid");
+      prm.declare_entry("Density", "1000", Patterns::Double(),
+                        "Fluid density rho_f [kg/m^3], positive.");
+      prm.declare_entry("Kinematic viscosity", "1e-3", Patterns::Double(),
+                        "Kinematic viscosity nu_f [m^2/s], positive; the dynamic viscosity is "
+                        "rho_f nu_f [Pa s].");
+      prm.declare_entry("Material ids", "fluid", Patterns::Anything(),
+                        "Comma-separated material names/ids of the cells that are fluid.");
+      prm.declare_entry("Body force", "0, 0", Patterns::Anything(),
+                        "Body force per unit mass f_f [m/s^2], one muparser expression of "
+                        "x,y,(z) [m] and t [s] per component, comma-separated.");
+      prm.leave_subsection();
+    }
+
+    void
+    Fluid::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Fluid");
+      density             = prm.get_double("Density");
+      kinematic_viscosity = prm.get_double("Kinematic viscosity");
+      material_ids        = parse_material_list(prm.get("Material ids"), "Fluid/Material ids");
+      body_force          = split_top_level(prm.get("Body force"), ',');
+      prm.leave_subsection();
+      require_positive(density, "Fluid/Density");
+      require_positive(kinematic_viscosity, "Fluid/Kinematic viscosity");
+    }
+
+    // ------------------------------------------------------------------ Solid
+    void
+    Solid::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Solid");
+      prm.declare_entry("Density", "1000", Patterns::Double(),
+                        "Solid density rho_s in the reference configuration [kg/m^3], "
+                        "positive.");
+      prm.declare_entry("Young's modulus", "1.4e6", Patterns::Double(),
+                        "Young's modulus E_s of the St. Venant-Kirchhoff material [Pa], "
+                        "positive. (Turek-Hron: mu_s = E/(2(1+nu)) = 0.5e6 Pa with nu = 0.4 "
+                        "gives E = 1.4e6 Pa.)");
+      prm.declare_entry("Poisson's ratio", "0.4", Patterns::Double(),
+                        "Poisson's ratio nu_s [1], in [0, 0.5); lambda_s = 2 nu mu/(1-2 nu).");
+      prm.declare_entry("Material ids", "", Patterns::Anything(),
+                        "Comma-separated material names/ids of the cells that are solid.");
+      prm.declare_entry("Body force", "0, 0", Patterns::Anything(),
+                        "Body force per unit reference mass f_s [m/s^2] (gravity for CSM: "
+                        "'0, -2'), muparser expressions of x,y,(z) [m], t [s].");
+      prm.leave_subsection();
+    }
+
+    void
+    Solid::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Solid");
+      density        = prm.get_double("Density");
+      youngs_modulus = prm.get_double("Young's modulus");
+      poisson_ratio  = prm.get_double("Poisson's ratio");
+      material_ids   = parse_material_list(prm.get("Material ids"), "Solid/Material ids");
+      body_force     = split_top_level(prm.get("Body force"), ',');
+      prm.leave_subsection();
+      require_positive(density, "Solid/Density");
+      require_positive(youngs_modulus, "Solid/Young's modulus");
+      if (!(poisson_ratio >= 0 && poisson_ratio < 0.5))
+        throw ParameterError("Solid/Poisson's ratio",
+                             "must lie in [0, 0.5) (0.5 is incompressible, which the "
+                             "displacement formulation cannot represent), got " +
+                               std::to_string(poisson_ratio));
+    }
+
+    double
+    Solid::mu() const
+    {
+      return youngs_modulus / (2 * (1 + poisson_ratio));
+    }
+
+    double
+    Solid::lambda() const
+    {
+      return 2 * poisson_ratio * mu() / (1 - 2 * poisson_ratio);
+    }
+
+    // ------------------------------------------------------------------ Mesh motion
+    void
+    MeshMotion::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Mesh motion");
+      prm.declare_entry("Alpha_u", "1e-8", Patterns::Double(),
+                        "alpha_u of the harmonic mesh-motion equation -div(alpha_u J^-1 grad u) = "
+                        "0 in the fluid [m^2/s when compared with the solid kinematic row "
+                        "(du/dt - v, psi)]: positive and small, so that mesh motion does not feed "
+                        "back into the momentum balance.");
+      prm.leave_subsection();
+    }
+
+    void
+    MeshMotion::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Mesh motion");
+      alpha_u = prm.get_double("Alpha_u");
+      prm.leave_subsection();
+      require_positive(alpha_u, "Mesh motion/Alpha_u");
+    }
+
+    // ------------------------------------------------------------------ BCs
+    void
+    BoundaryConditions::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Boundary conditions");
+      prm.declare_entry("Constants", "", Patterns::Anything(),
+                        "Named constants for all expressions, 'name=value' comma-separated, e.g. "
+                        "'U=0.2, H=0.41' (the units are those of their use). pi is predefined.");
+      prm.declare_entry("Velocity", "", Patterns::Anything(),
+                        "Dirichlet velocity [m/s]: 'boundary: expr_x, expr_y; boundary: ...', "
+                        "boundary a tag name or id, expressions of x,y,(z) [m], t [s] and the "
+                        "constants. No-slip is 'wall: 0, 0'.");
+      prm.declare_entry("Displacement", "", Patterns::Anything(),
+                        "Dirichlet displacement [m], same format as Velocity; 'boundary: 0, 0' "
+                        "fixes a boundary. Fluid boundaries normally get u = 0 (mesh fixed).");
+      prm.declare_entry("Do-nothing outflow", "", Patterns::Anything(),
+                        "Comma-separated boundaries with the do-nothing outflow condition "
+                        "(natural condition corrected by the Gamma_out term of SPEC 1). Any "
+                        "boundary not listed anywhere is traction-free.");
+      prm.leave_subsection();
+    }
+
+    void
+    BoundaryConditions::parse_parameters(ParameterHandler &prm, const unsigned int dim)
+    {
+      prm.enter_subsection("Boundary conditions");
+      constants.clear();
+      constants["pi"] = M_PI;
+      for (const auto &item : split_top_level(prm.get("Constants"), ','))
+        {
+          const auto eq = item.find('=');
+          if (eq == std::string::npos)
+            throw ParameterError("Boundary conditions/Constants",
+                                 "item '" + item + "' is not of the form name=value");
+          const auto name  = Utilities::trim(item.substr(0, eq));
+          const auto value = parse_doubles(item.substr(eq + 1), "Boundary conditions/Constants");
+          if (value.size() != 1 || name.empty())
+            throw ParameterError("Boundary conditions/Constants",
+                                 "item '" + item + "' is not of the form name=value");
+          constants[name] = value[0];
+        }
+      velocity = parse_boundary_expressions(prm.get("Velocity"), dim, constants,
+                                            "Boundary conditions/Velocity");
+      displacement = parse_boundary_expressions(prm.get("Displacement"), dim, constants,
+                                                "Boundary conditions/Displacement");
+      do_nothing =
+        parse_boundary_list(prm.get("Do-nothing outflow"), "Boundary conditions/Do-nothing outflow");
+      prm.leave_subsection();
+      for (const auto b : do_nothing)
+        for (const auto &v : velocity)
+          if (v.boundary_id == b)
+            throw ParameterError("Boundary conditions/Do-nothing outflow",
+                                 "boundary " + std::to_string(b) +
+                                   " also has a Dirichlet velocity");
+    }
+
+    // ------------------------------------------------------------------ Time
+    void
+    Time::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Time");
+      prm.declare_entry("Steady", "true", Patterns::Bool(),
+                        "true: solve the steady equations directly with Newton (CSM1/2, CFD1/2, "
+                        "FSI1); false: time-stepping with the theta scheme.");
+      prm.declare_entry("End time", "1", Patterns::Double(0), "Final time T [s].");
+      prm.declare_entry("Time step", "1e-3", Patterns::Double(0), "Time step Delta t [s].");
+      prm.declare_entry("Scheme", "shifted Crank-Nicolson",
+                        Patterns::Selection(
+                          "shifted Crank-Nicolson|Crank-Nicolson|backward Euler|theta"),
+                        "One-step theta scheme: shifted CN (theta = 1/2 + Delta t/s, second "
+                        "order, slightly damped), CN (theta = 1/2), backward Euler (theta = 1), "
+                        "or theta (the value below).");
+      prm.declare_entry("Theta", "0.5", Patterns::Double(0.5, 1), "theta for Scheme = theta [1].");
+      prm.leave_subsection();
+    }
+
+    void
+    Time::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Time");
+      steady    = prm.get_bool("Steady");
+      end_time  = prm.get_double("End time");
+      time_step = prm.get_double("Time step");
+      scheme    = prm.get("Scheme");
+      theta     = prm.get_double("Theta");
+      prm.leave_subsection();
+      if (!steady)
+        require_positive(time_step, "Time/Time step");
+    }
+
+    double
+    Time::theta_for(const double dt) const
+    {
+      if (scheme == "shifted Crank-Nicolson")
+        return std::min(1.0, 0.5 + dt); // dt in seconds, as in the shifted CN literature
+      if (scheme == "Crank-Nicolson")
+        return 0.5;
+      if (scheme == "backward Euler")
+        return 1.0;
+      return theta;
+    }
+
+    // ------------------------------------------------------------------ Newton
+    void
+    Newton::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Newton");
+      prm.declare_entry("Max iterations", "30", Patterns::Integer(1),
+                        "Newton iterations per solve before it counts as not converged [1].");
+      prm.declare_entry("Absolute tolerance", "1e-10", Patterns::Double(0),
+                        "Converged when the l2 norm of the residual (the rows of the weak form: "
+                        "N/m for momentum in 2D, m^2/s for the kinematic rows) drops below this.");
+      prm.declare_entry("Relative tolerance", "1e-12", Patterns::Double(0),
+                        "... or below this times the initial residual norm [1].");
+      prm.declare_entry("Max line search steps", "8", Patterns::Integer(0),
+                        "Backtracking halvings of the Newton step while the residual does not "
+                        "decrease [1].");
+      prm.declare_entry("Reuse Jacobian", "true", Patterns::Bool(),
+                        "Keep the factorized Jacobian while the residual contracts well "
+                        "(across iterations and time steps); false is full Newton.");
+      prm.declare_entry("Reuse contraction", "0.1", Patterns::Double(0, 1),
+                        "Rebuild the Jacobian when |R_new|/|R_old| exceeds this [1].");
+      prm.declare_entry("Divergence limit", "1e6", Patterns::Double(1),
+                        "Give up when the residual grows beyond this times the initial one [1].");
+      prm.leave_subsection();
+    }
+
+    void
+    Newton::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Newton");
+      max_iterations        = prm.get_integer("Max iterations");
+      absolute_tolerance    = prm.get_double("Absolute tolerance");
+      relative_tolerance    = prm.get_double("Relative tolerance");
+      max_line_search_steps = prm.get_integer("Max line search steps");
+      reuse_jacobian        = prm.get_bool("Reuse Jacobian");
+      reuse_contraction     = prm.get_double("Reuse contraction");
+      divergence_limit      = prm.get_double("Divergence limit");
+      prm.leave_subsection();
+    }
+
+    // ------------------------------------------------------------------ Linear solver
+    void
+    LinearSolver::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Linear solver");
+      prm.declare_entry("Solver", "MUMPS", Patterns::Selection("MUMPS|UMFPACK|KLU"),
+                        "Sparse direct solver: MUMPS (Trilinos Amesos), UMFPACK (deal.II), KLU "
+                        "(Trilinos Amesos, slow).");
+      prm.leave_subsection();
+    }
+
+    void
+    LinearSolver::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Linear solver");
+      solver = prm.get("Solver");
+      prm.leave_subsection();
+    }
+
+    // ------------------------------------------------------------------ Output
+    void
+    Output::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Output");
+      prm.declare_entry("Directory", "output", Patterns::Anything(),
+                        "Folder for used_parameters.prm, statistics.txt, snapshots (created).");
+      prm.declare_entry("Output times", "", Patterns::Anything(),
+                        "Comma-separated times [s] at which to write PVD/VTU snapshots (the step "
+                        "nearest each). Steady runs write their solution if 'Write snapshots'.");
+      prm.declare_entry("Write snapshots", "true", Patterns::Bool(),
+                        "Write VTU snapshots at all (false: only the table).");
+      prm.declare_entry("Probe points", "", Patterns::Anything(),
+                        "Reference points [m] whose displacement [m] goes into the table, "
+                        "'x1, y1; x2, y2', e.g. Turek-Hron point A '0.6, 0.2'.");
+      prm.declare_entry("Force boundaries", "", Patterns::Anything(),
+                        "Boundaries (names/ids) on which the fluid force [N/m in 2D] is "
+                        "integrated, e.g. 'cylinder'.");
+      prm.declare_entry("Force materials", "", Patterns::Anything(),
+                        "Solid materials whose wetted surface is added to the force, e.g. 'bar'.");
+      prm.declare_entry("Threads", "2", Patterns::Integer(1),
+                        "Threads for assembly [1].");
+      prm.declare_entry("Verbose", "true", Patterns::Bool(), "Print Newton iterations.");
+      prm.leave_subsection();
+    }
+
+    void
+    Output::parse_parameters(ParameterHandler &prm, const unsigned int dim)
+    {
+      prm.enter_subsection("Output");
+      directory       = prm.get("Directory");
+      output_times    = parse_doubles(prm.get("Output times"), "Output/Output times");
+      write_snapshots = prm.get_bool("Write snapshots");
+      probe_points.clear();
+      for (const auto &item : split_top_level(prm.get("Probe points"), ';'))
+        {
+          probe_points.push_back(parse_doubles(item, "Output/Probe points"));
+          if (probe_points.back().size() != dim)
+            throw ParameterError("Output/Probe points",
+                                 "point '" + item + "' needs " + std::to_string(dim) +
+                                   " coordinates");
+        }
+      force_boundaries = parse_boundary_list(prm.get("Force boundaries"), "Output/Force boundaries");
+      force_materials  = parse_material_list(prm.get("Force materials"), "Output/Force materials");
+      threads          = prm.get_integer("Threads");
+      verbose          = prm.get_bool("Verbose");
+      prm.leave_subsection();
+      if (directory.empty())
+        throw ParameterError("Output/Directory", "must not be empty");
+    }
+
+    // ------------------------------------------------------------------ All
+    void
+    All::declare_parameters(ParameterHandler &prm)
+    {
+      Mesh::declare_parameters(prm);
+      FiniteElements::declare_parameters(prm);
+      Fluid::declare_parameters(prm);
+      Solid::declare_parameters(prm);
+      MeshMotion::declare_parameters(prm);
+      BoundaryConditions::declare_parameters(prm);
+      Time::declare_parameters(prm);
+      Newton::declare_parameters(prm);
+      LinearSolver::declare_parameters(prm);
+      Output::declare_parameters(prm);
+    }
+
+    void
+    All::parse_parameters(ParameterHandler &prm, const unsigned int dim)
+    {
+      mesh.parse_parameters(prm);
+      fe.parse_parameters(prm);
+      fluid.parse_parameters(prm);
+      solid.parse_parameters(prm);
+      mesh_motion.parse_parameters(prm);
+      bc.parse_parameters(prm, dim);
+      time.parse_parameters(prm);
+      newton.parse_parameters(prm);
+      linear_solver.parse_parameters(prm);
+      output.parse_parameters(prm, dim);
+
+      for (const auto &[body, entry] :
+           {std::make_pair(&fluid.body_force, "Fluid/Body force"),
+            std::make_pair(&solid.body_force, "Solid/Body force")})
+        check_expression(*body, dim, bc.constants, entry);
+      for (const auto m : fluid.material_ids)
+        for (const auto s : solid.material_ids)
+          if (m == s)
+            throw ParameterError("Solid/Material ids", "material " + std::to_string(m) +
+                                                          " is also listed as fluid");
+      if (mesh.spherical_manifold_boundaries.size() > 0 &&
+          mesh.spherical_manifold_center.size() != dim)
+        throw ParameterError("Mesh/Spherical manifold center",
+                             "needs " + std::to_string(dim) + " coordinates");
+    }
+  } // namespace parameters
+
+  namespace
+  {
+    parameters::All
+    parse_stream(std::istream &in, const std::string &name, const bool json, const unsigned int dim,
+                 ParameterHandler &prm)
+    {
+      parameters::All::declare_parameters(prm);
+      try
+        {
+          if (json)
+            prm.parse_input_from_json(in, false);
+          else
+            prm.parse_input(in, name, "", false);
+        }
+      catch (const ExceptionBase &e)
+        {
+          // deal.II's message names the line and the offending entry/pattern.
+          std::ostringstream msg;
+          e.print_info(msg);
+          throw ParameterError(name, Utilities::trim(msg.str()));
+        }
+      parameters::All all;
+      all.parse_parameters(prm, dim);
+      return all;
+    }
+  } // namespace
+
+  parameters::All
+  read_parameters(const std::string &file, const unsigned int dim, ParameterHandler &prm)
+  {
+    std::ifstream in(file);
+    if (!in)
+      throw ParameterError(file, "cannot open the parameter file");
+    const bool json = file.size() > 5 && file.substr(file.size() - 5) == ".json";
+    return parse_stream(in, file, json, dim, prm);
+  }
+
+  parameters::All
+  read_parameters_from_string(const std::string &text, const unsigned int dim,
+                              ParameterHandler &prm)
+  {
+    std::istringstream in(text);
+    return parse_stream(in, "input string", false, dim, prm);
+  }
+} // namespace aortic

@@ -1,0 +1,131 @@
+// The Jacobian that Newton uses (Sacado AD of the cell residual) against central finite
+// differences of the residual, on a small mesh with fluid and solid cells, a do-nothing
+// boundary, random states and both steady and transient (theta = 0.6) forms. Central
+// differences with step h have error O(h^2 |R'''|) + O(eps |R| / h); with h ~ 1e-6 of each
+// unknown's scale both are ~1e-9 relative, so a tolerance of 1e-6 on the largest entry
+// difference (relative to the largest entry of its column) separates round-off from a
+// wrong derivative, which shows up as O(1).
+#include "common.h"
+
+#include <aortic/tags.h>
+
+#include <deal.II/grid/grid_generator.h>
+
+#include <random>
+
+using namespace dealii;
+
+namespace
+{
+  double
+  check(const bool steady)
+  {
+    const std::string text = std::string(R"(
+subsection Fluid
+  set Density = 1.3
+  set Kinematic viscosity = 0.07
+  set Material ids = fluid
+  set Body force = 0.3, -1
+end
+subsection Solid
+  set Density = 2
+  set Young's modulus = 40
+  set Poisson's ratio = 0.35
+  set Material ids = bar
+  set Body force = 0, -2
+end
+subsection Mesh motion
+  set Alpha_u = 0.05
+end
+subsection Boundary conditions
+  set Velocity = inlet: y*(1-y), 0
+  set Displacement = inlet: 0, 0
+  set Do-nothing outflow = outlet
+end
+subsection Output
+  set Verbose = false
+end
+subsection Time
+  set Steady = )") + (steady ? "true" : "false") + R"(
+  set Time step = 0.1
+end
+)";
+    aortic::FSIProblem<2> problem(parameters_from(text));
+    GridGenerator::subdivided_hyper_rectangle(problem.triangulation, {3, 2}, Point<2>(0, 0),
+                                              Point<2>(1.5, 1), true);
+    for (const auto &cell : problem.triangulation.active_cell_iterators())
+      {
+        cell->set_material_id(cell->center()[1] < 0.5 ? aortic::tags::material::bar :
+                                                        aortic::tags::material::fluid);
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary())
+            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
+                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
+                                                             aortic::tags::boundary::channel_wall);
+      }
+    problem.setup();
+    problem.set_time(0.5, 0.4, steady ? 1. : 0.6);
+
+    // Random states: velocity and pressure O(1), displacement O(0.02) so that J stays near 1.
+    std::mt19937                           gen(42);
+    std::uniform_real_distribution<double> uni(-1, 1);
+    const unsigned int                     n = problem.n_dofs();
+    std::vector<double>                    scale(n);
+    {
+      std::vector<types::global_dof_index> dofs(problem.fe.n_dofs_per_cell());
+      for (const auto &cell : problem.dof_handler.active_cell_iterators())
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            {
+              const unsigned int c = problem.fe.system_to_component_index(i).first;
+              scale[dofs[i]]       = (c >= 2 && c < 4) ? 0.02 : 1.;
+            }
+        }
+    }
+    Vector<double> state(n);
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        state[i]                 = scale[i] * uni(gen);
+        problem.old_solution[i] = scale[i] * uni(gen);
+      }
+
+    SparsityPattern      sp;
+    SparseMatrix<double> A;
+    problem.assemble_raw_jacobian(state, A, sp);
+
+    double         worst = 0;
+    Vector<double> rp, rm, s = state;
+    for (unsigned int j = 0; j < n; ++j)
+      {
+        const double h = 1e-6 * scale[j];
+        s[j]           = state[j] + h;
+        problem.assemble_raw_residual(s, rp);
+        s[j] = state[j] - h;
+        problem.assemble_raw_residual(s, rm);
+        s[j] = state[j];
+        double col_max = 0, col_diff = 0;
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            const double fd = (rp[i] - rm[i]) / (2 * h);
+            const double ad = sp.exists(i, j) ? A.el(i, j) : 0.;
+            col_max         = std::max(col_max, std::abs(ad));
+            col_diff        = std::max(col_diff, std::abs(ad - fd));
+          }
+        if (col_max > 0)
+          worst = std::max(worst, col_diff / col_max);
+      }
+    std::cout << (steady ? "steady" : "transient") << ": " << n
+              << " DoFs, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
+    return worst;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  CHECK(check(true) < 1e-6, "steady Jacobian matches finite differences");
+  CHECK(check(false) < 1e-6, "transient Jacobian matches finite differences");
+  return 0;
+}
