@@ -24,17 +24,19 @@ DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    libxft2 libxinerama1
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: help setup run test solver clean
+.PHONY: help setup run test test-slurm solver clean
 
 help:
 	@echo "make run    set up, then run the main job on the default scene (results/)"
 	@echo "make test   set up, then run all tests"
 	@echo "make setup  only set up (Debian packages, .venv, solver build)"
+	@echo "make test-slurm  the SLURM profile against a one-node cluster on localhost (root)"
 
 setup: $(STAMPS)/debian $(VENV)/.installed solver
 
-$(STAMPS)/debian: Makefile
-	@missing=$$(for p in $(DEBIAN_PACKAGES); do \
+# Install the Debian packages of $(1) that are missing, and nothing else.
+define install_missing
+	@missing=$$(for p in $(1); do \
 	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; \
 	  done); \
 	if [ -n "$$missing" ]; then \
@@ -42,6 +44,10 @@ $(STAMPS)/debian: Makefile
 	  $(SUDO) apt-get update -qq && \
 	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
+endef
+
+$(STAMPS)/debian: Makefile
+	$(call install_missing,$(DEBIAN_PACKAGES))
 	@mkdir -p $(STAMPS) && touch $@
 
 $(VENV)/.installed: pyproject.toml $(STAMPS)/debian
@@ -70,6 +76,15 @@ run: setup
 test: setup
 	$(WITH_VENV) pytest
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# The workflow's SLURM profile, tested for real: a one-node cluster on localhost (Debian's
+# slurm-wlm and munge, started by the test and stopped after) runs jobs submitted through
+# profiles/slurm, and their results must equal a local run's. It installs and starts
+# system daemons, so it runs as root on a test machine, and is not part of `make test`.
+SLURM_PACKAGES := slurm-wlm munge
+test-slurm: setup
+	$(call install_missing,$(SLURM_PACKAGES))
+	$(WITH_VENV) pytest -m slurm tests/test_slurm.py
 
 clean:
 	rm -rf build results .pytest_cache
