@@ -17,11 +17,12 @@ STAMPS    := build/stamps
 JOBS      ?= $(shell nproc)
 
 # What a fresh Debian 12 machine lacks: the solver's toolchain (deal.II with its Trilinos,
-# PETSc, MUMPS, UMFPACK; OpenBLAS as the system BLAS), Python's venv, and the X/GL
-# libraries the gmsh and VTK wheels load even when they draw nothing on screen.
+# PETSc, MUMPS, UMFPACK; OpenBLAS as the system BLAS), Python's venv, the X/GL libraries
+# the gmsh and VTK wheels load even when they draw nothing on screen, and UDUNITS for the
+# CF compliance checker.
 DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    python3 python3-venv libglu1-mesa libgl1 libxrender1 libxcursor1 \
-                   libxft2 libxinerama1
+                   libxft2 libxinerama1 libudunits2-0
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: help setup run test test-slurm solver clean

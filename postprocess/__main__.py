@@ -1,0 +1,85 @@
+"""Command line of the post-processing; see ``python -m postprocess -h``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
+from .solver_output import SolverOutputError
+from .sweep import SweepCase, SweptParameter, write_sweep
+from .timeseries import write_case
+
+
+def _read_manifest(path: Path):
+    """A sweep manifest: the swept parameters (name, units, long_name) and the cases
+    (folder, values), as YAML."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as e:
+        raise SolverOutputError(f"{path}: cannot read the sweep manifest ({e})") from None
+    try:
+        parameters = [SweptParameter(p["name"], p["units"], p["long_name"])
+                      for p in data["parameters"]]
+        cases = [SweepCase(Path(c["folder"]), {k: float(v) for k, v in c["values"].items()})
+                 for c in data["cases"]]
+    except (KeyError, TypeError, ValueError) as e:
+        raise SolverOutputError(f"{path}: malformed sweep manifest ({e!r}); it needs "
+                                f"parameters: [{{name, units, long_name}}] and "
+                                f"cases: [{{folder, values}}]") from None
+    return parameters, cases, data.get("title", "Aortic dissection FSI sweep")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m postprocess", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    case = sub.add_parser("case", help="one case's time series (netCDF)")
+    case.add_argument("folder", type=Path, help="the solver's output folder")
+    case.add_argument("-o", "--output", type=Path, required=True)
+    case.add_argument("--title")
+    sweep = sub.add_parser("sweep", help="a sweep's dataset (netCDF) from a manifest")
+    sweep.add_argument("manifest", type=Path)
+    sweep.add_argument("-o", "--output", type=Path, required=True)
+    fig = sub.add_parser("figures", help="figures")
+    figsub = fig.add_subparsers(dest="kind", required=True)
+    paper = figsub.add_parser("paper", help="the paper's Fig. 1 and Fig. 2 from snapshots")
+    paper.add_argument("folder", type=Path)
+    paper.add_argument("--out", type=Path, required=True, help="folder for the PNG files")
+    paper.add_argument("--fig1-time", type=float, default=0.7, help="s")
+    paper.add_argument("--fig2-time", type=float, default=0.9, help="s")
+    ts = figsub.add_parser("timeseries", help="time series of one case")
+    ts.add_argument("dataset", type=Path)
+    ts.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
+    sw = figsub.add_parser("sweep", help="a quantity over the swept parameters")
+    sw.add_argument("dataset", type=Path)
+    sw.add_argument("--quantity", required=True)
+    sw.add_argument("--reduce", choices=["last", "max", "min"], default="last")
+    sw.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
+    args = parser.parse_args(argv)
+
+    try:
+        if args.command == "case":
+            print(write_case(args.folder, args.output, args.title))
+        elif args.command == "sweep":
+            parameters, cases, title = _read_manifest(args.manifest)
+            print(write_sweep(parameters, cases, args.output, title))
+        elif args.kind == "paper":
+            for path in paper_figures(args.folder, args.out, args.fig1_time, args.fig2_time):
+                print(path)
+        elif args.kind == "timeseries":
+            for path in timeseries_figure(args.dataset, args.output):
+                print(path)
+        else:
+            for path in sweep_figure(args.dataset, args.quantity, args.output, args.reduce):
+                print(path)
+    except (SolverOutputError, FigureError, KeyError) as e:
+        print(f"postprocess: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

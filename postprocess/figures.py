@@ -1,0 +1,186 @@
+"""Figures: fields on the domain (pyvista, off-screen), time series and sweeps
+(matplotlib). Sizes, fonts and colour limits are fixed or given, so the same data make
+the same picture."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pyvista as pv  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from . import fields  # noqa: E402
+
+pv.OFF_SCREEN = True
+WINDOW = (1600, 700)  # pixels of one field panel
+PLOT_STYLE = {"figure.figsize": (10, 7), "figure.dpi": 120, "font.size": 10,
+              "font.family": "DejaVu Sans", "savefig.dpi": 120}
+
+FIELD_LABELS = {
+    "pressure": ("pressure [Pa]", "coolwarm"),
+    "velocity_magnitude": ("velocity magnitude [m/s]", "viridis"),
+    "J": ("det F [1]", "magma"),
+}
+
+
+class FigureError(ValueError):
+    """A figure cannot be made from what is there (for example no snapshot at a time)."""
+
+
+def snapshot_at(folder: str | Path, time: float, tolerance: float = 1e-9):
+    """The snapshot written at ``time`` (s), or a FigureError listing those there are."""
+    from .solver_output import read_snapshots
+
+    snapshots = read_snapshots(folder)
+    for t, path in snapshots:
+        if abs(t - time) <= tolerance * max(1.0, abs(time)):
+            return path
+    have = ", ".join(f"{t:g}" for t, _ in snapshots) or "none"
+    raise FigureError(f"{folder}: no snapshot at t = {time:g} s (snapshots at: {have} s)")
+
+
+def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
+                  deformed: bool = False, clims: dict | None = None, title: str = "") -> Path:
+    """One panel per field, fluid coloured by the field, solid in grey, on the reference
+    or the deformed (x + u) configuration."""
+    mesh = pv.read(snapshot)
+    if deformed:
+        mesh.points = mesh.points + fields._padded(np.asarray(mesh.point_data["displacement"]))
+    mesh.point_data["velocity_magnitude"] = np.linalg.norm(np.asarray(mesh.point_data["velocity"]), axis=1)
+    states = fields._cell_states(mesh)
+    fluid_ids = np.flatnonzero(states != fields.SOLID)
+    solid_ids = np.flatnonzero(states == fields.SOLID)
+    plotter = pv.Plotter(off_screen=True, shape=(len(names), 1),
+                         window_size=(WINDOW[0], WINDOW[1] * len(names)), border=False)
+    for row, name in enumerate(names):
+        label, cmap = FIELD_LABELS[name]
+        plotter.subplot(row, 0)
+        plotter.set_background("white")
+        fluid = mesh.extract_cells(fluid_ids)
+        values = np.asarray(fluid.point_data[name])
+        clim = (clims or {}).get(name) or (float(values.min()), float(values.max()))
+        if clim[0] == clim[1]:
+            clim = (clim[0] - 1e-12, clim[1] + 1e-12)
+        plotter.add_mesh(fluid, scalars=name, cmap=cmap, clim=clim,
+                         scalar_bar_args={"title": label, "color": "black", "fmt": "%.3g",
+                                          "title_font_size": 22, "label_font_size": 18,
+                                          "n_labels": 5, "position_x": 0.2, "width": 0.6})
+        if len(solid_ids):
+            plotter.add_mesh(mesh.extract_cells(solid_ids), color="lightgrey")
+        if title and row == 0:
+            plotter.add_text(title, position="upper_edge", font_size=14, color="black")
+        plotter.view_xy()
+        plotter.camera.zoom(1.0)
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    plotter.screenshot(str(output))
+    plotter.close()
+    return output
+
+
+def paper_figures(folder: str | Path, out_dir: str | Path,
+                  fig1_time: float = 0.7, fig2_time: float = 0.9) -> list[Path]:
+    """The paper's Fig. 1 (pressure at 0.7 s) and Fig. 2 (pressure and velocity magnitude
+    on the deformed domain at 0.9 s)."""
+    out_dir = Path(out_dir)
+    fig1 = snapshot_at(folder, fig1_time)
+    fig2 = snapshot_at(folder, fig2_time)
+    return [
+        field_picture(fig1, out_dir / "fig1_pressure.png", ("pressure",), deformed=False,
+                      title=f"pressure, t = {fig1_time:g} s"),
+        field_picture(fig2, out_dir / "fig2_pressure_velocity_deformed.png",
+                      ("pressure", "velocity_magnitude"), deformed=True,
+                      title=f"deformed configuration, t = {fig2_time:g} s"),
+    ]
+
+
+def _label(da: xr.DataArray) -> str:
+    return f"{da.attrs.get('long_name', da.name)} [{da.attrs.get('units', '?')}]"
+
+
+def timeseries_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> list[Path]:
+    """Pressure (extremes and at probes), maximum velocity, min det F and converted cells
+    over time; PNG and PDF."""
+    ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
+    with plt.rc_context(PLOT_STYLE):
+        fig, axes = plt.subplots(2, 2, sharex=True, constrained_layout=True)
+        ax = axes[0, 0]
+        for name in ("p_max", "p_min"):
+            if name in ds:
+                ax.plot(ds.time, ds[name], label=ds[name].attrs["long_name"])
+        if "snapshot_probe_pressure" in ds:
+            for k in ds.probe.values:
+                ax.plot(ds.snapshot_time, ds.snapshot_probe_pressure.sel(probe=k), "o",
+                        label=f"probe {k}")
+        ax.set_ylabel("pressure [Pa]")
+        ax.legend(fontsize=8)
+        ax = axes[0, 1]
+        if "v_max" in ds:
+            ax.plot(ds.time, ds.v_max)
+            ax.set_ylabel(_label(ds.v_max))
+        ax = axes[1, 0]
+        for name in ("min_J_fluid", "min_J_solid", "min_J_converted"):
+            if name in ds:
+                ax.plot(ds.time, ds[name], label=name.replace("min_J_", ""))
+        ax.set_ylabel("min det F [1]")
+        ax.legend(fontsize=8)
+        ax = axes[1, 1]
+        if "converted_cells" in ds:
+            ax.step(ds.time, ds.converted_cells, where="post")
+        elif "converted_cells_from_snapshot" in ds:
+            ax.plot(ds.snapshot_time, ds.converted_cells_from_snapshot, "o-")
+        ax.set_ylabel("converted cells [1]")
+        for ax in axes[1]:
+            ax.set_xlabel("time [s]")
+        return _save(fig, output)
+
+
+def sweep_figure(dataset: str | Path | xr.Dataset, quantity: str, output: str | Path,
+                 reduce: str = "last") -> list[Path]:
+    """``quantity`` over the two swept parameters as a heat map (reduced over time by
+    'last' value, 'max' or 'min'); failed cases are hatched."""
+    ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
+    da = ds[quantity]
+    time_dim = "time" if "time" in da.dims else "snapshot_time"
+    if reduce == "last":
+        reduced = da.ffill(time_dim).isel({time_dim: -1})
+    else:
+        reduced = getattr(da, reduce)(time_dim)
+    swept = [d for d in reduced.dims]
+    if len(swept) != 2:
+        raise FigureError(f"sweep figure needs two swept parameters, {quantity} has {swept}")
+    y, x = swept
+    with plt.rc_context(PLOT_STYLE):
+        fig, ax = plt.subplots(constrained_layout=True)
+        mesh = ax.pcolormesh(np.arange(ds.sizes[x] + 1), np.arange(ds.sizes[y] + 1),
+                             reduced.transpose(y, x).values, shading="flat", cmap="viridis")
+        ax.set_xticks(np.arange(ds.sizes[x]) + 0.5, [f"{v:g}" for v in ds[x].values])
+        ax.set_yticks(np.arange(ds.sizes[y]) + 0.5, [f"{v:g}" for v in ds[y].values])
+        ax.set_xlabel(_label(ds[x]))
+        ax.set_ylabel(_label(ds[y]))
+        if "status" in ds:
+            status = ds.status.transpose(y, x).values
+            for j in range(status.shape[0]):
+                for i in range(status.shape[1]):
+                    if status[j, i] != "finished":
+                        ax.add_patch(plt.Rectangle((i, j), 1, 1, fill=False, hatch="xx",
+                                                   edgecolor="red"))
+                        ax.text(i + 0.5, j + 0.5, str(status[j, i]), ha="center", va="center",
+                                color="red")
+        fig.colorbar(mesh, ax=ax, label=f"{reduce} of {_label(da)}")
+        return _save(fig, output)
+
+
+def _save(fig, output: str | Path) -> list[Path]:
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    paths = [output.with_suffix(".png"), output.with_suffix(".pdf")]
+    for path in paths:
+        fig.savefig(path, metadata={"CreationDate": None} if path.suffix == ".pdf" else None)
+    plt.close(fig)
+    return paths

@@ -1,0 +1,208 @@
+"""One case's netCDF time series (CF conventions): what the solver's table has, taken
+from it, and what needs the fields, computed from the snapshots."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import fields
+from .solver_output import (PARAMETERS, PVD, TABLE, SolverOutputError, case_files,
+                            read_parameters, read_snapshots, read_table)
+
+CONVENTIONS = "CF-1.10"
+REFERENCE = ("Schussnig, Pacheco, Fries (2019), A concept for aortic dissection with "
+             "fluid-structure-crack interaction, PAMM, doi:10.1002/pamm.201900100")
+
+# What the solver's table columns mean; a column not listed keeps its name as long_name.
+LONG_NAMES = {
+    "newton_iterations": "Newton iterations of the time step",
+    "jacobian_builds": "Jacobian assemblies and factorisations of the time step",
+    "residual_l2": "l2 norm of the final nonlinear residual",
+    "min_J_fluid": "minimum of det F over the fluid cells",
+    "min_J_solid": "minimum of det F over the solid cells",
+    "min_J_converted": "minimum of det F over the converted cells",
+    "p_min": "minimum pressure",
+    "p_max": "maximum pressure",
+    "v_max": "maximum velocity magnitude",
+    "drag": "drag force on the force boundaries (x component)",
+    "lift": "lift force on the force boundaries (y component)",
+    "wall_time": "wall-clock time of the time step",
+    "converted_cells": "number of cells converted from solid to fluid so far",
+    "time_step_cuts": "time-step cuts needed for the step",
+    "time_step": "time step size",
+}
+
+SNAPSHOT_VARIABLES = {
+    # name: (long_name, unit for dim 2, unit for dim 3)
+    "pressure_max": ("maximum pressure over the fluid", "Pa", "Pa"),
+    "pressure_min": ("minimum pressure over the fluid", "Pa", "Pa"),
+    "pressure_mean": ("area (volume) average of the pressure over the fluid", "Pa", "Pa"),
+    "velocity_magnitude_max": ("maximum velocity magnitude over the fluid", "m s-1", "m s-1"),
+    "inlet_flow_rate": ("volume flux through the inlet", "m2 s-1", "m3 s-1"),
+    "outlet_flow_rate": ("volume flux through the outlet", "m2 s-1", "m3 s-1"),
+    "converted_cells_from_snapshot": ("number of converted cells in the snapshot", "1", "1"),
+    "false_lumen_size_reference": ("false-lumen area (3D: volume), reference configuration",
+                                   "m2", "m3"),
+    "false_lumen_size_current": ("false-lumen area (3D: volume), current configuration",
+                                 "m2", "m3"),
+}
+for _part in ("fluid", "solid", "converted"):
+    SNAPSHOT_VARIABLES[f"det_F_min_{_part}"] = (f"minimum of det F over the {_part} cells", "1", "1")
+    for _q in fields.PERCENTILES:
+        SNAPSHOT_VARIABLES[f"det_F_p{_q:g}_{_part}"] = (
+            f"{_q:g}th percentile of det F over the {_part} cells' nodes", "1", "1")
+
+_PROBE_COLUMN = re.compile(r"^probe(?P<k>\d+)_(?P<quantity>.+)$")
+
+
+def _attr_name(path: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "_", path).strip("_").lower()
+
+
+def _number(value: str) -> float | None:
+    try:
+        return float(value)
+    except ValueError:
+        return None
+
+
+def _probe_points(params) -> np.ndarray:
+    entry = params.get("Output/Probe points")
+    if entry is None or not entry.value.strip():
+        return np.zeros((0, 2))
+    return np.array([[float(c) for c in p.split(",")] for p in entry.value.split(";") if p.strip()])
+
+
+def _git_commit() -> str:
+    try:
+        run = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                             text=True, cwd=Path(__file__).parent, timeout=10)
+        return run.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def case_dataset(folder: str | Path, title: str | None = None) -> xr.Dataset:
+    """The time series of the finished case in ``folder``."""
+    folder = case_files(folder)
+    columns, data = read_table(folder / TABLE)
+    params = read_parameters(folder / PARAMETERS)
+    snapshots = read_snapshots(folder)
+    probes = _probe_points(params)
+    dim = probes.shape[1] if len(probes) else _dimension(snapshots)
+
+    # Simulated time since the start of the run: a duration, not a date, so no CF
+    # standard_name "time" (which needs "<unit> since <epoch>").
+    time = xr.Variable("time", data[:, 0], {"units": "s",
+                                             "long_name": "simulated time since the start"})
+    ds = xr.Dataset(coords={"time": time})
+    probe_columns: dict[str, dict[int, tuple[np.ndarray, str]]] = {}
+    for column, values in zip(columns[1:], data.T[1:]):
+        match = _PROBE_COLUMN.match(column.name)
+        if match:
+            probe_columns.setdefault(match["quantity"], {})[int(match["k"])] = (values, column.cf_unit)
+            continue
+        ds[column.name] = ("time", values, {
+            "units": column.cf_unit,
+            "long_name": LONG_NAMES.get(column.name, column.name.replace("_", " "))})
+    if len(probes):
+        ds = ds.assign_coords(probe=("probe", np.arange(len(probes)),
+                                     {"long_name": "probe index", "units": "1"}))
+        for d, axis in enumerate("xyz"[:probes.shape[1]]):
+            ds = ds.assign_coords({f"probe_{axis}": ("probe", probes[:, d], {
+                "units": "m", "long_name": f"{axis} of the probe in the reference configuration"})})
+    for quantity, per_probe in probe_columns.items():
+        if sorted(per_probe) != list(range(len(probes))):
+            raise SolverOutputError(f"{folder / TABLE}: probe columns for {quantity} do not match "
+                                    f"the {len(probes)} probe points of {PARAMETERS}")
+        values = np.stack([per_probe[k][0] for k in range(len(probes))], axis=0)
+        ds[f"probe_{quantity}"] = (("probe", "time"), values, {
+            "units": per_probe[0][1], "long_name": f"{quantity.replace('_', ' ')} at the probe"})
+
+    if snapshots:
+        ds = _add_snapshot_quantities(ds, snapshots, dim, probes)
+
+    ds.attrs = _global_attributes(folder, params, title)
+    return ds
+
+
+def _dimension(snapshots) -> int:
+    if not snapshots:
+        return 2
+    import pyvista as pv
+
+    bounds = pv.read(snapshots[0][1]).bounds
+    return 3 if bounds[5] - bounds[4] > 0 else 2
+
+
+def _add_snapshot_quantities(ds, snapshots, dim, probes) -> xr.Dataset:
+    times = np.array([t for t, _ in snapshots])
+    ds = ds.assign_coords(snapshot_time=("snapshot_time", times, {
+        "units": "s", "long_name": "simulated time of the snapshot since the start"}))
+    rows = [fields.snapshot_quantities(path, dim, probes) for _, path in snapshots]
+    for name, (long_name, unit2, unit3) in SNAPSHOT_VARIABLES.items():
+        values = np.array([row.get(name, np.nan) for row in rows], dtype=float)
+        ds[name] = ("snapshot_time", values, {"units": unit2 if dim == 2 else unit3,
+                                              "long_name": long_name})
+    if len(probes):
+        ds["snapshot_probe_pressure"] = (
+            ("probe", "snapshot_time"),
+            np.array([r["probe_pressure"] for r in rows], dtype=float).T,
+            {"units": "Pa", "long_name": "pressure at the probe"})
+        ds["snapshot_probe_velocity_magnitude"] = (
+            ("probe", "snapshot_time"),
+            np.array([r["probe_velocity_magnitude"] for r in rows], dtype=float).T,
+            {"units": "m s-1", "long_name": "velocity magnitude at the probe"})
+    return ds
+
+
+def _global_attributes(folder: Path, params, title: str | None) -> dict:
+    now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+    attrs = {
+        "Conventions": CONVENTIONS,
+        "title": title or f"Aortic dissection FSI case {folder.name}",
+        "institution": "aortic-fsci project",
+        "source": f"aortic_solver (deal.II monolithic ALE FSI), project commit {_git_commit()}",
+        "history": f"{now}: python -m postprocess case {folder}",
+        "references": REFERENCE,
+        "comment": "Physical parameters of the run as attributes <subsection>_<entry>, "
+                   "each with its unit in <subsection>_<entry>_units.",
+    }
+    for key, p in sorted(params.items()):
+        value = _number(p.value)
+        name = _attr_name(key)
+        if value is not None and p.unit is not None:
+            attrs[name] = value
+            attrs[f"{name}_units"] = p.unit
+        elif p.value:
+            attrs[name] = p.value
+    return attrs
+
+
+def write_dataset(ds: xr.Dataset, output: str | Path) -> Path:
+    """Compressed netCDF-4, written to a temporary name and renamed when complete."""
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = output.with_name(f".{output.name}.partial-{os.getpid()}")
+    encoding = {name: {"zlib": True, "complevel": 4} for name, da in ds.variables.items()
+                if np.issubdtype(da.dtype, np.number)}
+    for name in ds.coords:  # CF: coordinate variables carry no _FillValue
+        encoding.setdefault(name, {})["_FillValue"] = None
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        os.replace(tmp, output)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return output
+
+
+def write_case(folder: str | Path, output: str | Path, title: str | None = None) -> Path:
+    """Build and write one case's time series; nothing is written if the folder is bad."""
+    return write_dataset(case_dataset(folder, title), output)
