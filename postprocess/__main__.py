@@ -50,6 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     paper.add_argument("--out", type=Path, required=True, help="folder for the PNG files")
     paper.add_argument("--fig1-time", type=float, default=0.7, help="s")
     paper.add_argument("--fig2-time", type=float, default=0.9, help="s")
+    paper.add_argument("--pressure-range", type=float, nargs=2, metavar=("MIN", "MAX"),
+                       help="colour limits of the pressure [Pa] (default: the data's range)")
+    paper.add_argument("--velocity-range", type=float, nargs=2, metavar=("MIN", "MAX"),
+                       help="colour limits of the velocity magnitude [m/s]")
     ts = figsub.add_parser("timeseries", help="time series of one case")
     ts.add_argument("dataset", type=Path)
     ts.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
@@ -67,7 +71,10 @@ def main(argv: list[str] | None = None) -> int:
             parameters, cases, title = _read_manifest(args.manifest)
             print(write_sweep(parameters, cases, args.output, title))
         elif args.kind == "paper":
-            for path in paper_figures(args.folder, args.out, args.fig1_time, args.fig2_time):
+            clims = {name: tuple(r) for name, r in (("pressure", args.pressure_range),
+                                                    ("velocity_magnitude", args.velocity_range))
+                     if r is not None}
+            for path in paper_figures(args.folder, args.out, args.fig1_time, args.fig2_time, clims):
                 print(path)
         elif args.kind == "timeseries":
             for path in timeseries_figure(args.dataset, args.output):

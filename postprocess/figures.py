@@ -45,9 +45,10 @@ def snapshot_at(folder: str | Path, time: float, tolerance: float = 1e-9):
 
 
 def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
-                  deformed: bool = False, clims: dict | None = None, title: str = "") -> Path:
+                  deformed: bool = False, clims: dict | None = None, title: str = "") -> list[Path]:
     """One panel per field, fluid coloured by the field, solid in grey, on the reference
-    or the deformed (x + u) configuration."""
+    or the deformed (x + u) configuration; PNG, and PDF with vector graphics. Colour
+    limits are the data's range unless given in ``clims`` (field name -> (min, max))."""
     mesh = pv.read(snapshot)
     if deformed:
         mesh.points = mesh.points + fields._padded(np.asarray(mesh.point_data["displacement"]))
@@ -76,26 +77,27 @@ def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
             plotter.add_text(title, position="upper_edge", font_size=14, color="black")
         plotter.view_xy()
         plotter.camera.zoom(1.0)
-    output = Path(output)
+    output = Path(output).with_suffix(".png")
     output.parent.mkdir(parents=True, exist_ok=True)
     plotter.screenshot(str(output))
+    plotter.save_graphic(str(output.with_suffix(".pdf")))
     plotter.close()
-    return output
+    return [output, output.with_suffix(".pdf")]
 
 
-def paper_figures(folder: str | Path, out_dir: str | Path,
-                  fig1_time: float = 0.7, fig2_time: float = 0.9) -> list[Path]:
+def paper_figures(folder: str | Path, out_dir: str | Path, fig1_time: float = 0.7,
+                  fig2_time: float = 0.9, clims: dict | None = None) -> list[Path]:
     """The paper's Fig. 1 (pressure at 0.7 s) and Fig. 2 (pressure and velocity magnitude
-    on the deformed domain at 0.9 s)."""
+    on the deformed domain at 0.9 s), PNG and PDF."""
     out_dir = Path(out_dir)
     fig1 = snapshot_at(folder, fig1_time)
     fig2 = snapshot_at(folder, fig2_time)
     return [
-        field_picture(fig1, out_dir / "fig1_pressure.png", ("pressure",), deformed=False,
-                      title=f"pressure, t = {fig1_time:g} s"),
-        field_picture(fig2, out_dir / "fig2_pressure_velocity_deformed.png",
-                      ("pressure", "velocity_magnitude"), deformed=True,
-                      title=f"deformed configuration, t = {fig2_time:g} s"),
+        *field_picture(fig1, out_dir / "fig1_pressure.png", ("pressure",), deformed=False,
+                       clims=clims, title=f"pressure, t = {fig1_time:g} s"),
+        *field_picture(fig2, out_dir / "fig2_pressure_velocity_deformed.png",
+                       ("pressure", "velocity_magnitude"), deformed=True, clims=clims,
+                       title=f"deformed configuration, t = {fig2_time:g} s"),
     ]
 
 

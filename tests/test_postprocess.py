@@ -201,9 +201,21 @@ def _check_image(path: Path, size: tuple[int, int]) -> None:
 
 
 def test_paper_figures(finished, tmp_path):
-    fig1, fig2 = paper_figures(finished, tmp_path, fig1_time=0.002, fig2_time=0.005)
+    fig1, fig1_pdf, fig2, fig2_pdf = paper_figures(finished, tmp_path, fig1_time=0.002,
+                                                   fig2_time=0.005)
     _check_image(fig1, (1600, 700))
     _check_image(fig2, (1600, 1400))
+    for pdf in (fig1_pdf, fig2_pdf):
+        assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 10_000
+
+
+def test_paper_figures_with_fixed_colour_limits_are_reproducible(finished, tmp_path):
+    """Same data and limits, same picture, pixel for pixel."""
+    clims = {"pressure": (-50.0, 300.0), "velocity_magnitude": (0.0, 0.2)}
+    a = paper_figures(finished, tmp_path / "a", 0.002, 0.005, clims)
+    b = paper_figures(finished, tmp_path / "b", 0.002, 0.005, clims)
+    for pa, pb in zip(a[::2], b[::2]):
+        assert np.array_equal(np.asarray(Image.open(pa)), np.asarray(Image.open(pb)))
 
 
 def test_time_series_and_sweep_figures(timeseries, sweep, tmp_path):
@@ -255,6 +267,7 @@ def test_unfinished_run(finished, tmp_path):
 
 
 def test_missing_snapshot_for_figure_time(finished, tmp_path):
+    """The figure times are checked before anything is drawn: no file at all."""
     run = _cli("figures", "paper", finished, "--out", tmp_path / "figs", "--fig1-time", "0.7")
     assert run.returncode == 2
     assert "no snapshot at t = 0.7 s (snapshots at: 0.002, 0.005 s)" in run.stderr
