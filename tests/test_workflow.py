@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -9,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import xarray as xr
 import yaml
 
 from conftest import BUILD_DIR, ROOT
@@ -33,6 +35,9 @@ def workdir(tmp_path) -> Path:
     case["mesh"]["cells"] = {"along": 10, "lower_wall": 6, "lumen": 16, "flap": 1,
                              "rupturable_layer": 1, "outer_wall": 6}
     case["mesh"]["max_growth"] = 2.0
+    case["inflow"]["ramp_time"] = 0.01  # s
+    case["time"]["end"] = 0.003  # s: three steps
+    case["output"]["times"] = [0.003]
     (tmp_path / "config" / "cases" / "tiny.yaml").write_text(yaml.safe_dump(case))
     (tmp_path / "config" / "config.yaml").write_text("default_case: tiny\n")
     (tmp_path / "build").mkdir()
@@ -57,6 +62,42 @@ def test_runs_a_tiny_case_and_then_has_nothing_to_do(workdir, mesh_info_exe):
     again = snakemake(workdir)
     assert again.returncode == 0
     assert "Nothing to be done" in again.output
+
+
+def test_solves_and_postprocesses_a_tiny_case(workdir):
+    """mesh -> parameter file -> solver -> timeseries.nc -> figure, and the case folder
+    says how it was made."""
+    target = "results/tiny/figures/timeseries.png"
+    run = snakemake(workdir, "--cores", "2", target)
+    assert run.returncode == 0, run.output
+    case = workdir / "results" / "tiny"
+    ds = xr.open_dataset(case / "timeseries.nc")
+    assert list(ds.time.values) == pytest.approx([0.001, 0.002, 0.003])
+    assert list(ds.snapshot_time.values) == pytest.approx([0.003])
+    assert ds.attrs["solid_young_s_modulus"] == 4e5
+    assert (case / "figures" / "timeseries.pdf").is_file()
+    assert (case / "solver" / "used_parameters.prm").is_file()
+    assert "Young's modulus = 400000" in (case / "case.prm").read_text()
+    provenance = json.loads((case / "provenance.json").read_text())
+    assert provenance["case"]["time"]["end"] == 0.003
+    assert len(provenance["project_commit"]) == 40
+    assert (case / "logs" / "solve.log").read_text()
+    # and a second run has nothing to do
+    again = snakemake(workdir, "-n", target)
+    assert "Nothing to be done" in again.output
+
+
+def test_failing_case_is_reported_with_its_log_and_leaves_nothing_complete(workdir):
+    path = workdir / "config" / "cases" / "tiny.yaml"
+    case = yaml.safe_load(path.read_text())
+    case["inflow"]["profile"] = "1e4 * (t > 0.0015 ? 1 : 0)"  # blows up in step 2
+    path.write_text(yaml.safe_dump(case))
+    run = snakemake(workdir, "results/tiny/timeseries.nc")
+    assert run.returncode != 0
+    assert "Error in rule solve" in run.output and "wildcards: case=tiny" in run.output
+    assert "Newton failed" in run.output  # the solver's log, shown by the profile
+    assert not (workdir / "results" / "tiny" / "solver" / "statistics.txt").exists()
+    assert not (workdir / "results" / "tiny" / "timeseries.nc").exists()
 
 
 def test_unknown_config_key_is_refused_before_any_job(workdir):

@@ -30,3 +30,25 @@ mesh:
     outer_wall: 10
   max_growth: 1.3
   refinement: 0
+physics:
+  fluid:
+    density: 1000.0              # kg/m^3 (1 g/cm^3)
+    kinematic_viscosity: 3.5e-6  # m^2/s
+  solid:
+    density: 1200.0              # kg/m^3 (1.2 g/cm^3), St. Venant-Kirchhoff
+    youngs_modulus: 4.0e+5       # Pa (YAML wants the exponent sign)
+    poisson_ratio: 0.48          # 1
+  mesh_motion:
+    alpha_u: 1.0e-8              # 1, harmonic extension with J^-1 stiffening
+inflow:
+  profile: "-11072.66*y^2 + 348.79*y - 0.95"  # v1 [m/s] as a function of y [m]
+  ramp_time: 0.0                 # s; 0: started impulsively, as in the paper
+time:
+  end: 0.9                       # s
+  step: 1.0e-3                   # s
+  scheme: shifted Crank-Nicolson
+output:
+  times: [0.7, 0.9]              # s: snapshots, the paper's Fig. 1 and Fig. 2
+  probes:                        # m, reference coordinates
+    - [0.025, 0.02855]           # in the flap, where the failure front starts
+    - [0.01, 0.01575]            # on the lumen's centre line, upstream

@@ -1,9 +1,12 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  A case file of config/cases/. The mesh section's entries are checked by meshing/'s own
-  strict parser (python -m meshing GEOMETRY --show-parameters lists them with units).
+  A case file of config/cases/, in SI units. The mesh section's entries are checked by
+  meshing/'s own strict parser (python -m meshing GEOMETRY --show-parameters lists them
+  with units); the solver checks its parameter file again when it starts.
 type: object
 additionalProperties: false
+$defs:
+  positive: {type: number, exclusiveMinimum: 0}
 properties:
   geometry:
     enum: [channel, turek-hron, tube]
@@ -11,4 +14,64 @@ properties:
   mesh:
     type: object
     description: parameters of the geometry (lengths in m)
+  physics:
+    type: object
+    additionalProperties: false
+    required: [fluid, solid, mesh_motion]
+    properties:
+      fluid:
+        type: object
+        additionalProperties: false
+        required: [density, kinematic_viscosity]
+        properties:
+          density: {$ref: "#/$defs/positive", description: "kg/m^3"}
+          kinematic_viscosity: {$ref: "#/$defs/positive", description: "m^2/s"}
+      solid:
+        type: object
+        additionalProperties: false
+        required: [density, youngs_modulus, poisson_ratio]
+        properties:
+          density: {$ref: "#/$defs/positive", description: "kg/m^3"}
+          youngs_modulus: {$ref: "#/$defs/positive", description: "Pa"}
+          poisson_ratio: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "1"}
+      mesh_motion:
+        type: object
+        additionalProperties: false
+        required: [alpha_u]
+        properties:
+          alpha_u: {$ref: "#/$defs/positive", description: "1"}
+  inflow:
+    type: object
+    additionalProperties: false
+    required: [profile]
+    properties:
+      profile: {type: string, minLength: 1, description: "v1 [m/s], muparser expression of y [m]"}
+      ramp_time: {type: number, minimum: 0, description: "s; 0 for an impulsive start"}
+  time:
+    type: object
+    additionalProperties: false
+    required: [end, step]
+    properties:
+      end: {$ref: "#/$defs/positive", description: "s"}
+      step: {$ref: "#/$defs/positive", description: "s"}
+      scheme: {enum: [shifted Crank-Nicolson, Crank-Nicolson, backward Euler]}
+  newton:
+    type: object
+    additionalProperties: false
+    properties:
+      max_iterations: {type: integer, minimum: 1}
+      absolute_tolerance: {$ref: "#/$defs/positive"}
+      relative_tolerance: {$ref: "#/$defs/positive"}
+  output:
+    type: object
+    additionalProperties: false
+    properties:
+      times:
+        type: array
+        items: {type: number, minimum: 0}
+        description: "s, snapshot times"
+      probes:
+        type: array
+        items: {type: array, items: {type: number}, minItems: 2, maxItems: 3}
+        description: "m, probe points in reference coordinates"
 required: [geometry, mesh]

@@ -1,0 +1,126 @@
+"""A case of config/cases/ (YAML, SI units) as the solver's parameter file (deal.II PRM).
+
+The case file says the physics (fluid, solid, mesh motion), the inflow profile, the time
+stepping and the outputs; the boundary conditions follow from the mesh family and its
+tags (meshing/tags.json). For the layered channel (the paper's case, SPEC §4):
+
+- inlet: the inflow profile v = (v1(y), 0) [m/s], times a linear ramp over ``ramp_time``
+  (none when 0: the paper's impulsive start);
+- the wall ends at inlet and outlet, each layer separately: fixed, v = u = 0;
+- inlet and outlet of the lumen: the mesh is fixed there, u = 0;
+- outlet: do-nothing; outer top and bottom: traction free.
+
+Run by the workflow (rule parameters) or as
+    python workflow/scripts/solver_parameters.py case.yaml mesh.msh OUT_DIR > case.prm
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+CHANNEL_WALL_ENDS = [f"{part}_{end}_end" for part in ("lower_wall", "flap", "layer", "outer_wall")
+                     for end in ("inlet", "outlet")]
+CHANNEL_SOLIDS = ["lower_wall", "flap", "rupturable_layer", "outer_wall"]
+
+
+def _list(values) -> str:
+    return ", ".join(f"{v:.12g}" if isinstance(v, float) else str(v) for v in values)
+
+
+def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
+    """The PRM text of a channel case."""
+    physics, inflow, time, output = case["physics"], case["inflow"], case["time"], case["output"]
+    fluid, solid = physics["fluid"], physics["solid"]
+    solids = list(CHANNEL_SOLIDS)
+    if case["mesh"].get("entry_tear"):
+        solids.append("entry_tear")
+    profile = f"({inflow['profile']})"
+    ramp = float(inflow.get("ramp_time", 0.0))
+    if ramp > 0:
+        profile += f"*min(t/{ramp:.12g}, 1)"
+    fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS)
+    probes = "; ".join(_list(p) for p in output.get("probes", []))
+    newton = case.get("newton", {})
+    newton_lines = "".join(f"  set {name} = {newton[key]}\n" for key, name in (
+        ("max_iterations", "Max iterations"), ("absolute_tolerance", "Absolute tolerance"),
+        ("relative_tolerance", "Relative tolerance")) if key in newton)
+    return f"""# Written by workflow/scripts/solver_parameters.py from the case file; SI units.
+subsection Mesh
+  set File = {mesh}
+end
+subsection Fluid
+  set Density = {fluid['density']:.12g}
+  set Kinematic viscosity = {fluid['kinematic_viscosity']:.12g}
+  set Material ids = fluid
+end
+subsection Solid
+  set Density = {solid['density']:.12g}
+  set Young's modulus = {solid['youngs_modulus']:.12g}
+  set Poisson's ratio = {solid['poisson_ratio']:.12g}
+  set Material ids = {', '.join(solids)}
+end
+subsection Mesh motion
+  set Alpha_u = {physics['mesh_motion']['alpha_u']:.12g}
+end
+subsection Boundary conditions
+  set Velocity = inlet: {profile}, 0; {fixed}
+  set Displacement = inlet: 0, 0; outlet: 0, 0; {fixed}
+  set Do-nothing outflow = outlet
+end
+subsection Time
+  set Steady = false
+  set End time = {time['end']:.12g}
+  set Time step = {time['step']:.12g}
+  set Scheme = {time.get('scheme', 'shifted Crank-Nicolson')}
+end
+subsection Newton
+{newton_lines}end
+subsection Output
+  set Directory = {out_dir}
+  set Output times = {_list(output.get('times', []))}
+  set Probe points = {probes}
+  set Verbose = false
+end
+"""
+
+
+def case_prm(case: dict, mesh, out_dir) -> str:
+    if case["geometry"] != "channel":
+        raise ValueError(f"geometry {case['geometry']!r}: only channel cases have solver "
+                         f"boundary conditions here so far")
+    return channel_prm(case, mesh, out_dir)
+
+
+def main(case_file: str, mesh: str, out_dir: str) -> str:
+    case = yaml.safe_load(Path(case_file).read_text())
+    return case_prm(case, mesh, out_dir)
+
+
+def provenance(case_file: str) -> dict:
+    """What a result folder needs to say how it was made: the project's commit (and
+    whether the working tree had changes), and the case exactly as it was read."""
+    def git(*args: str) -> str:
+        try:
+            return subprocess.run(["git", *args], capture_output=True, text=True, timeout=10,
+                                  cwd=Path(__file__).parent).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    return {"project_commit": git("rev-parse", "HEAD") or "unknown",
+            "working_tree_modified": bool(git("status", "--porcelain", "--untracked-files=no")),
+            "case_file": str(case_file),
+            "case": yaml.safe_load(Path(case_file).read_text())}
+
+
+if __name__ == "__main__" and "snakemake" not in globals():
+    sys.stdout.write(main(*sys.argv[1:4]))
+elif "snakemake" in globals():
+    snakemake = globals()["snakemake"]
+    Path(snakemake.output.prm).write_text(
+        main(snakemake.input.case, snakemake.input.mesh, snakemake.params.out_dir))
+    Path(snakemake.output.provenance).write_text(
+        json.dumps(provenance(snakemake.input.case), indent=2) + "\n")
+    Path(snakemake.log[0]).write_text(f"{snakemake.output.prm} written from {snakemake.input.case}\n")
