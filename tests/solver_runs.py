@@ -1,15 +1,21 @@
-"""Short, real solver runs of the layered channel for the post-processing and workflow
-tests: mesh with meshing/, a parameter file, the solver's executable."""
+"""Short, real solver runs of the layered channel for the post-processing tests: the
+paper's case file on a tiny mesh, meshed with meshing/, translated into a parameter file
+as the workflow does it, run by the solver's executable."""
 
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from conftest import BUILD_DIR
+from conftest import BUILD_DIR, ROOT
 from meshing import load_params, write_mesh
+
+sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
+import solver_parameters  # noqa: E402  (the workflow's case -> parameter file translation)
 
 # The paper's inflow profile v1(Y) [m/s] (SPEC §4), as polynomial coefficients in Y [m].
 INFLOW = (-11072.66, 348.79, -0.95)
@@ -19,8 +25,6 @@ RAMP = 0.01  # s, inflow ramped linearly from 0 over this time
 TINY_MESH = {"cells": {"along": 20, "lower_wall": 4, "lumen": 12, "flap": 1,
                        "rupturable_layer": 1, "outer_wall": 4}, "max_growth": 3.0}
 
-SOLID_ENDS = [f"{part}_{end}_end" for part in ("lower_wall", "flap", "layer", "outer_wall")
-              for end in ("inlet", "outlet")]
 PROBES = [(0.025, 0.0286), (0.01, 0.015)]
 
 
@@ -31,60 +35,33 @@ def inflow_rate(t: float, scale: float = 1.0) -> float:
     return scale * min(t / RAMP, 1.0) * full
 
 
-def channel_prm(mesh: Path, out: Path, *, youngs_modulus: float = 4e5, scale: float = 1.0,
-                end_time: float = 0.005, time_step: float = 1e-3,
-                output_times: str = "0.002, 0.005", blow_up_after: float | None = None) -> str:
+def channel_case(*, youngs_modulus: float = 4e5, scale: float = 1.0, end_time: float = 0.005,
+                 time_step: float = 1e-3, output_times=(0.002, 0.005),
+                 blow_up_after: float | None = None) -> dict:
+    """The paper's case (config/cases/dissection.yaml) on a tiny mesh for a few steps."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection.yaml").read_text())
     a, b, c = INFLOW
-    profile = f"{scale}*({a}*y*y + {b}*y + {c})*min(t/{RAMP}, 1)"
+    profile = f"{scale}*({a}*y*y + {b}*y + {c})"
     if blow_up_after is not None:  # an inflow that jumps a thousandfold: the run must fail
         profile = f"({profile})*(t > {blow_up_after} ? 1000 : 1)"
-    fixed = "; ".join(f"{b}: 0, 0" for b in SOLID_ENDS)
-    probes = "; ".join(f"{x}, {y}" for x, y in PROBES)
-    return f"""
-subsection Mesh
-  set File = {mesh}
-end
-subsection Fluid
-  set Density = 1000
-  set Kinematic viscosity = 3.5e-6
-  set Material ids = fluid
-end
-subsection Solid
-  set Density = 1200
-  set Young's modulus = {youngs_modulus}
-  set Poisson's ratio = 0.48
-  set Material ids = lower_wall, flap, rupturable_layer, outer_wall
-end
-subsection Boundary conditions
-  set Velocity = inlet: {profile}, 0; {fixed}
-  set Displacement = inlet: 0, 0; outlet: 0, 0; {fixed}
-  set Do-nothing outflow = outlet
-end
-subsection Time
-  set Steady = false
-  set End time = {end_time}
-  set Time step = {time_step}
-end
-subsection Newton
-  set Max iterations = 12
-end
-subsection Output
-  set Directory = {out}
-  set Output times = {output_times}
-  set Probe points = {probes}
-  set Verbose = false
-end
-"""
+    case["mesh"].update(TINY_MESH)
+    case["physics"]["solid"]["youngs_modulus"] = youngs_modulus
+    case["inflow"] = {"profile": profile, "ramp_time": RAMP}
+    case["time"].update(end=end_time, step=time_step)
+    case["newton"] = {"max_iterations": 12}
+    case["output"] = {"times": list(output_times), "probes": [list(p) for p in PROBES]}
+    return case
 
 
 def run_channel(folder: Path, **kwargs) -> subprocess.CompletedProcess:
     """Mesh a tiny channel in ``folder``, run the solver on it into ``folder/out``."""
     folder.mkdir(parents=True, exist_ok=True)
+    case = channel_case(**kwargs)
     mesh = folder / "mesh.msh"
     if not mesh.exists():
-        write_mesh("channel", load_params("channel", TINY_MESH), mesh)
+        write_mesh("channel", load_params("channel", case["mesh"]), mesh)
     prm = folder / "case.prm"
-    prm.write_text(channel_prm(mesh, folder / "out", **kwargs))
+    prm.write_text(solver_parameters.channel_prm(case, mesh, folder / "out"))
     exe = BUILD_DIR / "aortic_solver"
     assert exe.is_file(), f"{exe} is missing: build the solver first (make setup)"
     return subprocess.run([str(exe), str(prm)], capture_output=True, text=True, cwd=folder)

@@ -26,7 +26,7 @@ END, DT = 0.005, 1e-3  # s
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("finished")
-    run = run_channel(folder, end_time=END, output_times="0.002, 0.005")
+    run = run_channel(folder, end_time=END, output_times=(0.002, 0.005))
     assert run.returncode == 0, run.stdout + run.stderr
     return folder / "out"
 
@@ -145,7 +145,7 @@ def sweep(tmp_path_factory):
             folder = root / f"E{E:g}_s{scale:g}"
             failing = (E, scale) == FAILING
             run = run_channel(folder, youngs_modulus=E, scale=scale, end_time=END,
-                              output_times="0.005" if not failing else "",
+                              output_times=(0.005,) if not failing else (),
                               blow_up_after=0.0025 if failing else None)
             assert (run.returncode != 0) == failing, run.stdout + run.stderr
             cases.append(SweepCase(folder / "out", {"youngs_modulus": E, "inflow_scale": scale}))

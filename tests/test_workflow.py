@@ -14,6 +14,7 @@ import xarray as xr
 import yaml
 
 from conftest import BUILD_DIR, ROOT
+from solver_runs import RAMP, TINY_MESH
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
@@ -32,10 +33,8 @@ def workdir(tmp_path) -> Path:
     """A scratch project: the repository's config and a tiny case, the solver's build."""
     shutil.copytree(ROOT / "config", tmp_path / "config")
     case = yaml.safe_load((ROOT / "config" / "cases" / "dissection.yaml").read_text())
-    case["mesh"]["cells"] = {"along": 10, "lower_wall": 6, "lumen": 16, "flap": 1,
-                             "rupturable_layer": 1, "outer_wall": 6}
-    case["mesh"]["max_growth"] = 2.0
-    case["inflow"]["ramp_time"] = 0.01  # s
+    case["mesh"].update(TINY_MESH)
+    case["inflow"]["ramp_time"] = RAMP
     case["time"]["end"] = 0.003  # s: three steps
     case["output"]["times"] = [0.003]
     (tmp_path / "config" / "cases" / "tiny.yaml").write_text(yaml.safe_dump(case))
