@@ -16,7 +16,7 @@ from typing import Optional
 
 from .blocks import BlockMesher
 from .grading import graded_cells
-from .params import MeshConfigError, param, require_positive
+from .params import MeshConfigError, param, require_cells, require_layers_fit, require_positive
 from .tags import BOUNDARIES, MATERIALS
 
 NAME = "channel"
@@ -39,10 +39,7 @@ class ChannelCells:
     outer_wall: int = param(10, "1", "cells across the outer wall, graded toward the layer")
 
     def check(self, prefix: str) -> None:
-        for name in ("along", "lower_wall", "lumen", "flap", "rupturable_layer", "outer_wall"):
-            if getattr(self, name) < 1:
-                raise MeshConfigError(f"{prefix}.{name}",
-                                      f"needs at least 1 cell, got {getattr(self, name)}")
+        require_cells(self, prefix)
         if self.lumen % 2:
             raise MeshConfigError(f"{prefix}.lumen",
                                   f"must be even (the lumen is graded toward both walls "
@@ -74,13 +71,8 @@ class ChannelParams:
         for name in ("length", "lumen_width", "lower_wall_thickness", "upper_wall_thickness",
                      "flap_thickness", "layer_thickness"):
             require_positive(getattr(self, name), f"{prefix}.{name}", "m")
-        if self.outer_wall_thickness <= 0:
-            raise MeshConfigError(
-                f"{prefix}.flap_thickness + {prefix}.layer_thickness",
-                f"flap ({self.flap_thickness:g} m) and rupturable layer "
-                f"({self.layer_thickness:g} m) must be thinner than the upper wall "
-                f"({prefix}.upper_wall_thickness = {self.upper_wall_thickness:g} m), "
-                f"which leaves no outer wall")
+        require_layers_fit(self.flap_thickness, self.layer_thickness,
+                           self.upper_wall_thickness, "upper_wall_thickness", prefix)
         if self.max_growth < 1:
             raise MeshConfigError(f"{prefix}.max_growth", f"must be >= 1, got {self.max_growth}")
         if not 0 <= self.refinement <= 8:
@@ -101,7 +93,7 @@ class ChannelParams:
         """X-segments [(x0, x1, n_cells, is_tear)] and Y-segments
         [(y0, y1, n_cells, ratio, region)], ratio being the growth from bottom to top."""
         scale = 2**self.refinement
-        c = self.cells
+        c = self.cells  # level-0 counts; scaled below, per segment
         xs = [0.0, self.length]
         if self.entry_tear is not None:
             xs = [0.0, self.entry_tear.x_start, self.entry_tear.x_end, self.length]

@@ -113,3 +113,27 @@ def describe(obj: Any, prefix: str = "", indent: int = 0) -> str:
 def require_positive(value: float, entry: str, unit: str) -> None:
     if not value > 0:
         raise MeshConfigError(entry, f"must be > 0 {unit}, got {value!r}")
+
+
+def require_cells(cells: Any, prefix: str) -> None:
+    """Every count of a cell-count dataclass is at least one cell."""
+    for f in dataclasses.fields(cells):
+        if getattr(cells, f.name) < 1:
+            raise MeshConfigError(f"{prefix}.{f.name}",
+                                  f"needs at least 1 cell, got {getattr(cells, f.name)}")
+
+
+def scaled_cells(cells: Any, refinement: int) -> Any:
+    """The cell counts after ``refinement`` levels, each of which doubles every count."""
+    return dataclasses.replace(cells, **{f.name: getattr(cells, f.name) * 2**refinement
+                                         for f in dataclasses.fields(cells)})
+
+
+def require_layers_fit(flap: float, layer: float, wall: float, wall_entry: str,
+                       prefix: str) -> None:
+    """Flap and rupturable layer leave room for an outer wall in a wall of thickness ``wall``."""
+    if wall - flap - layer <= 0:
+        raise MeshConfigError(
+            f"{prefix}.flap_thickness + {prefix}.layer_thickness",
+            f"flap ({flap:g} m) and rupturable layer ({layer:g} m) must be thinner than the "
+            f"wall ({prefix}.{wall_entry} = {wall:g} m), which leaves no outer wall")

@@ -16,7 +16,8 @@ import gmsh
 
 from .blocks import BlockMesher, boundary_entities, entity_point
 from .grading import graded_cells
-from .params import MeshConfigError, param, require_positive
+from .params import (MeshConfigError, param, require_cells, require_layers_fit,
+                     require_positive, scaled_cells)
 from .tags import BOUNDARIES, MATERIALS
 
 NAME = "tube"
@@ -33,9 +34,7 @@ class TubeCells:
     along: int = param(20, "1", "cells along the vessel (z)")
 
     def check(self, prefix: str) -> None:
-        for f in self.__dataclass_fields__:
-            if getattr(self, f) < 1:
-                raise MeshConfigError(f"{prefix}.{f}", f"needs at least 1 cell, got {getattr(self, f)}")
+        require_cells(self, prefix)
 
 
 @dataclass(frozen=True)
@@ -63,12 +62,8 @@ class TubeParams:
     def check(self, prefix: str) -> None:
         for name in ("length", "lumen_radius", "wall_thickness", "flap_thickness", "layer_thickness"):
             require_positive(getattr(self, name), f"{prefix}.{name}", "m")
-        if self.outer_wall_thickness <= 0:
-            raise MeshConfigError(
-                f"{prefix}.flap_thickness + {prefix}.layer_thickness",
-                f"flap ({self.flap_thickness:g} m) and rupturable layer "
-                f"({self.layer_thickness:g} m) must be thinner than the wall "
-                f"({prefix}.wall_thickness = {self.wall_thickness:g} m), which leaves no outer wall")
+        require_layers_fit(self.flap_thickness, self.layer_thickness, self.wall_thickness,
+                           "wall_thickness", prefix)
         if not 0.1 <= self.core_fraction <= 0.9:
             raise MeshConfigError(f"{prefix}.core_fraction",
                                   f"must be in [0.1, 0.9], got {self.core_fraction}")
@@ -79,9 +74,7 @@ class TubeParams:
         self.gradings(prefix)
 
     def counts(self) -> TubeCells:
-        s = 2**self.refinement
-        c = self.cells
-        return TubeCells(*(getattr(c, f) * s for f in c.__dataclass_fields__))
+        return scaled_cells(self.cells, self.refinement)
 
     def gradings(self, prefix: str = NAME) -> tuple[float, float]:
         """Growth ratios of the lumen (toward the axis) and of the outer wall (outward)."""

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from .blocks import BlockMesher
 from .grading import graded_cells
-from .params import MeshConfigError, param
+from .params import MeshConfigError, param, require_cells, scaled_cells
 from .tags import BOUNDARIES, MATERIALS
 
 NAME = "turek-hron"
@@ -44,9 +44,7 @@ class TurekHronCells:
     wake: int = param(24, "1", "cells behind the bar tip to the outlet, coarsening downstream")
 
     def check(self, prefix: str) -> None:
-        for f in self.__dataclass_fields__:
-            if getattr(self, f) < 1:
-                raise MeshConfigError(f"{prefix}.{f}", f"needs at least 1 cell, got {getattr(self, f)}")
+        require_cells(self, prefix)
 
 
 @dataclass(frozen=True)
@@ -63,9 +61,7 @@ class TurekHronParams:
         self.wake_ratio(prefix)
 
     def counts(self) -> TurekHronCells:
-        s = 2**self.refinement
-        c = self.cells
-        return TurekHronCells(*(getattr(c, f) * s for f in c.__dataclass_fields__))
+        return scaled_cells(self.cells, self.refinement)
 
     def wake_ratio(self, prefix: str = NAME) -> float:
         n = self.counts()
