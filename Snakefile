@@ -4,6 +4,7 @@
 #   snakemake --cores all results/<case>/mesh.msh         one case's mesh
 #   snakemake --cores all results/<case>/timeseries.nc    ... solved and post-processed
 #   snakemake --cores all results/<case>/figures/timeseries.png
+#   snakemake --cores all sweep                           the default sweep
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.
@@ -22,3 +23,10 @@ rule all:
     default_target: True
     input:
         case_outputs(config["default_case"]),
+
+
+rule sweep:
+    """The default sweep (config/config.yaml's default_sweep): every point, sweep.nc and
+    its figure."""
+    input:
+        sweep_outputs(config["default_sweep"]) if config.get("default_sweep") else [],

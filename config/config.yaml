@@ -1,3 +1,18 @@
-# Scientific settings of the workflow; every length in m, time in s.
-# The case files in config/cases/ hold the parameters of each case.
+# Scientific settings of the workflow; every length in m, time in s. The case files in
+# config/cases/ hold the parameters of each case; workflow/schemas/ says what is allowed.
 default_case: dissection
+default_sweep: stiffness_viscosity
+
+sweeps:
+  # Wall stiffness against blood viscosity over the first 0.1 s of the paper's case, with
+  # the inflow ramped up over 0.05 s. Every combination of the values under `vary` is a
+  # case of its own, in results/sweeps/<sweep>/<entry>=<value>_.../; `set` changes the
+  # base case for all of them. (Failure speed becomes sweepable with the rupture model.)
+  stiffness_viscosity:
+    base: dissection
+    set:
+      time.end: 0.1
+      inflow.ramp_time: 0.05
+    vary:
+      physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]
+      physics.fluid.kinematic_viscosity: [3.5e-6, 4.5e-6]

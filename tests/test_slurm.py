@@ -45,8 +45,8 @@ def test_cases_through_slurm_profile_match_local_run(cluster, tmp_path, mesh_inf
         assert run.returncode == 0, run.output
         workdirs[where] = workdir
         if where == "slurm":
-            # every job (mesh and census of each case) went through sbatch
-            assert run.output.count("submitted with SLURM jobid") == len(targets), run.output
+            # every job (case file, mesh and census of each case) went through sbatch
+            assert run.output.count("submitted with SLURM jobid") == 3 * len(CASES), run.output
     for target in targets:
         assert (workdirs["slurm"] / target).read_bytes() == \
             (workdirs["local"] / target).read_bytes(), target

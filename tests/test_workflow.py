@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 import yaml
@@ -46,10 +47,14 @@ def workdir(tmp_path) -> Path:
 
 def test_dry_run_plans_the_default_case(workdir):
     (workdir / "config" / "config.yaml").write_text((ROOT / "config" / "config.yaml").read_text())
-    run = snakemake(workdir, "-n", "--quiet", "rules")
+    run = snakemake(workdir, "-n")
     assert run.returncode == 0, run.output
-    for rule in ("mesh", "mesh_census", "all"):
-        assert rule in run.output
+    assert _jobs(run, "mesh") == 1 and _jobs(run, "mesh_census") == 1
+    # the default sweep: every combination of its values solved, one dataset, one figure
+    sweep = snakemake(workdir, "-n", "sweep")
+    assert sweep.returncode == 0, sweep.output
+    assert _jobs(sweep, "solve") == 6 and _jobs(sweep, "sweep_dataset") == 1
+    assert _jobs(sweep, "sweep_figure") == 1
 
 
 def test_runs_a_tiny_case_and_then_has_nothing_to_do(workdir, mesh_info_exe):
@@ -130,3 +135,63 @@ def test_rules_are_snakefmt_formatted():
     run = subprocess.run([str(Path(sys.executable).parent / "snakefmt"), "--check",
                           *map(str, files)], capture_output=True, text=True)
     assert run.returncode == 0, run.output
+
+
+TINY_SWEEP = """
+sweeps:
+  tiny_sweep:
+    base: tiny
+    vary:
+      physics.solid.youngs_modulus: [4.0e+5, 1.0]   # Pa; the 1 Pa wall folds at once
+      physics.fluid.kinematic_viscosity: [3.5e-6, 4.5e-6]
+default_sweep: tiny_sweep
+"""
+
+
+def _jobs(run, rule: str) -> int:
+    """How many jobs of ``rule`` a dry run's job table lists."""
+    for line in run.output.splitlines():
+        fields = line.split()
+        if len(fields) == 2 and fields[0] == rule and fields[1].isdigit():
+            return int(fields[1])
+    return 0
+
+
+def test_tiny_sweep_with_a_failing_point(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + TINY_SWEEP)
+    run = snakemake(workdir, "--cores", "2", "sweep")
+    assert run.returncode == 0, run.output
+    sweep = workdir / "results" / "sweeps" / "tiny_sweep"
+    ds = xr.open_dataset(sweep / "sweep.nc")
+    assert ds.p_max.dims == ("youngs_modulus", "kinematic_viscosity", "time")
+    assert ds.youngs_modulus.attrs["units"] == "Pa"
+    assert ds.kinematic_viscosity.attrs["units"] == "m^2/s"
+    assert (ds.status.sel(youngs_modulus=4e5).values == "finished").all()
+    assert (ds.status.sel(youngs_modulus=1.0).values != "finished").all()
+    assert np.isnan(ds.p_max.sel(youngs_modulus=1.0).values).all()
+    assert not np.isnan(ds.p_max.sel(youngs_modulus=4e5).values).any()
+    # the failed points are named, with their logs, on the terminal
+    assert "youngs_modulus = 1, kinematic_viscosity = 3.5e-06: no output" in run.output
+    assert "logs/solve.log" in run.output
+    assert (sweep / "figures" / "p_max.png").is_file()
+    # each point's folder is named by its values and holds the case as run
+    point = sweep / "youngs_modulus=400000_kinematic_viscosity=4.5e-06"
+    assert yaml.safe_load((point / "case.yaml").read_text())["physics"]["fluid"][
+        "kinematic_viscosity"] == 4.5e-6
+    assert "nothing to be done" in snakemake(workdir, "-n", "sweep").output.lower()
+    # one changed value re-runs the two points it touches, and the sweep, nothing else
+    config.write_text(config.read_text().replace("4.5e-6]", "5.0e-6]"))
+    again = snakemake(workdir, "-n", "sweep")
+    assert again.returncode == 0, again.output
+    assert _jobs(again, "solve") == 2 and _jobs(again, "mesh") == 2
+    assert _jobs(again, "sweep_dataset") == 1
+
+
+def test_sweep_over_an_entry_the_case_lacks(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + TINY_SWEEP.replace(
+        "physics.fluid.kinematic_viscosity", "physics.fluid.viscosity"))
+    run = snakemake(workdir, "-n", "sweep")
+    assert run.returncode != 0
+    assert "sweeps.tiny_sweep.vary.physics.fluid.viscosity: not a numeric entry" in run.output

@@ -1,33 +1,46 @@
-# Validation of the configuration and the case files, before any job starts, and the
-# helpers the rules share.
+# Validation of the configuration, the case files and the sweeps, before any job starts,
+# and the helpers the rules share.
 
-import yaml
+import copy
+import itertools
 from pathlib import Path
 
+import yaml
 from snakemake.utils import validate
 
 from meshing import MeshConfigError, load_params
 
 validate(config, schema="../schemas/config.schema.yaml")
+CASE_SCHEMA = yaml.safe_load(
+    (Path(workflow.basedir) / "workflow/schemas/case.schema.yaml").read_text()
+)
 
 CASE_DIR = Path("config/cases")
 # The solver's programs, as the setup (make setup) builds them.
 SOLVER_BUILD_DIR = Path("build/solver")
+SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 
 
-def load_case(case):
-    """A case file of config/cases/, its mesh section checked by meshing/'s strict
-    parser, so that a bad entry fails here, naming it, and not in a job."""
-    path = CASE_DIR / f"{case}.yaml"
-    if not path.is_file():
-        raise ValueError(f"case {case!r}: no case file {path}")
-    data = yaml.safe_load(path.read_text()) or {}
-    validate(data, schema="../schemas/case.schema.yaml")
+def check_case(data, where):
+    """A case (from a case file, or a sweep's point): the schema, then the mesh section by
+    meshing/'s strict parser, so that a bad entry fails here, naming it, not in a job.
+    """
+    try:
+        validate(data, schema="../schemas/case.schema.yaml")
+    except Exception as e:
+        raise ValueError(f"{where}: {e}") from None
     try:
         load_params(data["geometry"], data.get("mesh"))
     except MeshConfigError as e:
-        raise ValueError(f"{path}: mesh.{str(e).split('.', 1)[1]}") from None
+        raise ValueError(f"{where}: mesh.{str(e).split('.', 1)[1]}") from None
     return data
+
+
+def load_case(case):
+    path = CASE_DIR / f"{case}.yaml"
+    if not path.is_file():
+        raise ValueError(f"case {case!r}: no case file {path}")
+    return check_case(yaml.safe_load(path.read_text()) or {}, path)
 
 
 CASES = {path.stem: load_case(path.stem) for path in sorted(CASE_DIR.glob("*.yaml"))}
@@ -38,6 +51,100 @@ if config["default_case"] not in CASES:
     )
 
 
+# ---- sweeps: a base case, entries set for every point, entries varied over a product
+
+
+def entry_schema(dotted):
+    """The case schema of a dotted entry such as physics.solid.youngs_modulus, or None."""
+    node = CASE_SCHEMA
+    for key in dotted.split("."):
+        node = node.get("properties", {}).get(key)
+        if node is None:
+            return None
+    return node
+
+
+def set_entry(data, dotted, value, where):
+    *parents, last = dotted.split(".")
+    node = data
+    for key in parents:
+        if not isinstance(node.get(key), dict):
+            raise ValueError(f"{where}: no entry {dotted} in the base case")
+        node = node[key]
+    if last not in node:
+        raise ValueError(f"{where}: no entry {dotted} in the base case")
+    node[last] = value
+
+
+def point_name(values):
+    return "_".join(f"{key.split('.')[-1]}={value:g}" for key, value in values.items())
+
+
+def sweep_points(name, sweep):
+    """{case id: (case data, {dotted entry: value})} of every point of a sweep."""
+    where = f"sweeps.{name}"
+    if sweep["base"] not in CASES:
+        raise ValueError(f"{where}.base: no case {sweep['base']!r} in {CASE_DIR}")
+    base = copy.deepcopy(CASES[sweep["base"]])
+    for dotted, value in sweep.get("set", {}).items():
+        set_entry(base, dotted, value, f"{where}.set.{dotted}")
+    for dotted in sweep["vary"]:
+        schema = entry_schema(dotted)
+        if (
+            schema is None
+            or schema.get("type", "number") != "number"
+            and "$ref" not in schema
+        ):
+            raise ValueError(
+                f"{where}.vary.{dotted}: not a numeric entry of a case file"
+            )
+    points = {}
+    keys = list(sweep["vary"])
+    for combo in itertools.product(*(sweep["vary"][k] for k in keys)):
+        values = dict(zip(keys, combo))
+        data = copy.deepcopy(base)
+        for dotted, value in values.items():
+            set_entry(data, dotted, value, f"{where}.vary.{dotted}")
+        case_id = f"sweeps/{name}/{point_name(values)}"
+        points[case_id] = (
+            check_case(data, f"{where}, point {point_name(values)}"),
+            values,
+        )
+    return points
+
+
+SWEEPS = {
+    name: sweep_points(name, sweep) for name, sweep in config.get("sweeps", {}).items()
+}
+for name, points in SWEEPS.items():
+    CASES.update({case_id: data for case_id, (data, _) in points.items()})
+if config.get("default_sweep") is not None and config["default_sweep"] not in SWEEPS:
+    raise ValueError(f"default_sweep: no sweep {config['default_sweep']!r} in sweeps")
+
+
+def swept_parameters(name):
+    """Name, units and long name of each varied entry of a sweep (units from the case
+    schema's description of the entry)."""
+    result = []
+    for dotted in config["sweeps"][name]["vary"]:
+        description = entry_schema(dotted).get("description", "1")
+        result.append(
+            {
+                "name": dotted.split(".")[-1],
+                "units": description.split(",")[0].split(";")[0].strip(),
+                "long_name": dotted.replace(".", " ").replace("_", " "),
+            }
+        )
+    return result
+
+
 def case_outputs(case):
-    """What a finished case consists of (grows with the pipeline's stages)."""
+    """What the default target makes of a case (grows with the pipeline's stages)."""
     return [f"results/{case}/mesh.msh", f"results/{case}/mesh_census.txt"]
+
+
+def sweep_outputs(name):
+    return [
+        f"results/sweeps/{name}/sweep.nc",
+        f"results/sweeps/{name}/figures/p_max.png",
+    ]

@@ -1,9 +1,31 @@
-# Meshing: one Gmsh run per case, from the case file's mesh section.
+# Meshing: the case as it is run, then one Gmsh run per case from its mesh section.
+
+
+wildcard_constraints:
+    case="[A-Za-z0-9_-]+|sweeps/[A-Za-z0-9_-]+/[^/]+",
+    sweep="[A-Za-z0-9_-]+",
+
+
+rule case_file:
+    """The case exactly as it is run: a case file of config/cases/, or a sweep's point
+    (its base case with the sweep's entries set)."""
+    input:
+        lambda wildcards: (
+            [] if "/" in wildcards.case else [CASE_DIR / f"{wildcards.case}.yaml"]
+        ),
+    output:
+        "results/{case}/case.yaml",
+    log:
+        "results/{case}/logs/case_file.log",
+    params:
+        case=lambda wildcards: CASES[wildcards.case],
+    script:
+        "../scripts/write_case.py"
 
 
 rule mesh:
     input:
-        case="config/cases/{case}.yaml",
+        case="results/{case}/case.yaml",
     output:
         mesh="results/{case}/mesh.msh",
         sidecar="results/{case}/mesh.json",

@@ -25,3 +25,41 @@ rule timeseries_figure:
     shell:
         "python -m postprocess figures timeseries {input} -o results/{wildcards.case}/figures/timeseries"
         " > {log} 2>&1"
+
+
+rule sweep_dataset:
+    """All points of a sweep in one dataset; points that ended early are NaN after their
+    end and carry their status."""
+    input:
+        lambda wildcards: [
+            f"results/{case}/solver/status.txt" for case in SWEEPS[wildcards.sweep]
+        ],
+    output:
+        nc="results/sweeps/{sweep}/sweep.nc",
+        manifest="results/sweeps/{sweep}/sweep.yaml",
+    log:
+        "results/sweeps/{sweep}/logs/sweep.log",
+    params:
+        parameters=lambda wildcards: swept_parameters(wildcards.sweep),
+        cases=lambda wildcards: [
+            {
+                "folder": f"results/{case}/solver",
+                "values": {k.split(".")[-1]: v for k, v in values.items()},
+            }
+            for case, (_, values) in SWEEPS[wildcards.sweep].items()
+        ],
+    script:
+        "../scripts/sweep_dataset.py"
+
+
+rule sweep_figure:
+    input:
+        "results/sweeps/{sweep}/sweep.nc",
+    output:
+        png="results/sweeps/{sweep}/figures/{quantity}.png",
+        pdf="results/sweeps/{sweep}/figures/{quantity}.pdf",
+    log:
+        "results/sweeps/{sweep}/logs/figure_{quantity}.log",
+    shell:
+        "python -m postprocess figures sweep {input} --quantity {wildcards.quantity} --reduce max"
+        " -o results/sweeps/{wildcards.sweep}/figures/{wildcards.quantity} > {log} 2>&1"

@@ -1,9 +1,9 @@
-# Solving one case: its parameter file from the case file, then the solver.
+# Solving one case: its parameter file from the case, then the solver.
 
 
 rule parameters:
     input:
-        case="config/cases/{case}.yaml",
+        case="results/{case}/case.yaml",
         mesh="results/{case}/mesh.msh",
     output:
         prm="results/{case}/case.prm",
@@ -17,6 +17,9 @@ rule parameters:
 
 
 rule solve:
+    """A run that fails stops its job (the log says why), except in a sweep: there a run
+    that diverges or inverts the mesh (solver exit 2 or 3) is a result, kept with what
+    it wrote up to its last good step and marked 'ended early' in status.txt."""
     input:
         prm="results/{case}/case.prm",
         mesh="results/{case}/mesh.msh",
@@ -24,11 +27,18 @@ rule solve:
     output:
         table="results/{case}/solver/statistics.txt",
         parameters="results/{case}/solver/used_parameters.prm",
+        status="results/{case}/solver/status.txt",
     log:
         "results/{case}/logs/solve.log",
     threads: 2
     resources:
         mem_mb=8000,
         runtime=240,
+    params:
+        tolerate=lambda wildcards: (
+            "yes" if wildcards.case.startswith("sweeps/") else "no"
+        ),
+        script=SCRIPTS / "run_solver.sh",
     shell:
-        "{input.exe} {input.prm} --set 'Output/Threads={threads}' > {log} 2>&1"
+        "bash {params.script} {input.exe} {input.prm} {threads} {log}"
+        " {output.status} {params.tolerate}"

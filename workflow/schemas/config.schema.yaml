@@ -7,4 +7,29 @@ properties:
     type: string
     pattern: "^[A-Za-z0-9_-]+$"
     description: the case of config/cases/ that the default target runs
+  default_sweep:
+    type: [string, "null"]
+    description: the sweep that the target `sweep` runs
+  sweeps:
+    type: object
+    description: parameter sweeps, by name
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [base, vary]
+      properties:
+        base:
+          type: string
+          description: the case of config/cases/ the sweep starts from
+        set:
+          type: object
+          description: "dotted entries of the case set for every point, e.g. time.end: 0.1"
+        vary:
+          type: object
+          minProperties: 1
+          description: "dotted numeric entries of the case and their values; the sweep runs every combination"
+          additionalProperties:
+            type: array
+            minItems: 1
+            items: {type: number}
 required: [default_case]
