@@ -5,6 +5,7 @@
 #   snakemake --cores all results/<case>/timeseries.nc    ... solved and post-processed
 #   snakemake --cores all results/<case>/figures/timeseries.png
 #   snakemake --cores all sweep                           the default sweep
+#   snakemake --cores all paper                           the paper's figures
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.
@@ -23,6 +24,13 @@ rule all:
     default_target: True
     input:
         case_outputs(config["default_case"]),
+
+
+rule paper:
+    """The paper's case at the paper's resolution (config/config.yaml's paper), its
+    Fig. 1 and Fig. 2 and its time series."""
+    input:
+        paper_outputs(),
 
 
 rule sweep:

@@ -3,6 +3,14 @@
 default_case: dissection
 default_sweep: stiffness_viscosity
 
+# The paper's figures (target `paper`): its case at the paper's resolution, every cell
+# count doubled, and the times of its Fig. 1 and Fig. 2.
+paper:
+  base: dissection
+  set:
+    mesh.refinement: 1
+  figure_times: [0.7, 0.9]
+
 sweeps:
   # Wall stiffness against blood viscosity over the first 0.1 s of the paper's case, with
   # the inflow ramped up over 0.05 s. Every combination of the values under `vary` is a

@@ -55,6 +55,10 @@ def test_dry_run_plans_the_default_case(workdir):
     assert sweep.returncode == 0, sweep.output
     assert _jobs(sweep, "solve") == 6 and _jobs(sweep, "sweep_dataset") == 1
     assert _jobs(sweep, "sweep_figure") == 1
+    # the paper's figures: its case solved once, both figures, its time series
+    paper = snakemake(workdir, "-n", "paper")
+    assert paper.returncode == 0, paper.output
+    assert _jobs(paper, "solve") == 1 and _jobs(paper, "paper_figures") == 1
 
 
 def test_runs_a_tiny_case_and_then_has_nothing_to_do(workdir, mesh_info_exe):
@@ -195,3 +199,23 @@ def test_sweep_over_an_entry_the_case_lacks(workdir):
     run = snakemake(workdir, "-n", "sweep")
     assert run.returncode != 0
     assert "sweeps.tiny_sweep.vary.physics.fluid.viscosity: not a numeric entry" in run.output
+
+
+def test_paper_figures_of_a_tiny_case(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + "paper:\n  base: tiny\n  set: {output.times: [0.002, 0.003]}\n"
+                      "  figure_times: [0.002, 0.003]\n")
+    run = snakemake(workdir, "--cores", "2", "paper")
+    assert run.returncode == 0, run.output
+    figures = workdir / "results" / "paper" / "figures"
+    for name in ("fig1_pressure", "fig2_pressure_velocity_deformed"):
+        assert (figures / f"{name}.png").stat().st_size > 10_000
+        assert (figures / f"{name}.pdf").is_file()
+
+
+def test_paper_figure_time_without_snapshot_is_refused(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + "paper:\n  base: tiny\n  figure_times: [0.7, 0.9]\n")
+    run = snakemake(workdir, "-n", "paper")
+    assert run.returncode != 0
+    assert "paper.figure_times: [0.7, 0.9] s are not among the case's output times" in run.output

@@ -76,6 +76,16 @@ def set_entry(data, dotted, value, where):
     node[last] = value
 
 
+def derived_case(base, entries, where):
+    """A copy of case ``base`` with the dotted ``entries`` set."""
+    if base not in CASES:
+        raise ValueError(f"{where}.base: no case {base!r} in {CASE_DIR}")
+    data = copy.deepcopy(CASES[base])
+    for dotted, value in entries.items():
+        set_entry(data, dotted, value, f"{where}.set.{dotted}")
+    return data
+
+
 def point_name(values):
     return "_".join(f"{key.split('.')[-1]}={value:g}" for key, value in values.items())
 
@@ -83,11 +93,7 @@ def point_name(values):
 def sweep_points(name, sweep):
     """{case id: (case data, {dotted entry: value})} of every point of a sweep."""
     where = f"sweeps.{name}"
-    if sweep["base"] not in CASES:
-        raise ValueError(f"{where}.base: no case {sweep['base']!r} in {CASE_DIR}")
-    base = copy.deepcopy(CASES[sweep["base"]])
-    for dotted, value in sweep.get("set", {}).items():
-        set_entry(base, dotted, value, f"{where}.set.{dotted}")
+    base = derived_case(sweep["base"], sweep.get("set", {}), where)
     for dotted in sweep["vary"]:
         schema = entry_schema(dotted)
         if (
@@ -138,9 +144,44 @@ def swept_parameters(name):
     return result
 
 
+# The paper's figures: its case at the paper's resolution, run as case "paper".
+PAPER = config.get("paper")
+if PAPER is not None:
+    if "paper" in CASES:
+        raise ValueError(
+            f"paper: {CASE_DIR}/paper.yaml would clash with the paper's case"
+        )
+    CASES["paper"] = check_case(
+        derived_case(PAPER["base"], PAPER.get("set", {}), "paper"), "paper"
+    )
+    missing = [
+        t for t in PAPER["figure_times"] if t not in CASES["paper"]["output"]["times"]
+    ]
+    if missing:
+        raise ValueError(
+            f"paper.figure_times: {missing} s are not among the case's output times"
+        )
+
+
+def case_source(case):
+    """The case file a case is read from, if it has one of its own."""
+    path = CASE_DIR / f"{case}.yaml"
+    return [path] if path.is_file() else []
+
+
 def case_outputs(case):
     """What the default target makes of a case (grows with the pipeline's stages)."""
     return [f"results/{case}/mesh.msh", f"results/{case}/mesh_census.txt"]
+
+
+def paper_outputs():
+    if PAPER is None:
+        return []
+    return [
+        "results/paper/figures/fig1_pressure.png",
+        "results/paper/figures/fig2_pressure_velocity_deformed.png",
+        "results/paper/figures/timeseries.png",
+    ]
 
 
 def sweep_outputs(name):

@@ -7,12 +7,11 @@ wildcard_constraints:
 
 
 rule case_file:
-    """The case exactly as it is run: a case file of config/cases/, or a sweep's point
-    (its base case with the sweep's entries set)."""
+    """The case exactly as it is run: a case file of config/cases/, or a case derived from
+    one (a sweep's point, the paper's case); its content is a parameter of the job, so a
+    change re-runs it."""
     input:
-        lambda wildcards: (
-            [] if "/" in wildcards.case else [CASE_DIR / f"{wildcards.case}.yaml"]
-        ),
+        lambda wildcards: case_source(wildcards.case),
     output:
         "results/{case}/case.yaml",
     log:

@@ -27,6 +27,27 @@ rule timeseries_figure:
         " > {log} 2>&1"
 
 
+rule paper_figures:
+    """The paper's Fig. 1 (pressure) and Fig. 2 (pressure and velocity magnitude on the
+    deformed domain) at the times config/config.yaml gives under paper.figure_times."""
+    input:
+        table="results/{case}/solver/statistics.txt",
+    output:
+        expand(
+            "results/{{case}}/figures/{name}.{ext}",
+            name=["fig1_pressure", "fig2_pressure_velocity_deformed"],
+            ext=["png", "pdf"],
+        ),
+    log:
+        "results/{case}/logs/paper_figures.log",
+    params:
+        times=lambda wildcards: config["paper"]["figure_times"],
+    shell:
+        "python -m postprocess figures paper results/{wildcards.case}/solver"
+        " --out results/{wildcards.case}/figures"
+        " --fig1-time {params.times[0]} --fig2-time {params.times[1]} > {log} 2>&1"
+
+
 rule sweep_dataset:
     """All points of a sweep in one dataset; points that ended early are NaN after their
     end and carry their status."""

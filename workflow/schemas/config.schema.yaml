@@ -32,4 +32,22 @@ properties:
             type: array
             minItems: 1
             items: {type: number}
+  paper:
+    type: object
+    additionalProperties: false
+    required: [base, figure_times]
+    description: the paper's case (run as results/paper/) and the times of its figures
+    properties:
+      base:
+        type: string
+        description: the case of config/cases/ it starts from
+      set:
+        type: object
+        description: "dotted entries of the case set for the paper's run, e.g. mesh.refinement: 1"
+      figure_times:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 2
+        maxItems: 2
+        description: "s, times of Fig. 1 (pressure) and Fig. 2 (deformed domain)"
 required: [default_case]
