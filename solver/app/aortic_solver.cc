@@ -1,7 +1,7 @@
 // The FSI solver program: reads a parameter file (.prm or .json), the mesh it names, and
 // runs the steady or transient monolithic ALE FSI problem.
 //
-//   aortic_solver case.prm              run
+//   aortic_solver case.prm [--set "Subsection/Entry=value" ...]   run
 //   aortic_solver --print-parameters    print every entry with its default and documentation
 //
 // Exit codes: 0 success, 1 bad input (parameters, mesh), 2 Newton did not converge,
@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace
 {
@@ -33,9 +35,14 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  if (argc != 2)
+  std::vector<std::string> overrides;
+  for (int i = 2; i + 1 < argc; i += 2)
+    if (std::string(argv[i]) == "--set")
+      overrides.emplace_back(argv[i + 1]);
+  if (argc < 2 || argc % 2 != 0 || overrides.size() != static_cast<unsigned>(argc - 2) / 2)
     {
-      std::cerr << "usage: " << argv[0] << " parameters.prm|parameters.json\n"
+      std::cerr << "usage: " << argv[0]
+                << " parameters.prm|parameters.json [--set \"Subsection/Entry=value\" ...]\n"
                 << "       " << argv[0] << " --print-parameters" << std::endl;
       return 1;
     }
@@ -53,13 +60,13 @@ main(int argc, char **argv)
       int dim = 2;
       {
         dealii::ParameterHandler probe;
-        const auto p0 = aortic::read_parameters(arg, 2, probe);
+        const auto p0 = aortic::read_parameters(arg, 2, probe, overrides);
         if (p0.mesh.file.empty())
           throw aortic::ParameterError("Mesh/File", "no mesh file given");
         dim = aortic::mesh_dimension(p0.mesh.file);
       }
       dealii::ParameterHandler prm_handler;
-      const auto prm = aortic::read_parameters(arg, dim, prm_handler);
+      const auto prm = aortic::read_parameters(arg, dim, prm_handler, overrides);
       std::filesystem::create_directories(prm.output.directory);
       {
         std::ofstream out(std::filesystem::path(prm.output.directory) / "used_parameters.prm");

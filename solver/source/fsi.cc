@@ -354,6 +354,22 @@ namespace aortic
       VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
                                                Functions::ZeroFunction<dim>(2 * dim + 1),
                                                zero_constraints, fe.component_mask(displacement));
+    // Rigid solid materials: every velocity and displacement DoF of their cells is zero.
+    if (!prm.solid.rigid_material_ids.empty())
+      {
+        const std::set<types::material_id> rigid(prm.solid.rigid_material_ids.begin(),
+                                                 prm.solid.rigid_material_ids.end());
+        std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (rigid.count(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (unsigned int i = 0; i < dofs.size(); ++i)
+                if (fe.system_to_component_index(i).first < 2 * dim &&
+                    !zero_constraints.is_constrained(dofs[i]))
+                  zero_constraints.add_line(dofs[i]);
+            }
+      }
     zero_constraints.close();
   }
 
@@ -378,7 +394,11 @@ namespace aortic
                                                  fe.component_mask(displacement));
       }
     for (const auto &[i, v] : values)
-      state[i] = v;
+      state[i] = load_factor * v;
+    // Rigid materials (and any other homogeneous constraint without boundary data) stay zero.
+    for (const auto &line : zero_constraints.get_lines())
+      if (values.count(line.index) == 0)
+        state[line.index] = 0.;
   }
 
   template <int dim>
@@ -416,6 +436,7 @@ namespace aortic
     const double         lambda_s  = prm.solid.lambda();    // Pa
     const double         alpha_u   = prm.mesh_motion.alpha_u;
     const bool           transient = !steady;
+    const double         u_row_scale = rho_nu / alpha_u; // Pa s / alpha_u
 
     for (unsigned int i = 0; i < n_dofs; ++i)
       R[i] = Number(0.);
@@ -454,6 +475,7 @@ namespace aortic
 
             Vector<double> f_new(dim);
             body_force[0][0]->vector_value(X, f_new);
+            f_new *= load_factor;
 
             r.M_v = th * conv;
             r.P_v = th * P_visc + P_pres;
@@ -471,6 +493,7 @@ namespace aortic
                   fluid_piola_stress(F_o, J_o, F_inv_o, so.grad_v, so.p, rho_nu, false);
                 Vector<double> f_old(dim);
                 body_force[0][1]->vector_value(X, f_old);
+                f_old *= load_factor;
 
                 // J_theta rho (v - v_old)/dt, and the ALE term -rho J grad v F^-1 w with the
                 // mesh velocity w = (u - u_old)/dt, both levels weighted by theta.
@@ -495,7 +518,10 @@ namespace aortic
             // Incompressibility div(J F^-1 v) = J tr(grad v F^-1) (Piola identity), implicit.
             r.M_p = J * trace(grad_v_F_inv);
             // Harmonic mesh motion with Jacobian stiffening, implicit.
-            r.P_u = Number(alpha_u / J) * st.grad_u;
+            if (prm.mesh_motion.jacobian_stiffening)
+              r.P_u = Number(alpha_u / J) * st.grad_u;
+            else
+              r.P_u = alpha_u * st.grad_u;
           }
         else
           {
@@ -504,6 +530,7 @@ namespace aortic
             const Tensor<2, dim, Number> P = svk_piola_stress(F, mu_s, lambda_s);
             Vector<double>               f_new(dim);
             body_force[1][0]->vector_value(X, f_new);
+            f_new *= load_factor;
             r.P_v = th * P;
             for (unsigned int d = 0; d < dim; ++d)
               r.M_v[d] = -th * rho_s * f_new[d];
@@ -513,6 +540,7 @@ namespace aortic
                 const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
                 Vector<double>       f_old(dim);
                 body_force[1][1]->vector_value(X, f_old);
+                f_old *= load_factor;
                 for (unsigned int d = 0; d < dim; ++d)
                   {
                     r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d];
@@ -544,6 +572,15 @@ namespace aortic
             for (unsigned int d = 0; d < dim; ++d)
               r.M_u[d] -= g[d];
           }
+
+        // The displacement rows form one equation, (du/dt - v, psi_u)_s + (alpha_u J^-1 grad u,
+        // grad psi_u)_f = 0, so scaling all of them by one constant leaves the solution alone.
+        // With c = rho_f nu_f / alpha_u the mesh-motion block has the size of the fluid's
+        // viscous block instead of alpha_u ~ 1e-8 of it; unscaled, a direct solver's backward
+        // error of ~1e-10 turns into errors of the fluid mesh as large as the solid's
+        // displacement whenever v = 0 (CSM cases) and Newton stalls.
+        r.M_u *= u_row_scale;
+        r.P_u *= u_row_scale;
 
         // Test with every shape function of the cell.
         for (unsigned int i = 0; i < n_dofs; ++i)
@@ -815,19 +852,64 @@ namespace aortic
   FSIProblem<dim>::solve_linear(const Vector<double> &rhs, Vector<double> &x)
   {
     TimerOutput::Scope timer_scope(timer, "linear: solve");
-    x.reinit(rhs.size());
-    if (prm.linear_solver.solver == "UMFPACK")
-      umfpack.vmult(x, rhs);
-    else
+    const unsigned int n = rhs.size();
+    x.reinit(n);
+    const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
+    const IndexSet all = complete_index_set(n);
+    TrilinosWrappers::MPI::Vector b, y, Ay;
+    if (!use_umfpack)
       {
-        const IndexSet               all = complete_index_set(rhs.size());
-        TrilinosWrappers::MPI::Vector b(all, MPI_COMM_WORLD), y(all, MPI_COMM_WORLD);
-        for (unsigned int i = 0; i < rhs.size(); ++i)
-          b[i] = rhs[i];
-        b.compress(VectorOperation::insert);
-        trilinos_direct->solve(y, b);
-        for (unsigned int i = 0; i < rhs.size(); ++i)
-          x[i] = y[i];
+        b.reinit(all, MPI_COMM_WORLD);
+        y.reinit(all, MPI_COMM_WORLD);
+        Ay.reinit(all, MPI_COMM_WORLD);
+      }
+    // x = A^-1 r with the factorization at hand.
+    auto apply_inverse = [&](const Vector<double> &r, Vector<double> &out) {
+      if (use_umfpack)
+        umfpack.vmult(out, r);
+      else
+        {
+          for (unsigned int i = 0; i < n; ++i)
+            b[i] = r[i];
+          b.compress(VectorOperation::insert);
+          trilinos_direct->solve(y, b);
+          for (unsigned int i = 0; i < n; ++i)
+            out[i] = y[i];
+        }
+    };
+    auto apply_matrix = [&](const Vector<double> &in, Vector<double> &out) {
+      if (use_umfpack)
+        umfpack_matrix.vmult(out, in);
+      else
+        {
+          for (unsigned int i = 0; i < n; ++i)
+            y[i] = in[i];
+          y.compress(VectorOperation::insert);
+          trilinos_matrix.vmult(Ay, y);
+          for (unsigned int i = 0; i < n; ++i)
+            out[i] = Ay[i];
+        }
+    };
+    apply_inverse(rhs, x);
+    // Iterative refinement: the monolithic matrix mixes scales from alpha_u ~ 1e-8 (mesh
+    // motion) to E_s ~ 1e6 Pa (solid), where one direct solve alone can lose many digits.
+    // With the matrix still current, a few back-substitutions recover them cheaply.
+    if (jacobian_is_current)
+      {
+        Vector<double> r(n), correction(n);
+        const double   b_norm = rhs.l2_norm();
+        for (unsigned int k = 0; k < 4 && b_norm > 0; ++k)
+          {
+            apply_matrix(x, r);
+            r.sadd(-1., 1., rhs);
+            if (getenv("AORTIC_DEBUG"))
+              std::cout << "      refinement " << k << ": |b - A x|/|b| = " << r.l2_norm() / b_norm
+                        << std::endl;
+            if (r.l2_norm() <= 1e-12 * b_norm)
+              break;
+            apply_inverse(r, correction);
+            x += correction;
+          }
       }
     zero_constraints.distribute(x);
   }
@@ -836,7 +918,7 @@ namespace aortic
 
   template <int dim>
   NewtonInfo
-  FSIProblem<dim>::solve_newton(const std::string &context)
+  FSIProblem<dim>::solve_newton(const std::string &context, const double reference_residual)
   {
     const auto    &np = prm.newton;
     NewtonInfo     info;
@@ -855,7 +937,12 @@ namespace aortic
     if (!std::isfinite(norm))
       throw NewtonFailure(report("the initial residual is not finite"));
 
-    const double tolerance = std::max(np.absolute_tolerance, np.relative_tolerance * norm);
+    // Relative to this solve's initial residual, or to a larger reference (the full load of a
+    // continuation, the largest step residual of a run), so that a small increment is not
+    // asked to go below the round-off floor of the whole problem.
+    const double tolerance =
+      std::max(np.absolute_tolerance, np.relative_tolerance * std::max(norm, reference_residual));
+    unsigned int poor_iterations = 0;
     while (norm > tolerance)
       {
         if (info.iterations >= np.max_iterations)
@@ -873,9 +960,17 @@ namespace aortic
         solve_linear(residual, update);
 
         // Backtracking line search on the residual norm; a step that inverts the mesh or
-        // gives a non-finite residual counts as not decreasing.
-        double step = 1., trial_norm = std::numeric_limits<double>::infinity();
-        for (unsigned int ls = 0; ls <= np.max_line_search_steps; ++ls, step *= 0.5)
+        // gives a non-finite residual counts as not decreasing. The residual norm is a poor
+        // merit function for slender elastic bodies (the quadratic remainder of the internal
+        // forces dwarfs the load, so a good step can raise |R|), hence: if no step length
+        // decreases |R| with a fresh Jacobian, take the longest admissible step, i.e. plain
+        // Newton, and let the iteration limit and the divergence limit guard it.
+        double       step = 1., trial_norm = std::numeric_limits<double>::infinity();
+        double       longest_admissible_step = 0.;
+        Vector<double> admissible, admissible_residual;
+        double         admissible_norm = std::numeric_limits<double>::infinity();
+        bool           decreased       = false;
+        for (unsigned int ls = 0; ls <= np.max_line_search_steps; ++ls)
           {
             trial = solution;
             trial.add(-step, update);
@@ -887,10 +982,21 @@ namespace aortic
               {
                 trial_norm = std::numeric_limits<double>::infinity();
               }
+            if (std::isfinite(trial_norm) && longest_admissible_step == 0.)
+              {
+                longest_admissible_step = step;
+                admissible              = trial;
+                admissible_residual     = trial_residual;
+                admissible_norm         = trial_norm;
+              }
             if (std::isfinite(trial_norm) && trial_norm < norm)
-              break;
+              {
+                decreased = true;
+                break;
+              }
+            step *= 0.5;
           }
-        if (!(std::isfinite(trial_norm) && trial_norm < norm))
+        if (!decreased)
           {
             if (!fresh)
               {
@@ -899,10 +1005,23 @@ namespace aortic
                 info.history.push_back(norm);
                 continue;
               }
-            if (!std::isfinite(trial_norm))
+            if (longest_admissible_step == 0.)
               throw NewtonFailure(report("every line-search step inverts the mesh or gives a "
                                          "non-finite residual"));
-            // Accept the smallest step anyway; if it keeps failing, max_iterations stops it.
+            step = longest_admissible_step;
+            trial.swap(admissible);
+            trial_residual.swap(admissible_residual);
+            trial_norm = admissible_norm;
+          }
+        // Stagnation: three iterations in a row that needed the plain-Newton fallback or a
+        // step below 1/32 mean this Newton solve is lost; stop early so that a caller (load
+        // continuation, time-step cut) can react, instead of burning the iteration budget.
+        poor_iterations = (!decreased || step < 1. / 32) ? poor_iterations + 1 : 0;
+        if (poor_iterations >= 3)
+          {
+            info.history.push_back(trial_norm);
+            throw NewtonFailure(report("stagnation (3 iterations without a step of >= 1/32 "
+                                       "that decreases the residual)"));
           }
         const double contraction = trial_norm / norm;
         solution.swap(trial);
@@ -928,10 +1047,62 @@ namespace aortic
   FSIProblem<dim>::solve_steady()
   {
     set_time(prm.time.end_time, prm.time.end_time, 1.);
-    apply_dirichlet(solution, time);
     old_solution = solution;
-    jacobian_is_current = false;
-    return solve_newton("the steady solve");
+    // Newton on the full load first. If it fails (CSM1: a slender bar bending 66 mm under
+    // gravity drags the fluid mesh through states where the linear predictor inverts it),
+    // continue in a load factor lambda that scales body forces and Dirichlet data, halving
+    // the increment after each failure and growing it after each success.
+    NewtonInfo     total;
+    double         lambda = 0., increment = 1., full_load_residual = 0.;
+    Vector<double> converged = solution;
+    unsigned int   load_steps = 0;
+    while (lambda < 1.)
+      {
+        const double target = std::min(1., lambda + increment);
+        load_factor         = target;
+        solution            = converged;
+        apply_dirichlet(solution, time);
+        jacobian_is_current = false;
+        if (target == 1. && lambda == 0.)
+          {
+            Vector<double> r;
+            full_load_residual = assemble_residual(solution, r);
+          }
+        try
+          {
+            const NewtonInfo info =
+              solve_newton("the steady solve (load factor " + std::to_string(target) + ")",
+                           full_load_residual);
+            total.iterations += info.iterations;
+            total.jacobian_builds += info.jacobian_builds;
+            total.final_residual = info.final_residual;
+            if (load_steps == 0)
+              total.initial_residual = info.initial_residual;
+            total.history.insert(total.history.end(), info.history.begin(), info.history.end());
+            converged = solution;
+            lambda    = target;
+            ++load_steps;
+            increment = std::min(2. * increment, 1. - lambda);
+          }
+        catch (const std::exception &e)
+          {
+            if (increment < 1. / 256)
+              {
+                solution    = converged;
+                load_factor = 1.;
+                throw NewtonFailure(std::string(e.what()) +
+                                    " (load continuation gave up at load factor " +
+                                    std::to_string(lambda) + ")");
+              }
+            if (prm.output.verbose)
+              std::cout << "  Newton failed at load factor " << target << "; halving the load increment"
+                        << std::endl;
+            increment *= 0.5;
+          }
+      }
+    load_factor = 1.;
+    total.load_steps = load_steps;
+    return total;
   }
 
   // ------------------------------------------------------------------ functionals
@@ -1189,7 +1360,7 @@ namespace aortic
         finish_table();
         if (prm.output.write_snapshots)
           write_snapshot(solution, time, "solution-steady");
-        std::cout << "Steady solve: " << info.iterations << " Newton iterations, "
+        std::cout << "Steady solve: " << info.load_steps << " load step(s), " << info.iterations << " Newton iterations, "
                   << info.jacobian_builds << " Jacobians, |R| = " << info.final_residual
                   << std::endl;
         return;
@@ -1216,6 +1387,7 @@ namespace aortic
     };
     maybe_write(0., 0);
     jacobian_is_current = false;
+    double largest_step_residual = 0.;
     for (unsigned int step = 1; step <= n_steps; ++step)
       {
         const double t_old = (step - 1) * dt, t = step * dt;
@@ -1227,7 +1399,9 @@ namespace aortic
         try
           {
             info = solve_newton("t = " + std::to_string(t) + " s (step " + std::to_string(step) +
-                                ")");
+                                ")",
+                                largest_step_residual);
+            largest_step_residual = std::max(largest_step_residual, info.initial_residual);
           }
         catch (const std::exception &)
           {

@@ -6,6 +6,7 @@
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -307,6 +308,9 @@ namespace aortic
                         "Poisson's ratio nu_s [1], in [0, 0.5); lambda_s = 2 nu mu/(1-2 nu).");
       prm.declare_entry("Material ids", "", Patterns::Anything(),
                         "Comma-separated material names/ids of the cells that are solid.");
+      prm.declare_entry("Rigid material ids", "", Patterns::Anything(),
+                        "Comma-separated solid materials that are rigid and fixed: v = u = 0 on "
+                        "all their DoFs (the bar of CFD1-3). They must also be in Material ids.");
       prm.declare_entry("Body force", "0, 0", Patterns::Anything(),
                         "Body force per unit reference mass f_s [m/s^2] (gravity for CSM: "
                         "'0, -2'), muparser expressions of x,y,(z) [m], t [s].");
@@ -321,8 +325,14 @@ namespace aortic
       youngs_modulus = prm.get_double("Young's modulus");
       poisson_ratio  = prm.get_double("Poisson's ratio");
       material_ids   = parse_material_list(prm.get("Material ids"), "Solid/Material ids");
+      rigid_material_ids =
+        parse_material_list(prm.get("Rigid material ids"), "Solid/Rigid material ids");
       body_force     = split_top_level(prm.get("Body force"), ',');
       prm.leave_subsection();
+      for (const auto r : rigid_material_ids)
+        if (std::find(material_ids.begin(), material_ids.end(), r) == material_ids.end())
+          throw ParameterError("Solid/Rigid material ids",
+                               "material " + std::to_string(r) + " is not in Solid/Material ids");
       require_positive(density, "Solid/Density");
       require_positive(youngs_modulus, "Solid/Young's modulus");
       if (!(poisson_ratio >= 0 && poisson_ratio < 0.5))
@@ -354,6 +364,9 @@ namespace aortic
                         "0 in the fluid [m^2/s when compared with the solid kinematic row "
                         "(du/dt - v, psi)]: positive and small, so that mesh motion does not feed "
                         "back into the momentum balance.");
+      prm.declare_entry("Jacobian stiffening", "true", Patterns::Bool(),
+                        "true: -div(alpha_u J^-1 grad u) as in SPEC 1 (compressed cells stiffen, "
+                        "which protects small cells); false: linear harmonic extension.");
       prm.leave_subsection();
     }
 
@@ -361,7 +374,8 @@ namespace aortic
     MeshMotion::parse_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("Mesh motion");
-      alpha_u = prm.get_double("Alpha_u");
+      alpha_u             = prm.get_double("Alpha_u");
+      jacobian_stiffening = prm.get_bool("Jacobian stiffening");
       prm.leave_subsection();
       require_positive(alpha_u, "Mesh motion/Alpha_u");
     }
@@ -475,10 +489,10 @@ namespace aortic
       prm.enter_subsection("Newton");
       prm.declare_entry("Max iterations", "30", Patterns::Integer(1),
                         "Newton iterations per solve before it counts as not converged [1].");
-      prm.declare_entry("Absolute tolerance", "1e-10", Patterns::Double(0),
+      prm.declare_entry("Absolute tolerance", "1e-12", Patterns::Double(0),
                         "Converged when the l2 norm of the residual (the rows of the weak form: "
                         "N/m for momentum in 2D, m^2/s for the kinematic rows) drops below this.");
-      prm.declare_entry("Relative tolerance", "1e-12", Patterns::Double(0),
+      prm.declare_entry("Relative tolerance", "1e-9", Patterns::Double(0),
                         "... or below this times the initial residual norm [1].");
       prm.declare_entry("Max line search steps", "8", Patterns::Integer(0),
                         "Backtracking halvings of the Newton step while the residual does not "
@@ -627,7 +641,7 @@ namespace aortic
   {
     parameters::All
     parse_stream(std::istream &in, const std::string &name, const bool json, const unsigned int dim,
-                 ParameterHandler &prm)
+                 ParameterHandler &prm, const std::vector<std::string> &overrides)
     {
       parameters::All::declare_parameters(prm);
       try
@@ -644,6 +658,29 @@ namespace aortic
           e.print_info(msg);
           throw ParameterError(name, Utilities::trim(msg.str()));
         }
+      for (const auto &o : overrides)
+        {
+          const auto eq    = o.find('=');
+          const auto slash = o.rfind('/', eq);
+          if (eq == std::string::npos || slash == std::string::npos)
+            throw ParameterError(o, "an override must read 'Subsection/Entry=value'");
+          const auto path  = Utilities::split_string_list(o.substr(0, slash), '/');
+          const auto entry = Utilities::trim(o.substr(slash + 1, eq - slash - 1));
+          try
+            {
+              for (const auto &sub : path)
+                prm.enter_subsection(sub);
+              prm.set(entry, Utilities::trim(o.substr(eq + 1)));
+              for (unsigned int i = 0; i < path.size(); ++i)
+                prm.leave_subsection();
+            }
+          catch (const ExceptionBase &e)
+            {
+              std::ostringstream msg;
+              e.print_info(msg);
+              throw ParameterError(o.substr(0, eq), Utilities::trim(msg.str()));
+            }
+        }
       parameters::All all;
       all.parse_parameters(prm, dim);
       return all;
@@ -651,13 +688,14 @@ namespace aortic
   } // namespace
 
   parameters::All
-  read_parameters(const std::string &file, const unsigned int dim, ParameterHandler &prm)
+  read_parameters(const std::string &file, const unsigned int dim, ParameterHandler &prm,
+                  const std::vector<std::string> &overrides)
   {
     std::ifstream in(file);
     if (!in)
       throw ParameterError(file, "cannot open the parameter file");
     const bool json = file.size() > 5 && file.substr(file.size() - 5) == ".json";
-    return parse_stream(in, file, json, dim, prm);
+    return parse_stream(in, file, json, dim, prm, overrides);
   }
 
   parameters::All
@@ -665,6 +703,6 @@ namespace aortic
                               ParameterHandler &prm)
   {
     std::istringstream in(text);
-    return parse_stream(in, "input string", false, dim, prm);
+    return parse_stream(in, "input string", false, dim, prm, {});
   }
 } // namespace aortic

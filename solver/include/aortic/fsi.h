@@ -80,6 +80,7 @@ namespace aortic
   {
     unsigned int        iterations         = 0;
     unsigned int        jacobian_builds    = 0;
+    unsigned int        load_steps         = 1; // steady solves: load continuation steps
     double              initial_residual   = 0;
     double              final_residual     = 0;
     std::vector<double> history;
@@ -143,8 +144,9 @@ namespace aortic
     void
     apply_dirichlet(dealii::Vector<double> &state, double t) const;
 
+    /** Newton from the current @p solution; @p context names the solve in messages. */
     NewtonInfo
-    solve_newton(const std::string &context);
+    solve_newton(const std::string &context, double reference_residual = 0.);
 
     unsigned int
     n_dofs() const
@@ -188,6 +190,8 @@ namespace aortic
     make_constraints();
 
     double                              time = 0, time_old = 0, theta = 1;
+    /** Scales body forces and Dirichlet data (load continuation of steady solves). */
+    double                              load_factor = 1.;
     dealii::AffineConstraints<double>   zero_constraints;
     dealii::TrilinosWrappers::SparseMatrix trilinos_matrix;
     dealii::SparsityPattern                sparsity_pattern;

@@ -75,6 +75,9 @@ namespace aortic
       double                                  youngs_modulus;  // Pa
       double                                  poisson_ratio;   // 1
       std::vector<dealii::types::material_id> material_ids;
+      /** Solid materials held rigid and fixed (v = u = 0 on all their DoFs), e.g. the bar of
+       * the CFD benchmarks. */
+      std::vector<dealii::types::material_id> rigid_material_ids;
       std::vector<std::string>                body_force; // m/s^2
 
       /** Lamé parameters derived from E and nu (Pa). */
@@ -88,6 +91,7 @@ namespace aortic
     struct MeshMotion
     {
       double alpha_u; // 1 (scales the artificial harmonic extension)
+      bool   jacobian_stiffening; // the J^-1 factor of SPEC 1 (true) or plain harmonic (false)
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
@@ -179,9 +183,12 @@ namespace aortic
   /**
    * Declare everything, read @p file (.prm or .json; unknown entries and entries that do
    * not match their pattern throw a ParameterError naming them), and parse it.
+   * @p overrides are "Subsection/Entry=value" strings applied after reading the file (the
+   * command line's --set), checked like the file's entries.
    */
   parameters::All
-  read_parameters(const std::string &file, unsigned int dim, dealii::ParameterHandler &prm);
+  read_parameters(const std::string &file, unsigned int dim, dealii::ParameterHandler &prm,
+                  const std::vector<std::string> &overrides = {});
 
   /** The same from a string in .prm syntax (used by the tests). */
   parameters::All
