@@ -7,6 +7,7 @@
 #include <deal.II/base/utilities.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -84,6 +85,30 @@ namespace aortic
                                       ", got " + std::to_string(value));
     }
 
+    // The "Additional information" of a deal.II exception, without file, line and stack.
+    std::string
+    short_message(const std::exception &e)
+    {
+      std::string       msg = e.what();
+      const std::string key = "Additional information:";
+      const auto        a   = msg.find(key);
+      if (a != std::string::npos)
+        msg = msg.substr(a + key.size());
+      const auto b = msg.find("Stacktrace:");
+      if (b != std::string::npos)
+        msg = msg.substr(0, b);
+      std::string out;
+      bool        blank = false;
+      for (const char c : msg)
+        {
+          const bool space = std::isspace(static_cast<unsigned char>(c));
+          if (!(space && blank))
+            out += space ? ' ' : c;
+          blank = space;
+        }
+      return Utilities::trim(out);
+    }
+
     std::string
     join(const std::vector<std::string> &parts)
     {
@@ -114,7 +139,7 @@ namespace aortic
       catch (const ExceptionBase &e)
         {
           throw ParameterError(entry, "expression '" + join(components) +
-                                        "' does not parse: " + e.what());
+                                        "' does not parse: " + short_message(e));
         }
       catch (const std::exception &e)
         {

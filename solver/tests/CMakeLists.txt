@@ -2,11 +2,40 @@
 # Each test is a program that exits non-zero with a message when a check fails.
 set(AORTIC_CXX_TESTS
   jacobian_fd
-  mms_steady)
+  mms_steady
+  parameters
+  turek_hron)
 foreach(t ${AORTIC_CXX_TESTS})
   add_executable(test_${t} ${t}.cc)
   target_link_libraries(test_${t} aortic)
   deal_ii_setup_target(test_${t})
+endforeach()
+
+foreach(t jacobian_fd mms_steady parameters)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Turek-Hron benchmarks on the level-0 mesh of meshing/ (written once by a fixture) against
+# the published values, which live outside the repository (as for pytest: AORTIC_SHARED).
+get_filename_component(AORTIC_REPO ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+set(AORTIC_PYTHON ${AORTIC_REPO}/.venv/bin/python CACHE FILEPATH
+  "Python with the meshing package (the project's venv)")
+if(DEFINED ENV{AORTIC_SHARED})
+  set(AORTIC_SHARED_DEFAULT $ENV{AORTIC_SHARED})
+else()
+  get_filename_component(AORTIC_SHARED_DEFAULT ${AORTIC_REPO}/../shared ABSOLUTE)
+endif()
+set(AORTIC_SHARED ${AORTIC_SHARED_DEFAULT} CACHE PATH "Folder with reference/turek_hron_2006.json")
+set(TH_MESH ${CMAKE_CURRENT_BINARY_DIR}/turek_hron_level0.msh)
+add_test(NAME solver.turek_hron.mesh
+  COMMAND ${AORTIC_PYTHON} -m meshing turek-hron --refinement 0 -o ${TH_MESH}
+  WORKING_DIRECTORY ${AORTIC_REPO})
+set_tests_properties(solver.turek_hron.mesh PROPERTIES FIXTURES_SETUP turek_hron_mesh TIMEOUT 120)
+foreach(case CFD1 CSM1 FSI1)
+  add_test(NAME solver.turek_hron.${case}
+    COMMAND test_turek_hron ${case} ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
+            ${TH_MESH} ${AORTIC_SHARED}/reference/turek_hron_2006.json)
+  set_tests_properties(solver.turek_hron.${case} PROPERTIES FIXTURES_REQUIRED turek_hron_mesh
+    TIMEOUT 300)
 endforeach()
