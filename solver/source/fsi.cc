@@ -1105,6 +1105,21 @@ namespace aortic
     return total;
   }
 
+  template <int dim>
+  NewtonInfo
+  FSIProblem<dim>::do_time_step(const double t_old, const double t, const double theta_in,
+                                const double reference_residual)
+  {
+    // The state at t_old becomes the old level; the new level starts from it with the
+    // Dirichlet data of time t.
+    set_time(t, t_old, theta_in);
+    old_solution = solution;
+    apply_dirichlet(solution, t);
+    std::ostringstream context;
+    context << "t = " << t << " s (step from " << t_old << " s)";
+    return solve_newton(context.str(), reference_residual);
+  }
+
   // ------------------------------------------------------------------ functionals
 
   template <int dim>
@@ -1392,15 +1407,10 @@ namespace aortic
       {
         const double t_old = (step - 1) * dt, t = step * dt;
         const double t0    = wall();
-        set_time(t, t_old, th);
-        old_solution = solution;
-        apply_dirichlet(solution, t);
         NewtonInfo info;
         try
           {
-            info = solve_newton("t = " + std::to_string(t) + " s (step " + std::to_string(step) +
-                                ")",
-                                largest_step_residual);
+            info = do_time_step(t_old, t, th, largest_step_residual);
             largest_step_residual = std::max(largest_step_residual, info.initial_residual);
           }
         catch (const std::exception &)

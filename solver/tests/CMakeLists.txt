@@ -3,6 +3,7 @@
 set(AORTIC_CXX_TESTS
   jacobian_fd
   mms_steady
+  mms_transient
   parameters
   turek_hron)
 foreach(t ${AORTIC_CXX_TESTS})
@@ -11,7 +12,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mms_steady parameters)
+foreach(t jacobian_fd mms_steady mms_transient parameters)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

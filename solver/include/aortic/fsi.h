@@ -144,6 +144,10 @@ namespace aortic
     void
     apply_dirichlet(dealii::Vector<double> &state, double t) const;
 
+    /** One theta-scheme step from t_old (the current solution) to t. */
+    NewtonInfo
+    do_time_step(double t_old, double t, double theta, double reference_residual = 0.);
+
     /** Newton from the current @p solution; @p context names the solve in messages. */
     NewtonInfo
     solve_newton(const std::string &context, double reference_residual = 0.);

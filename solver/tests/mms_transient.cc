@@ -1,0 +1,264 @@
+// Temporal order of the theta scheme with exact solutions that are polynomial in space, so
+// that Q2/P1disc represents them exactly and the error at t = T is the time-discretisation
+// error alone: a solid (St. Venant-Kirchhoff, mixed v-u form) with u = g(t) (quadratic in X)
+// and v = du/dt, and a fluid on a fixed mesh with a solenoidal quadratic velocity and a linear
+// pressure, both scaled by g(t) = 1 + sin(2t)/2 (t in s). Sources from the strong form
+// (manufactured.h). Expected: backward Euler order 1, Crank-Nicolson and shifted CN
+// (theta = 1/2 + dt) order 2, for the largest error over (0, 1 s]. The test asserts the order
+// between the two smallest steps within 0.2 of that; observed orders are printed. (The
+// pressure, an algebraic variable treated fully implicitly, is not part of the check.)
+#include "common.h"
+#include "manufactured.h"
+
+#include <aortic/tags.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <cmath>
+#include <iomanip>
+
+using namespace dealii;
+using mms::Outer;
+
+namespace
+{
+  double g(const double t) { return 1. + 0.5 * std::sin(2. * t); }
+  double dg(const double t) { return std::cos(2. * t); }
+
+  struct SolidExact : mms::ExactSolution
+  {
+    std::array<Outer, 2>
+    v(const std::array<Outer, 2> &X, double t) const override
+    {
+      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
+    }
+    std::array<Outer, 2>
+    u(const std::array<Outer, 2> &X, double t) const override
+    {
+      return {g(t) * 0.05 * X[0] * X[0], g(t) * 0.04 * X[0] * X[1]};
+    }
+    Outer
+    p(const std::array<Outer, 2> &X, double) const override
+    {
+      return 0. * X[0];
+    }
+    std::array<double, 2>
+    dv_dt(const Point<2> &X, double t) const override
+    {
+      const double d2g = -2. * std::sin(2. * t);
+      return {d2g * 0.05 * X[0] * X[0], d2g * 0.04 * X[0] * X[1]};
+    }
+    std::array<double, 2>
+    du_dt(const Point<2> &X, double t) const override
+    {
+      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
+    }
+  };
+  const std::string solid_u = "(1+0.5*sin(2*t))*0.05*x*x, (1+0.5*sin(2*t))*0.04*x*y";
+  const std::string solid_v = "cos(2*t)*0.05*x*x, cos(2*t)*0.04*x*y";
+
+  // div v = 2x - 2x = 0.
+  struct FluidExact : mms::ExactSolution
+  {
+    std::array<Outer, 2>
+    v(const std::array<Outer, 2> &X, double t) const override
+    {
+      return {g(t) * (X[0] * X[0] + X[1]), g(t) * (-2. * X[0] * X[1] + X[0])};
+    }
+    std::array<Outer, 2>
+    u(const std::array<Outer, 2> &X, double) const override
+    {
+      return {0. * X[0], 0. * X[0]};
+    }
+    Outer
+    p(const std::array<Outer, 2> &X, double t) const override
+    {
+      return g(t) * (X[0] - X[1]);
+    }
+    std::array<double, 2>
+    dv_dt(const Point<2> &X, double t) const override
+    {
+      return {dg(t) * (X[0] * X[0] + X[1]), dg(t) * (-2. * X[0] * X[1] + X[0])};
+    }
+  };
+  const std::string fluid_v = "(1+0.5*sin(2*t))*(x*x+y), (1+0.5*sin(2*t))*(-2*x*y+x)";
+
+  // Largest error in v (and u) over (0, T], T = 1 s, with n steps of the given scheme.
+  std::pair<double, double>
+  run(const bool fluid, const std::string &scheme, const unsigned int n_steps)
+  {
+    const double T  = 1.;
+    const double dt = T / n_steps;
+    std::string  text = R"(
+subsection Fluid
+  set Density = 1
+  set Kinematic viscosity = 0.1
+  set Material ids = fluid
+end
+subsection Solid
+  set Density = 1
+  set Young's modulus = 26
+  set Poisson's ratio = 0.3
+  set Material ids = bar
+end
+subsection Mesh motion
+  set Alpha_u = 1
+end
+subsection Output
+  set Verbose = false
+  set Write snapshots = false
+end
+subsection Newton
+  set Relative tolerance = 1e-12
+  set Absolute tolerance = 1e-13
+end
+subsection Time
+  set Steady = false
+  set Scheme = )" + scheme + "\n  set Time step = " + std::to_string(dt) + R"(
+end
+subsection Boundary conditions
+)";
+    if (fluid)
+      text += "  set Velocity = inlet: " + fluid_v + "; channel_wall: " + fluid_v +
+              "\n  set Displacement = inlet: 0, 0; channel_wall: 0, 0; outlet: 0, 0\nend\n";
+    else
+      text += "  set Velocity = inlet: " + solid_v + "; channel_wall: " + solid_v +
+              "\n  set Displacement = inlet: " + solid_u + "; channel_wall: " + solid_u +
+              "\nend\n";
+
+    aortic::FSIProblem<2> problem(parameters_from(text));
+    GridGenerator::subdivided_hyper_cube(problem.triangulation, 4, 0, 1, true);
+    for (const auto &cell : problem.triangulation.active_cell_iterators())
+      {
+        cell->set_material_id(fluid ? aortic::tags::material::fluid : aortic::tags::material::bar);
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary())
+            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
+                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
+                                                             aortic::tags::boundary::channel_wall);
+      }
+    static SolidExact         solid_exact;
+    static FluidExact         fluid_exact;
+    const mms::ExactSolution &ex = fluid ? static_cast<const mms::ExactSolution &>(fluid_exact) :
+                                           static_cast<const mms::ExactSolution &>(solid_exact);
+    const mms::FluidData fd{1., 0.1, 1.};
+    const mms::SolidData sd{1., problem.prm.solid.mu(), problem.prm.solid.lambda()};
+    if (fluid)
+      {
+        problem.sources.momentum = [&](const Point<2> &X, double t) {
+          return mms::fluid_momentum_source(ex, fd, X, t);
+        };
+        problem.sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
+          return mms::fluid_outflow_traction(ex, fd, X, t, N, false);
+        };
+      }
+    else
+      {
+        problem.sources.momentum = [&](const Point<2> &X, double t) {
+          return mms::solid_momentum_source(ex, sd, X, t);
+        };
+        problem.sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
+          return mms::solid_traction(ex, sd, X, t, N);
+        };
+      }
+    problem.sources.traction_boundaries = {aortic::tags::boundary::outlet};
+    problem.setup();
+
+    // Initial state: the exact v and u at t = 0 at the Q2 nodes (the pressure is an
+    // algebraic variable, found by the first step).
+    mms::AsFunction exact(ex);
+    {
+      const Quadrature<2> nodes(problem.fe.base_element(0).get_unit_support_points());
+      FEValues<2> fv(problem.mapping, problem.fe, nodes, update_quadrature_points);
+      std::vector<types::global_dof_index> dofs(problem.fe.n_dofs_per_cell());
+      Vector<double> value(5);
+      exact.set_time(0.);
+      for (const auto &cell : problem.dof_handler.active_cell_iterators())
+        {
+          fv.reinit(cell);
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            {
+              const auto [c, k] = problem.fe.system_to_component_index(i);
+              if (c < 4)
+                {
+                  exact.vector_value(fv.quadrature_point(k), value);
+                  problem.solution[dofs[i]] = value[c];
+                }
+            }
+        }
+    }
+    const double theta = problem.prm.time.theta_for(dt);
+    Vector<float>   diff(problem.triangulation.n_active_cells());
+    const QGauss<2> quad(4);
+    auto            l2 = [&](const unsigned int first) {
+      const ComponentSelectFunction<2> mask(std::make_pair(first, first + 2), 5);
+      VectorTools::integrate_difference(problem.mapping, problem.dof_handler, problem.solution,
+                                        exact, diff, quad, VectorTools::L2_norm, &mask);
+      return VectorTools::compute_global_error(problem.triangulation, diff, VectorTools::L2_norm);
+    };
+    // max over the time steps of the L2 errors (a single time can hide the order where the
+    // error's leading coefficient happens to cross zero).
+    std::pair<double, double> max_error(0., 0.);
+    for (unsigned int step = 1; step <= n_steps; ++step)
+      {
+        problem.do_time_step((step - 1) * dt, step * dt, theta);
+        exact.set_time(step * dt);
+        max_error.first  = std::max(max_error.first, l2(0));
+        max_error.second = std::max(max_error.second, l2(2));
+      }
+    return max_error;
+  }
+
+  void
+  study(const bool fluid, const std::string &scheme, const double expected)
+  {
+    std::cout << "\n" << (fluid ? "fluid" : "solid") << ", " << scheme
+              << ": max over t in (0, 1 s] of the errors\n     dt [s]     |v-v_h|_L2  order     |u-u_h|_L2  order\n";
+    std::vector<std::pair<double, double>> e;
+    for (const unsigned int n : {20u, 40u, 80u, 160u})
+      {
+        e.push_back(run(fluid, scheme, n));
+        std::cout << std::setw(11) << 1. / n << std::scientific << std::setprecision(3)
+                  << std::setw(15) << e.back().first;
+        if (e.size() > 1)
+          std::cout << std::fixed << std::setprecision(2) << std::setw(7)
+                    << std::log2(e[e.size() - 2].first / e.back().first);
+        else
+          std::cout << "       ";
+        std::cout << std::scientific << std::setprecision(3) << std::setw(15) << e.back().second;
+        if (e.size() > 1 && !fluid)
+          std::cout << std::fixed << std::setprecision(2) << std::setw(7)
+                    << std::log2(e[e.size() - 2].second / e.back().second);
+        std::cout << std::defaultfloat << "\n";
+      }
+    const auto  &a = e[e.size() - 2], &b = e.back();
+    const double order_v = std::log2(a.first / b.first);
+    CHECK(std::abs(order_v - expected) < 0.2,
+          std::string(fluid ? "fluid" : "solid") + ", " + scheme + ": order in time of v is " +
+            std::to_string(expected).substr(0, 3) + " +- 0.2 (observed " + std::to_string(order_v) + ")");
+    if (!fluid)
+      {
+        const double order_u = std::log2(a.second / b.second);
+        CHECK(std::abs(order_u - expected) < 0.2,
+              "solid, " + scheme + ": order in time of u is " + std::to_string(expected).substr(0, 3) +
+                " +- 0.2 (observed " + std::to_string(order_u) + ")");
+      }
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  for (const bool fluid : {false, true})
+    {
+      study(fluid, "backward Euler", 1.);
+      study(fluid, "Crank-Nicolson", 2.);
+      study(fluid, "shifted Crank-Nicolson", 2.);
+    }
+  return 0;
+}
