@@ -31,6 +31,7 @@ SlurmctldHost={host}(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
+MpiDefault=pmix
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 StateSaveLocation={state}/ctld

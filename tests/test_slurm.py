@@ -4,18 +4,15 @@ Jobs submitted through profiles/slurm must finish and give what a local run give
 
 from __future__ import annotations
 
-import shutil
-
+import numpy as np
 import pytest
+import xarray as xr
 
+from conftest import ROOT
 from slurm_cluster import local_cluster, missing_programs
-from conftest import BUILD_DIR, ROOT
-from test_workflow import snakemake
+from test_workflow import TINY_SWEEP, _jobs, make_workdir, snakemake
 
 pytestmark = pytest.mark.slurm
-
-CASES = ["dissection", "dissection_entry_tear"]
-
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
@@ -25,15 +22,14 @@ def cluster(tmp_path_factory):
         yield partition
 
 
-def test_cases_through_slurm_profile_match_local_run(cluster, tmp_path, mesh_info_exe):
-    targets = [f"results/{case}/{name}" for case in CASES
-               for name in ("mesh.msh", "mesh_census.txt")]
-    workdirs = {}
+def test_sweep_through_slurm_profile_matches_local_run(cluster, tmp_path, mesh_info_exe):
+    """The tiny 2x2 sweep (one stiffness folds the mesh at once) through profiles/slurm:
+    every job goes through sbatch, and sweep.nc holds what a local run gives."""
+    datasets = {}
     for where, profile in (("slurm", "slurm"), ("local", "default")):
-        workdir = tmp_path / where
-        shutil.copytree(ROOT / "config", workdir / "config")
-        (workdir / "build").mkdir()
-        (workdir / "build" / "solver").symlink_to(BUILD_DIR)
+        workdir = make_workdir(tmp_path / where)
+        config = workdir / "config" / "config.yaml"
+        config.write_text(config.read_text() + TINY_SWEEP)
         args = ["--profile", str(ROOT / "profiles" / profile)]
         if where == "slurm":
             # the test's cluster: its partition, and quick polling instead of the
@@ -41,12 +37,21 @@ def test_cases_through_slurm_profile_match_local_run(cluster, tmp_path, mesh_inf
             args += ["--default-resources", f"slurm_partition={cluster}",
                      "--slurm-init-seconds-before-status-checks", "2",
                      "--seconds-between-status-checks", "2"]
-        run = snakemake(workdir, *args, *targets)
+        run = snakemake(workdir, *args, "sweep")
         assert run.returncode == 0, run.output
-        workdirs[where] = workdir
         if where == "slurm":
-            # every job (case file, mesh and census of each case) went through sbatch
-            assert run.output.count("submitted with SLURM jobid") == 3 * len(CASES), run.output
-    for target in targets:
-        assert (workdirs["slurm"] / target).read_bytes() == \
-            (workdirs["local"] / target).read_bytes(), target
+            jobs = sum(_jobs(run, rule) for rule in ("case_file", "mesh", "parameters", "solve",
+                                                     "sweep_dataset", "sweep_figure"))
+            assert jobs == 4 * 4 + 2
+            assert run.output.count("submitted with SLURM jobid") == jobs, run.output
+        datasets[where] = xr.open_dataset(workdir / "results" / "sweeps" / "tiny_sweep" / "sweep.nc")
+    slurm, local = datasets["slurm"], datasets["local"]
+    assert (slurm.status.values == local.status.values).all()
+    for name in local.data_vars:
+        # not compared: how long a step took, and the final nonlinear residual, which is
+        # round-off (1e-11) and so differs with the order of the threaded sums
+        if name in ("status", "wall_time", "residual_l2"):
+            continue
+        # the same program on the same machine: equal up to the order of threaded sums
+        np.testing.assert_allclose(slurm[name].values, local[name].values, rtol=1e-9,
+                                   atol=1e-12, equal_nan=True, err_msg=name)

@@ -29,20 +29,25 @@ def snakemake(workdir: Path, *args: str) -> subprocess.CompletedProcess:
     return run
 
 
-@pytest.fixture
-def workdir(tmp_path) -> Path:
-    """A scratch project: the repository's config and a tiny case, the solver's build."""
-    shutil.copytree(ROOT / "config", tmp_path / "config")
+def make_workdir(path: Path) -> Path:
+    """A scratch project: the repository's config with a tiny case as the default, and
+    the solver's build."""
+    shutil.copytree(ROOT / "config", path / "config")
     case = yaml.safe_load((ROOT / "config" / "cases" / "dissection.yaml").read_text())
     case["mesh"].update(TINY_MESH)
     case["inflow"]["ramp_time"] = RAMP
     case["time"]["end"] = 0.003  # s: three steps
     case["output"]["times"] = [0.003]
-    (tmp_path / "config" / "cases" / "tiny.yaml").write_text(yaml.safe_dump(case))
-    (tmp_path / "config" / "config.yaml").write_text("default_case: tiny\n")
-    (tmp_path / "build").mkdir()
-    (tmp_path / "build" / "solver").symlink_to(BUILD_DIR)
-    return tmp_path
+    (path / "config" / "cases" / "tiny.yaml").write_text(yaml.safe_dump(case))
+    (path / "config" / "config.yaml").write_text("default_case: tiny\n")
+    (path / "build").mkdir()
+    (path / "build" / "solver").symlink_to(BUILD_DIR)
+    return path
+
+
+@pytest.fixture
+def workdir(tmp_path) -> Path:
+    return make_workdir(tmp_path)
 
 
 def test_dry_run_plans_the_default_case(workdir):

@@ -5,6 +5,9 @@
 #
 # Set the partition (and account, where the cluster wants one) for your cluster, e.g.
 #   default-resources: [slurm_partition=compute, slurm_account=myproject]
+# The solver initialises MPI: where the cluster's slurm.conf has no MpiDefault=pmix, add
+#   slurm_extra="'--mpi=pmix'"
+# to the default resources.
 executor: slurm
 jobs: 100
 # Clusters without SLURM accounting (no sacct) are polled with squeue.
