@@ -4,6 +4,7 @@ from it, and what needs the fields, computed from the snapshots."""
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import os
 import re
 import subprocess
@@ -80,11 +81,17 @@ def _probe_points(params) -> np.ndarray:
     return np.array([[float(c) for c in p.split(",")] for p in entry.value.split(";") if p.strip()])
 
 
-def _git_commit() -> str:
+def _solver_commit(folder: Path) -> str:
+    """The project commit the run was made with: from the workflow's provenance.json
+    beside the solver's folder when there is one, else the commit of this checkout."""
+    for candidate in (folder / "provenance.json", folder.parent / "provenance.json"):
+        if candidate.is_file():
+            commit = json.loads(candidate.read_text()).get("project_commit", "unknown")
+            return f"{commit} (at run time)"
     try:
-        run = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+        run = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True,
                              text=True, cwd=Path(__file__).parent, timeout=10)
-        return run.stdout.strip() or "unknown"
+        return f"{run.stdout.strip() or 'unknown'} (at post-processing time)"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
@@ -169,7 +176,7 @@ def _global_attributes(folder: Path, params, title: str | None) -> dict:
         "Conventions": CONVENTIONS,
         "title": title or f"Aortic dissection FSI case {folder.name}",
         "institution": "aortic-fsci project",
-        "source": f"aortic_solver (deal.II monolithic ALE FSI), project commit {_git_commit()}",
+        "source": f"aortic_solver (deal.II monolithic ALE FSI), project commit {_solver_commit(folder)}",
         "history": f"{now}: python -m postprocess case {folder}",
         "references": REFERENCE,
         "comment": "Physical parameters of the run as attributes <subsection>_<entry>, "

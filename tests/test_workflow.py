@@ -88,6 +88,7 @@ def test_solves_and_postprocesses_a_tiny_case(workdir):
     assert list(ds.time.values) == pytest.approx([0.001, 0.002, 0.003])
     assert list(ds.snapshot_time.values) == pytest.approx([0.003])
     assert ds.attrs["solid_young_s_modulus"] == 4e5
+    assert ds.attrs["source"].endswith(f"{json.loads((case / 'provenance.json').read_text())['project_commit']} (at run time)")
     assert (case / "figures" / "timeseries.pdf").is_file()
     assert (case / "solver" / "used_parameters.prm").is_file()
     assert "Young's modulus = 400000" in (case / "case.prm").read_text()
