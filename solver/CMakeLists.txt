@@ -22,7 +22,8 @@ aortic_generate_tag_header(${AORTIC_TAG_TABLE}
 add_library(aortic STATIC
   source/mesh.cc
   source/parameters.cc
-  source/fsi.cc)
+  source/fsi.cc
+  source/rupture.cc)
 target_include_directories(aortic PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)

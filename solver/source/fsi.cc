@@ -247,6 +247,7 @@ namespace aortic
     fluid_materials.insert(prm.fluid.material_ids.begin(), prm.fluid.material_ids.end());
     solid_materials.insert(prm.solid.material_ids.begin(), prm.solid.material_ids.end());
     MultithreadInfo::set_thread_limit(prm.output.threads);
+    cell_states.set_zones(prm.rupture, prm.bc.constants); // rupture branch
     for (unsigned int level = 0; level < 2; ++level)
       {
         body_force[0][level] = make_parser<dim>(prm.fluid.body_force, dim, 0, prm.bc.constants);
@@ -303,6 +304,7 @@ namespace aortic
       require_boundary(b, "Output/Force boundaries");
     for (const auto b : prm.mesh.spherical_manifold_boundaries)
       require_boundary(b, "Mesh/Spherical manifold boundaries");
+    cell_states.check_against_mesh(census); // rupture branch
 
     // --- curved boundaries: faces on the cylinder follow a circle, also under refinement ---
     if (!prm.mesh.spherical_manifold_boundaries.empty())
@@ -321,6 +323,8 @@ namespace aortic
     if (prm.mesh.global_refinements > 0)
       triangulation.refine_global(prm.mesh.global_refinements);
 
+    // rupture branch: the per-cell state starts from the material ids
+    cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
     dof_handler.distribute_dofs(fe);
     solution.reinit(dof_handler.n_dofs());
     old_solution.reinit(dof_handler.n_dofs());
@@ -682,7 +686,7 @@ namespace aortic
       const unsigned int n = fe.n_dofs_per_cell();
       s.fe_values.reinit(cell);
       s.cell  = cell;
-      s.fluid = is_fluid(cell->material_id());
+      s.fluid = is_fluid_cell(cell); // rupture branch
       s.min_J = std::numeric_limits<double>::max();
       c.dofs.resize(n);
       cell->get_dof_indices(c.dofs);
@@ -730,7 +734,7 @@ namespace aortic
       {
         s.fe_values.reinit(cell);
         s.cell  = cell;
-        s.fluid = is_fluid(cell->material_id());
+        s.fluid = is_fluid_cell(cell); // rupture branch
         cell->get_dof_indices(dofs);
         for (unsigned int i = 0; i < n; ++i)
           {
@@ -762,7 +766,7 @@ namespace aortic
       {
         s.fe_values.reinit(cell);
         s.cell  = cell;
-        s.fluid = is_fluid(cell->material_id());
+        s.fluid = is_fluid_cell(cell); // rupture branch
         cell->get_dof_indices(dofs);
         for (unsigned int i = 0; i < n; ++i)
           s.old_local[i] = old_solution[dofs[i]];
@@ -797,7 +801,7 @@ namespace aortic
       const unsigned int n = fe.n_dofs_per_cell();
       s.fe_values.reinit(cell);
       s.cell  = cell;
-      s.fluid = is_fluid(cell->material_id());
+      s.fluid = is_fluid_cell(cell); // rupture branch
       c.dofs.resize(n);
       cell->get_dof_indices(c.dofs);
       for (unsigned int i = 0; i < n; ++i)
@@ -1120,6 +1124,29 @@ namespace aortic
     return solve_newton(context.str(), reference_residual);
   }
 
+  // ------------------------------------------------------------------ rupture (branch)
+
+  template <int dim>
+  unsigned int
+  FSIProblem<dim>::convert_failed_cells(const double t)
+  {
+    if (!cell_states.has_failure_zones())
+      return 0; // a scene without failure zones pays nothing
+    TimerOutput::Scope timer_scope(timer, "rupture: conversion");
+    const std::vector<unsigned int> converted = cell_states.convert(triangulation, t);
+    if (converted.empty())
+      return 0;
+    initialize_converted_pressure(mapping, dof_handler, cell_states, converted, prm.solid,
+                                  solution);
+    // The converted cells obey other equations now: the Jacobian is no longer current.
+    jacobian_is_current = false;
+    have_factorization  = false;
+    if (prm.output.verbose)
+      std::cout << "  rupture: " << converted.size() << " cell(s) converted at t = " << t
+                << " s (" << cell_states.n_converted() << " in all)" << std::endl;
+    return converted.size();
+  }
+
   // ------------------------------------------------------------------ functionals
 
   template <int dim>
@@ -1164,7 +1191,7 @@ namespace aortic
       {
         s.fe_values.reinit(cell);
         s.cell  = cell;
-        s.fluid = is_fluid(cell->material_id());
+        s.fluid = is_fluid_cell(cell); // rupture branch
         cell->get_dof_indices(dofs);
         for (unsigned int i = 0; i < n; ++i)
           {
@@ -1282,11 +1309,14 @@ namespace aortic
     interp.push_back(DataComponentInterpretation::component_is_scalar);
 
     Vector<float> state_of_cell(triangulation.n_active_cells()), material(triangulation.n_active_cells());
+    Vector<float> conversion_time(triangulation.n_active_cells()); // rupture branch
     for (const auto &cell : triangulation.active_cell_iterators())
       {
-        // 0 fluid, 1 solid (2 will mean converted once rupture exists).
-        state_of_cell[cell->active_cell_index()] = is_fluid(cell->material_id()) ? 0 : 1;
-        material[cell->active_cell_index()]      = cell->material_id();
+        // 0 fluid, 1 solid, 2 converted (rupture branch: from the per-cell state).
+        const unsigned int i = cell->active_cell_index();
+        state_of_cell[i]     = static_cast<float>(cell_states.state(i));
+        conversion_time[i]   = cell_states.conversion_time(i); // s, -1 never
+        material[i]          = cell->material_id();
       }
 
     JacobianPostprocessor<dim> jac;
@@ -1296,6 +1326,8 @@ namespace aortic
     data_out.add_data_vector(state, jac);
     data_out.add_data_vector(state_of_cell, "cell_state");
     data_out.add_data_vector(material, "material_id");
+    if (cell_states.has_failure_zones()) // rupture branch
+      data_out.add_data_vector(conversion_time, "conversion_time");
     DataOutBase::VtkFlags flags;
     flags.time = t;
     data_out.set_flags(flags);
@@ -1343,9 +1375,15 @@ namespace aortic
         table << " probe" << k << "_u" << "xyz"[d] << "[m]";
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
       table << " drag[" << force_unit << "] lift[" << force_unit << "]";
+    // rupture branch: time-step cuts always, rupture quantities with failure zones only
+    const std::string size_unit = dim == 2 ? "m^2" : "m^3";
+    table << " time_step_cuts[1]";
+    if (cell_states.has_failure_zones())
+      table << " converted_cells[1] false_lumen_area_ref[" << size_unit
+            << "] false_lumen_area_cur[" << size_unit << "] min_J_converted[1]";
     table << " wall_time[s]\n";
     auto write_row = [&](const double t, const NewtonInfo &info, const Functionals<dim> &f,
-                         const double step_wall) {
+                         const double step_wall, const unsigned int cuts = 0) {
       table << std::setprecision(10) << t << " " << info.iterations << " " << info.jacobian_builds
             << " " << info.final_residual << " " << f.min_J_fluid << " " << f.min_J_solid << " "
             << f.p_min << " " << f.p_max << " " << f.v_max;
@@ -1354,6 +1392,14 @@ namespace aortic
           table << " " << u[d];
       if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
         table << " " << f.force[0] << " " << f.force[1];
+      table << " " << cuts; // rupture branch
+      if (cell_states.has_failure_zones())
+        {
+          const RuptureFunctionals r =
+            compute_rupture_functionals(mapping, dof_handler, cell_states, solution);
+          table << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
+                << " " << r.min_J_converted;
+        }
       table << " " << step_wall << "\n";
       table.flush();
     };
@@ -1368,6 +1414,7 @@ namespace aortic
 
     if (prm.time.steady)
       {
+        convert_failed_cells(prm.time.end_time); // rupture branch: phi at the steady time
         const double     t0   = wall();
         const NewtonInfo info = solve_steady();
         const auto       f    = compute_functionals(solution);
@@ -1383,10 +1430,10 @@ namespace aortic
 
     // Transient: theta scheme from t = 0 with v = u = 0 and the Dirichlet data of t = 0.
     const double dt       = prm.time.time_step;
-    const double th       = prm.time.theta_for(dt);
     const auto   n_steps  = static_cast<unsigned int>(std::ceil(prm.time.end_time / dt - 1e-9));
     solution              = 0;
     apply_dirichlet(solution, 0.);
+    convert_failed_cells(0.); // rupture branch: failure zones at the initial state
     old_solution = solution;
     std::vector<bool> written(prm.output.output_times.size(), false);
     auto              maybe_write = [&](const double t, const unsigned int step) {
@@ -1405,28 +1452,73 @@ namespace aortic
     double largest_step_residual = 0.;
     for (unsigned int step = 1; step <= n_steps; ++step)
       {
-        const double t_old = (step - 1) * dt, t = step * dt;
+        const double t_begin = (step - 1) * dt, t_end = step * dt;
         const double t0    = wall();
-        NewtonInfo info;
-        try
+        // rupture branch: time-step cuts. The step [t_begin, t_end] is done in sub-steps of
+        // size h, h = dt first; a Newton failure restores the sub-step's start (state and
+        // cell states, so that conversion is evaluated again at the new sub-step's end time)
+        // and retries with h * factor, until the floor. The next step is of size dt again.
+        NewtonInfo   info;
+        unsigned int cuts  = 0;
+        double       h     = dt;
+        double       t_old = t_begin;
+        while (t_old < t_end - 1e-9 * dt)
           {
-            info = do_time_step(t_old, t, th, largest_step_residual);
-            largest_step_residual = std::max(largest_step_residual, info.initial_residual);
-          }
-        catch (const std::exception &)
-          {
-            // Keep the last converged state for inspection, then give up loudly.
-            solution = old_solution;
-            finish_table();
-            write_snapshot(old_solution, t_old, "last_good");
-            throw;
+            const double t = (t_end - (t_old + h) < 1e-9 * dt) ? t_end : t_old + h;
+            const Vector<double>  start_state = solution;
+            const CellStates<dim> start_cells = cell_states;
+            try
+              {
+                if (cell_states.has_failure_zones())
+                  convert_failed_cells(t);
+                const NewtonInfo sub =
+                  do_time_step(t_old, t, prm.time.theta_for(t - t_old), largest_step_residual);
+                largest_step_residual = std::max(largest_step_residual, sub.initial_residual);
+                info.iterations += sub.iterations;
+                info.jacobian_builds += sub.jacobian_builds;
+                info.final_residual = sub.final_residual;
+                t_old               = t;
+              }
+            catch (const NewtonFailure &e)
+              {
+                solution    = start_state;
+                cell_states = start_cells;
+                jacobian_is_current = false;
+                const double h_new  = h * prm.time.step_cut_factor;
+                if (h_new < prm.time.minimum_time_step)
+                  {
+                    // The floor is reached: keep the last converged state, give up loudly.
+                    finish_table();
+                    write_snapshot(solution, t_old, "last_good");
+                    std::ostringstream msg;
+                    msg << e.what() << " [after " << cuts << " time-step cut(s) in the step to t = "
+                        << t_end << " s; a further cut to dt = " << h_new
+                        << " s would go below Time/Minimum time step = "
+                        << prm.time.minimum_time_step << " s]";
+                    throw NewtonFailure(msg.str());
+                  }
+                ++cuts;
+                h = h_new;
+                std::cout << "Time-step cut: Newton failed in the step from t = " << t_old
+                          << " s to t = " << t << " s; retrying with dt = " << h << " s"
+                          << std::endl;
+              }
+            catch (const std::exception &)
+              {
+                // Anything else (mesh inversion): keep the last converged state, give up.
+                solution = start_state;
+                finish_table();
+                write_snapshot(solution, t_old, "last_good");
+                throw;
+              }
           }
         const auto f = compute_functionals(solution);
-        write_row(t, info, f, wall() - t0);
+        write_row(t_end, info, f, wall() - t0, cuts);
         if (prm.output.verbose)
-          std::cout << "  step " << step << " t = " << t << " s: " << info.iterations
-                    << " Newton iterations" << std::endl;
-        maybe_write(t, step);
+          std::cout << "  step " << step << " t = " << t_end << " s: " << info.iterations
+                    << " Newton iterations" << (cuts ? ", " + std::to_string(cuts) + " cut(s)" : "")
+                    << std::endl;
+        maybe_write(t_end, step);
       }
     finish_table();
   }

@@ -478,6 +478,15 @@ namespace aortic
                         "order, slightly damped), CN (theta = 1/2), backward Euler (theta = 1), "
                         "or theta (the value below).");
       prm.declare_entry("Theta", "0.5", Patterns::Double(0.5, 1), "theta for Scheme = theta [1].");
+      // rupture branch: time-step cuts
+      prm.declare_entry("Step cut factor", "0.5", Patterns::Double(),
+                        "When Newton fails, the time step is retried with Delta t times this "
+                        "factor, in (0, 1), repeatedly; the cut steps fill the normal step, "
+                        "after which the run continues with the normal Delta t [1].");
+      prm.declare_entry("Minimum time step", "1e-5", Patterns::Double(),
+                        "Floor of the cut time step [s], positive: when a cut would go below "
+                        "it, the run stops (Newton failure). A floor >= Time step disables "
+                        "the cuts.");
       prm.leave_subsection();
     }
 
@@ -490,9 +499,16 @@ namespace aortic
       time_step = prm.get_double("Time step");
       scheme    = prm.get("Scheme");
       theta     = prm.get_double("Theta");
+      step_cut_factor   = prm.get_double("Step cut factor");   // rupture branch
+      minimum_time_step = prm.get_double("Minimum time step"); // rupture branch
       prm.leave_subsection();
       if (!steady)
         require_positive(time_step, "Time/Time step");
+      // rupture branch: a cut must shrink the step, and the floor must be a time step
+      if (!(step_cut_factor > 0 && step_cut_factor < 1))
+        throw ParameterError("Time/Step cut factor",
+                             "must lie in (0, 1), got " + std::to_string(step_cut_factor));
+      require_positive(minimum_time_step, "Time/Minimum time step");
     }
 
     double
@@ -630,6 +646,7 @@ namespace aortic
       Newton::declare_parameters(prm);
       LinearSolver::declare_parameters(prm);
       Output::declare_parameters(prm);
+      Rupture::declare_parameters(prm); // rupture branch
     }
 
     void
@@ -650,6 +667,7 @@ namespace aortic
            {std::make_pair(&fluid.body_force, "Fluid/Body force"),
             std::make_pair(&solid.body_force, "Solid/Body force")})
         check_expression(*body, dim, bc.constants, entry);
+      rupture.parse_parameters(prm, dim, bc.constants, solid, fluid); // rupture branch
       for (const auto m : fluid.material_ids)
         for (const auto s : solid.material_ids)
           if (m == s)

@@ -5,6 +5,7 @@ set(AORTIC_CXX_TESTS
   mms_steady
   mms_transient
   parameters
+  rupture_conversion
   turek_hron)
 foreach(t ${AORTIC_CXX_TESTS})
   add_executable(test_${t} ${t}.cc)
@@ -12,7 +13,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mms_steady mms_transient parameters)
+foreach(t jacobian_fd mms_steady mms_transient parameters rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <aortic/parameters.h>
+#include <aortic/rupture.h> // rupture branch
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/timer.h>
@@ -175,6 +176,27 @@ namespace aortic
     {
       return fluid_materials.count(m) > 0;
     }
+
+    // --- rupture branch ---
+    /** Fluid, solid or converted, per active cell (set in setup()); assembly reads this. */
+    CellStates<dim> cell_states;
+
+    /** Whether a cell obeys the fluid equations now: fluid material, or converted. */
+    template <typename CellIterator>
+    bool
+    is_fluid_cell(const CellIterator &cell) const
+    {
+      return cell_states.is_fluid(cell->active_cell_index());
+    }
+
+    /**
+     * SPEC 3 at time t [s]: convert the failed solid cells of the failure zones, give their
+     * pressure unknowns in @p solution start values (v and u are kept) and invalidate the
+     * Jacobian. Returns the number of cells converted by this call.
+     */
+    unsigned int
+    convert_failed_cells(double t);
+    // --- end rupture branch ---
 
   private:
     struct ScratchData;

@@ -116,6 +116,10 @@ namespace aortic
       double      time_step; // s
       std::string scheme;    // "shifted Crank-Nicolson", "Crank-Nicolson", "backward Euler", "theta"
       double      theta;     // 1, only for scheme = theta
+      // --- rupture branch: time-step cuts on Newton failure ---
+      double      step_cut_factor;   // 1, in (0, 1): a failed step is retried with dt * factor
+      double      minimum_time_step; // s, the floor below which the run stops
+      // --- end rupture branch ---
 
       /** The implicitness theta of the one-step scheme for time step dt. */
       double theta_for(double dt) const;
@@ -161,6 +165,27 @@ namespace aortic
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
     };
 
+    // --- rupture branch: failure zones (SPEC 3); parsed in source/rupture.cc ---
+    /** One failure zone: solid materials and an indicator phi(x, y, (z,) t) [m, s]. */
+    struct FailureZone
+    {
+      std::vector<dealii::types::material_id> material_ids;
+      std::string                             indicator; // muparser, <= 0 means failed
+    };
+
+    struct Rupture
+    {
+      std::vector<FailureZone> zones; // empty: no rupture, nothing is paid for it
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      /** Needs the constants of the expressions and the solid materials (zones must be
+       * deformable solid). */
+      void parse_parameters(dealii::ParameterHandler &prm, unsigned int dim,
+                            const std::map<std::string, double> &constants, const Solid &solid,
+                            const Fluid &fluid);
+    };
+    // --- end rupture branch ---
+
     /** All subsections together. */
     struct All
     {
@@ -174,6 +199,7 @@ namespace aortic
       Newton             newton;
       LinearSolver       linear_solver;
       Output             output;
+      Rupture            rupture; // rupture branch
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);

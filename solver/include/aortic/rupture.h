@@ -1,0 +1,151 @@
+// Rupture (SPEC 3): solid cells of failure zones turn into fluid cells when a prescribed
+// indicator phi(X, t) in reference coordinates X [m] and time t [s] is <= 0 at the cell
+// centre. Conversion is monotone (a converted cell never turns back) and changes only a
+// per-cell state that the assembly reads instead of the material id: the unknowns (v, u, p)
+// live on the whole domain with a discontinuous pressure, so no DoF, constraint or sparsity
+// pattern changes when a cell changes its equations.
+#pragma once
+
+#include <aortic/mesh.h>
+#include <aortic/parameters.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/mapping.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/vector.h>
+
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace aortic
+{
+  /** What a cell obeys; the numbers are those of the snapshots' cell_state. */
+  enum class CellState : unsigned char
+  {
+    fluid     = 0, // fluid from the start (material listed in Fluid/Material ids)
+    solid     = 1, // solid (possibly in a failure zone, not failed yet)
+    converted = 2  // was solid, failed: now fluid, for good
+  };
+
+  /** Per-step rupture quantities of the statistics table. */
+  struct RuptureFunctionals
+  {
+    unsigned int converted_cells = 0;
+    /** Measure of the converted cells [m^2 in 2D, m^3 in 3D], reference configuration. */
+    double area_reference = 0;
+    /** The same in the current configuration x = X + u: the integral of J = det F. */
+    double area_current = 0;
+    /** Smallest J over the quadrature points of the converted cells [1] (NaN: none). */
+    double min_J_converted = std::numeric_limits<double>::quiet_NaN();
+  };
+
+  /**
+   * The state of every active cell and the failure zones that change it. Copyable, so that
+   * a time step that fails can restore the states it started from.
+   */
+  template <int dim>
+  class CellStates
+  {
+  public:
+    CellStates() = default;
+    CellStates(const CellStates &other);
+    CellStates &
+    operator=(const CellStates &other);
+
+    /** Parse the zones' indicators (already checked by the parameters) with the constants. */
+    void
+    set_zones(const parameters::Rupture &prm, const std::map<std::string, double> &constants);
+
+    /** Every zone material must occur in the mesh: ParameterError naming the entry. */
+    void
+    check_against_mesh(const MeshCensus &census) const;
+
+    /** States from the material ids (after refinement): fluid or solid, nothing converted. */
+    void
+    initialize(const dealii::Triangulation<dim>                       &tria,
+               const std::function<bool(dealii::types::material_id)> &is_fluid_material);
+
+    bool
+    has_failure_zones() const
+    {
+      return !zones.empty();
+    }
+
+    /**
+     * Convert every solid cell of a zone whose centre X_c satisfies phi(X_c, t) <= 0.
+     * Returns the active cell indices converted by this call (in increasing order).
+     */
+    std::vector<unsigned int>
+    convert(const dealii::Triangulation<dim> &tria, double t);
+
+    bool
+    is_fluid(const unsigned int active_cell_index) const
+    {
+      return states[active_cell_index] != CellState::solid;
+    }
+    CellState
+    state(const unsigned int active_cell_index) const
+    {
+      return states[active_cell_index];
+    }
+    /** Time of conversion [s], -1 for a cell that never converted. */
+    double
+    conversion_time(const unsigned int active_cell_index) const
+    {
+      return converted_at[active_cell_index];
+    }
+    unsigned int
+    n_converted() const
+    {
+      return n_converted_cells;
+    }
+    std::size_t
+    size() const
+    {
+      return states.size();
+    }
+
+  private:
+    struct Zone
+    {
+      std::vector<dealii::types::material_id>     material_ids;
+      std::string                                 expression;
+      std::unique_ptr<dealii::FunctionParser<dim>> phi;
+    };
+    std::vector<Zone>                  zones;
+    std::map<std::string, double>      constants;
+    std::vector<CellState>             states;
+    std::vector<double>                converted_at;
+    unsigned int                       n_converted_cells = 0;
+  };
+
+  /**
+   * Start values of the pressure unknowns of freshly converted cells in @p state (FE system
+   * (v, u, p) with p the component 2 dim, discontinuous): the face-weighted mean pressure of
+   * the cell's fluid neighbours, propagated through the freshly converted cells; a cell that
+   * no fluid region reaches (a closed false lumen) takes the mean normal stress of its solid
+   * state, -tr(sigma_s)/dim, which is the pressure the surrounding wall was carrying there.
+   * The pressure is set to that constant on the cell by an L2 projection. v and u are kept.
+   */
+  template <int dim>
+  void
+  initialize_converted_pressure(const dealii::Mapping<dim>       &mapping,
+                                const dealii::DoFHandler<dim>    &dof_handler,
+                                const CellStates<dim>            &cell_states,
+                                const std::vector<unsigned int>  &converted,
+                                const parameters::Solid          &solid,
+                                dealii::Vector<double>           &state);
+
+  /** Converted cells, their measure (reference and current) and their smallest J. */
+  template <int dim>
+  RuptureFunctionals
+  compute_rupture_functionals(const dealii::Mapping<dim>    &mapping,
+                              const dealii::DoFHandler<dim> &dof_handler,
+                              const CellStates<dim>         &cell_states,
+                              const dealii::Vector<double>  &state);
+} // namespace aortic

@@ -1,0 +1,465 @@
+// Rupture: failure zones in the parameter file, the per-cell state, conversion of failed
+// solid cells to fluid, the start pressure of converted cells, and the rupture functionals.
+#include <aortic/rupture.h>
+#include <aortic/tags.h>
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/full_matrix.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace aortic
+{
+  using namespace dealii;
+
+  namespace
+  {
+    const char *const zones_entry = "Rupture/Failure zones";
+
+    std::string
+    variables(const unsigned int dim)
+    {
+      return dim == 2 ? "x,y,t" : "x,y,z,t";
+    }
+
+    // deal.II's exception text without file, line and stack trace.
+    std::string
+    exception_text(const ExceptionBase &e)
+    {
+      std::ostringstream s;
+      e.print_info(s);
+      std::string out;
+      bool        blank = false;
+      for (const char c : s.str())
+        {
+          const bool space = std::isspace(static_cast<unsigned char>(c));
+          if (!(space && blank))
+            out += space ? ' ' : c;
+          blank = space;
+        }
+      return Utilities::trim(out);
+    }
+
+    // Parse (and evaluate once, muparser reports unknown names only then) an indicator.
+    template <int dim>
+    std::unique_ptr<FunctionParser<dim>>
+    make_indicator(const std::string &expression, const std::map<std::string, double> &constants)
+    {
+      auto f = std::make_unique<FunctionParser<dim>>(1);
+      f->initialize(variables(dim), expression, constants, true);
+      Point<dim> p;
+      for (unsigned int d = 0; d < dim; ++d)
+        p[d] = 0.1;
+      f->set_time(0.1);
+      (void)f->value(p);
+      return f;
+    }
+  } // namespace
+
+  namespace parameters
+  {
+    void
+    Rupture::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Rupture");
+      prm.declare_entry(
+        "Failure zones", "", Patterns::Anything(),
+        "Failure zones of SPEC 3: 'materials: phi; materials: phi; ...', materials a "
+        "comma-separated list of solid material names/ids (meshing/tags.json), phi a muparser "
+        "expression of the reference coordinates x, y, (z) [m], the time t [s] and the "
+        "constants of Boundary conditions/Constants. In each time step (and at t = 0) every "
+        "solid cell of a zone whose centre has phi <= 0 becomes fluid for good. The paper: "
+        "'rupturable_layer: x - 0.025 - 0.0045*t'. Empty: no rupture.");
+      prm.leave_subsection();
+    }
+
+    void
+    Rupture::parse_parameters(ParameterHandler &prm, const unsigned int dim,
+                              const std::map<std::string, double> &constants, const Solid &solid,
+                              const Fluid &fluid)
+    {
+      prm.enter_subsection("Rupture");
+      const std::string value = prm.get("Failure zones");
+      prm.leave_subsection();
+      zones.clear();
+      for (const auto &item : split_top_level(value, ';'))
+        {
+          // The first colon separates the materials from phi (phi may hold "?:" itself).
+          const auto colon = item.find(':');
+          if (colon == std::string::npos)
+            throw ParameterError(zones_entry,
+                                 "item '" + item + "' is not of the form 'materials: phi'");
+          FailureZone zone;
+          for (const auto &m : split_top_level(item.substr(0, colon), ','))
+            zone.material_ids.push_back(parse_material(m, zones_entry));
+          zone.indicator = Utilities::trim(item.substr(colon + 1));
+          if (zone.material_ids.empty())
+            throw ParameterError(zones_entry, "item '" + item + "' names no material");
+          if (zone.indicator.empty())
+            throw ParameterError(zones_entry, "item '" + item + "' has no indicator phi");
+          for (const auto m : zone.material_ids)
+            {
+              const auto has = [m](const std::vector<types::material_id> &list) {
+                return std::find(list.begin(), list.end(), m) != list.end();
+              };
+              const std::string name = "material " + material_name(m) +
+                                       " (id " + std::to_string(m) + ")";
+              if (has(fluid.material_ids))
+                throw ParameterError(zones_entry, name + " is fluid already");
+              if (!has(solid.material_ids))
+                throw ParameterError(zones_entry, name + " is not in Solid/Material ids");
+              if (has(solid.rigid_material_ids))
+                throw ParameterError(zones_entry, name + " is rigid (Solid/Rigid material "
+                                                         "ids) and cannot fail");
+            }
+          try
+            {
+              if (dim == 2)
+                make_indicator<2>(zone.indicator, constants);
+              else
+                make_indicator<3>(zone.indicator, constants);
+            }
+          catch (const ExceptionBase &e)
+            {
+              throw ParameterError(zones_entry, "indicator '" + zone.indicator +
+                                                  "' does not parse: " + exception_text(e));
+            }
+          catch (const std::exception &e)
+            {
+              throw ParameterError(zones_entry, "indicator '" + zone.indicator +
+                                                  "' does not parse: " + e.what());
+            }
+          zones.push_back(zone);
+        }
+    }
+  } // namespace parameters
+
+  // ------------------------------------------------------------------ CellStates
+
+  template <int dim>
+  CellStates<dim>::CellStates(const CellStates &other)
+  {
+    *this = other;
+  }
+
+  template <int dim>
+  CellStates<dim> &
+  CellStates<dim>::operator=(const CellStates &other)
+  {
+    if (this == &other)
+      return *this;
+    constants         = other.constants;
+    states            = other.states;
+    converted_at      = other.converted_at;
+    n_converted_cells = other.n_converted_cells;
+    zones.clear();
+    for (const auto &z : other.zones)
+      zones.push_back(
+        Zone{z.material_ids, z.expression, make_indicator<dim>(z.expression, constants)});
+    return *this;
+  }
+
+  template <int dim>
+  void
+  CellStates<dim>::set_zones(const parameters::Rupture &prm,
+                             const std::map<std::string, double> &constants_in)
+  {
+    constants = constants_in;
+    zones.clear();
+    for (const auto &z : prm.zones)
+      zones.push_back(Zone{z.material_ids, z.indicator, make_indicator<dim>(z.indicator, constants)});
+  }
+
+  template <int dim>
+  void
+  CellStates<dim>::check_against_mesh(const MeshCensus &census) const
+  {
+    for (const auto &z : zones)
+      for (const auto m : z.material_ids)
+        if (census.cells_per_material.count(m) == 0)
+          throw ParameterError(zones_entry, "material " + material_name(m) + " (id " +
+                                              std::to_string(m) +
+                                              ") does not occur in the mesh");
+  }
+
+  template <int dim>
+  void
+  CellStates<dim>::initialize(const Triangulation<dim>                        &tria,
+                              const std::function<bool(types::material_id)> &is_fluid_material)
+  {
+    states.assign(tria.n_active_cells(), CellState::solid);
+    converted_at.assign(tria.n_active_cells(), -1.);
+    n_converted_cells = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      if (is_fluid_material(cell->material_id()))
+        states[cell->active_cell_index()] = CellState::fluid;
+  }
+
+  template <int dim>
+  std::vector<unsigned int>
+  CellStates<dim>::convert(const Triangulation<dim> &tria, const double t)
+  {
+    std::vector<unsigned int> converted;
+    if (zones.empty())
+      return converted;
+    AssertDimension(states.size(), tria.n_active_cells());
+    for (auto &z : zones)
+      z.phi->set_time(t);
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        const unsigned int i = cell->active_cell_index();
+        if (states[i] != CellState::solid)
+          continue; // fluid from the start, or converted already: conversion is monotone
+        // The centre in reference coordinates (on curved cells the manifold's centre).
+        const Point<dim> centre = cell->center(/*respect_manifold=*/true);
+        for (const auto &z : zones)
+          if (std::find(z.material_ids.begin(), z.material_ids.end(), cell->material_id()) !=
+                z.material_ids.end() &&
+              z.phi->value(centre) <= 0.)
+            {
+              states[i]       = CellState::converted;
+              converted_at[i] = t;
+              converted.push_back(i);
+              ++n_converted_cells;
+              break;
+            }
+      }
+    return converted;
+  }
+
+  // ------------------------------------------------------------------ start pressure
+
+  template <int dim>
+  void
+  initialize_converted_pressure(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
+                                const CellStates<dim>           &cell_states,
+                                const std::vector<unsigned int> &converted,
+                                const parameters::Solid &solid, Vector<double> &state)
+  {
+    if (converted.empty())
+      return;
+    const FiniteElement<dim> &fe = dof_handler.get_fe();
+    const unsigned int        n  = fe.n_dofs_per_cell();
+    const unsigned int        pc = 2 * dim; // pressure component
+    const QGauss<dim>         quad(fe.degree + 1);
+    FEValues<dim>             fev(mapping, fe, quad,
+                      update_values | update_gradients | update_JxW_values);
+    std::vector<types::global_dof_index> dofs(n);
+
+    std::vector<typename DoFHandler<dim>::active_cell_iterator> cell_of(
+      dof_handler.get_triangulation().n_active_cells());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      cell_of[cell->active_cell_index()] = cell;
+
+    // Mean pressure of a cell, (1/|K|) int_K p dX [Pa].
+    auto mean_pressure = [&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
+      fev.reinit(cell);
+      cell->get_dof_indices(dofs);
+      double integral = 0, measure = 0;
+      for (unsigned int q = 0; q < quad.size(); ++q)
+        {
+          double p = 0;
+          for (unsigned int i = 0; i < n; ++i)
+            if (fe.system_to_component_index(i).first == pc)
+              p += state[dofs[i]] * fev.shape_value(i, q);
+          integral += p * fev.JxW(q);
+          measure += fev.JxW(q);
+        }
+      return integral / measure;
+    };
+
+    // Mean normal stress of the solid state of a cell, -tr(sigma)/dim [Pa], with the Cauchy
+    // stress sigma = J^-1 F S F^T of St. Venant-Kirchhoff, S = 2 mu E + lambda tr(E) I.
+    const double mu = solid.mu(), lambda = solid.lambda();
+    auto         solid_pressure = [&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
+      fev.reinit(cell);
+      cell->get_dof_indices(dofs);
+      double integral = 0, measure = 0;
+      for (unsigned int q = 0; q < quad.size(); ++q)
+        {
+          Tensor<2, dim> F;
+          for (unsigned int d = 0; d < dim; ++d)
+            F[d][d] = 1.;
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              const unsigned int c = fe.system_to_component_index(i).first;
+              if (c >= dim && c < 2 * dim)
+                {
+                  const Tensor<1, dim> g = fev.shape_grad(i, q);
+                  for (unsigned int j = 0; j < dim; ++j)
+                    F[c - dim][j] += state[dofs[i]] * g[j];
+                }
+            }
+          Tensor<2, dim> E = 0.5 * (transpose(F) * F);
+          for (unsigned int d = 0; d < dim; ++d)
+            E[d][d] -= 0.5;
+          Tensor<2, dim> S = 2. * mu * E;
+          for (unsigned int d = 0; d < dim; ++d)
+            S[d][d] += lambda * trace(E);
+          const Tensor<2, dim> sigma = (1. / determinant(F)) * (F * S * transpose(F));
+          integral += -trace(sigma) / dim * fev.JxW(q);
+          measure += fev.JxW(q);
+        }
+      return integral / measure;
+    };
+
+    // Known pressures: every fluid cell that was fluid before this conversion.
+    std::vector<char> fresh(cell_states.size(), 0);
+    for (const unsigned int i : converted)
+      fresh[i] = 1;
+    std::map<unsigned int, double> known_fresh; // freshly converted cells with a value
+    auto neighbour_value = [&](const unsigned int i, double &value) {
+      // Face-weighted mean over the neighbours whose pressure is known:
+      // p = sum_f |f| p_N(f) / sum_f |f|.
+      double weighted = 0, weight = 0;
+      const auto &cell = cell_of[i];
+      for (const unsigned int f : cell->face_indices())
+        {
+          if (cell->at_boundary(f) || !cell->neighbor(f)->is_active())
+            continue;
+          const unsigned int j = cell->neighbor(f)->active_cell_index();
+          if (!cell_states.is_fluid(j))
+            continue;
+          double pj;
+          if (!fresh[j])
+            pj = mean_pressure(cell_of[j]);
+          else if (known_fresh.count(j))
+            pj = known_fresh[j];
+          else
+            continue;
+          const double area = cell->face(f)->measure();
+          weighted += area * pj;
+          weight += area;
+        }
+      if (weight == 0)
+        return false;
+      value = weighted / weight;
+      return true;
+    };
+    // Sweeps: a freshly converted cell takes the value of its known neighbours; repeat until
+    // nothing changes, so that a converted region connected to the lumen gets its pressure.
+    std::vector<unsigned int> pending = converted;
+    for (bool progress = true; progress && !pending.empty();)
+      {
+        progress = false;
+        std::vector<unsigned int> still;
+        for (const unsigned int i : pending)
+          {
+            double value;
+            if (neighbour_value(i, value))
+              {
+                known_fresh[i] = value;
+                progress       = true;
+              }
+            else
+              still.push_back(i);
+          }
+        pending.swap(still);
+      }
+    for (const unsigned int i : pending)
+      known_fresh[i] = solid_pressure(cell_of[i]);
+
+    // p = const on the cell: L2 projection onto the cell's pressure space (which contains
+    // the constants, so the projection is exact), M c = int p0 phi_i.
+    std::vector<unsigned int> p_local;
+    for (unsigned int i = 0; i < n; ++i)
+      if (fe.system_to_component_index(i).first == pc)
+        p_local.push_back(i);
+    const unsigned int np = p_local.size();
+    FullMatrix<double> M(np, np), M_inv(np, np);
+    Vector<double>     b(np), c(np);
+    for (const auto &[i, p0] : known_fresh)
+      {
+        const auto &cell = cell_of[i];
+        fev.reinit(cell);
+        cell->get_dof_indices(dofs);
+        M = 0;
+        b = 0;
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          for (unsigned int a = 0; a < np; ++a)
+            {
+              const double phi_a = fev.shape_value(p_local[a], q);
+              b[a] += p0 * phi_a * fev.JxW(q);
+              for (unsigned int k = 0; k < np; ++k)
+                M(a, k) += phi_a * fev.shape_value(p_local[k], q) * fev.JxW(q);
+            }
+        M_inv.invert(M);
+        M_inv.vmult(c, b);
+        for (unsigned int a = 0; a < np; ++a)
+          state[dofs[p_local[a]]] = c[a];
+      }
+  }
+
+  // ------------------------------------------------------------------ functionals
+
+  template <int dim>
+  RuptureFunctionals
+  compute_rupture_functionals(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
+                              const CellStates<dim> &cell_states, const Vector<double> &state)
+  {
+    RuptureFunctionals out;
+    out.converted_cells = cell_states.n_converted();
+    if (out.converted_cells == 0)
+      return out;
+    const FiniteElement<dim> &fe = dof_handler.get_fe();
+    const unsigned int        n  = fe.n_dofs_per_cell();
+    // J = det(I + grad u) is a polynomial of degree <= dim k in each variable on a
+    // parallelogram cell; k + 2 Gauss points per direction integrate it exactly for k = 2.
+    const QGauss<dim>                    quad(fe.degree + 2);
+    FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
+    std::vector<types::global_dof_index> dofs(n);
+    double                               min_J = std::numeric_limits<double>::max();
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        if (cell_states.state(cell->active_cell_index()) != CellState::converted)
+          continue;
+        fev.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          {
+            Tensor<2, dim> F;
+            for (unsigned int d = 0; d < dim; ++d)
+              F[d][d] = 1.;
+            for (unsigned int i = 0; i < n; ++i)
+              {
+                const unsigned int c = fe.system_to_component_index(i).first;
+                if (c >= dim && c < 2 * dim)
+                  {
+                    const Tensor<1, dim> g = fev.shape_grad(i, q);
+                    for (unsigned int j = 0; j < dim; ++j)
+                      F[c - dim][j] += state[dofs[i]] * g[j];
+                  }
+              }
+            const double J = determinant(F);
+            // |x(K)| = int_K det F dX: the measure of the deformed cell.
+            out.area_reference += fev.JxW(q);
+            out.area_current += J * fev.JxW(q);
+            min_J = std::min(min_J, J);
+          }
+      }
+    out.min_J_converted = min_J;
+    return out;
+  }
+
+  template class CellStates<2>;
+  template class CellStates<3>;
+  template void
+  initialize_converted_pressure<2>(const Mapping<2> &, const DoFHandler<2> &, const CellStates<2> &,
+                                   const std::vector<unsigned int> &, const parameters::Solid &,
+                                   Vector<double> &);
+  template void
+  initialize_converted_pressure<3>(const Mapping<3> &, const DoFHandler<3> &, const CellStates<3> &,
+                                   const std::vector<unsigned int> &, const parameters::Solid &,
+                                   Vector<double> &);
+  template RuptureFunctionals
+  compute_rupture_functionals<2>(const Mapping<2> &, const DoFHandler<2> &, const CellStates<2> &,
+                                 const Vector<double> &);
+  template RuptureFunctionals
+  compute_rupture_functionals<3>(const Mapping<3> &, const DoFHandler<3> &, const CellStates<3> &,
+                                 const Vector<double> &);
+} // namespace aortic
