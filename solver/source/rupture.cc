@@ -408,9 +408,11 @@ namespace aortic
       return out;
     const FiniteElement<dim> &fe = dof_handler.get_fe();
     const unsigned int        n  = fe.n_dofs_per_cell();
-    // J = det(I + grad u) is a polynomial of degree <= dim k in each variable on a
-    // parallelogram cell; k + 2 Gauss points per direction integrate it exactly for k = 2.
-    const QGauss<dim>                    quad(fe.degree + 2);
+    // On a parallelogram cell, J = det(I + grad u) with u in Q_k is a polynomial of degree
+    // <= dim k - 1 in each variable, which k + 1 Gauss points per direction (exact to degree
+    // 2k + 1) integrate exactly for k = 2 in 2D and 3D. The same points as the assembly's
+    // det F check, so min_J_converted compares with min_J_fluid / min_J_solid.
+    const QGauss<dim>                    quad(fe.degree + 1);
     FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
     std::vector<types::global_dof_index> dofs(n);
     double                               min_J = std::numeric_limits<double>::max();

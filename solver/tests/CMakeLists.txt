@@ -6,6 +6,7 @@ set(AORTIC_CXX_TESTS
   mms_transient
   parameters
   rupture_conversion
+  rupture_physics
   turek_hron)
 foreach(t ${AORTIC_CXX_TESTS})
   add_executable(test_${t} ${t}.cc)
@@ -16,6 +17,12 @@ endforeach()
 foreach(t jacobian_fd mms_steady mms_transient parameters rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Rupture physics on the paper's layered channel (a coarse deal.II mesh, layered_channel.h).
+foreach(mode whole closed tear)
+  add_test(NAME solver.rupture_physics.${mode} COMMAND test_rupture_physics ${mode})
+  set_tests_properties(solver.rupture_physics.${mode} PROPERTIES TIMEOUT 300)
 endforeach()
 
 # Turek-Hron benchmarks on the level-0 mesh of meshing/ (written once by a fixture) against
