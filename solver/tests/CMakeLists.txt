@@ -20,7 +20,7 @@ foreach(t jacobian_fd mms_steady mms_transient parameters rupture_conversion)
 endforeach()
 
 # Rupture physics on the paper's layered channel (a coarse deal.II mesh, layered_channel.h).
-foreach(mode whole closed tear)
+foreach(mode whole closed tear cuts)
   add_test(NAME solver.rupture_physics.${mode} COMMAND test_rupture_physics ${mode})
   set_tests_properties(solver.rupture_physics.${mode} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -4,6 +4,7 @@
 //   test_rupture_physics whole    whole solid converted at t = 0 == a pure fluid run
 //   test_rupture_physics closed   a closed false lumen keeps its current area (incompressible)
 //   test_rupture_physics tear     with an entry tear, fluid enters the false lumen
+//   test_rupture_physics cuts     time-step cuts on Newton failure, and their floor
 //
 // Tolerances are explained at each check.
 #include "common.h"
@@ -337,6 +338,66 @@ namespace
     CHECK(dA > 0, "the false lumen grows (Delta A > 0)");
     return 0;
   }
+  // --------------------------------------------------------------------------------------
+  // Time-step cuts: the layered channel with only the outer wall converted at t = 0 (the
+  // flap then carries the impulsive paper inflow alone) does not converge in one step of
+  // 1e-3 s; with cuts by 0.5 the step is done in sub-steps. After the first cut the step
+  // keeps its reduced size to its end, so the result must equal, to solver tolerance (as
+  // in (b): 1e-8 relative), a run with that time step from the start. With a floor that
+  // forbids the needed cut, the run stops with a NewtonFailure naming the floor and writes
+  // the last good state.
+  int
+  cuts()
+  {
+    const std::string zone = "outer_wall: -1";
+    auto              cut  = make_problem(layered_channel::parameters(walls, "fluid", zone, 0.001),
+                                    false, "rupture_cuts");
+    cut->run();
+    const auto n_cuts = column("rupture_cuts/statistics.txt", "time_step_cuts");
+    CHECK(n_cuts.size() == 1 && n_cuts[0] >= 1, "the step needed " + std::to_string(n_cuts[0]) +
+                                                  " cut(s), reported in the table");
+    const double h = 1e-3 * std::pow(0.5, n_cuts[0]);
+    auto         small =
+      make_problem(layered_channel::parameters(walls, "fluid", zone, 0.001,
+                                               "subsection Time\n  set Time step = " +
+                                                 std::to_string(h) + "\nend\n"),
+                   false, "rupture_cuts_small");
+    small->run();
+    const auto small_cuts = column("rupture_cuts_small/statistics.txt", "time_step_cuts");
+    double     total      = 0;
+    for (const double c : small_cuts)
+      total += c;
+    CHECK(total == 0, "the run with dt = " + std::to_string(h) + " s needs no cut");
+    Vector<double> diff = cut->solution;
+    diff -= small->solution;
+    const double rel = diff.l2_norm() / small->solution.l2_norm();
+    std::cout << "  |x_cut - x_small| / |x_small| = " << rel << std::endl;
+    CHECK(rel < 1e-8, "the cut step equals the run with the cut time step");
+
+    auto floor = make_problem(layered_channel::parameters(walls, "fluid", zone, 0.001,
+                                                          "subsection Time\n  set Minimum time "
+                                                          "step = " +
+                                                            std::to_string(2 * h) + "\nend\n"),
+                              false, "rupture_cuts_floor");
+    std::filesystem::remove("rupture_cuts_floor/last_good.vtu");
+    bool stopped = false;
+    try
+      {
+        floor->run();
+      }
+    catch (const aortic::NewtonFailure &e)
+      {
+        stopped = std::string(e.what()).find("Time/Minimum time step") != std::string::npos;
+        std::cout << "  (" << std::string(e.what()).substr(0, 60) << " ... "
+                  << std::string(e.what()).substr(std::string(e.what()).find(" [after")) << ")"
+                  << std::endl;
+      }
+    CHECK(stopped, "a floor above the needed step stops the run with a Newton failure naming it");
+    CHECK(std::filesystem::exists("rupture_cuts_floor/last_good.vtu") &&
+            std::filesystem::exists("rupture_cuts_floor/statistics.txt"),
+          "the last good state and the table are written");
+    return 0;
+  }
 } // namespace
 
 int
@@ -350,6 +411,8 @@ main(int argc, char **argv)
     return closed();
   if (mode == "tear")
     return tear();
+  if (mode == "cuts")
+    return cuts();
   std::cerr << "usage: test_rupture_physics whole|closed|tear" << std::endl;
   return 2;
 }
