@@ -203,6 +203,52 @@ main(int argc, char **argv)
                                                            aortic::CellState::solid);
   CHECK(outside == 16, "the 16 cells outside every zone kept their state");
 
+  // A converted region that no fluid reaches (a closed false lumen) starts from the mean
+  // normal stress of its solid state. Uniform stretch u = (eps x, 0), F = diag(1 + eps, 1):
+  // E = diag(e, 0) with e = eps + eps^2/2, S = diag((2 mu + lambda) e, lambda e) and the
+  // Cauchy stress sigma = F S F^T / J = diag((1 + eps)(2 mu + lambda) e, lambda e/(1 + eps)),
+  // so p = -(sigma_xx + sigma_yy)/2. u is exactly in Q2 and p is a constant, so the check is
+  // to round-off: 1e-10 relative.
+  {
+    aortic::FSIProblem<2> closed(parameters_from(parameters_text("outer_wall: -1")));
+    make_mesh(closed.triangulation);
+    closed.setup();
+    const double eps = 0.01; // 1
+    for (const auto &cell : closed.dof_handler.active_cell_iterators())
+      {
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < dofs.size(); ++i)
+          if (fe.system_to_component_index(i).first == 2)
+            {
+              const auto base = fe.system_to_base_index(i);
+              const Point<2> unit =
+                fe.base_element(base.first.first).get_unit_support_points()[base.second];
+              closed.solution[dofs[i]] =
+                eps * closed.mapping.transform_unit_to_real_cell(cell, unit)[0];
+            }
+      }
+    CHECK(closed.convert_failed_cells(0.) == 8, "the 8 outer-wall cells convert");
+    const double mu = closed.prm.solid.mu(), lambda = closed.prm.solid.lambda(); // Pa
+    const double e  = eps + eps * eps / 2;
+    const double p_expected =
+      -0.5 * ((1 + eps) * (2 * mu + lambda) * e + lambda * e / (1 + eps)); // Pa
+    FEValues<2> fev_c(closed.mapping, fe, quad, update_values);
+    double      dev = 0;
+    for (const auto &cell : closed.dof_handler.active_cell_iterators())
+      if (cell->material_id() == material::outer_wall)
+        {
+          fev_c.reinit(cell);
+          std::vector<Vector<double>> values(quad.size(), Vector<double>(5));
+          fev_c.get_function_values(closed.solution, values);
+          for (const auto &v : values)
+            dev = std::max(dev, std::abs(v[4] - p_expected));
+        }
+    std::cout << "  expected start pressure " << p_expected << " Pa, deviation " << dev << " Pa"
+              << std::endl;
+    CHECK(dev < 1e-10 * std::abs(p_expected),
+          "an isolated converted region starts from its solid mean stress -tr(sigma)/2");
+  }
+
   // Scenes without failure zones: no conversion at all.
   {
     aortic::FSIProblem<2> plain(parameters_from(parameters_text("")));
