@@ -1466,7 +1466,9 @@ namespace aortic
           {
             const double t = (t_end - (t_old + h) < 1e-9 * dt) ? t_end : t_old + h;
             const Vector<double>  start_state = solution;
-            const CellStates<dim> start_cells = cell_states;
+            CellStates<dim>       start_cells; // copied only where conversion can change it
+            if (cell_states.has_failure_zones())
+              start_cells = cell_states;
             try
               {
                 if (cell_states.has_failure_zones())
@@ -1481,8 +1483,9 @@ namespace aortic
               }
             catch (const NewtonFailure &e)
               {
-                solution    = start_state;
-                cell_states = start_cells;
+                solution = start_state;
+                if (cell_states.has_failure_zones())
+                  cell_states = start_cells;
                 jacobian_is_current = false;
                 const double h_new  = h * prm.time.step_cut_factor;
                 if (h_new < prm.time.minimum_time_step)
