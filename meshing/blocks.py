@@ -54,8 +54,8 @@ class BlockMesher:
             self._expect(side, n_cells, 1.0 / ratio)
             return -side.tag
         tag = make()
-        coefficient = ratio
-        gmsh.model.geo.mesh.setTransfiniteCurve(tag, n_cells + 1, "Progression", coefficient)
+        # gmsh's "Progression": each cell is `ratio` times the one before, along the curve
+        gmsh.model.geo.mesh.setTransfiniteCurve(tag, n_cells + 1, "Progression", ratio)
         self._sides[(start, end)] = _Side(tag, start, end, n_cells, ratio)
         return tag
 

@@ -4,6 +4,8 @@ ratio, smallest Jacobian)."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 from pathlib import Path
 
 import meshio
@@ -61,7 +63,8 @@ def cell_sizes(points: np.ndarray, cells: np.ndarray, dim: int) -> np.ndarray:
 
 def summarize(path: str | Path, dim: int) -> dict:
     """Counts per tag and quality figures of the mesh file at ``path``."""
-    mesh = meshio.read(path)
+    with contextlib.redirect_stdout(io.StringIO()):  # meshio's gmsh reader prints a blank line
+        mesh = meshio.read(path)
     cell_type, face_type = CELL_TYPE[dim], FACE_TYPE[dim]
     tags = mesh.cell_data["gmsh:physical"]
     material_counts: dict[int, int] = {}
