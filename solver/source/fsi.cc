@@ -246,6 +246,7 @@ namespace aortic
   {
     fluid_materials.insert(prm.fluid.material_ids.begin(), prm.fluid.material_ids.end());
     solid_materials.insert(prm.solid.material_ids.begin(), prm.solid.material_ids.end());
+    inactive_materials.insert(prm.inactive.material_ids.begin(), prm.inactive.material_ids.end());
     MultithreadInfo::set_thread_limit(prm.output.threads);
     for (unsigned int level = 0; level < 2; ++level)
       {
@@ -276,7 +277,7 @@ namespace aortic
     // --- the parameters must describe this mesh ---
     const MeshCensus census = take_census(triangulation);
     for (const auto &[m, n] : census.cells_per_material)
-      if (!is_fluid(m) && solid_materials.count(m) == 0)
+      if (!is_fluid(m) && solid_materials.count(m) == 0 && is_active(m))
         throw ParameterError("Fluid/Material ids, Solid/Material ids",
                              "the mesh has " + std::to_string(n) + " cells of material " +
                                material_name(m) + " (id " + std::to_string(m) +
@@ -354,6 +355,27 @@ namespace aortic
       VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
                                                Functions::ZeroFunction<dim>(2 * dim + 1),
                                                zero_constraints, fe.component_mask(displacement));
+    // Inactive cells: their DoFs that no active cell shares are fixed at zero.
+    if (!inactive_materials.empty())
+      {
+        std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+        std::vector<bool>                    in_active(dof_handler.n_dofs(), false);
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (is_active(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                in_active[d] = true;
+            }
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (!is_active(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                if (!in_active[d] && !zero_constraints.is_constrained(d))
+                  zero_constraints.add_line(d);
+            }
+      }
     // Rigid solid materials: every velocity and displacement DoF of their cells is zero.
     if (!prm.solid.rigid_material_ids.empty())
       {
@@ -692,8 +714,13 @@ namespace aortic
           local[i]       = state[c.dofs[i]];
           s.old_local[i] = old_solution[c.dofs[i]];
         }
-      cell_residual(s, local, R, false);
       c.vector.reinit(n);
+      if (!is_active(cell->material_id()))
+        {
+          c.min_J = std::numeric_limits<double>::max();
+          return;
+        }
+      cell_residual(s, local, R, false);
       for (unsigned int i = 0; i < n; ++i)
         c.vector[i] = R[i];
       c.min_J       = s.min_J;
@@ -802,6 +829,9 @@ namespace aortic
       cell->get_dof_indices(c.dofs);
       for (unsigned int i = 0; i < n; ++i)
         s.old_local[i] = old_solution[c.dofs[i]];
+      c.matrix.reinit(n, n);
+      if (!is_active(cell->material_id()))
+        return;
       // Sacado forward-mode AD: the residual of the cell with every local DoF an independent
       // variable; its derivatives are the exact local Jacobian.
       ADHelper ad(n, n);
@@ -810,7 +840,6 @@ namespace aortic
       std::vector<ADNumber>        R(n);
       cell_residual(s, ad_local, R, false);
       ad.register_residual_vector(R);
-      c.matrix.reinit(n, n);
       ad.compute_linearization(c.matrix);
     };
     auto copier = [&](const CopyData &c) {
@@ -1024,6 +1053,7 @@ namespace aortic
                                        "that decreases the residual)"));
           }
         const double contraction = trial_norm / norm;
+        const double update_size = step * update.linfty_norm();
         solution.swap(trial);
         residual.swap(trial_residual);
         norm = trial_norm;
@@ -1031,12 +1061,18 @@ namespace aortic
         if (prm.output.verbose)
           std::cout << "    Newton " << std::setw(2) << info.iterations << ": |R| = "
                     << std::scientific << std::setprecision(3) << norm << (fresh ? " (J)" : "")
+                    << "  |dx|/|x| = " << update_size / std::max(solution.linfty_norm(), 1e-300)
                     << (step < 1 ? "  step " + std::to_string(step) : "") << std::defaultfloat
                     << std::endl;
         if (norm > np.divergence_limit * info.initial_residual)
           throw NewtonFailure(report("the residual diverges"));
         if (contraction > np.reuse_contraction)
           jacobian_is_current = false;
+        // Second criterion, independent of the residual's scale: a Newton update that changes
+        // no unknown by more than the update tolerance times the largest unknown means the
+        // iteration has reached the round-off floor of the residual.
+        if (update.linfty_norm() <= np.update_tolerance * std::max(solution.linfty_norm(), 1e-300))
+          break;
       }
     info.final_residual = norm;
     return info;
@@ -1162,6 +1198,8 @@ namespace aortic
     PointState<dim, double> st;
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
+        if (!is_active(cell->material_id()))
+          continue;
         s.fe_values.reinit(cell);
         s.cell  = cell;
         s.fluid = is_fluid(cell->material_id());
@@ -1284,8 +1322,9 @@ namespace aortic
     Vector<float> state_of_cell(triangulation.n_active_cells()), material(triangulation.n_active_cells());
     for (const auto &cell : triangulation.active_cell_iterators())
       {
-        // 0 fluid, 1 solid (2 will mean converted once rupture exists).
-        state_of_cell[cell->active_cell_index()] = is_fluid(cell->material_id()) ? 0 : 1;
+        // 0 fluid, 1 solid, -1 inactive (2 will mean converted once rupture exists).
+        state_of_cell[cell->active_cell_index()] =
+          !is_active(cell->material_id()) ? -1 : is_fluid(cell->material_id()) ? 0 : 1;
         material[cell->active_cell_index()]      = cell->material_id();
       }
 

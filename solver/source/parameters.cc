@@ -379,6 +379,26 @@ namespace aortic
       return 2 * poisson_ratio * mu() / (1 - 2 * poisson_ratio);
     }
 
+    // ------------------------------------------------------------------ Inactive
+    void
+    Inactive::declare_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Inactive cells");
+      prm.declare_entry("Material ids", "", Patterns::Anything(),
+                        "Comma-separated materials left out of the problem: not assembled, their "
+                        "DoFs not shared with active cells fixed at zero. The CSM benchmarks "
+                        "put the Turek-Hron fluid here to solve for the bar alone.");
+      prm.leave_subsection();
+    }
+
+    void
+    Inactive::parse_parameters(ParameterHandler &prm)
+    {
+      prm.enter_subsection("Inactive cells");
+      material_ids = parse_material_list(prm.get("Material ids"), "Inactive cells/Material ids");
+      prm.leave_subsection();
+    }
+
     // ------------------------------------------------------------------ Mesh motion
     void
     MeshMotion::declare_parameters(ParameterHandler &prm)
@@ -519,6 +539,9 @@ namespace aortic
                         "N/m for momentum in 2D, m^2/s for the kinematic rows) drops below this.");
       prm.declare_entry("Relative tolerance", "1e-9", Patterns::Double(0),
                         "... or below this times the initial residual norm [1].");
+      prm.declare_entry("Update tolerance", "1e-10", Patterns::Double(0),
+                        "... or when the Newton update changes no unknown by more than this "
+                        "times the largest unknown (max norms) [1].");
       prm.declare_entry("Max line search steps", "8", Patterns::Integer(0),
                         "Backtracking halvings of the Newton step while the residual does not "
                         "decrease [1].");
@@ -539,6 +562,7 @@ namespace aortic
       max_iterations        = prm.get_integer("Max iterations");
       absolute_tolerance    = prm.get_double("Absolute tolerance");
       relative_tolerance    = prm.get_double("Relative tolerance");
+      update_tolerance      = prm.get_double("Update tolerance");
       max_line_search_steps = prm.get_integer("Max line search steps");
       reuse_jacobian        = prm.get_bool("Reuse Jacobian");
       reuse_contraction     = prm.get_double("Reuse contraction");
@@ -624,6 +648,7 @@ namespace aortic
       FiniteElements::declare_parameters(prm);
       Fluid::declare_parameters(prm);
       Solid::declare_parameters(prm);
+      Inactive::declare_parameters(prm);
       MeshMotion::declare_parameters(prm);
       BoundaryConditions::declare_parameters(prm);
       Time::declare_parameters(prm);
@@ -639,6 +664,7 @@ namespace aortic
       fe.parse_parameters(prm);
       fluid.parse_parameters(prm);
       solid.parse_parameters(prm);
+      inactive.parse_parameters(prm);
       mesh_motion.parse_parameters(prm);
       bc.parse_parameters(prm, dim);
       time.parse_parameters(prm);
@@ -655,6 +681,11 @@ namespace aortic
           if (m == s)
             throw ParameterError("Solid/Material ids", "material " + std::to_string(m) +
                                                           " is also listed as fluid");
+      for (const auto m : inactive.material_ids)
+        for (const auto &list : {fluid.material_ids, solid.material_ids})
+          if (std::find(list.begin(), list.end(), m) != list.end())
+            throw ParameterError("Inactive cells/Material ids",
+                                 "material " + std::to_string(m) + " is also fluid or solid");
       if (mesh.spherical_manifold_boundaries.size() > 0 &&
           mesh.spherical_manifold_center.size() != dim)
         throw ParameterError("Mesh/Spherical manifold center",

@@ -168,7 +168,13 @@ namespace aortic
     dealii::Vector<double>               old_solution; // state at t_old
     ExtraSources<dim>                    sources;
     dealii::TimerOutput                  timer;
-    std::set<dealii::types::material_id> fluid_materials, solid_materials;
+    std::set<dealii::types::material_id> fluid_materials, solid_materials, inactive_materials;
+
+    bool
+    is_active(const dealii::types::material_id m) const
+    {
+      return inactive_materials.count(m) == 0;
+    }
 
     bool
     is_fluid(const dealii::types::material_id m) const

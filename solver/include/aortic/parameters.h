@@ -88,6 +88,15 @@ namespace aortic
       void        parse_parameters(dealii::ParameterHandler &prm);
     };
 
+    /** Cells left out of the problem (e.g. the fluid of the CSM benchmarks). */
+    struct Inactive
+    {
+      std::vector<dealii::types::material_id> material_ids;
+
+      static void declare_parameters(dealii::ParameterHandler &prm);
+      void        parse_parameters(dealii::ParameterHandler &prm);
+    };
+
     struct MeshMotion
     {
       double alpha_u; // 1 (scales the artificial harmonic extension)
@@ -129,6 +138,7 @@ namespace aortic
       unsigned int max_iterations;
       double       absolute_tolerance; // residual l2 norm, in the units of the residual
       double       relative_tolerance; // 1
+      double       update_tolerance;   // 1
       unsigned int max_line_search_steps;
       bool         reuse_jacobian;
       double       reuse_contraction; // 1
@@ -168,6 +178,7 @@ namespace aortic
       FiniteElements     fe;
       Fluid              fluid;
       Solid              solid;
+      Inactive           inactive;
       MeshMotion         mesh_motion;
       BoundaryConditions bc;
       Time               time;

@@ -1,0 +1,291 @@
+// The Turek-Hron benchmark table: steady cases on a sequence of meshes, transient cases at one
+// coarse resolution, compared with the published values.
+//
+//   aortic_turek_hron_bench --cases CSM1,CFD1,FSI1 --levels 0,1,2 --transient-level 0
+//       --mesh-dir build/benchmarks --work-dir build/benchmarks
+//       --reference ../shared/reference/turek_hron_2006.json
+//       --output results/benchmarks/turek_hron.csv [--case-dir solver/cases/turek_hron]
+//       [--set "Subsection/Entry=value" ...]
+//
+// Meshes are expected as <mesh-dir>/turek_hron_level<L>.msh (the bench target writes them with
+// python -m meshing). The CSV has the columns
+//   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
+// with displacements in mm and forces in N/m; periodic quantities (transient cases) give rows
+// <q>_mean, <q>_amplitude ((max-min)/2 over the last period) and <q>_frequency [Hz].
+#include <aortic/fsi.h>
+
+#include <deal.II/base/mpi.h>
+
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace
+{
+  namespace fs = std::filesystem;
+
+  struct Row
+  {
+    std::string  case_name;
+    unsigned int level;
+    unsigned int dofs;
+    double       dt, wall;
+    unsigned int newton;
+    std::string  quantity;
+    double       value, reference;
+  };
+
+  std::vector<std::string>
+  split(const std::string &s, const char sep)
+  {
+    std::vector<std::string> out;
+    std::stringstream        in(s);
+    std::string              item;
+    while (std::getline(in, item, sep))
+      if (!item.empty())
+        out.push_back(item);
+    return out;
+  }
+
+  // Mean, amplitude and frequency of the last full period of a sampled periodic signal:
+  // upward crossings of the signal's mid-range over the last third of the run locate the
+  // periods; the last period between two crossings gives max and min.
+  struct Periodic
+  {
+    double mean = NAN, amplitude = NAN, frequency = NAN;
+  };
+  Periodic
+  analyse(const std::vector<double> &t, const std::vector<double> &q)
+  {
+    Periodic p;
+    const std::size_t n = q.size();
+    if (n < 10)
+      return p;
+    const std::size_t first = 2 * n / 3;
+    double            lo = q[first], hi = q[first];
+    for (std::size_t i = first; i < n; ++i)
+      lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);
+    const double        mid = 0.5 * (lo + hi);
+    std::vector<double> crossings;
+    std::vector<std::size_t> index;
+    for (std::size_t i = first + 1; i < n; ++i)
+      if (q[i - 1] < mid && q[i] >= mid)
+        {
+          crossings.push_back(t[i - 1] + (mid - q[i - 1]) / (q[i] - q[i - 1]) * (t[i] - t[i - 1]));
+          index.push_back(i);
+        }
+    if (crossings.size() < 2)
+      return p;
+    // Frequency from all crossings in the window, extremes from the last period.
+    p.frequency = (crossings.size() - 1) / (crossings.back() - crossings.front());
+    double a = q[index[index.size() - 2]], b = a;
+    for (std::size_t i = index[index.size() - 2]; i < index.back(); ++i)
+      a = std::min(a, q[i]), b = std::max(b, q[i]);
+    p.mean      = 0.5 * (a + b);
+    p.amplitude = 0.5 * (b - a);
+    return p;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  std::map<std::string, std::string> opt = {{"--cases", "CSM1,CSM2,CFD1,CFD2,FSI1,CSM3,FSI2,FSI3"},
+                                            {"--levels", "0,1,2"},
+                                            {"--transient-level", "0"},
+                                            {"--mesh-dir", "build/benchmarks"},
+                                            {"--work-dir", "build/benchmarks"},
+                                            {"--case-dir", "solver/cases/turek_hron"},
+                                            {"--reference", "../shared/reference/turek_hron_2006.json"},
+                                            {"--output", "results/benchmarks/turek_hron.csv"}};
+  std::vector<std::string> overrides;
+  for (int i = 1; i + 1 < argc; i += 2)
+    {
+      const std::string key = argv[i];
+      if (key == "--set")
+        overrides.emplace_back(argv[i + 1]);
+      else if (opt.count(key))
+        opt[key] = argv[i + 1];
+      else
+        {
+          std::cerr << "unknown option " << key << std::endl;
+          return 1;
+        }
+    }
+
+  boost::property_tree::ptree ref;
+  try
+    {
+      boost::property_tree::read_json(opt["--reference"], ref);
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "Error: cannot read the reference values: " << e.what() << std::endl;
+      return 1;
+    }
+
+  std::vector<Row> rows;
+  const std::vector<std::string> transient_cases = {"CFD3", "CSM3", "FSI2", "FSI3"};
+  for (const auto &name : split(opt["--cases"], ','))
+    {
+      const bool transient =
+        std::find(transient_cases.begin(), transient_cases.end(), name) != transient_cases.end();
+      const auto levels = transient ? std::vector<std::string>{opt["--transient-level"]} :
+                                      split(opt["--levels"], ',');
+      const auto &r = ref.get_child("reference").get_child(name);
+      for (const auto &level_s : levels)
+        {
+          const unsigned int level = std::stoi(level_s);
+          const std::string  mesh =
+            (fs::path(opt["--mesh-dir"]) / ("turek_hron_level" + level_s + ".msh")).string();
+          const std::string out =
+            (fs::path(opt["--work-dir"]) / (name + "_level" + level_s)).string();
+          std::vector<std::string> o = {"Mesh/File=" + mesh, "Output/Directory=" + out,
+                                        "Output/Verbose=false"};
+          if (!transient)
+            o.push_back("Output/Write snapshots=false");
+          o.insert(o.end(), overrides.begin(), overrides.end());
+          std::cout << "== " << name << " on level " << level << (transient ? " (transient)" : "")
+                    << std::endl;
+          try
+            {
+              const auto               start = std::chrono::steady_clock::now();
+              dealii::ParameterHandler handler;
+              const auto               prm = aortic::read_parameters(
+                (fs::path(opt["--case-dir"]) / (name + ".prm")).string(), 2, handler, o);
+              aortic::FSIProblem<2> problem(prm);
+              problem.read_mesh();
+              problem.setup();
+              if (!transient)
+                {
+                  const auto   info = problem.solve_steady();
+                  const auto   f    = problem.compute_functionals(problem.solution);
+                  const double wall =
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                  const std::map<std::string, double> values = {
+                    {"ux_A", 1e3 * f.probe_displacement.at(0)[0]},
+                    {"uy_A", 1e3 * f.probe_displacement.at(0)[1]},
+                    {"drag", f.force[0]},
+                    {"lift", f.force[1]}};
+                  for (const auto &[q, v] : values)
+                    if (r.count(q))
+                      rows.push_back({name, level, problem.n_dofs(), 0., wall, info.iterations, q, v,
+                                      r.get<double>(q)});
+                }
+              else
+                {
+                  problem.run();
+                  const double wall =
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                  // Read the per-step table back: time, Newton iterations and functionals.
+                  std::ifstream table(fs::path(out) / "statistics.txt");
+                  std::string   header;
+                  std::getline(table, header);
+                  const auto columns = split(header, ' ');
+                  std::map<std::string, std::vector<double>> data;
+                  std::string line;
+                  while (std::getline(table, line))
+                    {
+                      std::istringstream in(line);
+                      for (const auto &c : columns)
+                        {
+                          double x;
+                          in >> x;
+                          data[c].push_back(x);
+                        }
+                    }
+                  unsigned int newton = 0;
+                  for (const double n : data["newton_iterations[1]"])
+                    newton += static_cast<unsigned int>(n);
+                  const std::map<std::string, std::pair<std::string, double>> series = {
+                    {"ux_A", {"probe0_ux[m]", 1e3}},
+                    {"uy_A", {"probe0_uy[m]", 1e3}},
+                    {"drag", {"drag[N/m]", 1.}},
+                    {"lift", {"lift[N/m]", 1.}}};
+                  for (const auto &[q, column] : series)
+                    {
+                      if (!r.count(q))
+                        continue;
+                      std::vector<double> values = data[column.first];
+                      for (auto &v : values)
+                        v *= column.second;
+                      const Periodic p   = analyse(data["time[s]"], values);
+                      std::vector<double> refs;
+                      for (const auto &item : r.get_child(q))
+                        refs.push_back(item.second.get_value<double>());
+                      const double dt = prm.time.time_step;
+                      rows.push_back({name, level, problem.n_dofs(), dt, wall, newton, q + "_mean",
+                                      p.mean, refs.at(0)});
+                      rows.push_back({name, level, problem.n_dofs(), dt, wall, newton,
+                                      q + "_amplitude", p.amplitude, refs.at(1)});
+                      rows.push_back({name, level, problem.n_dofs(), dt, wall, newton,
+                                      q + "_frequency", p.frequency, refs.at(2)});
+                    }
+                }
+            }
+          catch (const std::exception &e)
+            {
+              std::cerr << "  " << name << " level " << level << " failed: " << e.what()
+                        << std::endl;
+              rows.push_back({name, level, 0, 0., 0., 0, "failed", NAN, NAN});
+            }
+        }
+    }
+
+  // CSV, written atomically.
+  fs::create_directories(fs::path(opt["--output"]).parent_path());
+  {
+    std::ofstream csv(opt["--output"] + ".tmp");
+    csv << "case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error\n"
+        << std::setprecision(10);
+    for (const auto &row : rows)
+      csv << row.case_name << "," << row.level << "," << row.dofs << "," << row.dt << ","
+          << row.wall << "," << row.newton << "," << row.quantity << "," << row.value << ","
+          << row.reference << "," << (row.value - row.reference) / std::abs(row.reference) << "\n";
+  }
+  fs::rename(opt["--output"] + ".tmp", opt["--output"]);
+
+  // Printed table with the targets where there is one.
+  auto target = [](const std::string &c, const std::string &q) -> double {
+    if (c == "FSI1")
+      return q == "drag" ? 0.005 : q == "lift" ? 0.01 : 0.01;
+    if (c == "CFD1" && q == "drag")
+      return 0.001;
+    if (c == "CSM1" && q == "uy_A")
+      return 0.005;
+    if ((c == "FSI2" || c == "FSI3") && q.find("_frequency") != std::string::npos)
+      return 0.02;
+    if ((c == "FSI2" || c == "FSI3") && q.find("_") != std::string::npos)
+      return 0.05;
+    return -1;
+  };
+  std::cout << "\n" << std::left << std::setw(6) << "case" << std::setw(6) << "level" << std::right
+            << std::setw(9) << "DoFs" << std::setw(9) << "wall[s]" << std::setw(8) << "Newton"
+            << "  " << std::left << std::setw(16) << "quantity" << std::right << std::setw(13)
+            << "value" << std::setw(11) << "reference" << std::setw(10) << "rel.err" << "  target\n";
+  for (const auto &row : rows)
+    {
+      const double rel = (row.value - row.reference) / std::abs(row.reference);
+      const double t   = target(row.case_name, row.quantity);
+      std::cout << std::left << std::setw(6) << row.case_name << std::setw(6) << row.level
+                << std::right << std::setw(9) << row.dofs << std::setw(9) << std::fixed
+                << std::setprecision(2) << row.wall << std::setw(8) << row.newton << "  "
+                << std::left << std::setw(16) << row.quantity << std::right << std::setw(13)
+                << std::setprecision(5) << row.value << std::setw(11) << row.reference
+                << std::setw(9) << std::setprecision(3) << 100 * rel << "%";
+      if (t > 0)
+        std::cout << "  " << (std::abs(rel) <= t ? "met" : "NOT met") << " (" << 100 * t << "%)";
+      std::cout << std::defaultfloat << "\n";
+    }
+  std::cout << "\nwrote " << opt["--output"] << std::endl;
+  return 0;
+}
