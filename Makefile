@@ -25,12 +25,13 @@ DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    libxft2 libxinerama1 libudunits2-0
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: help setup run test test-slurm solver clean
+.PHONY: help setup run test test-slurm bench solver clean
 
 help:
 	@echo "make run    set up, then run the main job on the default scene (results/)"
 	@echo "make test   set up, then run all tests"
 	@echo "make setup  only set up (Debian packages, .venv, solver build)"
+	@echo "make bench  the solver's verification benchmarks (results/benchmarks/, long)"
 	@echo "make test-slurm  the SLURM profile against a one-node cluster on localhost (root)"
 
 setup: $(STAMPS)/debian $(VENV)/.installed solver
@@ -77,6 +78,12 @@ run: setup
 test: setup
 	$(WITH_VENV) pytest
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# The solver's verification benchmarks (config/config.yaml's benchmarks), as workflow jobs:
+# results/benchmarks/turek_hron.csv, the manufactured-solution tables, the work-precision
+# figure. Long (the transient Turek-Hron cases), so not part of `make test`.
+bench: setup
+	$(WITH_VENV) snakemake benchmarks
 
 # The workflow's SLURM profile, tested for real: a one-node cluster on localhost (Debian's
 # slurm-wlm and munge, started by the test and stopped after) runs jobs submitted through

@@ -6,6 +6,7 @@
 #   snakemake --cores all results/<case>/figures/timeseries.png
 #   snakemake --cores all sweep                           the default sweep
 #   snakemake --cores all paper                           the paper's figures
+#   snakemake --cores all benchmarks                      the solver's verification
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.
@@ -18,6 +19,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/mesh.smk"
 include: "workflow/rules/solve.smk"
 include: "workflow/rules/postprocess.smk"
+include: "workflow/rules/benchmarks.smk"
 
 
 rule all:
@@ -31,6 +33,14 @@ rule paper:
     Fig. 1 and Fig. 2 and its time series."""
     input:
         paper_outputs(),
+
+
+rule benchmarks:
+    """The solver's verification benchmarks (config/config.yaml's benchmarks): the
+    Turek-Hron table, the manufactured-solution convergence, the work-precision figure.
+    """
+    input:
+        benchmark_outputs(),
 
 
 rule sweep:

@@ -24,3 +24,14 @@ sweeps:
     vary:
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]
       physics.fluid.kinematic_viscosity: [3.5e-6, 4.5e-6]
+
+# The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
+# Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one
+# coarse level, against the published values; the manufactured-solution convergence tables.
+benchmarks:
+  reference: ../shared/reference/turek_hron_2006.json
+  steady: [CSM1, CSM2, CFD1, CFD2, FSI1]
+  levels: [0, 1, 2]
+  transient: [CSM3, FSI2, FSI3]
+  transient_level: 0
+  manufactured_solutions: true

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import yaml
 
+from .benchmarks import work_precision_figure
 from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
 from .sweep import SweepCase, SweptParameter, write_sweep
@@ -62,6 +63,9 @@ def main(argv: list[str] | None = None) -> int:
     sw.add_argument("--quantity", required=True)
     sw.add_argument("--reduce", choices=["last", "max", "min"], default="last")
     sw.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
+    wp = figsub.add_parser("work-precision", help="benchmark error against wall time and DoFs")
+    wp.add_argument("table", type=Path, help="results/benchmarks/turek_hron.csv")
+    wp.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
     args = parser.parse_args(argv)
 
     try:
@@ -75,6 +79,9 @@ def main(argv: list[str] | None = None) -> int:
                                                     ("velocity_magnitude", args.velocity_range))
                      if r is not None}
             for path in paper_figures(args.folder, args.out, args.fig1_time, args.fig2_time, clims):
+                print(path)
+        elif args.kind == "work-precision":
+            for path in work_precision_figure(args.table, args.output):
                 print(path)
         elif args.kind == "timeseries":
             for path in timeseries_figure(args.dataset, args.output):

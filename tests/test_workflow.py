@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import shutil
@@ -225,3 +226,43 @@ def test_paper_figure_time_without_snapshot_is_refused(workdir):
     run = snakemake(workdir, "-n", "paper")
     assert run.returncode != 0
     assert "paper.figure_times: [0.7, 0.9] s are not among the case's output times" in run.output
+
+
+def test_benchmarks_target_plans_every_run(workdir):
+    (workdir / "config" / "config.yaml").write_text((ROOT / "config" / "config.yaml").read_text())
+    run = snakemake(workdir, "-n", "benchmarks")
+    assert run.returncode == 0, run.output
+    b = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["benchmarks"]
+    assert _jobs(run, "benchmark_run") == len(b["steady"]) * len(b["levels"]) + len(b["transient"])
+    assert _jobs(run, "benchmark_mesh") == len(set(b["levels"]) | {b["transient_level"]})
+    assert _jobs(run, "manufactured_convergence") == 2
+    assert _jobs(run, "work_precision_figure") == 1
+
+
+def test_benchmarks_of_cfd1_on_two_meshes(workdir, turek_hron_reference):
+    """A real, small benchmark run: CFD1 on levels 0 and 1, the table against the
+    published drag and lift, and the work-precision figure."""
+    from conftest import SHARED
+
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + yaml.safe_dump({"benchmarks": {
+        "reference": str(SHARED / "reference" / "turek_hron_2006.json"),
+        "steady": ["CFD1"], "levels": [0, 1], "transient": [], "transient_level": 0,
+        "manufactured_solutions": False}}))
+    run = snakemake(workdir, "--cores", "2", "benchmarks")
+    assert run.returncode == 0, run.output
+    bench = workdir / "results" / "benchmarks"
+    with open(bench / "turek_hron.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {r["quantity"] for r in rows} >= {"drag", "lift"}
+    reference = turek_hron_reference["reference"]["CFD1"]
+    for r in rows:
+        if r["quantity"] in reference:
+            assert float(r["reference"]) == reference[r["quantity"]]
+            rel = (float(r["value"]) - float(r["reference"])) / float(r["reference"])
+            assert float(r["rel_error"]) == pytest.approx(rel, rel=1e-6, abs=1e-12)
+    # drag within 0.5 % already on the coarsest mesh (Turek & Hron's CFD1: 14.29 N/m)
+    drag = [r for r in rows if r["quantity"] == "drag"]
+    assert len(drag) == 2 and all(abs(float(r["rel_error"])) < 5e-3 for r in drag)
+    assert "CFD1" in run.output and "drag" in run.output  # the printed table
+    assert (bench / "figures" / "work_precision.png").stat().st_size > 10_000

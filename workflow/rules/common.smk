@@ -19,6 +19,8 @@ CASE_DIR = Path("config/cases")
 # The solver's programs, as the setup (make setup) builds them.
 SOLVER_BUILD_DIR = Path("build/solver")
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
+# The solver's parameter files of the Turek-Hron benchmark cases.
+SOLVER_CASES = Path(workflow.basedir) / "solver" / "cases" / "turek_hron"
 
 
 def check_case(data, where):

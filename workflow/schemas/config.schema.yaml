@@ -50,4 +50,30 @@ properties:
         minItems: 2
         maxItems: 2
         description: "s, times of Fig. 1 (pressure) and Fig. 2 (deformed domain)"
+  benchmarks:
+    type: object
+    additionalProperties: false
+    required: [reference, steady, levels, transient, transient_level]
+    description: the solver's verification benchmarks
+    properties:
+      reference:
+        type: string
+        description: the Turek-Hron reference values (turek_hron_2006.json)
+      steady:
+        type: array
+        items: {enum: [CSM1, CSM2, CFD1, CFD2, FSI1]}
+      levels:
+        type: array
+        items: {type: integer, minimum: 0, maximum: 5}
+        description: mesh refinement levels of the steady cases
+      transient:
+        type: array
+        items: {enum: [CSM3, CFD3, FSI2, FSI3]}
+      transient_level:
+        type: integer
+        minimum: 0
+        maximum: 5
+      manufactured_solutions:
+        type: boolean
+        description: also tabulate the manufactured-solution convergence (space and time)
 required: [default_case]

@@ -1,0 +1,100 @@
+# The solver's verification benchmarks as workflow jobs: one job per Turek-Hron case and
+# mesh level, the table of all of them, the manufactured-solution convergence tables, and
+# the work-precision figure.
+
+
+def benchmark_runs():
+    b = config["benchmarks"]
+    runs = [(case, level) for case in b["steady"] for level in b["levels"]]
+    runs += [(case, b["transient_level"]) for case in b["transient"]]
+    return [f"results/benchmarks/runs/{case}_level{level}.csv" for case, level in runs]
+
+
+def benchmark_outputs():
+    if "benchmarks" not in config:
+        return []
+    outputs = [
+        "results/benchmarks/turek_hron.csv",
+        "results/benchmarks/figures/work_precision.png",
+    ]
+    if config["benchmarks"].get("manufactured_solutions", True):
+        outputs += [
+            "results/benchmarks/manufactured_steady.txt",
+            "results/benchmarks/manufactured_transient.txt",
+        ]
+    return outputs
+
+
+rule benchmark_mesh:
+    output:
+        "results/benchmarks/meshes/turek_hron_level{level}.msh",
+    log:
+        "results/benchmarks/logs/mesh_level{level}.log",
+    shell:
+        "python -m meshing turek-hron --refinement {wildcards.level} -o {output} > {log} 2>&1"
+
+
+rule benchmark_run:
+    """One Turek-Hron case on one mesh, compared with the published values."""
+    input:
+        mesh="results/benchmarks/meshes/turek_hron_level{level}.msh",
+        case=str(SOLVER_CASES / "{case}.prm"),
+        exe=SOLVER_BUILD_DIR / "aortic_turek_hron_bench",
+    output:
+        "results/benchmarks/runs/{case}_level{level}.csv",
+    log:
+        "results/benchmarks/logs/{case}_level{level}.log",
+    threads: 2
+    resources:
+        mem_mb=8000,
+        runtime=720,
+    params:
+        reference=lambda wildcards: config["benchmarks"]["reference"],
+        case_dir=SOLVER_CASES,
+    shell:
+        "{input.exe} --cases {wildcards.case} --levels {wildcards.level}"
+        " --transient-level {wildcards.level} --mesh-dir results/benchmarks/meshes"
+        " --work-dir results/benchmarks/runs/{wildcards.case}_level{wildcards.level}"
+        " --case-dir {params.case_dir} --reference {params.reference}"
+        " --set 'Output/Threads={threads}' --output {output} > {log} 2>&1"
+
+
+rule benchmark_table:
+    """All runs in one table (the columns of the runs' own), printed too."""
+    input:
+        benchmark_runs(),
+    output:
+        "results/benchmarks/turek_hron.csv",
+    log:
+        "results/benchmarks/logs/table.log",
+    script:
+        "../scripts/benchmark_table.py"
+
+
+rule manufactured_convergence:
+    """The manufactured-solution convergence tables the solver's tests print: errors and
+    orders in space (steady: Q2/P1 on three meshes) and in time (transient: backward
+    Euler, Crank-Nicolson, shifted Crank-Nicolson)."""
+    input:
+        SOLVER_BUILD_DIR / "tests" / "test_mms_{kind}",
+    output:
+        "results/benchmarks/manufactured_{kind}.txt",
+    log:
+        "results/benchmarks/logs/manufactured_{kind}.log",
+    wildcard_constraints:
+        kind="steady|transient",
+    shell:
+        "{input} > {output} 2> {log}"
+
+
+rule work_precision_figure:
+    input:
+        "results/benchmarks/turek_hron.csv",
+    output:
+        png="results/benchmarks/figures/work_precision.png",
+        pdf="results/benchmarks/figures/work_precision.pdf",
+    log:
+        "results/benchmarks/logs/work_precision.log",
+    shell:
+        "python -m postprocess figures work-precision {input}"
+        " -o results/benchmarks/figures/work_precision > {log} 2>&1"
