@@ -36,6 +36,8 @@ LONG_NAMES = {
     "lift": "lift force on the force boundaries (y component)",
     "wall_time": "wall-clock time of the time step",
     "converted_cells": "number of cells converted from solid to fluid so far",
+    "false_lumen_area_ref": "false-lumen area (3D: volume), reference configuration",
+    "false_lumen_area_cur": "false-lumen area (3D: volume), current configuration",
     "time_step_cuts": "time-step cuts needed for the step",
     "time_step": "time step size",
 }
