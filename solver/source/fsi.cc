@@ -246,6 +246,7 @@ namespace aortic
   {
     fluid_materials.insert(prm.fluid.material_ids.begin(), prm.fluid.material_ids.end());
     solid_materials.insert(prm.solid.material_ids.begin(), prm.solid.material_ids.end());
+    inactive_materials.insert(prm.inactive.material_ids.begin(), prm.inactive.material_ids.end());
     MultithreadInfo::set_thread_limit(prm.output.threads);
     cell_states.set_zones(prm.rupture, prm.bc.constants); // rupture branch
     for (unsigned int level = 0; level < 2; ++level)
@@ -277,7 +278,7 @@ namespace aortic
     // --- the parameters must describe this mesh ---
     const MeshCensus census = take_census(triangulation);
     for (const auto &[m, n] : census.cells_per_material)
-      if (!is_fluid(m) && solid_materials.count(m) == 0)
+      if (!is_fluid(m) && solid_materials.count(m) == 0 && is_active(m))
         throw ParameterError("Fluid/Material ids, Solid/Material ids",
                              "the mesh has " + std::to_string(n) + " cells of material " +
                                material_name(m) + " (id " + std::to_string(m) +
@@ -358,6 +359,27 @@ namespace aortic
       VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
                                                Functions::ZeroFunction<dim>(2 * dim + 1),
                                                zero_constraints, fe.component_mask(displacement));
+    // Inactive cells: their DoFs that no active cell shares are fixed at zero.
+    if (!inactive_materials.empty())
+      {
+        std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+        std::vector<bool>                    in_active(dof_handler.n_dofs(), false);
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (is_active(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                in_active[d] = true;
+            }
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (!is_active(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                if (!in_active[d] && !zero_constraints.is_constrained(d))
+                  zero_constraints.add_line(d);
+            }
+      }
     // Rigid solid materials: every velocity and displacement DoF of their cells is zero.
     if (!prm.solid.rigid_material_ids.empty())
       {
@@ -696,8 +718,13 @@ namespace aortic
           local[i]       = state[c.dofs[i]];
           s.old_local[i] = old_solution[c.dofs[i]];
         }
-      cell_residual(s, local, R, false);
       c.vector.reinit(n);
+      if (!is_active(cell->material_id()))
+        {
+          c.min_J = std::numeric_limits<double>::max();
+          return;
+        }
+      cell_residual(s, local, R, false);
       for (unsigned int i = 0; i < n; ++i)
         c.vector[i] = R[i];
       c.min_J       = s.min_J;
@@ -806,6 +833,9 @@ namespace aortic
       cell->get_dof_indices(c.dofs);
       for (unsigned int i = 0; i < n; ++i)
         s.old_local[i] = old_solution[c.dofs[i]];
+      c.matrix.reinit(n, n);
+      if (!is_active(cell->material_id()))
+        return;
       // Sacado forward-mode AD: the residual of the cell with every local DoF an independent
       // variable; its derivatives are the exact local Jacobian.
       ADHelper ad(n, n);
@@ -814,7 +844,6 @@ namespace aortic
       std::vector<ADNumber>        R(n);
       cell_residual(s, ad_local, R, false);
       ad.register_residual_vector(R);
-      c.matrix.reinit(n, n);
       ad.compute_linearization(c.matrix);
     };
     auto copier = [&](const CopyData &c) {
@@ -1028,6 +1057,7 @@ namespace aortic
                                        "that decreases the residual)"));
           }
         const double contraction = trial_norm / norm;
+        const double update_size = step * update.linfty_norm();
         solution.swap(trial);
         residual.swap(trial_residual);
         norm = trial_norm;
@@ -1035,12 +1065,18 @@ namespace aortic
         if (prm.output.verbose)
           std::cout << "    Newton " << std::setw(2) << info.iterations << ": |R| = "
                     << std::scientific << std::setprecision(3) << norm << (fresh ? " (J)" : "")
+                    << "  |dx|/|x| = " << update_size / std::max(solution.linfty_norm(), 1e-300)
                     << (step < 1 ? "  step " + std::to_string(step) : "") << std::defaultfloat
                     << std::endl;
         if (norm > np.divergence_limit * info.initial_residual)
           throw NewtonFailure(report("the residual diverges"));
         if (contraction > np.reuse_contraction)
           jacobian_is_current = false;
+        // Second criterion, independent of the residual's scale: a Newton update that changes
+        // no unknown by more than the update tolerance times the largest unknown means the
+        // iteration has reached the round-off floor of the residual.
+        if (update.linfty_norm() <= np.update_tolerance * std::max(solution.linfty_norm(), 1e-300))
+          break;
       }
     info.final_residual = norm;
     return info;
@@ -1189,6 +1225,8 @@ namespace aortic
     PointState<dim, double> st;
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
+        if (!is_active(cell->material_id()))
+          continue;
         s.fe_values.reinit(cell);
         s.cell  = cell;
         s.fluid = is_fluid_cell(cell); // rupture branch
@@ -1312,9 +1350,11 @@ namespace aortic
     Vector<float> conversion_time(triangulation.n_active_cells()); // rupture branch
     for (const auto &cell : triangulation.active_cell_iterators())
       {
-        // 0 fluid, 1 solid, 2 converted (rupture branch: from the per-cell state).
+        // 0 fluid, 1 solid, 2 converted (from the per-cell state), -1 inactive.
         const unsigned int i = cell->active_cell_index();
-        state_of_cell[i]     = static_cast<float>(cell_states.state(i));
+        state_of_cell[i]     = !is_active(cell->material_id()) ?
+                                 -1.f :
+                                 static_cast<float>(cell_states.state(i));
         conversion_time[i]   = cell_states.conversion_time(i); // s, -1 never
         material[i]          = cell->material_id();
       }
