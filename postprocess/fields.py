@@ -57,8 +57,10 @@ def flow_rate(mesh: pv.UnstructuredGrid, dim: int, at_max: bool) -> float:
     return float(np.asarray(integrated.point_data["normal_velocity"])[0])
 
 
-def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray) -> dict[str, np.ndarray | float]:
-    """Everything computed from one snapshot."""
+def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray,
+                        subdivisions: int = 1) -> dict[str, np.ndarray | float]:
+    """Everything computed from one snapshot. The solver writes each cell as a patch of
+    ``subdivisions``^dim VTK cells (its polynomial degree), so cell counts divide by that."""
     mesh = pv.read(path)
     states = _cell_states(mesh)
     out: dict[str, np.ndarray | float] = {}
@@ -84,7 +86,8 @@ def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray) -> dict[
         for q in PERCENTILES:
             out[f"det_F_p{q:g}_{name}"] = float(np.percentile(J, q))
     converted = _cells(mesh, [CONVERTED], states)
-    out["converted_cells_from_snapshot"] = 0 if converted is None else converted.n_cells
+    out["converted_cells_from_snapshot"] = (
+        0 if converted is None else converted.n_cells // subdivisions**dim)
     if converted is None:
         out["false_lumen_size_reference"] = 0.0
         out["false_lumen_size_current"] = 0.0

@@ -136,7 +136,9 @@ def case_dataset(folder: str | Path, title: str | None = None) -> xr.Dataset:
             "units": per_probe[0][1], "long_name": f"{quantity.replace('_', ' ')} at the probe"})
 
     if snapshots:
-        ds = _add_snapshot_quantities(ds, snapshots, dim, probes)
+        degree = params.get("Finite elements/Polynomial degree")
+        subdivisions = int(degree.value) if degree is not None else 1
+        ds = _add_snapshot_quantities(ds, snapshots, dim, probes, subdivisions)
 
     ds.attrs = _global_attributes(folder, params, title)
     return ds
@@ -151,11 +153,11 @@ def _dimension(snapshots) -> int:
     return 3 if bounds[5] - bounds[4] > 0 else 2
 
 
-def _add_snapshot_quantities(ds, snapshots, dim, probes) -> xr.Dataset:
+def _add_snapshot_quantities(ds, snapshots, dim, probes, subdivisions) -> xr.Dataset:
     times = np.array([t for t, _ in snapshots])
     ds = ds.assign_coords(snapshot_time=("snapshot_time", times, {
         "units": "s", "long_name": "simulated time of the snapshot since the start"}))
-    rows = [fields.snapshot_quantities(path, dim, probes) for _, path in snapshots]
+    rows = [fields.snapshot_quantities(path, dim, probes, subdivisions) for _, path in snapshots]
     for name, (long_name, unit2, unit3) in SNAPSHOT_VARIABLES.items():
         values = np.array([row.get(name, np.nan) for row in rows], dtype=float)
         ds[name] = ("snapshot_time", values, {"units": unit2 if dim == 2 else unit3,

@@ -73,7 +73,8 @@ def test_snapshot_values_agree_with_direct_pyvista_evaluation(finished, timeseri
     ds = xr.open_dataset(timeseries)
     for t, vtu in ((0.002, "solution-000002.vtu"), (0.005, "solution-000005.vtu")):
         mesh = pv.read(finished / vtu)
-        fluid_points = np.asarray(mesh.point_data["cell_state"]) == 0
+        state = np.asarray(mesh.point_data["cell_state"])
+        fluid_points = (state == 0) | (state == 2)  # fluid and converted cells' nodes
         p = np.asarray(mesh.point_data["pressure"])[fluid_points]
         row = ds.sel(snapshot_time=t)
         assert float(row.pressure_max) == pytest.approx(p.max(), rel=1e-6)
@@ -81,15 +82,24 @@ def test_snapshot_values_agree_with_direct_pyvista_evaluation(finished, timeseri
         speed = np.linalg.norm(np.asarray(mesh.point_data["velocity"]), axis=1)[fluid_points]
         assert float(row.velocity_magnitude_max) == pytest.approx(speed.max(), rel=1e-6)
         J = np.asarray(mesh.point_data["J"])
-        assert float(row.det_F_min_solid) == pytest.approx(J[~fluid_points].min(), rel=1e-6)
+        assert float(row.det_F_min_solid) == pytest.approx(J[state == 1].min(), rel=1e-6)
         # inlet flux by another route: sample the velocity along the inlet and integrate
         line = mesh.sample_over_line((1e-9, 0, 0), (1e-9, mesh.bounds[3], 0), resolution=20000)
         y = np.asarray(line.points[:, 1])
         vx = np.asarray(line.point_data["velocity"])[:, 0]
         assert float(row.inlet_flow_rate) == pytest.approx(np.trapezoid(vx, y), rel=2e-3)
-        # nothing has converted in this run
-        assert int(row.converted_cells_from_snapshot) == 0
-        assert float(row.false_lumen_size_reference) == 0
+        # the paper's failure front: what the snapshot shows converted is what the solver
+        # counted, and its area (pyvista's polygons) is the solver's quadrature of it, up to
+        # the VTU file's single-precision coordinates: 6e-8 relative on y ~ 0.03 m is 2e-9 m
+        # on 0.1 mm thin cells, 2e-5 relative. In the current configuration the snapshot's
+        # sub-cells are straight while the solver integrates J over the curved Q2 cells: a
+        # geometric discretisation difference, measured 8e-4 here.
+        step = ds.sel(time=t)
+        assert int(row.converted_cells_from_snapshot) == int(step.converted_cells) > 0
+        assert float(row.false_lumen_size_reference) == pytest.approx(
+            float(step.false_lumen_area_ref), rel=1e-4)
+        assert float(row.false_lumen_size_current) == pytest.approx(
+            float(step.false_lumen_area_cur), rel=5e-3)
 
 
 def test_inlet_flux_is_the_prescribed_one(finished, timeseries):

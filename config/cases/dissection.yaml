@@ -42,10 +42,16 @@ physics:
 inflow:
   profile: "-11072.66*y^2 + 348.79*y - 0.95"  # v1 [m/s] as a function of y [m]
   ramp_time: 0.0                 # s; 0: started impulsively, as in the paper
+rupture:                         # phi = x - front_start - failure_speed*t <= 0: failed
+  materials: [rupturable_layer]
+  front_start: 0.025             # m
+  failure_speed: 0.0045          # m/s
 time:
   end: 0.9                       # s
   step: 1.0e-3                   # s
   scheme: shifted Crank-Nicolson
+  step_cut_factor: 0.5           # 1: a failing step is retried with half the step
+  minimum_step: 1.0e-5           # s
 output:
   times: [0.7, 0.9]              # s: snapshots, the paper's Fig. 1 and Fig. 2
   probes:                        # m, reference coordinates

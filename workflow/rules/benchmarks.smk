@@ -4,6 +4,8 @@
 
 
 def benchmark_runs():
+    if "benchmarks" not in config:
+        return []
     b = config["benchmarks"]
     runs = [(case, level) for case in b["steady"] for level in b["levels"]]
     runs += [(case, b["transient_level"]) for case in b["transient"]]

@@ -55,6 +55,27 @@ properties:
       end: {$ref: "#/$defs/positive", description: "s"}
       step: {$ref: "#/$defs/positive", description: "s"}
       scheme: {enum: [shifted Crank-Nicolson, Crank-Nicolson, backward Euler]}
+      step_cut_factor:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        description: "1; a step whose Newton solve fails is retried with the step times this"
+      minimum_step: {$ref: "#/$defs/positive", description: "s; no step is cut below this"}
+  rupture:
+    type: object
+    additionalProperties: false
+    required: [materials, front_start, failure_speed]
+    description: >
+      Tissue failure (SPEC 3): a solid cell of the listed materials turns into fluid for
+      good once phi = x - front_start - failure_speed * t <= 0 at its centre (reference
+      coordinates).
+    properties:
+      materials:
+        type: array
+        minItems: 1
+        items: {enum: [lower_wall, flap, rupturable_layer, outer_wall, entry_tear]}
+      front_start: {type: number, description: "m, x of the failure front at t = 0"}
+      failure_speed: {type: number, minimum: 0, description: "m/s, speed of the failure front along x"}
   newton:
     type: object
     additionalProperties: false

@@ -8,7 +8,9 @@ tags (meshing/tags.json). For the layered channel (the paper's case, SPEC §4):
   (none when 0: the paper's impulsive start);
 - the wall ends at inlet and outlet, each layer separately: fixed, v = u = 0;
 - inlet and outlet of the lumen: the mesh is fixed there, u = 0;
-- outlet: do-nothing; outer top and bottom: traction free.
+- outlet: do-nothing; outer top and bottom: traction free;
+- rupture: the case's materials fail behind the front phi = x - front_start -
+  failure_speed t <= 0 (reference coordinates, m and s).
 
 Run by the workflow (rule parameters) or as
     python workflow/scripts/solver_parameters.py case.yaml mesh.msh OUT_DIR > case.prm
@@ -43,6 +45,16 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
         profile += f"*min(t/{ramp:.12g}, 1)"
     fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS)
     probes = "; ".join(_list(p) for p in output.get("probes", []))
+    rupture = case.get("rupture")
+    constants, zones = "", ""
+    if rupture is not None:
+        # phi = x - front_start - failure_speed t [m], the paper's failure front
+        constants = (f"front_start={rupture['front_start']:.12g}, "
+                     f"failure_speed={rupture['failure_speed']:.12g}")
+        zones = f"{', '.join(rupture['materials'])}: x - front_start - failure_speed*t"
+    cuts = "".join(f"  set {name} = {time[key]:.12g}\n" for key, name in (
+        ("step_cut_factor", "Step cut factor"), ("minimum_step", "Minimum time step"))
+        if key in time)
     newton = case.get("newton", {})
     newton_lines = "".join(f"  set {name} = {newton[key]}\n" for key, name in (
         ("max_iterations", "Max iterations"), ("absolute_tolerance", "Absolute tolerance"),
@@ -66,6 +78,7 @@ subsection Mesh motion
   set Alpha_u = {physics['mesh_motion']['alpha_u']:.12g}
 end
 subsection Boundary conditions
+  set Constants = {constants}
   set Velocity = inlet: {profile}, 0; {fixed}
   set Displacement = inlet: 0, 0; outlet: 0, 0; {fixed}
   set Do-nothing outflow = outlet
@@ -75,6 +88,9 @@ subsection Time
   set End time = {time['end']:.12g}
   set Time step = {time['step']:.12g}
   set Scheme = {time.get('scheme', 'shifted Crank-Nicolson')}
+{cuts}end
+subsection Rupture
+  set Failure zones = {zones}
 end
 subsection Newton
 {newton_lines}end
