@@ -1,7 +1,7 @@
 # Scientific settings of the workflow; every length in m, time in s. The case files in
 # config/cases/ hold the parameters of each case; workflow/schemas/ says what is allowed.
 default_case: dissection
-default_sweep: stiffness_viscosity
+default_sweep: failure_speed_stiffness
 
 # The paper's figures (target `paper`): its case at the paper's resolution, every cell
 # count doubled, and the times of its Fig. 1 and Fig. 2.
@@ -12,18 +12,18 @@ paper:
   figure_times: [0.7, 0.9]
 
 sweeps:
-  # Wall stiffness against blood viscosity over the first 0.1 s of the paper's case, with
-  # the inflow ramped up over 0.05 s. Every combination of the values under `vary` is a
-  # case of its own, in results/sweeps/<sweep>/<entry>=<value>_.../; `set` changes the
-  # base case for all of them. (Failure speed becomes sweepable with the rupture model.)
-  stiffness_viscosity:
+  # Speed of the failure front against wall stiffness over the first 0.1 s of the paper's
+  # case, the inflow ramped up over 0.05 s. Every combination of the values under `vary`
+  # is a case of its own, in results/sweeps/<sweep>/<entry>=<value>_.../; `set` changes
+  # the base case for all of them.
+  failure_speed_stiffness:
     base: dissection
     set:
       time.end: 0.1
       inflow.ramp_time: 0.05
     vary:
-      physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]
-      physics.fluid.kinematic_viscosity: [3.5e-6, 4.5e-6]
+      rupture.failure_speed: [0.0045, 0.009]            # m/s
+      physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
 
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
 # Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one
