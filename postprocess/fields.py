@@ -16,7 +16,7 @@ FLUID, SOLID, CONVERTED = 0, 1, 2
 PERCENTILES = (1.0, 5.0)  # low percentiles of det F reported, in %
 
 
-def _cell_states(mesh: pv.UnstructuredGrid) -> np.ndarray:
+def cell_states(mesh: pv.UnstructuredGrid) -> np.ndarray:
     """cell_state of each VTK cell. deal.II writes cell-wise data as point data that is
     constant on each cell's patch, so the patch average is the cell's value exactly."""
     if "cell_state" in mesh.cell_data:
@@ -25,8 +25,9 @@ def _cell_states(mesh: pv.UnstructuredGrid) -> np.ndarray:
     return np.rint(np.asarray(averaged.cell_data["cell_state"])).astype(int)
 
 
-def _cells(mesh: pv.UnstructuredGrid, states, cell_states: np.ndarray):
-    ids = np.flatnonzero(np.isin(cell_states, states))
+def _cells(mesh: pv.UnstructuredGrid, wanted, states: np.ndarray):
+    """The VTK cells whose state is one of ``wanted``, or None if there are none."""
+    ids = np.flatnonzero(np.isin(states, wanted))
     return mesh.extract_cells(ids) if len(ids) else None
 
 
@@ -62,7 +63,7 @@ def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray,
     """Everything computed from one snapshot. The solver writes each cell as a patch of
     ``subdivisions``^dim VTK cells (its polynomial degree), so cell counts divide by that."""
     mesh = pv.read(path)
-    states = _cell_states(mesh)
+    states = cell_states(mesh)
     out: dict[str, np.ndarray | float] = {}
     fluid = _cells(mesh, [FLUID, CONVERTED], states)
     if fluid is not None:
@@ -94,12 +95,12 @@ def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray,
     else:
         out["false_lumen_size_reference"] = _measure(converted, dim)
         moved = converted.copy()
-        moved.points = moved.points + _padded(np.asarray(converted.point_data["displacement"]))
+        moved.points = moved.points + padded(np.asarray(converted.point_data["displacement"]))
         out["false_lumen_size_current"] = _measure(moved, dim)
     out["inlet_flow_rate"] = flow_rate(mesh, dim, at_max=False)
     out["outlet_flow_rate"] = flow_rate(mesh, dim, at_max=True)
     if len(probes):
-        points = pv.PolyData(_padded(probes))
+        points = pv.PolyData(padded(probes))
         sampled = points.sample(mesh)
         valid = np.asarray(sampled.point_data["vtkValidPointMask"]).astype(bool)
         p = np.where(valid, np.asarray(sampled.point_data["pressure"]), np.nan)
@@ -109,7 +110,7 @@ def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray,
     return out
 
 
-def _padded(x: np.ndarray) -> np.ndarray:
+def padded(x: np.ndarray) -> np.ndarray:
     """Points or vectors with 3 components, as VTK stores them."""
     x = np.atleast_2d(np.asarray(x, dtype=float))
     if x.shape[1] == 3:

@@ -51,9 +51,9 @@ def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
     limits are the data's range unless given in ``clims`` (field name -> (min, max))."""
     mesh = pv.read(snapshot)
     if deformed:
-        mesh.points = mesh.points + fields._padded(np.asarray(mesh.point_data["displacement"]))
+        mesh.points = mesh.points + fields.padded(np.asarray(mesh.point_data["displacement"]))
     mesh.point_data["velocity_magnitude"] = np.linalg.norm(np.asarray(mesh.point_data["velocity"]), axis=1)
-    states = fields._cell_states(mesh)
+    states = fields.cell_states(mesh)
     fluid_ids = np.flatnonzero(states != fields.SOLID)
     solid_ids = np.flatnonzero(states == fields.SOLID)
     plotter = pv.Plotter(off_screen=True, shape=(len(names), 1),
