@@ -59,6 +59,31 @@ namespace aortic
       (void)f->value(p);
       return f;
     }
+    /**
+     * F = I + grad u [1] at quadrature point q of the cell @p fev was last reinit'ed on,
+     * from the displacement components (dim .. 2 dim - 1) of @p state.
+     */
+    template <int dim>
+    Tensor<2, dim>
+    deformation_gradient_at(const FiniteElement<dim> &fe, const FEValues<dim> &fev,
+                            const unsigned int q, const Vector<double> &state,
+                            const std::vector<types::global_dof_index> &dofs)
+    {
+      Tensor<2, dim> F;
+      for (unsigned int d = 0; d < dim; ++d)
+        F[d][d] = 1.;
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        {
+          const unsigned int c = fe.system_to_component_index(i).first;
+          if (c >= dim && c < 2 * dim)
+            {
+              const Tensor<1, dim> g = fev.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                F[c - dim][j] += state[dofs[i]] * g[j];
+            }
+        }
+      return F;
+    }
   } // namespace
 
   namespace parameters
@@ -282,19 +307,7 @@ namespace aortic
       double integral = 0, measure = 0;
       for (unsigned int q = 0; q < quad.size(); ++q)
         {
-          Tensor<2, dim> F;
-          for (unsigned int d = 0; d < dim; ++d)
-            F[d][d] = 1.;
-          for (unsigned int i = 0; i < n; ++i)
-            {
-              const unsigned int c = fe.system_to_component_index(i).first;
-              if (c >= dim && c < 2 * dim)
-                {
-                  const Tensor<1, dim> g = fev.shape_grad(i, q);
-                  for (unsigned int j = 0; j < dim; ++j)
-                    F[c - dim][j] += state[dofs[i]] * g[j];
-                }
-            }
+          const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
           Tensor<2, dim> E = 0.5 * (transpose(F) * F);
           for (unsigned int d = 0; d < dim; ++d)
             E[d][d] -= 0.5;
@@ -424,19 +437,7 @@ namespace aortic
         cell->get_dof_indices(dofs);
         for (unsigned int q = 0; q < quad.size(); ++q)
           {
-            Tensor<2, dim> F;
-            for (unsigned int d = 0; d < dim; ++d)
-              F[d][d] = 1.;
-            for (unsigned int i = 0; i < n; ++i)
-              {
-                const unsigned int c = fe.system_to_component_index(i).first;
-                if (c >= dim && c < 2 * dim)
-                  {
-                    const Tensor<1, dim> g = fev.shape_grad(i, q);
-                    for (unsigned int j = 0; j < dim; ++j)
-                      F[c - dim][j] += state[dofs[i]] * g[j];
-                  }
-              }
+            const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
             const double J = determinant(F);
             // |x(K)| = int_K det F dX: the measure of the deformed cell.
             out.area_reference += fev.JxW(q);
