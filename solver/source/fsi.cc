@@ -4,6 +4,7 @@
 // ALE Navier-Stokes plus harmonic mesh motion, solid cells St. Venant-Kirchhoff in mixed
 // v-u form with the pressure pinned to zero. All integrals are over the reference domain.
 #include <aortic/fsi.h>
+#include <aortic/kinematics.h>
 #include <aortic/mesh.h>
 #include <aortic/tags.h>
 
@@ -45,17 +46,6 @@ namespace aortic
       Differentiation::AD::ResidualLinearization<Differentiation::AD::NumberTypes::sacado_dfad,
                                                  double>;
     using ADNumber = typename ADHelper::ad_type;
-
-    inline double
-    value_of(const double x)
-    {
-      return x;
-    }
-    inline double
-    value_of(const ADNumber &x)
-    {
-      return x.val();
-    }
 
     /** Values and reference gradients of (v, u, p) at one point. */
     template <int dim, typename Number>
@@ -195,6 +185,8 @@ namespace aortic
       , fe_face_values(mapping, fe, face_quad,
                        update_values | update_gradients | update_quadrature_points |
                          update_JxW_values | update_normal_vectors)
+      , fe_values_J(mapping, fe, det_F_sample_points<dim>(fe.degree),
+                    update_values | update_gradients | update_quadrature_points)
       , component(fe.n_dofs_per_cell())
       , old_local(fe.n_dofs_per_cell())
     {
@@ -206,18 +198,21 @@ namespace aortic
                   o.fe_values.get_update_flags())
       , fe_face_values(o.fe_face_values.get_mapping(), o.fe_face_values.get_fe(),
                        o.fe_face_values.get_quadrature(), o.fe_face_values.get_update_flags())
+      , fe_values_J(o.fe_values_J.get_mapping(), o.fe_values_J.get_fe(),
+                    o.fe_values_J.get_quadrature(), o.fe_values_J.get_update_flags())
       , component(o.component)
       , old_local(o.old_local)
     {}
 
     FEValues<dim>             fe_values;
     FEFaceValues<dim>         fe_face_values;
+    FEValues<dim>             fe_values_J; // at the det F sample points
     std::vector<unsigned int> component;
     std::vector<double>       old_local;
     // Set per cell by the caller of cell_residual.
     typename DoFHandler<dim>::active_cell_iterator cell;
     bool                                           fluid = true;
-    // Smallest J met in this cell and where (filled by cell_residual).
+    // Smallest J at the det F sample points of this cell and where (filled by cell_min_J).
     double     min_J = std::numeric_limits<double>::max();
     Point<dim> min_J_point;
   };
@@ -479,12 +474,6 @@ namespace aortic
 
         const Tensor<2, dim, Number> F     = deformation_gradient(st.grad_u);
         const Number                 J     = determinant(F);
-        const double                 J_val = value_of(J);
-        if (J_val < s.min_J)
-          {
-            s.min_J       = J_val;
-            s.min_J_point = X;
-          }
         PointResidual<dim, Number> r;
 
         if (s.fluid)
@@ -693,6 +682,26 @@ namespace aortic
   // ------------------------------------------------------------------ assembly
 
   template <int dim>
+  void
+  FSIProblem<dim>::cell_min_J(ScratchData &s, const std::vector<double> &local) const
+  {
+    FEValues<dim> &fev = s.fe_values_J;
+    fev.reinit(s.cell);
+    s.min_J = std::numeric_limits<double>::max();
+    PointState<dim, double> st;
+    for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+      {
+        evaluate_state(fev, q, s.component, local, st);
+        const double J = determinant(deformation_gradient(st.grad_u));
+        if (J < s.min_J)
+          {
+            s.min_J       = J;
+            s.min_J_point = fev.quadrature_point(q);
+          }
+      }
+  }
+
+  template <int dim>
   double
   FSIProblem<dim>::assemble_residual(const Vector<double> &state, Vector<double> &residual)
   {
@@ -709,7 +718,6 @@ namespace aortic
       s.fe_values.reinit(cell);
       s.cell  = cell;
       s.fluid = is_fluid_cell(cell); // rupture branch
-      s.min_J = std::numeric_limits<double>::max();
       c.dofs.resize(n);
       cell->get_dof_indices(c.dofs);
       std::vector<double> local(n), R(n);
@@ -727,6 +735,7 @@ namespace aortic
       cell_residual(s, local, R, false);
       for (unsigned int i = 0; i < n; ++i)
         c.vector[i] = R[i];
+      cell_min_J(s, local);
       c.min_J       = s.min_J;
       c.min_J_point = s.min_J_point;
     };
@@ -1239,17 +1248,17 @@ namespace aortic
         for (unsigned int q = 0; q < quad.size(); ++q)
           {
             evaluate_state(s.fe_values, q, s.component, local, st);
-            const double J = determinant(deformation_gradient(st.grad_u));
             if (s.fluid)
               {
-                out.min_J_fluid = std::min(out.min_J_fluid, J);
-                out.p_min       = std::min(out.p_min, st.p);
-                out.p_max       = std::max(out.p_max, st.p);
+                out.p_min = std::min(out.p_min, st.p);
+                out.p_max = std::max(out.p_max, st.p);
               }
-            else
-              out.min_J_solid = std::min(out.min_J_solid, J);
             out.v_max = std::max(out.v_max, st.v.norm());
           }
+        // min J where the assembly checks it, so the table shows what stops a run.
+        cell_min_J(s, local);
+        double &min_J = s.fluid ? out.min_J_fluid : out.min_J_solid;
+        min_J         = std::min(min_J, s.min_J);
         // Force on the body = minus the fluid's momentum residual tested with psi (the
         // discrete residual vanishes for test functions inside the fluid, so this is the
         // boundary integral of the traction, but far more accurate on coarse meshes).

@@ -1,5 +1,6 @@
 // Rupture: failure zones in the parameter file, the per-cell state, conversion of failed
 // solid cells to fluid, the start pressure of converted cells, and the rupture functionals.
+#include <aortic/kinematics.h>
 #include <aortic/rupture.h>
 #include <aortic/tags.h>
 
@@ -58,31 +59,6 @@ namespace aortic
       f->set_time(0.1);
       (void)f->value(p);
       return f;
-    }
-    /**
-     * F = I + grad u [1] at quadrature point q of the cell @p fev was last reinit'ed on,
-     * from the displacement components (dim .. 2 dim - 1) of @p state.
-     */
-    template <int dim>
-    Tensor<2, dim>
-    deformation_gradient_at(const FiniteElement<dim> &fe, const FEValues<dim> &fev,
-                            const unsigned int q, const Vector<double> &state,
-                            const std::vector<types::global_dof_index> &dofs)
-    {
-      Tensor<2, dim> F;
-      for (unsigned int d = 0; d < dim; ++d)
-        F[d][d] = 1.;
-      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-        {
-          const unsigned int c = fe.system_to_component_index(i).first;
-          if (c >= dim && c < 2 * dim)
-            {
-              const Tensor<1, dim> g = fev.shape_grad(i, q);
-              for (unsigned int j = 0; j < dim; ++j)
-                F[c - dim][j] += state[dofs[i]] * g[j];
-            }
-        }
-      return F;
     }
   } // namespace
 
@@ -423,10 +399,12 @@ namespace aortic
     const unsigned int        n  = fe.n_dofs_per_cell();
     // On a parallelogram cell, J = det(I + grad u) with u in Q_k is a polynomial of degree
     // <= dim k - 1 in each variable, which k + 1 Gauss points per direction (exact to degree
-    // 2k + 1) integrate exactly for k = 2 in 2D and 3D. The same points as the assembly's
-    // det F check, so min_J_converted compares with min_J_fluid / min_J_solid.
+    // 2k + 1) integrate exactly for k = 2 in 2D and 3D. The minimum is taken at the points
+    // of the assembly's det F check, so min_J_converted compares with min_J_fluid/solid.
     const QGauss<dim>                    quad(fe.degree + 1);
+    const Quadrature<dim>                samples = det_F_sample_points<dim>(fe.degree);
     FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
+    FEValues<dim>                        fev_J(mapping, fe, samples, update_gradients);
     std::vector<types::global_dof_index> dofs(n);
     double                               min_J = std::numeric_limits<double>::max();
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -434,16 +412,17 @@ namespace aortic
         if (cell_states.state(cell->active_cell_index()) != CellState::converted)
           continue;
         fev.reinit(cell);
+        fev_J.reinit(cell);
         cell->get_dof_indices(dofs);
         for (unsigned int q = 0; q < quad.size(); ++q)
           {
-            const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
-            const double J = determinant(F);
+            const double J = determinant(deformation_gradient_at(fe, fev, q, state, dofs));
             // |x(K)| = int_K det F dX: the measure of the deformed cell.
             out.area_reference += fev.JxW(q);
             out.area_current += J * fev.JxW(q);
-            min_J = std::min(min_J, J);
           }
+        for (unsigned int q = 0; q < samples.size(); ++q)
+          min_J = std::min(min_J, determinant(deformation_gradient_at(fe, fev_J, q, state, dofs)));
       }
     out.min_J_converted = min_J;
     return out;

@@ -2,6 +2,7 @@
 # Each test is a program that exits non-zero with a message when a check fails.
 set(AORTIC_CXX_TESTS
   jacobian_fd
+  mesh_inversion
   mms_steady
   mms_transient
   parameters
@@ -14,7 +15,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mms_steady mms_transient parameters rupture_conversion)
+foreach(t jacobian_fd mesh_inversion mms_steady mms_transient parameters rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -212,6 +212,9 @@ namespace aortic
     void
     cell_residual(ScratchData &scratch, const std::vector<Number> &local,
                   std::vector<Number> &residual, bool force_mode) const;
+    /** Smallest det F over the det F sample points of scratch.cell, into scratch.min_J. */
+    void
+    cell_min_J(ScratchData &scratch, const std::vector<double> &local) const;
 
     void
     factorize();
