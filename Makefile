@@ -67,13 +67,13 @@ solver: $(BUILD_DIR)/build.ninja
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # The main job on the default scene (config/config.yaml's default_case), through the
-# workflow. Until the solver runs cases, the job meshes the case and reports the mesh as
-# Gmsh wrote it and as the solver's deal.II reader sees it.
+# workflow: mesh, solve, time series, figures; then how the run went.
 DEFAULT_CASE = $(shell sed -n 's/^default_case: *//p' config/config.yaml)
 WITH_VENV := PATH="$(CURDIR)/$(VENV)/bin:$$PATH"
 run: setup
 	$(WITH_VENV) snakemake
-	@cat results/$(DEFAULT_CASE)/logs/mesh.log results/$(DEFAULT_CASE)/mesh_census.txt
+	@cat results/$(DEFAULT_CASE)/summary.txt
+	@ls results/$(DEFAULT_CASE)/timeseries.nc results/$(DEFAULT_CASE)/figures/*.png
 
 test: setup
 	$(WITH_VENV) pytest

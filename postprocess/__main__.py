@@ -12,7 +12,9 @@ from .benchmarks import work_precision_figure
 from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
 from .sweep import SweepCase, SweptParameter, write_sweep
-from .timeseries import write_case
+import xarray as xr
+
+from .timeseries import run_summary, write_case
 
 
 def _read_manifest(path: Path):
@@ -44,6 +46,8 @@ def main(argv: list[str] | None = None) -> int:
     sweep = sub.add_parser("sweep", help="a sweep's dataset (netCDF) from a manifest")
     sweep.add_argument("manifest", type=Path)
     sweep.add_argument("-o", "--output", type=Path, required=True)
+    summary = sub.add_parser("summary", help="how a run went, from its time series (text)")
+    summary.add_argument("dataset", type=Path, help="a case's timeseries.nc")
     fig = sub.add_parser("figures", help="figures")
     figsub = fig.add_subparsers(dest="kind", required=True)
     paper = figsub.add_parser("paper", help="the paper's Fig. 1 and Fig. 2 from snapshots")
@@ -71,6 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "case":
             print(write_case(args.folder, args.output, args.title))
+        elif args.command == "summary":
+            with xr.open_dataset(args.dataset) as ds:
+                print(run_summary(ds))
         elif args.command == "sweep":
             parameters, cases, title = _read_manifest(args.manifest)
             print(write_sweep(parameters, cases, args.output, title))

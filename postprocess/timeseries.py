@@ -178,7 +178,9 @@ def _global_attributes(folder: Path, params, title: str | None) -> dict:
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     attrs = {
         "Conventions": CONVENTIONS,
-        "title": title or f"Aortic dissection FSI case {folder.name}",
+        # The workflow's layout is results/<case>/solver/: the case is the parent's name.
+        "title": title or f"Aortic dissection FSI case "
+                          f"{folder.parent.name if folder.name == 'solver' else folder.name}",
         "institution": "aortic-fsci project",
         "source": f"aortic_solver (deal.II monolithic ALE FSI), project commit {_solver_commit(folder)}",
         "history": f"{now}: python -m postprocess case {folder}",
@@ -217,3 +219,51 @@ def write_dataset(ds: xr.Dataset, output: str | Path) -> Path:
 def write_case(folder: str | Path, output: str | Path, title: str | None = None) -> Path:
     """Build and write one case's time series; nothing is written if the folder is bad."""
     return write_dataset(case_dataset(folder, title), output)
+
+
+def run_summary(ds: xr.Dataset) -> str:
+    """A few lines on how a run went: steps and wall time, Newton work, time-step cuts, the
+    smallest det F and when, and the false lumen (what a user checks before the fields)."""
+    t = ds["time"].values
+    if t.size == 0:
+        return "no time steps"
+
+    def at(name: str, reduce) -> str:
+        values = ds[name].values
+        finite = np.isfinite(values)
+        if not finite.any():
+            return "-"
+        k = int(np.flatnonzero(finite)[reduce(values[finite])])
+        return f"{values[k]:.4g} at t = {t[k]:.4g} s"
+
+    lines = [f"title            {ds.attrs.get('title', '')}".rstrip()]
+    dt = np.diff(np.concatenate([[0.0], t]))
+    lines.append(f"simulated        0 to {t[-1]:.6g} s in {t.size} steps (dt {np.median(dt):.3g} s)")
+    if "wall_time" in ds:
+        wall = ds["wall_time"].values
+        lines.append(f"wall time        {wall.sum():.1f} s ({wall.mean():.3g} s per step, "
+                     f"slowest {at('wall_time', np.argmax)})")
+    if "newton_iterations" in ds:
+        its = ds["newton_iterations"].values
+        jac = f", {ds['jacobian_builds'].values.mean():.2g} Jacobians" if "jacobian_builds" in ds else ""
+        lines.append(f"Newton           {its.mean():.2g} iterations per step{jac} "
+                     f"(most: {at('newton_iterations', np.argmax)})")
+    if "time_step_cuts" in ds:
+        cuts = ds["time_step_cuts"].values
+        lines.append(f"time-step cuts   {int(cuts.sum())} in {int((cuts > 0).sum())} steps")
+    for part in ("fluid", "solid", "converted"):
+        name = f"min_J_{part}"
+        if name in ds:
+            lines.append(f"min det F {part:<9} {at(name, np.argmin)}")
+    if "converted_cells" in ds:
+        n = ds["converted_cells"].values
+        lines.append(f"converted cells  {int(n[0])} after the first step, {int(n[-1])} at the end")
+    if "false_lumen_area_cur" in ds and "false_lumen_area_ref" in ds:
+        ref, cur = ds["false_lumen_area_ref"].values, ds["false_lumen_area_cur"].values
+        unit = ds["false_lumen_area_cur"].attrs.get("units", "")
+        with np.errstate(invalid="ignore", divide="ignore"):
+            change = np.where(ref > 0, cur / ref - 1.0, np.nan)
+        lines.append(f"false lumen      {cur[-1]:.4g} {unit} at the end, reference {ref[-1]:.4g} "
+                     f"{unit}; largest change {np.nanmax(np.abs(change)) * 100:.2g} %"
+                     if np.isfinite(change).any() else "false lumen      none")
+    return "\n".join(lines)

@@ -20,7 +20,7 @@ import solver_parameters  # noqa: E402  (the workflow's case -> parameter file t
 # The paper's inflow profile v1(Y) [m/s] (SPEC §4), as polynomial coefficients in Y [m].
 INFLOW = (-11072.66, 348.79, -0.95)
 LUMEN = (0.003, 0.0285)  # m
-RAMP = 0.01  # s, inflow ramped linearly from 0 over this time
+RAMP = 0.01  # s, inflow ramped up smoothly from 0 over this time
 
 TINY_MESH = {"cells": {"along": 20, "lower_wall": 4, "lumen": 12, "flap": 1,
                        "rupturable_layer": 1, "outer_wall": 4}, "max_growth": 3.0}
@@ -28,11 +28,16 @@ TINY_MESH = {"cells": {"along": 20, "lower_wall": 4, "lumen": 12, "flap": 1,
 PROBES = [(0.025, 0.0286), (0.01, 0.015)]
 
 
+def inflow_ramp(t: float) -> float:
+    """The workflow's smooth start of the inflow, (1 - cos(pi t / RAMP)) / 2 up to RAMP [1]."""
+    return 0.5 * (1.0 - np.cos(np.pi * t / RAMP)) if t < RAMP else 1.0
+
+
 def inflow_rate(t: float, scale: float = 1.0) -> float:
     """Exact flux of the prescribed inflow through the inlet, m^2/s (per unit depth)."""
     antiderivative = np.polyint(INFLOW)
     full = np.polyval(antiderivative, LUMEN[1]) - np.polyval(antiderivative, LUMEN[0])
-    return scale * min(t / RAMP, 1.0) * full
+    return scale * inflow_ramp(t) * full
 
 
 def channel_case(*, youngs_modulus: float = 4e5, scale: float = 1.0, end_time: float = 0.005,

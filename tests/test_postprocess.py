@@ -18,7 +18,7 @@ from PIL import Image
 
 from postprocess import SolverOutputError, SweepCase, SweptParameter, write_case, write_sweep
 from postprocess.figures import FigureError, paper_figures, sweep_figure, timeseries_figure
-from solver_runs import INFLOW, LUMEN, RAMP, inflow_rate, run_channel
+from solver_runs import INFLOW, LUMEN, inflow_ramp, inflow_rate, run_channel
 
 END, DT = 0.005, 1e-3  # s
 
@@ -114,7 +114,7 @@ def test_inlet_flux_is_the_prescribed_one(finished, timeseries):
     y = y[(y >= LUMEN[0] - 1e-12) & (y <= LUMEN[1] + 1e-12)]
     h = np.diff(y)
     for t in ds.snapshot_time.values:
-        ramp = min(t / RAMP, 1.0)
+        ramp = inflow_ramp(t)
         bound = ramp * (np.sum(h**3) * abs(2 * INFLOW[0]) / 12
                         + 2 * abs(np.polyval(INFLOW, LUMEN[0])) * h.max() / 2)
         assert abs(float(ds.inlet_flow_rate.sel(snapshot_time=t)) - inflow_rate(t)) <= bound

@@ -55,7 +55,10 @@ def test_dry_run_plans_the_default_case(workdir):
     (workdir / "config" / "config.yaml").write_text((ROOT / "config" / "config.yaml").read_text())
     run = snakemake(workdir, "-n")
     assert run.returncode == 0, run.output
-    assert _jobs(run, "mesh") == 1 and _jobs(run, "mesh_census") == 1
+    # the default scene: the paper's case meshed, solved, post-processed, its figures
+    for rule in ("mesh", "mesh_census", "parameters", "solve", "timeseries", "summary",
+                 "timeseries_figure", "paper_figures"):
+        assert _jobs(run, rule) == 1, (rule, run.output)
     # the default sweep: every combination of its values solved, one dataset, one figure
     sweep = snakemake(workdir, "-n", "sweep")
     assert sweep.returncode == 0, sweep.output
@@ -76,6 +79,40 @@ def test_runs_a_tiny_case_and_then_has_nothing_to_do(workdir, mesh_info_exe):
     again = snakemake(workdir)
     assert again.returncode == 0
     assert "Nothing to be done" in again.output
+
+
+def test_the_paper_case_end_to_end_with_conversion_during_the_run(workdir):
+    """The default scene's case at its default resolution through the default target, for
+    35 steps, with the failure front sped up to 0.2 m/s so that it crosses the centres of
+    three more layer cells (x = 0.027, 0.029, 0.031 m at t = 0.01, 0.02, 0.03 s) during
+    the run; the paper's 4.5 mm/s would take 0.44 s for the first."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection.yaml").read_text())
+    case["rupture"]["failure_speed"] = 0.2  # m/s
+    case["time"]["end"] = 0.035  # s
+    case["output"]["times"] = [0.035]
+    (workdir / "config" / "cases" / "paper_e2e.yaml").write_text(yaml.safe_dump(case))
+    (workdir / "config" / "config.yaml").write_text("default_case: paper_e2e\n")
+    run = snakemake(workdir, "--cores", "2")
+    assert run.returncode == 0, run.output
+    folder = workdir / "results" / "paper_e2e"
+    ds = xr.open_dataset(folder / "timeseries.nc")
+    assert ds.time.size == 35
+    converted = ds.converted_cells.values
+    # 13 layer cells have their centre at x <= 0.025 m and fail at t = 0; then one more per
+    # 10 ms, never fewer (conversion is for good)
+    assert converted[0] == 13 and converted[-1] == 16
+    assert (np.diff(converted) >= 0).all()
+    assert converted[ds.time.values < 0.0095].max() == 13
+    # the mesh stays valid, and the closed false lumen keeps its area (incompressible):
+    # to 1 % while its reference area grows by the converted cells
+    for part in ("fluid", "solid", "converted"):
+        assert (ds[f"min_J_{part}"].values > 0.5).all(), part
+    drift = np.abs(ds.false_lumen_area_cur.values / ds.false_lumen_area_ref.values - 1)
+    assert drift.max() < 0.01
+    assert (ds.time_step_cuts.values == 0).all()
+    summary = (folder / "summary.txt").read_text()
+    assert "in 35 steps" in summary and "13 after the first step, 16 at the end" in summary
+    assert (folder / "figures" / "timeseries.png").stat().st_size > 10_000
 
 
 def test_solves_and_postprocesses_a_tiny_case(workdir):
@@ -145,7 +182,7 @@ def test_rules_are_snakefmt_formatted():
     files = [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]
     run = subprocess.run([str(Path(sys.executable).parent / "snakefmt"), "--check",
                           *map(str, files)], capture_output=True, text=True)
-    assert run.returncode == 0, run.output
+    assert run.returncode == 0, run.stdout + run.stderr
 
 
 TINY_SWEEP = """
@@ -153,7 +190,7 @@ sweeps:
   tiny_sweep:
     base: tiny
     vary:
-      physics.solid.youngs_modulus: [4.0e+5, 1.0]   # Pa; the 1 Pa wall folds at once
+      physics.solid.youngs_modulus: [4.0e+5, 1.0]   # Pa; the 1 Pa wall folds
       physics.fluid.kinematic_viscosity: [3.5e-6, 4.5e-6]
 default_sweep: tiny_sweep
 """
@@ -179,11 +216,13 @@ def test_tiny_sweep_with_a_failing_point(workdir):
     assert ds.youngs_modulus.attrs["units"] == "Pa"
     assert ds.kinematic_viscosity.attrs["units"] == "m^2/s"
     assert (ds.status.sel(youngs_modulus=4e5).values == "finished").all()
-    assert (ds.status.sel(youngs_modulus=1.0).values != "finished").all()
-    assert np.isnan(ds.p_max.sel(youngs_modulus=1.0).values).all()
+    # the 1 Pa wall takes the first step (the inflow starts smoothly) and folds in the second
+    assert (ds.status.sel(youngs_modulus=1.0).values == "ended early").all()
+    soft = ds.p_max.sel(youngs_modulus=1.0)
+    assert np.isfinite(soft.isel(time=0)).all() and np.isnan(soft.isel(time=slice(1, None))).all()
     assert not np.isnan(ds.p_max.sel(youngs_modulus=4e5).values).any()
     # the failed points are named, with their logs, on the terminal
-    assert "youngs_modulus = 1, kinematic_viscosity = 3.5e-06: no output" in run.output
+    assert "youngs_modulus = 1, kinematic_viscosity = 3.5e-06: ended early" in run.output
     assert "logs/solve.log" in run.output
     assert (sweep / "figures" / "p_max.png").is_file()
     # each point's folder is named by its values and holds the case as run

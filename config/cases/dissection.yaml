@@ -11,6 +11,11 @@
 #   the 0.1 mm flap next to the lumen, the 0.1 mm rupturable layer, and 2.8 mm outer wall.
 # - No entry tear: the converted layer stays closed at the fixed wall ends. The variant
 #   dissection_entry_tear.yaml opens the flap over an X-range.
+# - The inflow rises smoothly over its first 0.1 s (inflow.ramp_time), long before the
+#   paper's output times 0.7 s and 0.9 s. The paper starts it impulsively. That start sends
+#   an 18 kPa pressure spike through the first step, and the flap, 0.1 mm thick, then swings
+#   by several times its thickness per step. On the default mesh Newton then fails at
+#   t = 11 ms even after six step cuts. inflow.ramp_time: 0 restores the impulsive start.
 geometry: channel  # the mesh family of meshing/
 mesh:
   length: 0.05
@@ -20,15 +25,15 @@ mesh:
   flap_thickness: 1.0e-4
   layer_thickness: 1.0e-4
   entry_tear: null
-  cells:
-    along: 60
-    lower_wall: 10
-    lumen: 32
+  cells:                         # the default resolution: 700 cells, 13,728 DoFs
+    along: 25                    # 2 mm cells along X
+    lower_wall: 5
+    lumen: 16
     flap: 1
     rupturable_layer: 1
-    outer_wall: 10
-  max_growth: 1.3
-  refinement: 0
+    outer_wall: 5
+  max_growth: 2.0                # 1: size ratio of neighbouring cells, from 0.1 mm at the layers
+  refinement: 0                  # each level doubles every cell count (the paper target: 1)
 physics:
   fluid:
     density: 1000.0              # kg/m^3 (1 g/cm^3)
@@ -41,7 +46,7 @@ physics:
     alpha_u: 1.0e-8              # 1, harmonic extension with J^-1 stiffening
 inflow:
   profile: "-11072.66*y^2 + 348.79*y - 0.95"  # v1 [m/s] as a function of y [m]
-  ramp_time: 0.0                 # s; 0: started impulsively, as in the paper
+  ramp_time: 0.1                 # s: smooth start (1 - cos(pi t / 0.1 s)) / 2; 0: impulsive
 rupture:                         # phi = x - front_start - failure_speed*t <= 0: failed
   materials: [rupturable_layer]
   front_start: 0.025             # m

@@ -172,8 +172,23 @@ def case_source(case):
 
 
 def case_outputs(case):
-    """What the default target makes of a case (grows with the pipeline's stages)."""
-    return [f"results/{case}/mesh.msh", f"results/{case}/mesh_census.txt"]
+    """What the default target makes of a case: mesh, solution, time series, the run's
+    summary and its figures (the paper's Fig. 1 and 2 where the case has their times).
+    """
+    outputs = [
+        f"results/{case}/mesh_census.txt",
+        f"results/{case}/timeseries.nc",
+        f"results/{case}/summary.txt",
+        f"results/{case}/figures/timeseries.png",
+    ]
+    if PAPER is not None and all(
+        t in CASES[case]["output"].get("times", []) for t in PAPER["figure_times"]
+    ):
+        outputs += [
+            f"results/{case}/figures/fig1_pressure.png",
+            f"results/{case}/figures/fig2_pressure_velocity_deformed.png",
+        ]
+    return outputs
 
 
 def paper_outputs():

@@ -14,6 +14,18 @@ rule timeseries:
         "python -m postprocess case {params.folder} -o {output} > {log} 2>&1"
 
 
+rule summary:
+    """How the run went (steps, wall time, Newton work, cuts, min det F, false lumen)."""
+    input:
+        "results/{case}/timeseries.nc",
+    output:
+        "results/{case}/summary.txt",
+    log:
+        "results/{case}/logs/summary.log",
+    shell:
+        "python -m postprocess summary {input} > {output} 2> {log}"
+
+
 rule timeseries_figure:
     input:
         "results/{case}/timeseries.nc",

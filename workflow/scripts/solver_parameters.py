@@ -4,8 +4,9 @@ The case file says the physics (fluid, solid, mesh motion), the inflow profile, 
 stepping and the outputs; the boundary conditions follow from the mesh family and its
 tags (meshing/tags.json). For the layered channel (the paper's case, SPEC §4):
 
-- inlet: the inflow profile v = (v1(y), 0) [m/s], times a linear ramp over ``ramp_time``
-  (none when 0: the paper's impulsive start);
+- inlet: the inflow profile v = (v1(y), 0) [m/s], times the smooth ramp
+  (1 - cos(pi t / ramp_time)) / 2 up to ``ramp_time`` [s], 1 after it (none when 0: the
+  paper's impulsive start);
 - the wall ends at inlet and outlet, each layer separately: fixed, v = u = 0;
 - inlet and outlet of the lumen: the mesh is fixed there, u = 0;
 - outlet: do-nothing; outer top and bottom: traction free;
@@ -42,7 +43,9 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     profile = f"({inflow['profile']})"
     ramp = float(inflow.get("ramp_time", 0.0))
     if ramp > 0:
-        profile += f"*min(t/{ramp:.12g}, 1)"
+        # Zero acceleration at both ends of the ramp: no jump in the inflow's rate of change
+        # and so no pressure spike at t = 0 or t = ramp_time.
+        profile += f"*(t < {ramp:.12g} ? 0.5*(1 - cos(pi*t/{ramp:.12g})) : 1)"
     fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS)
     probes = "; ".join(_list(p) for p in output.get("probes", []))
     rupture = case.get("rupture")
