@@ -42,7 +42,7 @@ def inflow_rate(t: float, scale: float = 1.0) -> float:
 
 def channel_case(*, youngs_modulus: float = 4e5, scale: float = 1.0, end_time: float = 0.005,
                  time_step: float = 1e-3, output_times=(0.002, 0.005),
-                 blow_up_after: float | None = None) -> dict:
+                 blow_up_after: float | None = None, failure_speed: float | None = None) -> dict:
     """The paper's case (config/cases/dissection.yaml) on a tiny mesh for a few steps."""
     case = yaml.safe_load((ROOT / "config" / "cases" / "dissection.yaml").read_text())
     a, b, c = INFLOW
@@ -53,13 +53,17 @@ def channel_case(*, youngs_modulus: float = 4e5, scale: float = 1.0, end_time: f
     case["physics"]["solid"]["youngs_modulus"] = youngs_modulus
     case["inflow"] = {"profile": profile, "ramp_time": RAMP}
     case["time"].update(end=end_time, step=time_step)
+    if failure_speed is not None:
+        case["rupture"]["failure_speed"] = failure_speed  # m/s
     case["newton"] = {"max_iterations": 12}
     case["output"] = {"times": list(output_times), "probes": [list(p) for p in PROBES]}
     return case
 
 
-def run_channel(folder: Path, **kwargs) -> subprocess.CompletedProcess:
-    """Mesh a tiny channel in ``folder``, run the solver on it into ``folder/out``."""
+def run_channel(folder: Path, *, solver_args: tuple[str, ...] = (),
+                **kwargs) -> subprocess.CompletedProcess:
+    """Mesh a tiny channel in ``folder``, run the solver on it into ``folder/out`` (with
+    ``solver_args`` after the parameter file)."""
     folder.mkdir(parents=True, exist_ok=True)
     case = channel_case(**kwargs)
     mesh = folder / "mesh.msh"
@@ -69,4 +73,5 @@ def run_channel(folder: Path, **kwargs) -> subprocess.CompletedProcess:
     prm.write_text(solver_parameters.channel_prm(case, mesh, folder / "out"))
     exe = BUILD_DIR / "aortic_solver"
     assert exe.is_file(), f"{exe} is missing: build the solver first (make setup)"
-    return subprocess.run([str(exe), str(prm)], capture_output=True, text=True, cwd=folder)
+    return subprocess.run([str(exe), str(prm), *solver_args], capture_output=True, text=True,
+                          cwd=folder)

@@ -1,8 +1,12 @@
 // The FSI solver program: reads a parameter file (.prm or .json), the mesh it names, and
 // runs the steady or transient monolithic ALE FSI problem.
 //
-//   aortic_solver case.prm [--set "Subsection/Entry=value" ...]   run
+//   aortic_solver case.prm [--restart] [--set "Subsection/Entry=value" ...]   run
 //   aortic_solver --print-parameters    print every entry with its default and documentation
+//
+// --restart continues from the checkpoint in the output directory (Output/Checkpoint
+// interval) when it was written with the same parameters, exactly as if never interrupted;
+// Time/End time may differ, so a finished run can be extended.
 //
 // Exit codes: 0 success, 1 bad input (parameters, mesh), 2 Newton did not converge,
 // 3 mesh inversion (det F <= 0), 4 other error.
@@ -14,16 +18,55 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 namespace
 {
+  /**
+   * The parameters that shape the solution, one "Subsection/Entry = value" per line: all
+   * but Time/End time (a restart may go further) and the Output subsection (what is
+   * written, not what is computed).
+   */
+  std::string
+  fingerprint(const dealii::ParameterHandler &handler)
+  {
+    std::ostringstream all;
+    handler.print_parameters(all, dealii::ParameterHandler::ShortPRM);
+    std::istringstream       lines(all.str());
+    std::vector<std::string> path;
+    std::string              line, out;
+    while (std::getline(lines, line))
+      {
+        const std::string l = dealii::Utilities::trim(line);
+        if (l.rfind("subsection ", 0) == 0)
+          path.push_back(dealii::Utilities::trim(l.substr(11)));
+        else if (l == "end" && !path.empty())
+          path.pop_back();
+        else if (l.rfind("set ", 0) == 0)
+          {
+            const std::string entry = dealii::Utilities::trim(l.substr(4, l.find('=') - 4));
+            if ((!path.empty() && path.front() == "Output") ||
+                (path.size() == 1 && path.front() == "Time" && entry == "End time"))
+              continue;
+            std::string where;
+            for (const auto &p : path)
+              where += p + "/";
+            out += where + entry + " = " + dealii::Utilities::trim(l.substr(l.find('=') + 1)) +
+                   "\n";
+          }
+      }
+    return out;
+  }
+
   template <int dim>
   void
-  run(const aortic::parameters::All &prm)
+  run(const aortic::parameters::All &prm, const std::string &fingerprint, const bool restart)
   {
     aortic::FSIProblem<dim> problem(prm);
+    problem.parameter_fingerprint = fingerprint;
+    problem.restart               = restart;
     problem.read_mesh();
     problem.setup();
     problem.run();
@@ -36,13 +79,18 @@ main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   std::vector<std::string> overrides;
-  for (int i = 2; i + 1 < argc; i += 2)
-    if (std::string(argv[i]) == "--set")
-      overrides.emplace_back(argv[i + 1]);
-  if (argc < 2 || argc % 2 != 0 || overrides.size() != static_cast<unsigned>(argc - 2) / 2)
+  bool                     restart = false, usage_error = argc < 2;
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--restart")
+      restart = true;
+    else if (std::string(argv[i]) == "--set" && i + 1 < argc)
+      overrides.emplace_back(argv[++i]);
+    else
+      usage_error = true;
+  if (usage_error)
     {
       std::cerr << "usage: " << argv[0]
-                << " parameters.prm|parameters.json [--set \"Subsection/Entry=value\" ...]\n"
+                << " parameters.prm|parameters.json [--restart] [--set \"Subsection/Entry=value\" ...]\n"
                 << "       " << argv[0] << " --print-parameters" << std::endl;
       return 1;
     }
@@ -73,9 +121,9 @@ main(int argc, char **argv)
         prm_handler.print_parameters(out, dealii::ParameterHandler::PRM);
       }
       if (dim == 2)
-        run<2>(prm);
+        run<2>(prm, fingerprint(prm_handler), restart);
       else
-        run<3>(prm);
+        run<3>(prm, fingerprint(prm_handler), restart);
     }
   catch (const aortic::ParameterError &e)
     {

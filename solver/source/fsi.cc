@@ -28,6 +28,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace aortic
 {
@@ -1416,41 +1418,48 @@ namespace aortic
     // Per-step table: a header naming each column with its unit.
     const fs::path table_path = fs::path(prm.output.directory) / "statistics.txt";
     std::ofstream  table(table_path.string() + ".tmp");
+    // The rows below the header as written so far: a checkpoint carries them.
+    std::string       table_rows;
     const std::string force_unit = dim == 2 ? "N/m" : "N";
-    table << "time[s] newton_iterations[1] jacobian_builds[1] residual_l2[-] min_J_fluid[1] "
+    std::ostringstream header;
+    header << "time[s] newton_iterations[1] jacobian_builds[1] residual_l2[-] min_J_fluid[1] "
              "min_J_solid[1] p_min[Pa] p_max[Pa] v_max[m/s]";
     for (unsigned int k = 0; k < prm.output.probe_points.size(); ++k)
       for (unsigned int d = 0; d < dim; ++d)
-        table << " probe" << k << "_u" << "xyz"[d] << "[m]";
+        header << " probe" << k << "_u" << "xyz"[d] << "[m]";
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
-      table << " drag[" << force_unit << "] lift[" << force_unit << "]";
+      header << " drag[" << force_unit << "] lift[" << force_unit << "]";
     // rupture branch: time-step cuts always, rupture quantities with failure zones only
     const std::string size_unit = dim == 2 ? "m^2" : "m^3";
-    table << " time_step_cuts[1]";
+    header << " time_step_cuts[1]";
     if (cell_states.has_failure_zones())
-      table << " converted_cells[1] false_lumen_area_ref[" << size_unit
+      header << " converted_cells[1] false_lumen_area_ref[" << size_unit
             << "] false_lumen_area_cur[" << size_unit << "] min_J_converted[1]";
-    table << " wall_time[s]\n";
+    header << " wall_time[s]\n";
+    table << header.str();
     auto write_row = [&](const double t, const NewtonInfo &info, const Functionals<dim> &f,
                          const double step_wall, const unsigned int cuts = 0) {
-      table << std::setprecision(10) << t << " " << info.iterations << " " << info.jacobian_builds
+      std::ostringstream row;
+      row << std::setprecision(10) << t << " " << info.iterations << " " << info.jacobian_builds
             << " " << info.final_residual << " " << f.min_J_fluid << " " << f.min_J_solid << " "
             << f.p_min << " " << f.p_max << " " << f.v_max;
       for (const auto &u : f.probe_displacement)
         for (unsigned int d = 0; d < dim; ++d)
-          table << " " << u[d];
+          row << " " << u[d];
       if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
-        table << " " << f.force[0] << " " << f.force[1];
-      table << " " << cuts; // rupture branch
+        row << " " << f.force[0] << " " << f.force[1];
+      row << " " << cuts; // rupture branch
       if (cell_states.has_failure_zones())
         {
           const RuptureFunctionals r =
             compute_rupture_functionals(mapping, dof_handler, cell_states, solution);
-          table << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
+          row << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
                 << " " << r.min_J_converted;
         }
-      table << " " << step_wall << "\n";
+      row << " " << step_wall << "\n";
+      table << row.str();
       table.flush();
+      table_rows += row.str();
     };
     auto finish_table = [&] {
       table.close();
@@ -1496,10 +1505,143 @@ namespace aortic
             break;
           }
     };
-    maybe_write(0., 0);
-    jacobian_is_current = false;
     double largest_step_residual = 0.;
-    for (unsigned int step = 1; step <= n_steps; ++step)
+
+    // Checkpoints (SPEC 7): everything the loop below carries from one step to the next,
+    // at the end of a step, written to a temporary name and renamed. After writing one the
+    // Jacobian is rebuilt, as it is after a restart, so that a restarted run takes exactly
+    // the steps the uninterrupted one takes.
+    const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
+    const std::string magic = "aortic_solver checkpoint 1";
+    auto put_string = [](std::ostream &out, const std::string &text) {
+      const std::uint64_t n = text.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(text.data(), n);
+    };
+    auto get_string = [](std::istream &in) {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n > (std::uint64_t(1) << 32))
+        throw std::runtime_error("the checkpoint is truncated");
+      std::string text(n, '\0');
+      in.read(text.data(), n);
+      return text;
+    };
+    auto put_vector = [](std::ostream &out, const Vector<double> &v) {
+      const std::uint64_t n = v.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(reinterpret_cast<const char *>(v.begin()), n * sizeof(double));
+    };
+    auto get_vector = [](std::istream &in, Vector<double> &v) {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n != v.size())
+        throw std::runtime_error("the checkpoint has " + std::to_string(n) +
+                                 " unknowns, this mesh and element have " +
+                                 std::to_string(v.size()));
+      in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
+    };
+    auto write_checkpoint = [&](const std::uint64_t step) {
+      const fs::path tmp = checkpoint_path.string() + ".tmp";
+      {
+        std::ofstream out(tmp, std::ios::binary);
+        put_string(out, magic);
+        put_string(out, parameter_fingerprint);
+        out.write(reinterpret_cast<const char *>(&step), sizeof step);
+        out.write(reinterpret_cast<const char *>(&largest_step_residual), sizeof(double));
+        put_vector(out, solution);
+        put_vector(out, old_solution);
+        cell_states.save(out);
+        std::string flags;
+        for (const bool w : written)
+          flags += w ? '1' : '0';
+        put_string(out, flags);
+        const std::uint64_t n_records = pvd_records.size();
+        out.write(reinterpret_cast<const char *>(&n_records), sizeof n_records);
+        for (const auto &[t, file] : pvd_records)
+          {
+            out.write(reinterpret_cast<const char *>(&t), sizeof t);
+            put_string(out, file);
+          }
+        put_string(out, table_rows);
+        if (!out)
+          throw std::runtime_error("cannot write " + tmp.string());
+      }
+      fs::rename(tmp, checkpoint_path);
+      jacobian_is_current = false;
+    };
+    // The step the checkpoint was written after, or 0 when there is none to continue from.
+    auto read_checkpoint = [&]() -> unsigned int {
+      std::ifstream in(checkpoint_path, std::ios::binary);
+      if (get_string(in) != magic)
+        throw std::runtime_error("not a checkpoint of this solver");
+      const std::string fingerprint = get_string(in);
+      if (fingerprint != parameter_fingerprint)
+        {
+          // Name the first entry that differs, so the user sees why.
+          std::istringstream a(fingerprint), b(parameter_fingerprint);
+          std::string        la, lb;
+          while (std::getline(a, la) && std::getline(b, lb) && la == lb)
+            ;
+          throw std::runtime_error("it was written with other parameters (checkpoint: '" +
+                                   Utilities::trim(la) + "', now: '" + Utilities::trim(lb) +
+                                   "')");
+        }
+      std::uint64_t step = 0;
+      in.read(reinterpret_cast<char *>(&step), sizeof step);
+      in.read(reinterpret_cast<char *>(&largest_step_residual), sizeof(double));
+      get_vector(in, solution);
+      get_vector(in, old_solution);
+      cell_states.load(in);
+      const std::string flags = get_string(in);
+      if (flags.size() != written.size())
+        throw std::runtime_error("it has another list of output times");
+      for (unsigned int k = 0; k < flags.size(); ++k)
+        written[k] = flags[k] == '1';
+      std::uint64_t n_records = 0;
+      in.read(reinterpret_cast<char *>(&n_records), sizeof n_records);
+      pvd_records.clear();
+      for (std::uint64_t k = 0; k < n_records && in; ++k)
+        {
+          double t = 0;
+          in.read(reinterpret_cast<char *>(&t), sizeof t);
+          pvd_records.emplace_back(t, get_string(in));
+        }
+      table_rows = get_string(in);
+      if (!in)
+        throw std::runtime_error("the checkpoint is truncated");
+      return static_cast<unsigned int>(step);
+    };
+
+    unsigned int first_step = 1;
+    if (restart && !parameter_fingerprint.empty() && fs::exists(checkpoint_path))
+      {
+        try
+          {
+            first_step = read_checkpoint() + 1;
+            table.close();
+            table.open(table_path.string() + ".tmp", std::ios::trunc);
+            table << header.str() << table_rows;
+            table.flush();
+            std::cout << "Restart: continuing from " << checkpoint_path.string() << " after step "
+                      << first_step - 1 << " (t = " << (first_step - 1) * dt << " s)"
+                      << std::endl;
+          }
+        catch (const std::exception &e)
+          {
+            throw ParameterError("Output/Directory", "cannot restart from " +
+                                                       checkpoint_path.string() + ": " + e.what());
+          }
+      }
+    else
+      {
+        if (restart)
+          std::cout << "Restart: no checkpoint in " << prm.output.directory
+                    << ", starting at t = 0" << std::endl;
+        maybe_write(0., 0);
+      }
+    jacobian_is_current = false;
+    for (unsigned int step = first_step; step <= n_steps; ++step)
       {
         const double t_begin = (step - 1) * dt, t_end = step * dt;
         const double t0    = wall();
@@ -1571,6 +1713,9 @@ namespace aortic
                     << " Newton iterations" << (cuts ? ", " + std::to_string(cuts) + " cut(s)" : "")
                     << std::endl;
         maybe_write(t_end, step);
+        if (!parameter_fingerprint.empty() && prm.output.checkpoint_interval > 0 &&
+            step % prm.output.checkpoint_interval == 0)
+          write_checkpoint(step);
       }
     finish_table();
   }

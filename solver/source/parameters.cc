@@ -628,6 +628,10 @@ namespace aortic
       prm.declare_entry("Threads", "2", Patterns::Integer(1),
                         "Threads for assembly [1].");
       prm.declare_entry("Verbose", "true", Patterns::Bool(), "Print Newton iterations.");
+      prm.declare_entry("Checkpoint interval", "100", Patterns::Integer(0),
+                        "Write the state to checkpoint.bin in the output directory every this "
+                        "many time steps [1] (0: never); 'aortic_solver case.prm --restart' "
+                        "continues from it exactly as if never interrupted.");
       prm.leave_subsection();
     }
 
@@ -651,6 +655,7 @@ namespace aortic
       force_materials  = parse_material_list(prm.get("Force materials"), "Output/Force materials");
       threads          = prm.get_integer("Threads");
       verbose          = prm.get_bool("Verbose");
+      checkpoint_interval = prm.get_integer("Checkpoint interval");
       prm.leave_subsection();
       if (directory.empty())
         throw ParameterError("Output/Directory", "must not be empty");

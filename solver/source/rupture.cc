@@ -11,6 +11,8 @@
 #include <deal.II/lac/full_matrix.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <stdexcept>
 #include <cmath>
 #include <sstream>
 
@@ -382,6 +384,33 @@ namespace aortic
         for (unsigned int a = 0; a < np; ++a)
           state[dofs[p_local[a]]] = c[a];
       }
+  }
+
+  template <int dim>
+  void
+  CellStates<dim>::save(std::ostream &out) const
+  {
+    const std::uint64_t n = states.size();
+    out.write(reinterpret_cast<const char *>(&n), sizeof n);
+    out.write(reinterpret_cast<const char *>(states.data()), n * sizeof(CellState));
+    out.write(reinterpret_cast<const char *>(converted_at.data()), n * sizeof(double));
+  }
+
+  template <int dim>
+  void
+  CellStates<dim>::load(std::istream &in)
+  {
+    std::uint64_t n = 0;
+    in.read(reinterpret_cast<char *>(&n), sizeof n);
+    if (!in || n != states.size())
+      throw std::runtime_error("the checkpoint has cell states for " + std::to_string(n) +
+                               " cells, the mesh has " + std::to_string(states.size()));
+    in.read(reinterpret_cast<char *>(states.data()), n * sizeof(CellState));
+    in.read(reinterpret_cast<char *>(converted_at.data()), n * sizeof(double));
+    if (!in)
+      throw std::runtime_error("the checkpoint ends inside the cell states");
+    n_converted_cells = static_cast<unsigned int>(
+      std::count(states.begin(), states.end(), CellState::converted));
   }
 
   // ------------------------------------------------------------------ functionals

@@ -114,6 +114,18 @@ namespace aortic
     void
     run();
 
+    /**
+     * What a checkpoint must have been written with to be continued: every parameter that
+     * shapes the solution (the caller leaves out what does not, such as Time/End time and
+     * Output). Empty: checkpoints are neither written nor read.
+     */
+    std::string parameter_fingerprint;
+    /**
+     * run() continues from checkpoint.bin in the output directory when it exists and was
+     * written with the same fingerprint; otherwise it starts at t = 0 and says why.
+     */
+    bool restart = false;
+
     /** Residual (constrained rows zeroed), returns its l2 norm. Throws MeshInversion. */
     double
     assemble_residual(const dealii::Vector<double> &state, dealii::Vector<double> &residual);

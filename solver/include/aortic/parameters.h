@@ -170,6 +170,7 @@ namespace aortic
       std::vector<dealii::types::material_id> force_materials;
       unsigned int                            threads;
       bool                                    verbose;
+      unsigned int                            checkpoint_interval; // steps, 0: none
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);

@@ -16,9 +16,11 @@
 #include <deal.II/lac/vector.h>
 
 #include <functional>
+#include <istream>
 #include <limits>
 #include <map>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -109,6 +111,13 @@ namespace aortic
     {
       return states.size();
     }
+
+    /** The states and conversion times (binary, for checkpoints; not the zones). */
+    void
+    save(std::ostream &out) const;
+    /** Read what save() wrote, for the same mesh; std::runtime_error if it does not fit. */
+    void
+    load(std::istream &in);
 
   private:
     struct Zone

@@ -1,0 +1,71 @@
+"""Checkpoint and restart (SPEC §7): a run restarted from a checkpoint continues exactly as
+if it had never been interrupted, and a checkpoint of other parameters is refused, naming
+the entry that differs.
+
+The reference is the uninterrupted run itself. Every column of the solver's table except
+the wall time must agree to the last printed digit: the restarted run takes the same
+Newton steps with the same Jacobians, because the solver rebuilds the Jacobian after every
+checkpoint, whether or not it is restarted from one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from solver_runs import run_channel
+
+CHECKPOINT_EVERY_5 = ("--set", "Output/Checkpoint interval=5")
+# The failure front at 0.2 m/s reaches the centre x = 0.02625 m of the next layer cell of
+# the tiny mesh (2.5 mm cells) at t = 6.25 ms, in step 7, after the checkpoint of step 5:
+# the restored cell states matter.
+CASE = dict(end_time=0.012, output_times=(0.004, 0.012), failure_speed=0.2)
+
+
+def _rows(folder):
+    lines = (folder / "out" / "statistics.txt").read_text().splitlines()
+    header = lines[0].split()
+    keep = [k for k, name in enumerate(header) if not name.startswith("wall_time")]
+    return [header[k] for k in keep], [[line.split()[k] for k in keep] for line in lines[1:]]
+
+
+def test_a_restarted_run_continues_exactly(tmp_path):
+    whole = run_channel(tmp_path / "whole", solver_args=CHECKPOINT_EVERY_5, **CASE)
+    assert whole.returncode == 0, whole.stderr
+    # Interrupted after step 7: the last checkpoint is the one after step 5.
+    cut = tmp_path / "interrupted"
+    first = run_channel(cut, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.007})
+    assert first.returncode == 0, first.stderr
+    again = run_channel(cut, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
+    assert again.returncode == 0, again.stderr
+    assert "continuing from" in again.stdout and "after step 5" in again.stdout
+
+    header, expected = _rows(tmp_path / "whole")
+    header_again, got = _rows(cut)
+    assert header_again == header
+    assert len(got) == len(expected) == 12
+    assert got == expected  # every value, to the last digit printed (10 significant)
+    converted = np.array([float(row[header.index("converted_cells[1]")]) for row in got])
+    assert converted[5:].max() > converted[:5].max(), "a cell converts after the checkpoint"
+    # the snapshots of both runs, the one before the checkpoint kept, the later one rewritten
+    def datasets(folder):  # the PVD's entries (its header comment holds the date)
+        return [line for line in (folder / "out" / "solution.pvd").read_text().splitlines()
+                if "<DataSet" in line]
+    assert len(datasets(cut)) == 2 and datasets(cut) == datasets(tmp_path / "whole")
+
+
+def test_a_checkpoint_of_other_parameters_is_refused(tmp_path):
+    first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **CASE)
+    assert first.returncode == 0, first.stderr
+    other = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5),
+                        youngs_modulus=8e5, **CASE)
+    assert other.returncode == 1
+    assert "cannot restart from" in other.stderr
+    assert "Solid/Young's modulus = 400000" in other.stderr and "= 800000" in other.stderr
+
+
+def test_restart_without_a_checkpoint_starts_at_zero(tmp_path):
+    run = run_channel(tmp_path, solver_args=("--restart",), **{**CASE, "end_time": 0.002})
+    assert run.returncode == 0, run.stderr
+    assert "no checkpoint" in run.stdout
+    _, rows = _rows(tmp_path)
+    assert len(rows) == 2
