@@ -10,8 +10,11 @@ checkpoint, whether or not it is restarted from one.
 
 from __future__ import annotations
 
+import subprocess
+
 import numpy as np
 
+from conftest import BUILD_DIR, ROOT
 from solver_runs import run_channel
 
 CHECKPOINT_EVERY_5 = ("--set", "Output/Checkpoint interval=5")
@@ -69,3 +72,31 @@ def test_restart_without_a_checkpoint_starts_at_zero(tmp_path):
     assert "no checkpoint" in run.stdout
     _, rows = _rows(tmp_path)
     assert len(rows) == 2
+
+
+def _run_solver_script(folder, prm, mesh):
+    """The workflow's solve step (workflow/scripts/run_solver.sh) on a prepared case."""
+    script = ROOT / "workflow" / "scripts" / "run_solver.sh"
+    log, status = folder / "solve.log", folder / "out" / "status.txt"
+    run = subprocess.run(["bash", str(script), str(BUILD_DIR / "aortic_solver"), str(prm),
+                          str(mesh), "1", str(log), str(status), "no"],
+                         capture_output=True, text=True, cwd=folder)
+    return run, log.read_text()
+
+
+def test_the_workflow_resumes_only_from_its_own_checkpoint(tmp_path):
+    """The solve rule passes --restart only when the checkpoint was written by the same
+    solver, parameter file and mesh: a job run again after an interruption goes on, a job
+    run again because its case changed starts at t = 0."""
+    first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.005})
+    assert first.returncode == 0, first.stderr
+    prm, mesh = tmp_path / "case.prm", tmp_path / "mesh.msh"
+    prm.write_text(prm.read_text() + "subsection Output\n  set Checkpoint interval = 5\nend\n")
+    run, log = _run_solver_script(tmp_path, prm, mesh)  # no stamp yet: from t = 0
+    assert run.returncode == 0 and "continuing from" not in log and "no checkpoint" not in log
+    run, log = _run_solver_script(tmp_path, prm, mesh)  # the same job again: it goes on
+    assert run.returncode == 0 and "continuing from" in log, log
+    prm.write_text(prm.read_text().replace("Young's modulus = 400000", "Young's modulus = 800000"))
+    run, log = _run_solver_script(tmp_path, prm, mesh)  # another case: from t = 0 again
+    assert run.returncode == 0 and "continuing from" not in log, log
+    assert len(_rows(tmp_path)[1]) == 5

@@ -19,7 +19,8 @@ rule parameters:
 rule solve:
     """A run that fails stops its job (the log says why), except in a sweep: there a run
     that diverges or inverts the mesh (solver exit 2 or 3) is a result, kept with what
-    it wrote up to its last good step and marked 'ended early' in status.txt."""
+    it wrote up to its last good step and marked 'ended early' in status.txt. A job that
+    was interrupted goes on from the solver's last checkpoint when run again."""
     input:
         prm="results/{case}/case.prm",
         mesh="results/{case}/mesh.msh",
@@ -40,5 +41,5 @@ rule solve:
         ),
         script=SCRIPTS / "run_solver.sh",
     shell:
-        "bash {params.script} {input.exe} {input.prm} {threads} {log}"
+        "bash {params.script} {input.exe} {input.prm} {input.mesh} {threads} {log}"
         " {output.status} {params.tolerate}"

@@ -1,12 +1,24 @@
 #!/usr/bin/env bash
 # Rule solve: run the solver and record how it ended.
-#   run_solver.sh SOLVER PRM THREADS LOG STATUS TOLERATE
+#   run_solver.sh SOLVER PRM MESH THREADS LOG STATUS TOLERATE
 # A run that fails stops the job with the solver's exit code, unless TOLERATE is "yes"
 # (a sweep's point) and the run diverged or inverted the mesh (exit 2 or 3): that is a
 # result, kept with what the solver wrote up to its last good step.
+#
+# A run that was interrupted (a cluster's time limit, a killed job) goes on from its last
+# checkpoint when it is run again with the very solver, parameter file and mesh the
+# checkpoint was written with; anything else starts at t = 0.
 set -uo pipefail
-solver=$1 prm=$2 threads=$3 log=$4 status=$5 tolerate=$6
-"$solver" "$prm" --set "Output/Threads=$threads" > "$log" 2>&1
+solver=$1 prm=$2 mesh=$3 threads=$4 log=$5 status=$6 tolerate=$7
+out_dir=$(dirname "$status")
+mkdir -p "$out_dir"
+identity=$(sha256sum "$solver" "$prm" "$mesh" | cut -d' ' -f1 | tr '\n' ' ')
+restart=()
+if [ -f "$out_dir/checkpoint.bin" ] && [ "$(cat "$out_dir/checkpoint.stamp" 2>/dev/null)" = "$identity" ]; then
+    restart=(--restart)
+fi
+echo "$identity" > "$out_dir/checkpoint.stamp"
+"$solver" "$prm" "${restart[@]}" --set "Output/Threads=$threads" > "$log" 2>&1
 code=$?
 if [ "$code" -eq 0 ]; then
     echo finished > "$status"
