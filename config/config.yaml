@@ -12,17 +12,17 @@ paper:
   figure_times: [0.7, 0.9]
 
 sweeps:
-  # Speed of the failure front against wall stiffness over the first 0.1 s of the paper's
-  # case, the inflow ramped up over 0.05 s. Every combination of the values under `vary`
-  # is a case of its own, in results/sweeps/<sweep>/<entry>=<value>_.../; `set` changes
-  # the base case for all of them.
+  # Speed of the failure front against wall stiffness over the first 0.3 s of the paper's
+  # case (default resolution). At the paper's 4.5 mm/s the front reaches no further layer
+  # cell centre (2 mm apart) by then; at 20 mm/s it passes three. Every combination of the
+  # values under `vary` is a case of its own, in results/sweeps/<sweep>/<entry>=<value>_.../;
+  # `set` changes the base case for all of them. About 8 min on a 2-core laptop.
   failure_speed_stiffness:
     base: dissection
     set:
-      time.end: 0.1
-      inflow.ramp_time: 0.05
+      time.end: 0.3
     vary:
-      rupture.failure_speed: [0.0045, 0.009]            # m/s
+      rupture.failure_speed: [0.0045, 0.02]             # m/s
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
 
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:

@@ -150,7 +150,8 @@ def sweep_figure(dataset: str | Path | xr.Dataset, quantity: str, output: str | 
     da = ds[quantity]
     time_dim = "time" if "time" in da.dims else "snapshot_time"
     if reduce == "last":
-        reduced = da.ffill(time_dim).isel({time_dim: -1})
+        # The last finite value: a case that ended early shows where it stopped.
+        reduced = da.isel({time_dim: da.notnull().cumsum(time_dim).argmax(time_dim)})
     else:
         reduced = getattr(da, reduce)(time_dim)
     swept = [d for d in reduced.dims]

@@ -63,7 +63,7 @@ def test_dry_run_plans_the_default_case(workdir):
     sweep = snakemake(workdir, "-n", "sweep")
     assert sweep.returncode == 0, sweep.output
     assert _jobs(sweep, "solve") == 6 and _jobs(sweep, "sweep_dataset") == 1
-    assert _jobs(sweep, "sweep_figure") == 1
+    assert _jobs(sweep, "sweep_figure") == 3
     # the paper's figures: its case solved once, both figures, its time series
     paper = snakemake(workdir, "-n", "paper")
     assert paper.returncode == 0, paper.output
@@ -224,7 +224,8 @@ def test_tiny_sweep_with_a_failing_point(workdir):
     # the failed points are named, with their logs, on the terminal
     assert "youngs_modulus = 1, kinematic_viscosity = 3.5e-06: ended early" in run.output
     assert "logs/solve.log" in run.output
-    assert (sweep / "figures" / "p_max.png").is_file()
+    for quantity in ("p_max", "min_J_fluid", "false_lumen_area_cur"):
+        assert (sweep / "figures" / f"{quantity}.png").is_file()
     # each point's folder is named by its values and holds the case as run
     point = sweep / "youngs_modulus=400000_kinematic_viscosity=4.5e-06"
     assert yaml.safe_load((point / "case.yaml").read_text())["physics"]["fluid"][

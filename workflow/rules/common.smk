@@ -201,8 +201,15 @@ def paper_outputs():
     ]
 
 
+# The sweep's heat maps: a quantity of the solver's table, and how it is reduced over time.
+SWEEP_FIGURES = {
+    "p_max": "max",  # the peak pressure of the run
+    "min_J_fluid": "min",  # the worst mesh quality of the run
+    "false_lumen_area_cur": "last",  # how far the false lumen has opened at the end
+}
+
+
 def sweep_outputs(name):
-    return [
-        f"results/sweeps/{name}/sweep.nc",
-        f"results/sweeps/{name}/figures/p_max.png",
+    return [f"results/sweeps/{name}/sweep.nc"] + [
+        f"results/sweeps/{name}/figures/{quantity}.png" for quantity in SWEEP_FIGURES
     ]

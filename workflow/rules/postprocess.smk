@@ -93,6 +93,11 @@ rule sweep_figure:
         pdf="results/sweeps/{sweep}/figures/{quantity}.pdf",
     log:
         "results/sweeps/{sweep}/logs/figure_{quantity}.log",
+    wildcard_constraints:
+        quantity="|".join(SWEEP_FIGURES),
+    params:
+        reduce=lambda wildcards: SWEEP_FIGURES[wildcards.quantity],
     shell:
-        "python -m postprocess figures sweep {input} --quantity {wildcards.quantity} --reduce max"
+        "python -m postprocess figures sweep {input} --quantity {wildcards.quantity}"
+        " --reduce {params.reduce}"
         " -o results/sweeps/{wildcards.sweep}/figures/{wildcards.quantity} > {log} 2>&1"
