@@ -104,15 +104,11 @@ main(int argc, char **argv)
           prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
           return 0;
         }
-      // A first pass only to find the mesh and its dimension; the second pass parses for it.
-      int dim = 2;
-      {
-        dealii::ParameterHandler probe;
-        const auto p0 = aortic::read_parameters(arg, 2, probe, overrides);
-        if (p0.mesh.file.empty())
-          throw aortic::ParameterError("Mesh/File", "no mesh file given");
-        dim = aortic::mesh_dimension(p0.mesh.file);
-      }
+      // The mesh's dimension first; then the whole file is parsed for it.
+      const std::string mesh_file = aortic::read_mesh_file_entry(arg, overrides);
+      if (mesh_file.empty())
+        throw aortic::ParameterError("Mesh/File", "no mesh file given");
+      const int dim = aortic::mesh_dimension(mesh_file);
       dealii::ParameterHandler prm_handler;
       const auto prm = aortic::read_parameters(arg, dim, prm_handler, overrides);
       std::filesystem::create_directories(prm.output.directory);

@@ -298,9 +298,10 @@ namespace aortic
                         "rho_f nu_f [Pa s].");
       prm.declare_entry("Material ids", "fluid", Patterns::Anything(),
                         "Comma-separated material names/ids of the cells that are fluid.");
-      prm.declare_entry("Body force", "0, 0", Patterns::Anything(),
+      prm.declare_entry("Body force", "0", Patterns::Anything(),
                         "Body force per unit mass f_f [m/s^2], one muparser expression of "
-                        "x,y,(z) [m] and t [s] per component, comma-separated.");
+                        "x,y,(z) [m] and t [s] per component, comma-separated; a single 0 "
+                        "is zero in every component.");
       prm.leave_subsection();
     }
 
@@ -336,9 +337,10 @@ namespace aortic
       prm.declare_entry("Rigid material ids", "", Patterns::Anything(),
                         "Comma-separated solid materials that are rigid and fixed: v = u = 0 on "
                         "all their DoFs (the bar of CFD1-3). They must also be in Material ids.");
-      prm.declare_entry("Body force", "0, 0", Patterns::Anything(),
+      prm.declare_entry("Body force", "0", Patterns::Anything(),
                         "Body force per unit reference mass f_s [m/s^2] (gravity for CSM: "
-                        "'0, -2'), muparser expressions of x,y,(z) [m], t [s].");
+                        "'0, -2'), muparser expressions of x,y,(z) [m], t [s]; a single 0 is "
+                        "zero in every component.");
       prm.leave_subsection();
     }
 
@@ -697,7 +699,11 @@ namespace aortic
       for (const auto &[body, entry] :
            {std::make_pair(&fluid.body_force, "Fluid/Body force"),
             std::make_pair(&solid.body_force, "Solid/Body force")})
-        check_expression(*body, dim, bc.constants, entry);
+        {
+          if (body->size() == 1 && Utilities::trim(body->front()) == "0")
+            body->assign(dim, "0"); // no body force, in any dimension
+          check_expression(*body, dim, bc.constants, entry);
+        }
       rupture.parse_parameters(prm, dim, bc.constants, solid, fluid); // rupture branch
       for (const auto m : fluid.material_ids)
         for (const auto s : solid.material_ids)
@@ -718,8 +724,10 @@ namespace aortic
 
   namespace
   {
-    parameters::All
-    parse_stream(std::istream &in, const std::string &name, const bool json, const unsigned int dim,
+    // Declare every entry, read the input, apply the overrides: the text level, which does
+    // not depend on the dimension.
+    void
+    read_entries(std::istream &in, const std::string &name, const bool json,
                  ParameterHandler &prm, const std::vector<std::string> &overrides)
     {
       parameters::All::declare_parameters(prm);
@@ -760,21 +768,52 @@ namespace aortic
               throw ParameterError(o.substr(0, eq), Utilities::trim(msg.str()));
             }
         }
+    }
+
+    std::ifstream
+    open_parameter_file(const std::string &file)
+    {
+      std::ifstream in(file);
+      if (!in)
+        throw ParameterError(file, "cannot open the parameter file");
+      return in;
+    }
+
+    bool
+    is_json(const std::string &file)
+    {
+      return file.size() > 5 && file.substr(file.size() - 5) == ".json";
+    }
+
+    parameters::All
+    parse_stream(std::istream &in, const std::string &name, const bool json, const unsigned int dim,
+                 ParameterHandler &prm, const std::vector<std::string> &overrides)
+    {
+      read_entries(in, name, json, prm, overrides);
       parameters::All all;
       all.parse_parameters(prm, dim);
       return all;
     }
   } // namespace
 
+  std::string
+  read_mesh_file_entry(const std::string &file, const std::vector<std::string> &overrides)
+  {
+    std::ifstream    in = open_parameter_file(file);
+    ParameterHandler prm;
+    read_entries(in, file, is_json(file), prm, overrides);
+    prm.enter_subsection("Mesh");
+    const std::string mesh = prm.get("File");
+    prm.leave_subsection();
+    return mesh;
+  }
+
   parameters::All
   read_parameters(const std::string &file, const unsigned int dim, ParameterHandler &prm,
                   const std::vector<std::string> &overrides)
   {
-    std::ifstream in(file);
-    if (!in)
-      throw ParameterError(file, "cannot open the parameter file");
-    const bool json = file.size() > 5 && file.substr(file.size() - 5) == ".json";
-    return parse_stream(in, file, json, dim, prm, overrides);
+    std::ifstream in = open_parameter_file(file);
+    return parse_stream(in, file, is_json(file), dim, prm, overrides);
   }
 
   parameters::All

@@ -228,6 +228,13 @@ namespace aortic
   read_parameters(const std::string &file, unsigned int dim, dealii::ParameterHandler &prm,
                   const std::vector<std::string> &overrides = {});
 
+  /**
+   * Only Mesh/File of @p file with @p overrides (checked as above, but nothing is parsed
+   * for a dimension): the mesh tells the dimension the whole file is then parsed for.
+   */
+  std::string
+  read_mesh_file_entry(const std::string &file, const std::vector<std::string> &overrides = {});
+
   /** The same from a string in .prm syntax (used by the tests). */
   parameters::All
   read_parameters_from_string(const std::string &text, unsigned int dim,
