@@ -10,6 +10,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import pyvista as pv  # noqa: E402
 import xarray as xr  # noqa: E402
@@ -137,6 +138,7 @@ def timeseries_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> l
         elif "converted_cells_from_snapshot" in ds:
             ax.plot(ds.snapshot_time, ds.converted_cells_from_snapshot, "o-")
         ax.set_ylabel("converted cells [1]")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count of cells
         for ax in axes[1]:
             ax.set_xlabel("time [s]")
         return _save(fig, output)
