@@ -16,7 +16,7 @@ sweeps:
   # case (default resolution). At the paper's 4.5 mm/s the front reaches no further layer
   # cell centre (2 mm apart) by then; at 20 mm/s it passes three. Every combination of the
   # values under `vary` is a case of its own, in results/sweeps/<sweep>/<entry>=<value>_.../;
-  # `set` changes the base case for all of them. About 8 min on a 2-core laptop.
+  # `set` changes the base case for all of them. About 10 min on a 2-core machine.
   failure_speed_stiffness:
     base: dissection
     set:
