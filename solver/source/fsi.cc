@@ -1001,12 +1001,21 @@ namespace aortic
           }
         solve_linear(residual, update);
 
-        // Backtracking line search on the residual norm; a step that inverts the mesh or
-        // gives a non-finite residual counts as not decreasing. The residual norm is a poor
-        // merit function for slender elastic bodies (the quadratic remainder of the internal
-        // forces dwarfs the load, so a good step can raise |R|), hence: if no step length
-        // decreases |R| with a fresh Jacobian, take the longest admissible step, i.e. plain
-        // Newton, and let the iteration limit and the divergence limit guard it.
+        // Backtracking line search; a step that inverts the mesh or gives a non-finite
+        // residual counts as not decreasing. A step length is accepted when it decreases the
+        // residual norm, or else (Newton/Natural monotonicity test) when it passes
+        // Deuflhard's natural monotonicity test |J^-1 R(x - s dx)| <= (1 - s/4) |dx| (the
+        // simplified Newton correction with the factorization at hand; one more
+        // back-substitution per trial). The residual norm alone is a poor merit function for
+        // slender elastic bodies: the quadratic remainder of the stiff axial internal forces
+        // dwarfs the load (CSM2: |R| = 1.4 at u = 0, ~3e3 at the linear solution, whose uy
+        // is within 20 % of the nonlinear one), so only steps of ~1/256 lower |R| and Newton
+        // creeps. The Newton-scaled residual measures that remainder in displacements, where
+        // it is small. If no step length passes with a fresh Jacobian, take the longest
+        // admissible step, i.e. plain Newton, and let the iteration limit and the divergence
+        // limit guard it.
+        Vector<double> simplified_update;
+        const double   update_l2 = update.l2_norm();
         double       step = 1., trial_norm = std::numeric_limits<double>::infinity();
         double       longest_admissible_step = 0.;
         Vector<double> admissible, admissible_residual;
@@ -1035,6 +1044,15 @@ namespace aortic
               {
                 decreased = true;
                 break;
+              }
+            if (np.natural_monotonicity && std::isfinite(trial_norm))
+              {
+                solve_linear(trial_residual, simplified_update);
+                if (simplified_update.l2_norm() <= (1. - 0.25 * step) * update_l2)
+                  {
+                    decreased = true;
+                    break;
+                  }
               }
             step *= 0.5;
           }

@@ -561,6 +561,11 @@ namespace aortic
       prm.declare_entry("Max line search steps", "8", Patterns::Integer(0),
                         "Backtracking halvings of the Newton step while the residual does not "
                         "decrease [1].");
+      prm.declare_entry("Natural monotonicity test", "false", Patterns::Bool(),
+                        "Also accept a line-search step s whose simplified Newton correction "
+                        "is small, |J^-1 R(x - s dx)| <= (1 - s/4) |dx| (Deuflhard), when the "
+                        "residual norm does not decrease. For slender solids (CSM2), where "
+                        "|R| rises along good steps; costs one back-substitution per trial.");
       prm.declare_entry("Reuse Jacobian", "true", Patterns::Bool(),
                         "Keep the factorized Jacobian while the residual contracts well "
                         "(across iterations and time steps); false is full Newton.");
@@ -580,6 +585,7 @@ namespace aortic
       relative_tolerance    = prm.get_double("Relative tolerance");
       update_tolerance      = prm.get_double("Update tolerance");
       max_line_search_steps = prm.get_integer("Max line search steps");
+      natural_monotonicity  = prm.get_bool("Natural monotonicity test");
       reuse_jacobian        = prm.get_bool("Reuse Jacobian");
       reuse_contraction     = prm.get_double("Reuse contraction");
       divergence_limit      = prm.get_double("Divergence limit");

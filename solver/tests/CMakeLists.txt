@@ -42,7 +42,7 @@ add_test(NAME solver.turek_hron.mesh
   COMMAND ${AORTIC_PYTHON} -m meshing turek-hron --refinement 0 -o ${TH_MESH}
   WORKING_DIRECTORY ${AORTIC_REPO})
 set_tests_properties(solver.turek_hron.mesh PROPERTIES FIXTURES_SETUP turek_hron_mesh TIMEOUT 120)
-foreach(case CFD1 CSM1 FSI1)
+foreach(case CFD1 CSM1 CSM2 FSI1)
   add_test(NAME solver.turek_hron.${case}
     COMMAND test_turek_hron ${case} ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
             ${TH_MESH} ${AORTIC_SHARED}/reference/turek_hron_2006.json)

@@ -144,6 +144,7 @@ namespace aortic
       double       relative_tolerance; // 1
       double       update_tolerance;   // 1
       unsigned int max_line_search_steps;
+      bool         natural_monotonicity; // line search: also accept by |J^-1 R| (Deuflhard)
       bool         reuse_jacobian;
       double       reuse_contraction; // 1
       double       divergence_limit;  // 1
