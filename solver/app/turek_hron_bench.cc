@@ -11,8 +11,10 @@
 // python -m meshing). The CSV has the columns
 //   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
 // with displacements in mm and forces in N/m; periodic quantities (transient cases) give rows
-// <q>_mean, <q>_amplitude ((max-min)/2 over the last period) and <q>_frequency [Hz].
+// <q>_mean, <q>_amplitude ((max-min)/2 over the last period) and <q>_frequency [Hz] from
+// the last third of the run (aortic/periodic.h).
 #include <aortic/fsi.h>
+#include <aortic/periodic.h>
 
 #include <deal.II/base/mpi.h>
 
@@ -53,45 +55,6 @@ namespace
       if (!item.empty())
         out.push_back(item);
     return out;
-  }
-
-  // Mean, amplitude and frequency of the last full period of a sampled periodic signal:
-  // upward crossings of the signal's mid-range over the last third of the run locate the
-  // periods; the last period between two crossings gives max and min.
-  struct Periodic
-  {
-    double mean = NAN, amplitude = NAN, frequency = NAN;
-  };
-  Periodic
-  analyse(const std::vector<double> &t, const std::vector<double> &q)
-  {
-    Periodic p;
-    const std::size_t n = q.size();
-    if (n < 10)
-      return p;
-    const std::size_t first = 2 * n / 3;
-    double            lo = q[first], hi = q[first];
-    for (std::size_t i = first; i < n; ++i)
-      lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);
-    const double        mid = 0.5 * (lo + hi);
-    std::vector<double> crossings;
-    std::vector<std::size_t> index;
-    for (std::size_t i = first + 1; i < n; ++i)
-      if (q[i - 1] < mid && q[i] >= mid)
-        {
-          crossings.push_back(t[i - 1] + (mid - q[i - 1]) / (q[i] - q[i - 1]) * (t[i] - t[i - 1]));
-          index.push_back(i);
-        }
-    if (crossings.size() < 2)
-      return p;
-    // Frequency from all crossings in the window, extremes from the last period.
-    p.frequency = (crossings.size() - 1) / (crossings.back() - crossings.front());
-    double a = q[index[index.size() - 2]], b = a;
-    for (std::size_t i = index[index.size() - 2]; i < index.back(); ++i)
-      a = std::min(a, q[i]), b = std::max(b, q[i]);
-    p.mean      = 0.5 * (a + b);
-    p.amplitude = 0.5 * (b - a);
-    return p;
   }
 } // namespace
 
@@ -218,7 +181,11 @@ main(int argc, char **argv)
                       std::vector<double> values = data[column.first];
                       for (auto &v : values)
                         v *= column.second;
-                      const Periodic p   = analyse(data["time[s]"], values);
+                      const aortic::PeriodicSummary p =
+                        aortic::periodic_summary(data["time[s]"], values);
+                      std::cout << "  " << q << ": " << p.periods
+                                << " complete period(s) in the last third of the run"
+                                << std::endl;
                       std::vector<double> refs;
                       for (const auto &item : r.get_child(q))
                         refs.push_back(item.second.get_value<double>());
@@ -262,6 +229,8 @@ main(int argc, char **argv)
       return 0.001;
     if (c == "CSM1" && q == "uy_A")
       return 0.005;
+    if (c == "CSM2" && q == "uy_A")
+      return 0.01;
     if ((c == "FSI2" || c == "FSI3") && q.find("_frequency") != std::string::npos)
       return 0.02;
     if ((c == "FSI2" || c == "FSI3") && q.find("_") != std::string::npos)

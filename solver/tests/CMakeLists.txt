@@ -6,6 +6,7 @@ set(AORTIC_CXX_TESTS
   mms_steady
   mms_transient
   parameters
+  periodic
   rupture_conversion
   rupture_physics
   turek_hron)
@@ -15,7 +16,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mesh_inversion mms_steady mms_transient parameters rupture_conversion)
+foreach(t jacobian_fd mesh_inversion mms_steady mms_transient parameters periodic rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -1,0 +1,77 @@
+// Mean, amplitude and frequency of a sampled periodic signal, as the Turek & Hron (2006)
+// benchmark reports its transient cases (CSM3, CFD3, FSI2, FSI3). Used by
+// aortic_turek_hron_bench; header-only, so that a test can check it on signals with known
+// answers.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+namespace aortic
+{
+  struct PeriodicSummary
+  {
+    double       mean      = NAN; // (max + min)/2 over the last period, unit of the signal
+    double       amplitude = NAN; // (max - min)/2 over the last period, unit of the signal
+    double       frequency = NAN; // 1/period [Hz] when t is in s
+    unsigned int periods   = 0;   // complete periods in the analysed window
+  };
+
+  /**
+   * The periodic summary of q(t) (samples in increasing t). Only the last @p window_fraction
+   * of the simulated time is looked at: before it lie the inflow ramp and the growth of the
+   * oscillation. Periods are delimited by upward crossings of the window's mid-range, with
+   * hysteresis: a crossing counts only after the signal has been below mid - 10 % of the half
+   * range since the previous one, so that wiggles near the mid-range add no crossings. The
+   * frequency comes from all complete periods of the window (crossing times interpolated
+   * linearly between samples), mean and amplitude from the extremes of the last complete
+   * period. Fewer than two crossings (not periodic, or too short a run) give NaNs and
+   * periods = 0.
+   */
+  inline PeriodicSummary
+  periodic_summary(const std::vector<double> &t, const std::vector<double> &q,
+                   const double window_fraction = 1. / 3.)
+  {
+    PeriodicSummary   p;
+    const std::size_t n = std::min(t.size(), q.size());
+    if (n < 10)
+      return p;
+    const double t_window = t[n - 1] - window_fraction * (t[n - 1] - t[0]);
+    std::size_t  first    = 0;
+    while (first < n && t[first] < t_window)
+      ++first;
+    if (n - first < 10)
+      return p;
+    double lo = q[first], hi = q[first];
+    for (std::size_t i = first; i < n; ++i)
+      lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);
+    const double mid = 0.5 * (lo + hi), arm = mid - 0.1 * 0.5 * (hi - lo);
+    std::vector<double>      crossings; // times of the upward crossings
+    std::vector<std::size_t> index;     // first sample at or above mid after each crossing
+    bool                     armed = q[first] < arm;
+    for (std::size_t i = first + 1; i < n; ++i)
+      {
+        if (q[i] < arm)
+          armed = true;
+        if (armed && q[i - 1] < mid && q[i] >= mid)
+          {
+            crossings.push_back(t[i - 1] +
+                                (mid - q[i - 1]) / (q[i] - q[i - 1]) * (t[i] - t[i - 1]));
+            index.push_back(i);
+            armed = false;
+          }
+      }
+    if (crossings.size() < 2)
+      return p;
+    p.periods   = crossings.size() - 1;
+    p.frequency = p.periods / (crossings.back() - crossings.front());
+    double a = q[index[index.size() - 2]], b = a;
+    for (std::size_t i = index[index.size() - 2]; i < index.back(); ++i)
+      a = std::min(a, q[i]), b = std::max(b, q[i]);
+    p.mean      = 0.5 * (a + b);
+    p.amplitude = 0.5 * (b - a);
+    return p;
+  }
+} // namespace aortic
