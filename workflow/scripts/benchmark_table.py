@@ -1,9 +1,50 @@
 """Rule benchmark_table: the runs' tables in one (header once, rows by case and level),
-and the same as a printed table in the log and on the terminal."""
+and the same as a printed table in the log and on the terminal, with a column saying where
+each quantity stands against its target (the same targets as the solver's
+aortic_turek_hron_bench prints)."""
 
 import csv
+import math
 import sys
 from pathlib import Path
+
+# Relative-error targets |value - reference| / |reference| per case and quantity; periodic
+# quantities are matched by suffix (_frequency before the other suffixes).
+TARGETS = {
+    ("FSI1", "drag"): 0.005,
+    ("FSI1", "lift"): 0.01,
+    ("FSI1", "ux_A"): 0.01,
+    ("FSI1", "uy_A"): 0.01,
+    ("CFD1", "drag"): 0.001,
+    ("CSM1", "uy_A"): 0.005,
+    ("CSM2", "uy_A"): 0.01,
+}
+PERIODIC_TARGETS = {"FSI2": (0.02, 0.05), "FSI3": (0.02, 0.05)}  # (frequency, mean/amplitude)
+
+
+def target(case, quantity):
+    if (case, quantity) in TARGETS:
+        return TARGETS[(case, quantity)]
+    if case in PERIODIC_TARGETS:
+        frequency, other = PERIODIC_TARGETS[case]
+        if quantity.endswith("_frequency"):
+            return frequency
+        if quantity.endswith(("_mean", "_amplitude")):
+            return other
+    return None
+
+
+def status(row):
+    t = target(row[0], row[6])
+    if t is None:
+        return ""
+    try:
+        rel = float(row[9])
+    except ValueError:
+        rel = math.nan
+    verdict = "met" if abs(rel) <= t else "NOT met"  # a NaN (failed run) is not met
+    return f"{verdict} ({100 * t:g} %)"
+
 
 snakemake = globals()["snakemake"]
 header, rows = None, []
@@ -24,9 +65,16 @@ with tmp.open("w", newline="") as f:
     writer.writerows(rows)
 tmp.rename(snakemake.output[0])
 
-widths = [max(len(header[i]), *(len(r[i]) for r in rows)) for i in range(len(header))]
-lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths))]
-lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)) for r in rows]
-text = "Turek-Hron benchmarks (displacements in mm, forces in N/m, frequencies in Hz)\n" + "\n".join(lines) + "\n"
+printed_header = header + ["target"]
+printed = [r + [status(r)] for r in rows]
+widths = [
+    max(len(printed_header[i]), *(len(r[i]) for r in printed)) for i in range(len(printed_header))
+]
+lines = ["  ".join(h.ljust(w) for h, w in zip(printed_header, widths))]
+lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)) for r in printed]
+text = (
+    "Turek-Hron benchmarks (displacements in mm, forces in N/m, frequencies in Hz, dt in s,"
+    " wall_s in s)\n" + "\n".join(lines) + "\n"
+)
 Path(snakemake.log[0]).write_text(text)
 sys.stderr.write(text)
