@@ -119,15 +119,20 @@ main(int argc, char **argv)
           o.insert(o.end(), overrides.begin(), overrides.end());
           std::cout << "== " << name << " on level " << level << (transient ? " (transient)" : "")
                     << std::endl;
+          // What a failed run still reports: its size, time step [s] and wall time [s].
+          const auto   start     = std::chrono::steady_clock::now();
+          unsigned int dofs      = 0;
+          double       time_step = 0.;
           try
             {
-              const auto               start = std::chrono::steady_clock::now();
               dealii::ParameterHandler handler;
               const auto               prm = aortic::read_parameters(
                 (fs::path(opt["--case-dir"]) / (name + ".prm")).string(), 2, handler, o);
               aortic::FSIProblem<2> problem(prm);
               problem.read_mesh();
               problem.setup();
+              dofs      = problem.n_dofs();
+              time_step = transient ? prm.time.time_step : 0.;
               if (!transient)
                 {
                   const auto   info = problem.solve_steady();
@@ -203,7 +208,9 @@ main(int argc, char **argv)
             {
               std::cerr << "  " << name << " level " << level << " failed: " << e.what()
                         << std::endl;
-              rows.push_back({name, level, 0, 0., 0., 0, "failed", NAN, NAN});
+              const double wall =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+              rows.push_back({name, level, dofs, time_step, wall, 0, "failed", NAN, NAN});
             }
         }
     }

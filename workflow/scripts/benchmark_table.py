@@ -35,6 +35,8 @@ def target(case, quantity):
 
 
 def status(row):
+    if row[6] == "failed":  # the solver's run stopped (its log says when and where)
+        return "run failed"
     t = target(row[0], row[6])
     if t is None:
         return ""
