@@ -6,6 +6,7 @@ set(AORTIC_CXX_TESTS
   mms_steady
   mms_transient
   parameters
+  periodic
   rupture_conversion
   rupture_physics
   turek_hron)
@@ -15,7 +16,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mesh_inversion mms_steady mms_transient parameters rupture_conversion)
+foreach(t jacobian_fd mesh_inversion mms_steady mms_transient parameters periodic rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()
@@ -42,7 +43,7 @@ add_test(NAME solver.turek_hron.mesh
   COMMAND ${AORTIC_PYTHON} -m meshing turek-hron --refinement 0 -o ${TH_MESH}
   WORKING_DIRECTORY ${AORTIC_REPO})
 set_tests_properties(solver.turek_hron.mesh PROPERTIES FIXTURES_SETUP turek_hron_mesh TIMEOUT 120)
-foreach(case CFD1 CSM1 FSI1)
+foreach(case CFD1 CSM1 CSM2 FSI1)
   add_test(NAME solver.turek_hron.${case}
     COMMAND test_turek_hron ${case} ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
             ${TH_MESH} ${AORTIC_SHARED}/reference/turek_hron_2006.json)
