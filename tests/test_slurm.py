@@ -23,7 +23,7 @@ def cluster(tmp_path_factory):
 
 
 def test_sweep_through_slurm_profile_matches_local_run(cluster, tmp_path, mesh_info_exe):
-    """The tiny 2x2 sweep (one stiffness folds the mesh at once) through profiles/slurm:
+    """The tiny 2x2 sweep (one stiffness folds the mesh) through profiles/slurm:
     every job goes through sbatch, and sweep.nc holds what a local run gives."""
     datasets = {}
     for where, profile in (("slurm", "slurm"), ("local", "default")):
@@ -42,7 +42,7 @@ def test_sweep_through_slurm_profile_matches_local_run(cluster, tmp_path, mesh_i
         if where == "slurm":
             jobs = sum(_jobs(run, rule) for rule in ("case_file", "mesh", "parameters", "solve",
                                                      "sweep_dataset", "sweep_figure"))
-            assert jobs == 4 * 4 + 2
+            assert jobs == 4 * 4 + 1 + 3  # four per point, the dataset, three heat maps
             assert run.output.count("submitted with SLURM jobid") == jobs, run.output
         datasets[where] = xr.open_dataset(workdir / "results" / "sweeps" / "tiny_sweep" / "sweep.nc")
     slurm, local = datasets["slurm"], datasets["local"]
