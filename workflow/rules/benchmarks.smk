@@ -3,30 +3,6 @@
 # the work-precision figure.
 
 
-def benchmark_runs():
-    if "benchmarks" not in config:
-        return []
-    b = config["benchmarks"]
-    runs = [(case, level) for case in b["steady"] for level in b["levels"]]
-    runs += [(case, b["transient_level"]) for case in b["transient"]]
-    return [f"results/benchmarks/runs/{case}_level{level}.csv" for case, level in runs]
-
-
-def benchmark_outputs():
-    if "benchmarks" not in config:
-        return []
-    outputs = [
-        "results/benchmarks/turek_hron.csv",
-        "results/benchmarks/figures/work_precision.png",
-    ]
-    if config["benchmarks"].get("manufactured_solutions", True):
-        outputs += [
-            "results/benchmarks/manufactured_steady.txt",
-            "results/benchmarks/manufactured_transient.txt",
-        ]
-    return outputs
-
-
 rule benchmark_mesh:
     output:
         "results/benchmarks/meshes/turek_hron_level{level}.msh",

@@ -213,3 +213,29 @@ def sweep_outputs(name):
     return [f"results/sweeps/{name}/sweep.nc"] + [
         f"results/sweeps/{name}/figures/{quantity}.png" for quantity in SWEEP_FIGURES
     ]
+
+
+# The solver's verification benchmarks (rules/benchmarks.smk): one run per Turek-Hron case
+# and mesh level, and what the target makes of them.
+def benchmark_runs():
+    if "benchmarks" not in config:
+        return []
+    b = config["benchmarks"]
+    runs = [(case, level) for case in b["steady"] for level in b["levels"]]
+    runs += [(case, b["transient_level"]) for case in b["transient"]]
+    return [f"results/benchmarks/runs/{case}_level{level}.csv" for case, level in runs]
+
+
+def benchmark_outputs():
+    if "benchmarks" not in config:
+        return []
+    outputs = [
+        "results/benchmarks/turek_hron.csv",
+        "results/benchmarks/figures/work_precision.png",
+    ]
+    if config["benchmarks"].get("manufactured_solutions", True):
+        outputs += [
+            "results/benchmarks/manufactured_steady.txt",
+            "results/benchmarks/manufactured_transient.txt",
+        ]
+    return outputs
