@@ -185,6 +185,17 @@ def test_rules_are_snakefmt_formatted():
     assert run.returncode == 0, run.stdout + run.stderr
 
 
+def test_lint_asks_for_nothing_but_software_environments():
+    """snakemake --lint finds nothing but the missing conda environments or containers per
+    rule: the software comes from the setup (Debian's deal.II, the pinned venv), which no
+    conda channel reachable here could be tested against."""
+    run = subprocess.run(SNAKEMAKE + ["-s", str(ROOT / "Snakefile"), "--lint"],
+                         capture_output=True, text=True, cwd=ROOT)
+    lints = {line.strip() for line in (run.stdout + run.stderr).splitlines()
+             if line.strip().startswith("* ")}
+    assert lints == {"* Specify a conda environment or container for each rule.:"}, lints
+
+
 TINY_SWEEP = """
 sweeps:
   tiny_sweep:
