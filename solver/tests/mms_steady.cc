@@ -180,31 +180,9 @@ subsection Boundary conditions
     // boundary cells of the SVK solid would start with strains ~ u/h, far outside the range
     // where Newton converges on fine meshes (the solver has no Dirichlet lifting yet).
     mms::AsFunction exact(ex);
-    {
-      // Nodal interpolation of the continuous fields (the DG pressure stays zero): evaluate at
-      // the support points of Q2, mapped to each cell.
-      const auto &fe_q = problem.fe.base_element(0);
-      const Quadrature<2> nodes(fe_q.get_unit_support_points());
-      FEValues<2> fv(problem.mapping, problem.fe, nodes, update_quadrature_points);
-      std::vector<types::global_dof_index> dofs(problem.fe.n_dofs_per_cell());
-      Vector<double> value(5);
-      for (const auto &cell : problem.dof_handler.active_cell_iterators())
-        {
-          fv.reinit(cell);
-          cell->get_dof_indices(dofs);
-          for (unsigned int i = 0; i < dofs.size(); ++i)
-            {
-              const auto [c, k] = problem.fe.system_to_component_index(i);
-              if (c < 4)
-                {
-                  const Point<2> &X = fv.quadrature_point(k);
-                  exact.vector_value(X, value);
-                  problem.solution[dofs[i]] =
-                    (1. - 0.3 * std::sin(M_PI * X[0]) * std::sin(M_PI * X[1])) * value[c];
-                }
-            }
-        }
-    }
+    set_nodal_velocity_displacement(problem, exact, [](const Point<2> &X) {
+      return 1. - 0.3 * std::sin(M_PI * X[0]) * std::sin(M_PI * X[1]);
+    });
     const aortic::NewtonInfo info = problem.solve_steady();
 
     Vector<float>   diff(problem.triangulation.n_active_cells());

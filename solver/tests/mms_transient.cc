@@ -170,27 +170,8 @@ subsection Boundary conditions
     // Initial state: the exact v and u at t = 0 at the Q2 nodes (the pressure is an
     // algebraic variable, found by the first step).
     mms::AsFunction exact(ex);
-    {
-      const Quadrature<2> nodes(problem.fe.base_element(0).get_unit_support_points());
-      FEValues<2> fv(problem.mapping, problem.fe, nodes, update_quadrature_points);
-      std::vector<types::global_dof_index> dofs(problem.fe.n_dofs_per_cell());
-      Vector<double> value(5);
-      exact.set_time(0.);
-      for (const auto &cell : problem.dof_handler.active_cell_iterators())
-        {
-          fv.reinit(cell);
-          cell->get_dof_indices(dofs);
-          for (unsigned int i = 0; i < dofs.size(); ++i)
-            {
-              const auto [c, k] = problem.fe.system_to_component_index(i);
-              if (c < 4)
-                {
-                  exact.vector_value(fv.quadrature_point(k), value);
-                  problem.solution[dofs[i]] = value[c];
-                }
-            }
-        }
-    }
+    exact.set_time(0.);
+    set_nodal_velocity_displacement(problem, exact, [](const Point<2> &) { return 1.; });
     const double theta = problem.prm.time.theta_for(dt);
     Vector<float>   diff(problem.triangulation.n_active_cells());
     const QGauss<2> quad(4);
