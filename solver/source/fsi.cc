@@ -685,6 +685,20 @@ namespace aortic
 
   template <int dim>
   void
+  FSIProblem<dim>::begin_cell(ScratchData &s,
+                              const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+                              std::vector<types::global_dof_index> &dofs) const
+  {
+    s.fe_values.reinit(cell);
+    s.cell  = cell;
+    s.fluid = is_fluid_cell(cell); // rupture branch
+    cell->get_dof_indices(dofs);
+    for (unsigned int i = 0; i < dofs.size(); ++i)
+      s.old_local[i] = old_solution[dofs[i]];
+  }
+
+  template <int dim>
+  void
   FSIProblem<dim>::cell_min_J(ScratchData &s, const std::vector<double> &local) const
   {
     FEValues<dim> &fev = s.fe_values_J;
@@ -717,17 +731,11 @@ namespace aortic
     auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, ScratchData &s,
                       CopyData &c) {
       const unsigned int n = fe.n_dofs_per_cell();
-      s.fe_values.reinit(cell);
-      s.cell  = cell;
-      s.fluid = is_fluid_cell(cell); // rupture branch
       c.dofs.resize(n);
-      cell->get_dof_indices(c.dofs);
+      begin_cell(s, cell, c.dofs);
       std::vector<double> local(n), R(n);
       for (unsigned int i = 0; i < n; ++i)
-        {
-          local[i]       = state[c.dofs[i]];
-          s.old_local[i] = old_solution[c.dofs[i]];
-        }
+        local[i] = state[c.dofs[i]];
       c.vector.reinit(n);
       if (!is_active(cell->material_id()))
         {
@@ -770,15 +778,9 @@ namespace aortic
     std::vector<double>                  local(n), R(n);
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        s.fe_values.reinit(cell);
-        s.cell  = cell;
-        s.fluid = is_fluid_cell(cell); // rupture branch
-        cell->get_dof_indices(dofs);
+        begin_cell(s, cell, dofs);
         for (unsigned int i = 0; i < n; ++i)
-          {
-            local[i]       = state[dofs[i]];
-            s.old_local[i] = old_solution[dofs[i]];
-          }
+          local[i] = state[dofs[i]];
         cell_residual(s, local, R, false);
         for (unsigned int i = 0; i < n; ++i)
           residual[dofs[i]] += R[i];
@@ -802,12 +804,7 @@ namespace aortic
     FullMatrix<double>                   cell_matrix(n, n);
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        s.fe_values.reinit(cell);
-        s.cell  = cell;
-        s.fluid = is_fluid_cell(cell); // rupture branch
-        cell->get_dof_indices(dofs);
-        for (unsigned int i = 0; i < n; ++i)
-          s.old_local[i] = old_solution[dofs[i]];
+        begin_cell(s, cell, dofs);
         ADHelper ad(n, n);
         ad.register_dof_values(state, dofs);
         const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
@@ -837,13 +834,8 @@ namespace aortic
     auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, ScratchData &s,
                       CopyData &c) {
       const unsigned int n = fe.n_dofs_per_cell();
-      s.fe_values.reinit(cell);
-      s.cell  = cell;
-      s.fluid = is_fluid_cell(cell); // rupture branch
       c.dofs.resize(n);
-      cell->get_dof_indices(c.dofs);
-      for (unsigned int i = 0; i < n; ++i)
-        s.old_local[i] = old_solution[c.dofs[i]];
+      begin_cell(s, cell, c.dofs);
       c.matrix.reinit(n, n);
       if (!is_active(cell->material_id()))
         return;
@@ -1256,15 +1248,9 @@ namespace aortic
       {
         if (!is_active(cell->material_id()))
           continue;
-        s.fe_values.reinit(cell);
-        s.cell  = cell;
-        s.fluid = is_fluid_cell(cell); // rupture branch
-        cell->get_dof_indices(dofs);
+        begin_cell(s, cell, dofs);
         for (unsigned int i = 0; i < n; ++i)
-          {
-            local[i]       = state[dofs[i]];
-            s.old_local[i] = old_solution[dofs[i]];
-          }
+          local[i] = state[dofs[i]];
         for (unsigned int q = 0; q < quad.size(); ++q)
           {
             evaluate_state(s.fe_values, q, s.component, local, st);

@@ -224,6 +224,11 @@ namespace aortic
     void
     cell_residual(ScratchData &scratch, const std::vector<Number> &local,
                   std::vector<Number> &residual, bool force_mode) const;
+    /** Scratch data on @p cell: values, cell, fluid or solid, its DoFs, the old state. */
+    void
+    begin_cell(ScratchData &scratch,
+               const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+               std::vector<dealii::types::global_dof_index> &dofs) const;
     /** Smallest det F over the det F sample points of scratch.cell, into scratch.min_J. */
     void
     cell_min_J(ScratchData &scratch, const std::vector<double> &local) const;
