@@ -163,12 +163,15 @@ main(int argc, char **argv)
                   std::string line;
                   while (std::getline(table, line))
                     {
+                      // Token by token with std::stod: the table writes "nan" (min det F of
+                      // the fluid in the CSM cases, which have no fluid), which operator>>
+                      // does not read; it would fail the stream and zero every later column.
                       std::istringstream in(line);
+                      std::string        token;
                       for (const auto &c : columns)
                         {
-                          double x;
-                          in >> x;
-                          data[c].push_back(x);
+                          in >> token;
+                          data[c].push_back(std::stod(token));
                         }
                     }
                   unsigned int newton = 0;
