@@ -188,7 +188,7 @@ namespace aortic
                        update_values | update_gradients | update_quadrature_points |
                          update_JxW_values | update_normal_vectors)
       , fe_values_J(mapping, fe, det_F_sample_points<dim>(fe.degree),
-                    update_values | update_gradients | update_quadrature_points)
+                    update_gradients | update_quadrature_points)
       , component(fe.n_dofs_per_cell())
       , old_local(fe.n_dofs_per_cell())
     {
@@ -704,11 +704,16 @@ namespace aortic
     FEValues<dim> &fev = s.fe_values_J;
     fev.reinit(s.cell);
     s.min_J = std::numeric_limits<double>::max();
-    PointState<dim, double> st;
     for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
       {
-        evaluate_state(fev, q, s.component, local, st);
-        const double J = determinant(deformation_gradient(st.grad_u));
+        // Only the displacement's gradient: this runs in every residual assembly.
+        Tensor<2, dim> F;
+        for (unsigned int d = 0; d < dim; ++d)
+          F[d][d] = 1.;
+        for (unsigned int i = 0; i < local.size(); ++i)
+          if (s.component[i] >= dim && s.component[i] < 2 * dim)
+            F[s.component[i] - dim] += local[i] * fev.shape_grad(i, q);
+        const double J = determinant(F);
         if (J < s.min_J)
           {
             s.min_J       = J;

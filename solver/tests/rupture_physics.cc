@@ -10,6 +10,7 @@
 #include "common.h"
 #include "layered_channel.h"
 
+#include <aortic/kinematics.h>
 #include <aortic/rupture.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -273,6 +274,8 @@ namespace
     for (const auto &cell : p.dof_handler.active_cell_iterators())
       if (cell->material_id() == material::entry_tear)
         tear_cell = cell;
+    std::vector<types::global_dof_index> tear_dofs(p.fe.n_dofs_per_cell());
+    tear_cell->get_dof_indices(tear_dofs);
     const QGauss<1>   face_quad(4);
     FEFaceValues<2>   fv(p.mapping, p.fe, face_quad,
                        update_values | update_gradients | update_JxW_values | update_normal_vectors);
@@ -284,25 +287,18 @@ namespace
              [&]() {
                const QGauss<2> quad(3);
                FEValues<2> fev(p.mapping, p.fe, quad, update_gradients | update_JxW_values);
-               std::vector<std::vector<Tensor<1, 2>>> g(quad.size(), std::vector<Tensor<1, 2>>(5));
                fev.reinit(tear_cell);
-               fev.get_function_gradients(p.solution, g);
                double a = 0;
                for (unsigned int q = 0; q < quad.size(); ++q)
-                 {
-                   Tensor<2, 2> F;
-                   for (unsigned int i = 0; i < 2; ++i)
-                     for (unsigned int j = 0; j < 2; ++j)
-                       F[i][j] = (i == j) + g[q][2 + i][j];
-                   a += determinant(F) * fev.JxW(q);
-                 }
+                 a += determinant(aortic::deformation_gradient_at(p.fe, fev, q, p.solution,
+                                                                  tear_dofs)) *
+                      fev.JxW(q);
                return a;
              }();
     };
     const double A0    = layer_area();
     double       volume_in = 0, min_Q = 1e300, max_Q = -1e300;
     std::vector<Vector<double>> v(face_quad.size(), Vector<double>(5)), v_old = v;
-    std::vector<std::vector<Tensor<1, 2>>> g(face_quad.size(), std::vector<Tensor<1, 2>>(5));
     const unsigned int n_steps = static_cast<unsigned int>(std::round(end / dt));
     for (unsigned int k = 1; k <= n_steps; ++k)
       {
@@ -312,14 +308,10 @@ namespace
         fv.reinit(tear_cell, 3);
         fv.get_function_values(p.solution, v);
         fv.get_function_values(p.old_solution, v_old);
-        fv.get_function_gradients(p.solution, g);
         double Q = 0;
         for (unsigned int q = 0; q < face_quad.size(); ++q)
           {
-            Tensor<2, 2> F;
-            for (unsigned int i = 0; i < 2; ++i)
-              for (unsigned int j = 0; j < 2; ++j)
-                F[i][j] = (i == j) + g[q][2 + i][j];
+            const Tensor<2, 2> F = aortic::deformation_gradient_at(p.fe, fv, q, p.solution, tear_dofs);
             const Tensor<2, 2> cof = determinant(F) * transpose(invert(F));
             Tensor<1, 2>       rel;
             for (unsigned int d = 0; d < 2; ++d)

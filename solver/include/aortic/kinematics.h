@@ -12,12 +12,12 @@
 namespace aortic
 {
   /**
-   * F = I + grad u [1] at quadrature point q of @p fev, from the displacement components
-   * (dim .. 2 dim - 1) of the global @p state.
+   * F = I + grad u [1] at quadrature point q of @p fev (cell or face values), from the
+   * displacement components (dim .. 2 dim - 1) of the global @p state.
    */
   template <int dim>
   dealii::Tensor<2, dim>
-  deformation_gradient_at(const dealii::FiniteElement<dim> &fe, const dealii::FEValues<dim> &fev,
+  deformation_gradient_at(const dealii::FiniteElement<dim> &fe, const dealii::FEValuesBase<dim> &fev,
                           const unsigned int q, const dealii::Vector<double> &state,
                           const std::vector<dealii::types::global_dof_index> &dofs)
   {
