@@ -172,6 +172,44 @@ namespace aortic
       s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ") m";
       return s.str();
     }
+
+    // Binary pieces of a checkpoint: a length-prefixed string, a length-checked vector.
+    void
+    put_string(std::ostream &out, const std::string &text)
+    {
+      const std::uint64_t n = text.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(text.data(), n);
+    }
+    std::string
+    get_string(std::istream &in)
+    {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n > (std::uint64_t(1) << 32))
+        throw std::runtime_error("the checkpoint is truncated");
+      std::string text(n, '\0');
+      in.read(text.data(), n);
+      return text;
+    }
+    void
+    put_vector(std::ostream &out, const Vector<double> &v)
+    {
+      const std::uint64_t n = v.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(reinterpret_cast<const char *>(v.begin()), n * sizeof(double));
+    }
+    void
+    get_vector(std::istream &in, Vector<double> &v)
+    {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n != v.size())
+        throw std::runtime_error("the checkpoint has " + std::to_string(n) +
+                                 " unknowns, this mesh and element have " +
+                                 std::to_string(v.size()));
+      in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
+    }
   } // namespace
 
   // ------------------------------------------------------------------ scratch / copy data
@@ -1522,34 +1560,6 @@ namespace aortic
     // the steps the uninterrupted one takes.
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
     const std::string magic = "aortic_solver checkpoint 1";
-    auto put_string = [](std::ostream &out, const std::string &text) {
-      const std::uint64_t n = text.size();
-      out.write(reinterpret_cast<const char *>(&n), sizeof n);
-      out.write(text.data(), n);
-    };
-    auto get_string = [](std::istream &in) {
-      std::uint64_t n = 0;
-      in.read(reinterpret_cast<char *>(&n), sizeof n);
-      if (!in || n > (std::uint64_t(1) << 32))
-        throw std::runtime_error("the checkpoint is truncated");
-      std::string text(n, '\0');
-      in.read(text.data(), n);
-      return text;
-    };
-    auto put_vector = [](std::ostream &out, const Vector<double> &v) {
-      const std::uint64_t n = v.size();
-      out.write(reinterpret_cast<const char *>(&n), sizeof n);
-      out.write(reinterpret_cast<const char *>(v.begin()), n * sizeof(double));
-    };
-    auto get_vector = [](std::istream &in, Vector<double> &v) {
-      std::uint64_t n = 0;
-      in.read(reinterpret_cast<char *>(&n), sizeof n);
-      if (!in || n != v.size())
-        throw std::runtime_error("the checkpoint has " + std::to_string(n) +
-                                 " unknowns, this mesh and element have " +
-                                 std::to_string(v.size()));
-      in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
-    };
     auto write_checkpoint = [&](const std::uint64_t step) {
       const fs::path tmp = checkpoint_path.string() + ".tmp";
       {
