@@ -219,7 +219,8 @@ main(int argc, char **argv)
     }
 
   // CSV, written atomically.
-  fs::create_directories(fs::path(opt["--output"]).parent_path());
+  if (const fs::path folder = fs::path(opt["--output"]).parent_path(); !folder.empty())
+    fs::create_directories(folder);
   {
     std::ofstream csv(opt["--output"] + ".tmp");
     csv << "case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error\n"
