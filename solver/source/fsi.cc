@@ -252,6 +252,8 @@ namespace aortic
     // Set per cell by the caller of cell_residual.
     typename DoFHandler<dim>::active_cell_iterator cell;
     bool                                           fluid = true;
+    // Factor of alpha_u from the cell's reference size (Mesh motion/Cell size stiffening).
+    double motion_stiffness = 1.;
     // Smallest J at the det F sample points of this cell and where (filled by cell_min_J).
     double     min_J = std::numeric_limits<double>::max();
     Point<dim> min_J_point;
@@ -361,6 +363,9 @@ namespace aortic
 
     // rupture branch: the per-cell state starts from the material ids
     cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
+    smallest_cell_measure = std::numeric_limits<double>::max();
+    for (const auto &cell : triangulation.active_cell_iterators())
+      smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
     dof_handler.distribute_dofs(fe);
     solution.reinit(dof_handler.n_dofs());
     old_solution.reinit(dof_handler.n_dofs());
@@ -496,6 +501,7 @@ namespace aortic
     const double         mu_s      = prm.solid.mu();        // Pa
     const double         lambda_s  = prm.solid.lambda();    // Pa
     const double         alpha_u   = prm.mesh_motion.alpha_u;
+    const double         alpha_K   = alpha_u * s.motion_stiffness; // this cell's
     const bool           transient = !steady;
     const double         u_row_scale = rho_nu / alpha_u; // Pa s / alpha_u
 
@@ -574,9 +580,9 @@ namespace aortic
             r.M_p = J * trace(grad_v_F_inv);
             // Harmonic mesh motion with Jacobian stiffening, implicit.
             if (prm.mesh_motion.jacobian_stiffening)
-              r.P_u = Number(alpha_u / J) * st.grad_u;
+              r.P_u = Number(alpha_K / J) * st.grad_u;
             else
-              r.P_u = alpha_u * st.grad_u;
+              r.P_u = alpha_K * st.grad_u;
           }
         else
           {
@@ -730,6 +736,10 @@ namespace aortic
     s.fe_values.reinit(cell);
     s.cell  = cell;
     s.fluid = is_fluid_cell(cell); // rupture branch
+    s.motion_stiffness =
+      prm.mesh_motion.cell_size_stiffening > 0 ?
+        std::pow(smallest_cell_measure / cell->measure(), prm.mesh_motion.cell_size_stiffening) :
+        1.;
     cell->get_dof_indices(dofs);
     for (unsigned int i = 0; i < dofs.size(); ++i)
       s.old_local[i] = old_solution[dofs[i]];

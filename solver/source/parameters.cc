@@ -414,6 +414,13 @@ namespace aortic
       prm.declare_entry("Jacobian stiffening", "true", Patterns::Bool(),
                         "true: -div(alpha_u J^-1 grad u) as in SPEC 1 (compressed cells stiffen, "
                         "which protects small cells); false: linear harmonic extension.");
+      prm.declare_entry("Cell size stiffening", "0", Patterns::Double(0., 4.),
+                        "exponent chi [1] of a second, static stiffening: alpha_u is multiplied "
+                        "by (|K_min| / |K|)^chi, |K| a cell's area (volume) in the reference "
+                        "configuration and |K_min| the smallest one, so small cells (near walls, "
+                        "the interface, corners) move nearly rigidly and large ones take up the "
+                        "deformation (Stein, Tezduyar and Benney 2003). 0 turns it off; 1 is "
+                        "the usual choice for large swings of a structure.");
       prm.leave_subsection();
     }
 
@@ -423,6 +430,7 @@ namespace aortic
       prm.enter_subsection("Mesh motion");
       alpha_u             = prm.get_double("Alpha_u");
       jacobian_stiffening = prm.get_bool("Jacobian stiffening");
+      cell_size_stiffening = prm.get_double("Cell size stiffening");
       prm.leave_subsection();
       require_positive(alpha_u, "Mesh motion/Alpha_u");
     }

@@ -244,6 +244,8 @@ namespace aortic
     double                              time = 0, time_old = 0, theta = 1;
     /** Scales body forces and Dirichlet data (load continuation of steady solves). */
     double                              load_factor = 1.;
+    /** Smallest cell area (volume) of the reference mesh [m^dim], for the cell size stiffening. */
+    double                              smallest_cell_measure = 1.;
     dealii::AffineConstraints<double>   zero_constraints;
     dealii::TrilinosWrappers::SparseMatrix trilinos_matrix;
     dealii::SparsityPattern                sparsity_pattern;
