@@ -227,6 +227,8 @@ namespace aortic
                          update_JxW_values | update_normal_vectors)
       , fe_values_J(mapping, fe, det_F_sample_points<dim>(fe.degree),
                     update_gradients | update_quadrature_points)
+      , fe_values_motion(mapping, fe, QGaussLobatto<dim>(fe.degree + 2),
+                         update_gradients | update_JxW_values)
       , component(fe.n_dofs_per_cell())
       , old_local(fe.n_dofs_per_cell())
     {
@@ -240,6 +242,8 @@ namespace aortic
                        o.fe_face_values.get_quadrature(), o.fe_face_values.get_update_flags())
       , fe_values_J(o.fe_values_J.get_mapping(), o.fe_values_J.get_fe(),
                     o.fe_values_J.get_quadrature(), o.fe_values_J.get_update_flags())
+      , fe_values_motion(o.fe_values_motion.get_mapping(), o.fe_values_motion.get_fe(),
+                         o.fe_values_motion.get_quadrature(), o.fe_values_motion.get_update_flags())
       , component(o.component)
       , old_local(o.old_local)
     {}
@@ -247,6 +251,7 @@ namespace aortic
     FEValues<dim>             fe_values;
     FEFaceValues<dim>         fe_face_values;
     FEValues<dim>             fe_values_J; // at the det F sample points
+    FEValues<dim>             fe_values_motion; // Gauss-Lobatto, for Mesh motion/Quadrature
     std::vector<unsigned int> component;
     std::vector<double>       old_local;
     // Set per cell by the caller of cell_residual.
@@ -502,6 +507,13 @@ namespace aortic
     const double         lambda_s  = prm.solid.lambda();    // Pa
     const double         alpha_u   = prm.mesh_motion.alpha_u;
     const double         alpha_K   = alpha_u * s.motion_stiffness; // this cell's
+    const bool motion_at_lobatto_points = prm.mesh_motion.quadrature == "Gauss-Lobatto";
+    // The mesh-motion flux alpha_K J^-1 grad u (or alpha_K grad u) [alpha_u].
+    const auto mesh_motion_flux = [this](const Tensor<2, dim, Number> &grad_u, const Number &J,
+                                         const double alpha) {
+      return prm.mesh_motion.jacobian_stiffening ? Tensor<2, dim, Number>(Number(alpha / J) * grad_u) :
+                                                   Tensor<2, dim, Number>(alpha * grad_u);
+    };
     const bool           transient = !steady;
     const double         u_row_scale = rho_nu / alpha_u; // Pa s / alpha_u
 
@@ -575,14 +587,22 @@ namespace aortic
                     for (unsigned int j = 0; j < dim; ++j)
                       r.P_v[d][j] += (1. - th) * P_visc_o[d][j];
                   }
+                // The pressure is implicit, but its geometry is theta-weighted like every
+                // other term: -p_new (theta J F^-T + (1 - theta) J_old F_old^-T). With the new
+                // geometry alone, the pressure force is off by O(dt) wherever the mesh moves
+                // non-uniformly, and Crank-Nicolson drops to first order on a moving mesh
+                // (test mms_transient, "fluid on a moving mesh").
+                const Tensor<2, dim> JF_iT_o = J_o * transpose(F_inv_o);
+                for (unsigned int d = 0; d < dim; ++d)
+                  for (unsigned int j = 0; j < dim; ++j)
+                    r.P_v[d][j] -= (1. - th) * (st.p * JF_iT_o[d][j] + P_pres[d][j]);
               }
             // Incompressibility div(J F^-1 v) = J tr(grad v F^-1) (Piola identity), implicit.
             r.M_p = J * trace(grad_v_F_inv);
-            // Harmonic mesh motion with Jacobian stiffening, implicit.
-            if (prm.mesh_motion.jacobian_stiffening)
-              r.P_u = Number(alpha_K / J) * st.grad_u;
-            else
-              r.P_u = alpha_K * st.grad_u;
+            // Harmonic mesh motion with Jacobian stiffening, implicit (here, or below at the
+            // Gauss-Lobatto points).
+            if (!motion_at_lobatto_points)
+              r.P_u = mesh_motion_flux(st.grad_u, J, alpha_K);
           }
         else
           {
@@ -665,6 +685,38 @@ namespace aortic
               }
             else
               R[i] += r.M_p * fev.shape_value(i, q) * dx;
+          }
+      }
+
+    // The mesh-motion term at the Gauss-Lobatto points, which include the vertices: J^-1
+    // grows without bound where a cell is about to invert first (at a vertex next to a
+    // re-entrant corner of the structure, for instance), which Gauss points never see.
+    if (s.fluid && motion_at_lobatto_points)
+      {
+        FEValues<dim> &fg = s.fe_values_motion;
+        fg.reinit(s.cell);
+        for (unsigned int q = 0; q < fg.n_quadrature_points; ++q)
+          {
+            Tensor<2, dim, Number> grad_u;
+            for (unsigned int i = 0; i < n_dofs; ++i)
+              if (s.component[i] >= dim && s.component[i] < 2 * dim)
+                {
+                  const Tensor<1, dim> g = fg.shape_grad(i, q);
+                  for (unsigned int j = 0; j < dim; ++j)
+                    grad_u[s.component[i] - dim][j] += local[i] * g[j];
+                }
+            const Tensor<2, dim, Number> P_u =
+              Number(u_row_scale) *
+              mesh_motion_flux(grad_u, determinant(deformation_gradient(grad_u)), alpha_K);
+            for (unsigned int i = 0; i < n_dofs; ++i)
+              if (s.component[i] >= dim && s.component[i] < 2 * dim)
+                {
+                  const Tensor<1, dim> g   = fg.shape_grad(i, q);
+                  Number               val = Number(0.);
+                  for (unsigned int j = 0; j < dim; ++j)
+                    val += P_u[s.component[i] - dim][j] * g[j];
+                  R[i] += val * fg.JxW(q);
+                }
           }
       }
 

@@ -421,6 +421,11 @@ namespace aortic
                         "the interface, corners) move nearly rigidly and large ones take up the "
                         "deformation (Stein, Tezduyar and Benney 2003). 0 turns it off; 1 is "
                         "the usual choice for large swings of a structure.");
+      prm.declare_entry("Quadrature", "Gauss", Patterns::Selection("Gauss|Gauss-Lobatto"),
+                        "where the mesh-motion term is integrated: Gauss, the points of all "
+                        "other terms; Gauss-Lobatto (degree + 2 points per direction), which "
+                        "include the cell's vertices, so that the J^-1 stiffening also acts "
+                        "where a cell inverts first, at a vertex.");
       prm.leave_subsection();
     }
 
@@ -431,6 +436,7 @@ namespace aortic
       alpha_u             = prm.get_double("Alpha_u");
       jacobian_stiffening = prm.get_bool("Jacobian stiffening");
       cell_size_stiffening = prm.get_double("Cell size stiffening");
+      quadrature           = prm.get("Quadrature");
       prm.leave_subsection();
       require_positive(alpha_u, "Mesh motion/Alpha_u");
     }

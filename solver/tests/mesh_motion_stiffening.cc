@@ -8,7 +8,8 @@
 // proportional to h_K^chi, and Q2 represents it exactly. At the cell interfaces
 //   u_y(y_k) = d * sum_{j<k} h_j^(1+chi) / sum_j h_j^(1+chi).
 // chi = 0 gives the uniform stretch u_y = d y / 0.7; chi = 1 moves the small bottom cell
-// 4 times less per metre than chi = 0 would. Exact, so the tolerance is the solver's
+// 4 times less per metre than chi = 0 would. Both quadratures of the mesh-motion term
+// (Gauss, Gauss-Lobatto) integrate it exactly. Exact, so the tolerance is the solver's
 // (Newton's 1e-9 relative residual on a linear problem: 1e-10 m).
 #include "common.h"
 
@@ -25,7 +26,7 @@ namespace
   const double              lift    = 0.01;            // m
 
   std::string
-  parameters_text(const double chi)
+  parameters_text(const double chi, const std::string &quadrature)
   {
     return R"(
 subsection Fluid
@@ -35,6 +36,7 @@ subsection Mesh motion
   set Jacobian stiffening = false
   set Cell size stiffening = )" +
            std::to_string(chi) + R"(
+  set Quadrature = )" + quadrature + R"(
 end
 subsection Boundary conditions
   set Velocity = 2: 0, 0; 3: 0, 0
@@ -68,9 +70,10 @@ main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
 
+  for (const std::string quadrature : {"Gauss", "Gauss-Lobatto"})
   for (const double chi : {0., 1., 2.})
     {
-      aortic::FSIProblem<2> problem(parameters_from(parameters_text(chi)));
+      aortic::FSIProblem<2> problem(parameters_from(parameters_text(chi, quadrature)));
       // Colorized: boundaries left 0, right 1, bottom 2, top 3 (and material ids by position,
       // reset to the one fluid id).
       GridGenerator::subdivided_hyper_rectangle(problem.triangulation, {{0.1}, heights},
@@ -90,9 +93,9 @@ main(int argc, char **argv)
             max_error = std::max({max_error, std::abs(value[3] - exact_u_y(y, chi)),
                                   std::abs(value[2]), std::abs(value[0]), std::abs(value[1])});
           }
-      std::cout << "chi = " << chi << ": u_y(0.1 m) = "
+      std::cout << quadrature << ", chi = " << chi << ": u_y(0.1 m) = "
                 << exact_u_y(0.1, chi) << " m, largest error " << max_error << " m" << std::endl;
-      CHECK(max_error < 1e-10, "chi = " << chi << ": u piecewise linear with slopes ~ h^chi, v = 0");
+      CHECK(max_error < 1e-10, quadrature << ", chi = " << chi << ": u piecewise linear with slopes ~ h^chi, v = 0");
     }
   return 0;
 }

@@ -1,9 +1,13 @@
 // Temporal order of the theta scheme with exact solutions that are polynomial in space, so
 // that Q2/P1disc represents them exactly and the error at t = T is the time-discretisation
 // error alone: a solid (St. Venant-Kirchhoff, mixed v-u form) with u = g(t) (quadratic in X)
-// and v = du/dt, and a fluid on a fixed mesh with a solenoidal quadratic velocity and a linear
-// pressure, both scaled by g(t) = 1 + sin(2t)/2 (t in s). Sources from the strong form
-// (manufactured.h). Expected: backward Euler order 1, Crank-Nicolson and shifted CN
+// and v = du/dt; a fluid on a fixed mesh with a solenoidal quadratic velocity and a linear
+// pressure, both scaled by g(t) = 1 + sin(2t)/2 (t in s); and the same fluid on a moving
+// mesh, u = (sin(2t)/2) (0.1 y^2, 0.1 x^2) m, so that the ALE terms (the mesh velocity
+// (u - u_old)/dt in the convection, J at both time levels) are part of the check. Sources
+// from the strong form (manufactured.h); on the moving mesh they are rational in X, so the
+// spatial error is not zero there, but it stays below 1e-8, under the smallest time error
+// measured. Expected: backward Euler order 1, Crank-Nicolson and shifted CN
 // (theta = 1/2 + dt) order 2, for the largest error over (0, 1 s]. The test asserts the order
 // between the two smallest steps within 0.2 of that; observed orders are printed. (The
 // pressure, an algebraic variable treated fully implicitly, is not part of the check.)
@@ -86,10 +90,42 @@ namespace
   };
   const std::string fluid_v = "(1+0.5*sin(2*t))*(x*x+y), (1+0.5*sin(2*t))*(-2*x*y+x)";
 
+  // The fluid above on a moving mesh; incompressibility gets a source (div(J F^-1 v) != 0).
+  struct MovingFluidExact : FluidExact
+  {
+    std::array<Outer, 2>
+    u(const std::array<Outer, 2> &X, double t) const override
+    {
+      const double h = 0.5 * std::sin(2. * t);
+      return {h * 0.1 * X[1] * X[1], h * 0.1 * X[0] * X[0]};
+    }
+    std::array<double, 2>
+    du_dt(const Point<2> &X, double t) const override
+    {
+      const double dh = std::cos(2. * t);
+      return {dh * 0.1 * X[1] * X[1], dh * 0.1 * X[0] * X[0]};
+    }
+  };
+  const std::string moving_u = "0.5*sin(2*t)*0.1*y*y, 0.5*sin(2*t)*0.1*x*x";
+
+  enum class Case
+  {
+    solid,
+    fluid,
+    fluid_moving_mesh
+  };
+  const char *
+  name(const Case c)
+  {
+    return c == Case::solid ? "solid" : c == Case::fluid ? "fluid" : "fluid on a moving mesh";
+  }
+
   // Largest error in v (and u) over (0, T], T = 1 s, with n steps of the given scheme.
   std::pair<double, double>
-  run(const bool fluid, const std::string &scheme, const unsigned int n_steps)
+  run(const Case which, const std::string &scheme, const unsigned int n_steps)
   {
+    const bool   fluid = which != Case::solid;
+    const bool   moving = which == Case::fluid_moving_mesh;
     const double T  = 1.;
     const double dt = T / n_steps;
     std::string  text = R"(
@@ -122,8 +158,12 @@ end
 subsection Boundary conditions
 )";
     if (fluid)
-      text += "  set Velocity = inlet: " + fluid_v + "; channel_wall: " + fluid_v +
-              "\n  set Displacement = inlet: 0, 0; channel_wall: 0, 0; outlet: 0, 0\nend\n";
+      {
+        const std::string u = moving ? moving_u : "0, 0";
+        text += "  set Velocity = inlet: " + fluid_v + "; channel_wall: " + fluid_v +
+                "\n  set Displacement = inlet: " + u + "; channel_wall: " + u + "; outlet: " + u +
+                "\nend\n";
+      }
     else
       text += "  set Velocity = inlet: " + solid_v + "; channel_wall: " + solid_v +
               "\n  set Displacement = inlet: " + solid_u + "; channel_wall: " + solid_u +
@@ -142,8 +182,11 @@ subsection Boundary conditions
       }
     static SolidExact         solid_exact;
     static FluidExact         fluid_exact;
-    const mms::ExactSolution &ex = fluid ? static_cast<const mms::ExactSolution &>(fluid_exact) :
-                                           static_cast<const mms::ExactSolution &>(solid_exact);
+    static MovingFluidExact   moving_exact;
+    const mms::ExactSolution &ex =
+      moving ? static_cast<const mms::ExactSolution &>(moving_exact) :
+      fluid  ? static_cast<const mms::ExactSolution &>(fluid_exact) :
+               static_cast<const mms::ExactSolution &>(solid_exact);
     const mms::FluidData fd{1., 0.1, 1.};
     const mms::SolidData sd{1., problem.prm.solid.mu(), problem.prm.solid.lambda()};
     if (fluid)
@@ -154,6 +197,15 @@ subsection Boundary conditions
         problem.sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
           return mms::fluid_outflow_traction(ex, fd, X, t, N, false);
         };
+        if (moving)
+          {
+            problem.sources.mass = [&](const Point<2> &X, double t) {
+              return mms::fluid_mass_source(ex, X, t);
+            };
+            problem.sources.displacement = [&](const Point<2> &X, double t, bool) {
+              return mms::mesh_source(ex, fd, X, t);
+            };
+          }
       }
     else
       {
@@ -195,14 +247,15 @@ subsection Boundary conditions
   }
 
   void
-  study(const bool fluid, const std::string &scheme, const double expected)
+  study(const Case which, const std::string &scheme, const double expected)
   {
-    std::cout << "\n" << (fluid ? "fluid" : "solid") << ", " << scheme
+    const bool fluid = which != Case::solid;
+    std::cout << "\n" << name(which) << ", " << scheme
               << ": max over t in (0, 1 s] of the errors\n     dt [s]     |v-v_h|_L2  order     |u-u_h|_L2  order\n";
     std::vector<std::pair<double, double>> e;
     for (const unsigned int n : {20u, 40u, 80u, 160u})
       {
-        e.push_back(run(fluid, scheme, n));
+        e.push_back(run(which, scheme, n));
         std::cout << std::setw(11) << 1. / n << std::scientific << std::setprecision(3)
                   << std::setw(15) << e.back().first;
         if (e.size() > 1)
@@ -211,7 +264,7 @@ subsection Boundary conditions
         else
           std::cout << "       ";
         std::cout << std::scientific << std::setprecision(3) << std::setw(15) << e.back().second;
-        if (e.size() > 1 && !fluid)
+        if (e.size() > 1 && which == Case::solid)
           std::cout << std::fixed << std::setprecision(2) << std::setw(7)
                     << std::log2(e[e.size() - 2].second / e.back().second);
         std::cout << std::defaultfloat << "\n";
@@ -219,13 +272,13 @@ subsection Boundary conditions
     const auto  &a = e[e.size() - 2], &b = e.back();
     const double order_v = std::log2(a.first / b.first);
     CHECK(std::abs(order_v - expected) < 0.2,
-          std::string(fluid ? "fluid" : "solid") + ", " + scheme + ": order in time of v is " +
+          std::string(name(which)) + ", " + scheme + ": order in time of v is " +
             std::to_string(expected).substr(0, 3) + " +- 0.2 (observed " + std::to_string(order_v) + ")");
     if (!fluid)
       {
         const double order_u = std::log2(a.second / b.second);
         CHECK(std::abs(order_u - expected) < 0.2,
-              "solid, " + scheme + ": order in time of u is " + std::to_string(expected).substr(0, 3) +
+              std::string(name(which)) + ", " + scheme + ": order in time of u is " + std::to_string(expected).substr(0, 3) +
                 " +- 0.2 (observed " + std::to_string(order_u) + ")");
       }
   }
@@ -235,11 +288,11 @@ int
 main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  for (const bool fluid : {false, true})
+  for (const Case which : {Case::solid, Case::fluid, Case::fluid_moving_mesh})
     {
-      study(fluid, "backward Euler", 1.);
-      study(fluid, "Crank-Nicolson", 2.);
-      study(fluid, "shifted Crank-Nicolson", 2.);
+      study(which, "backward Euler", 1.);
+      study(which, "Crank-Nicolson", 2.);
+      study(which, "shifted Crank-Nicolson", 2.);
     }
   return 0;
 }
