@@ -4,11 +4,11 @@
 //   test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json
 //
 // Tolerances (relative to the reference): measured level-0 discretisation errors are
-// CFD1 drag -0.03 %, lift +0.26 %; CSM1 ux -0.8 %, uy -0.5 %; CSM2 ux -0.9 %, uy -0.5 %
-// (13 Newton iterations, with the natural monotonicity test of its .prm); FSI1 ux +0.95 %, uy +1.05 %,
-// drag -0.06 %, lift +0.38 %, and all of them shrink on level 1 (CFD1 +0.07 / +0.16 %, FSI1
-// +0.25 / +0.65 / +0.04 / +0.23 %, CSM2 -0.24 / -0.12 %), so they are discretisation errors. The tolerances allow
-// about twice that: drag 0.3 %, lift 1 %, displacement 2 %. A wrong term is far outside:
+// CFD1 drag +0.14 %, lift +0.26 %; CSM1 ux +0.27 %, uy +0.16 %; CSM2 ux +0.28 %, uy +0.14 %
+// (13 Newton iterations, with the natural monotonicity test of its .prm); FSI1 ux +0.66 %,
+// uy +1.23 %, drag +0.11 %, lift +0.22 %, and all of them shrink on level 1 (CFD1 +0.07 /
+// +0.14 %, FSI1 +0.19 / +0.54 / +0.05 / +0.18 %), so they are discretisation errors. The
+// tolerances allow about twice that: drag 0.3 %, lift 1 %, displacement 2 %. A wrong term is far outside:
 // dropping the do-nothing correction or the ALE terms moves drag/lift by percents, a wrong
 // traction sign or a missing solid term by 100 %.
 #include "common.h"
