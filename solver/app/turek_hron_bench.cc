@@ -252,10 +252,28 @@ main(int argc, char **argv)
             << std::setw(9) << "DoFs" << std::setw(9) << "wall[s]" << std::setw(8) << "Newton"
             << "  " << std::left << std::setw(16) << "quantity" << std::right << std::setw(13)
             << "value" << std::setw(11) << "reference" << std::setw(10) << "rel.err" << "  target\n";
+  // A periodic mean whose reference is below 10 % of the reference amplitude (lift and uy_A of
+  // FSI2 and FSI3) is judged against the amplitude, as workflow/scripts/benchmark_table.py
+  // explains.
+  auto amplitude_reference = [&rows](const Row &mean) -> double {
+    const std::string suffix = "_mean";
+    const auto       &q      = mean.quantity;
+    if (q.size() <= suffix.size() || q.compare(q.size() - suffix.size(), suffix.size(), suffix))
+      return NAN;
+    const std::string amplitude = q.substr(0, q.size() - suffix.size()) + "_amplitude";
+    for (const auto &r : rows)
+      if (r.case_name == mean.case_name && r.level == mean.level && r.quantity == amplitude)
+        return r.reference;
+    return NAN;
+  };
   for (const auto &row : rows)
     {
-      const double rel = (row.value - row.reference) / std::abs(row.reference);
+      double       rel = (row.value - row.reference) / std::abs(row.reference);
       const double t   = target(row.case_name, row.quantity);
+      const double amplitude = amplitude_reference(row);
+      const bool   of_amplitude = std::abs(row.reference) < 0.1 * std::abs(amplitude);
+      if (of_amplitude)
+        rel = (row.value - row.reference) / std::abs(amplitude);
       std::cout << std::left << std::setw(6) << row.case_name << std::setw(6) << row.level
                 << std::right << std::setw(9) << row.dofs << std::setw(9) << std::fixed
                 << std::setprecision(2) << row.wall << std::setw(8) << row.newton << "  "
@@ -263,7 +281,8 @@ main(int argc, char **argv)
                 << std::setprecision(5) << row.value << std::setw(11) << row.reference
                 << std::setw(9) << std::setprecision(3) << 100 * rel << "%";
       if (t > 0)
-        std::cout << "  " << (std::abs(rel) <= t ? "met" : "NOT met") << " (" << 100 * t << "%)";
+        std::cout << "  " << (std::abs(rel) <= t ? "met" : "NOT met") << " (" << 100 * t
+                  << (of_amplitude ? "% of the amplitude)" : "%)");
       std::cout << std::defaultfloat << "\n";
     }
   std::cout << "\nwrote " << opt["--output"] << std::endl;

@@ -34,18 +34,43 @@ def target(case, quantity):
     return None
 
 
-def status(row):
+# A periodic mean whose reference is below this fraction of the reference amplitude (the lift
+# and uy_A of FSI2 and FSI3, means of about 1 % of the swing) is judged against the amplitude:
+# relative to a mean near zero any discretisation error is hundreds of percent, and the
+# published values of such means scatter by more than themselves between mesh levels.
+SMALL_MEAN = 0.1
+
+
+def _float(text):
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
+
+
+def status(row, amplitude_reference):
+    """amplitude_reference: the row's *_amplitude reference for a *_mean row, else None."""
     if row[6] == "failed":  # the solver's run stopped (its log says when and where)
         return "run failed"
     t = target(row[0], row[6])
     if t is None:
         return ""
-    try:
-        rel = float(row[9])
-    except ValueError:
-        rel = math.nan
+    rel, value, reference = _float(row[9]), _float(row[7]), _float(row[8])
+    scale = "%"
+    if amplitude_reference and abs(reference) < SMALL_MEAN * abs(amplitude_reference):
+        rel, scale = (value - reference) / abs(amplitude_reference), "% of the amplitude"
     verdict = "met" if abs(rel) <= t else "NOT met"  # a NaN (failed run) is not met
-    return f"{verdict} ({100 * t:g} %)"
+    return f"{verdict} ({100 * t:g} {scale})"
+
+
+def amplitude_reference(row, rows):
+    if not row[6].endswith("_mean"):
+        return None
+    name = row[6][: -len("_mean")] + "_amplitude"
+    for r in rows:
+        if r[0] == row[0] and r[1] == row[1] and r[6] == name:
+            return _float(r[8])
+    return None
 
 
 snakemake = globals()["snakemake"]
@@ -68,7 +93,7 @@ with tmp.open("w", newline="") as f:
 tmp.rename(snakemake.output[0])
 
 printed_header = header + ["target"]
-printed = [r + [status(r)] for r in rows]
+printed = [r + [status(r, amplitude_reference(r, rows))] for r in rows]
 widths = [
     max(len(printed_header[i]), *(len(r[i]) for r in printed)) for i in range(len(printed_header))
 ]
