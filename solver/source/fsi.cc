@@ -507,7 +507,7 @@ namespace aortic
     const double         lambda_s  = prm.solid.lambda();    // Pa
     const double         alpha_u   = prm.mesh_motion.alpha_u;
     const double         alpha_K   = alpha_u * s.motion_stiffness; // this cell's
-    const bool motion_at_lobatto_points = prm.mesh_motion.quadrature == "Gauss-Lobatto";
+    const bool motion_at_lobatto_points = prm.mesh_motion.lobatto_quadrature;
     // The mesh-motion flux alpha_K J^-1 grad u (or alpha_K grad u) [alpha_u].
     const auto mesh_motion_flux = [this](const Tensor<2, dim, Number> &grad_u, const Number &J,
                                          const double alpha) {

@@ -436,7 +436,7 @@ namespace aortic
       alpha_u             = prm.get_double("Alpha_u");
       jacobian_stiffening = prm.get_bool("Jacobian stiffening");
       cell_size_stiffening = prm.get_double("Cell size stiffening");
-      quadrature           = prm.get("Quadrature");
+      lobatto_quadrature   = prm.get("Quadrature") == "Gauss-Lobatto";
       prm.leave_subsection();
       require_positive(alpha_u, "Mesh motion/Alpha_u");
     }

@@ -102,7 +102,7 @@ namespace aortic
       double alpha_u; // 1 (scales the artificial harmonic extension)
       bool   jacobian_stiffening; // the J^-1 factor of SPEC 1 (true) or plain harmonic (false)
       double      cell_size_stiffening; // 1, exponent chi of (|K_min| / |K|)^chi (0: off)
-      std::string quadrature;           // of the mesh-motion term: Gauss or Gauss-Lobatto
+      bool        lobatto_quadrature;   // the mesh-motion term at Gauss-Lobatto (true) or Gauss points
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
