@@ -44,6 +44,17 @@ add_test(NAME solver.turek_hron.mesh
   COMMAND ${AORTIC_PYTHON} -m meshing turek-hron --refinement 0 -o ${TH_MESH}
   WORKING_DIRECTORY ${AORTIC_REPO})
 set_tests_properties(solver.turek_hron.mesh PROPERTIES FIXTURES_SETUP turek_hron_mesh TIMEOUT 120)
+# The other case files, which only `make bench` runs in full: each must parse and check
+# against the level-0 mesh and take its first step (1 ms), so that a bad entry is caught here.
+foreach(case CFD2 CFD3 CSM3 FSI2 FSI3)
+  add_test(NAME solver.turek_hron.${case}.first_step
+    COMMAND aortic_solver ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
+            --set "Mesh/File=${TH_MESH}" --set "Output/Directory=${CMAKE_CURRENT_BINARY_DIR}/th_${case}"
+            --set "Time/Time step=1e-3" --set "Time/End time=1e-3" --set "Output/Verbose=false"
+            --set "Output/Write snapshots=false")
+  set_tests_properties(solver.turek_hron.${case}.first_step PROPERTIES
+    FIXTURES_REQUIRED turek_hron_mesh TIMEOUT 300)
+endforeach()
 foreach(case CFD1 CSM1 CSM2 FSI1)
   add_test(NAME solver.turek_hron.${case}
     COMMAND test_turek_hron ${case} ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
