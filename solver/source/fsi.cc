@@ -115,6 +115,25 @@ namespace aortic
       return F * S;
     }
 
+    // grad u at point q of @p fe_values from the cell's coefficients @p local: the displacement
+    // alone, for the det F check and the mesh-motion term at the Gauss-Lobatto points.
+    template <int dim, typename Number>
+    Tensor<2, dim, Number>
+    displacement_gradient(const FEValuesBase<dim> &fe_values, const unsigned int q,
+                          const std::vector<unsigned int> &component,
+                          const std::vector<Number>       &local)
+    {
+      Tensor<2, dim, Number> grad_u;
+      for (unsigned int i = 0; i < local.size(); ++i)
+        if (component[i] >= dim && component[i] < 2 * dim)
+          {
+            const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+            for (unsigned int j = 0; j < dim; ++j)
+              grad_u[component[i] - dim][j] += local[i] * g[j];
+          }
+      return grad_u;
+    }
+
     template <int dim, typename Number>
     void
     evaluate_state(const FEValuesBase<dim> &fe_values, const unsigned int q,
@@ -697,14 +716,7 @@ namespace aortic
         fg.reinit(s.cell);
         for (unsigned int q = 0; q < fg.n_quadrature_points; ++q)
           {
-            Tensor<2, dim, Number> grad_u;
-            for (unsigned int i = 0; i < n_dofs; ++i)
-              if (s.component[i] >= dim && s.component[i] < 2 * dim)
-                {
-                  const Tensor<1, dim> g = fg.shape_grad(i, q);
-                  for (unsigned int j = 0; j < dim; ++j)
-                    grad_u[s.component[i] - dim][j] += local[i] * g[j];
-                }
+            const Tensor<2, dim, Number> grad_u = displacement_gradient(fg, q, s.component, local);
             const Tensor<2, dim, Number> P_u =
               Number(u_row_scale) *
               mesh_motion_flux(grad_u, determinant(deformation_gradient(grad_u)), alpha_K);
@@ -807,13 +819,8 @@ namespace aortic
     for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
       {
         // Only the displacement's gradient: this runs in every residual assembly.
-        Tensor<2, dim> F;
-        for (unsigned int d = 0; d < dim; ++d)
-          F[d][d] = 1.;
-        for (unsigned int i = 0; i < local.size(); ++i)
-          if (s.component[i] >= dim && s.component[i] < 2 * dim)
-            F[s.component[i] - dim] += local[i] * fev.shape_grad(i, q);
-        const double J = determinant(F);
+        const double J =
+          determinant(deformation_gradient(displacement_gradient(fev, q, s.component, local)));
         if (J < s.min_J)
           {
             s.min_J       = J;
