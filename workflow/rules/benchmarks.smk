@@ -38,10 +38,12 @@ rule benchmark_run:
 
 
 rule benchmark_table:
-    """All runs in one table (the columns of the runs' own), printed too."""
+    """All runs in one table (the columns of the runs' own), printed too, with each row's
+    verdict against its target and, for FSI2 and FSI3, against the refined reference."""
     input:
         runs=benchmark_runs(),
         targets=str(SOLVER_CASES / "targets.json"),
+        refined=str(SOLVER_CASES / "featflow_level4.json"),
     output:
         "results/benchmarks/turek_hron.csv",
     log:
