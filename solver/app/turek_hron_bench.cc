@@ -15,7 +15,8 @@
 // with displacements in mm and forces in N/m; periodic quantities (transient cases) give rows
 // <q>_mean, <q>_amplitude ((max-min)/2 over the last period) and <q>_frequency [Hz] from
 // the last third of the run (aortic/periodic.h). The printed table says where each row stands
-// against its target, from <case-dir>/targets.json.
+// against its target, from <case-dir>/targets.json, and for FSI2 and FSI3 also against the
+// Featflow group's refined values, <case-dir>/featflow_level4.json (which says why).
 #include <aortic/fsi.h>
 #include <aortic/periodic.h>
 
@@ -46,6 +47,7 @@ namespace
     unsigned int newton;
     std::string  quantity;
     double       value, reference;
+    double       refined = NAN; // the refined value (featflow_level4.json); NaN: none
   };
 
   bool
@@ -146,6 +148,19 @@ main(int argc, char **argv)
     {
       std::cerr << "Error: cannot read the targets " << targets_file << ": " << e.what()
                 << std::endl;
+      return 1;
+    }
+  boost::property_tree::ptree refined;
+  const std::string refined_file = (fs::path(opt["--case-dir"]) / "featflow_level4.json").string();
+  try
+    {
+      boost::property_tree::read_json(refined_file, refined);
+      refined.get_child("reference");
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "Error: cannot read the refined reference " << refined_file << ": "
+                << e.what() << std::endl;
       return 1;
     }
 
@@ -261,13 +276,23 @@ main(int argc, char **argv)
                       std::vector<double> refs;
                       for (const auto &item : r.get_child(q))
                         refs.push_back(item.second.get_value<double>());
+                      std::vector<double> refined_refs(3, NAN);
+                      if (const auto of_case = refined.get_child("reference").get_child_optional(
+                            boost::property_tree::ptree::path_type(name + "/" + q, '/')))
+                        {
+                          refined_refs.clear();
+                          for (const auto &item : *of_case)
+                            refined_refs.push_back(item.second.get_value<double>());
+                        }
                       const double dt = prm.time.time_step;
                       rows.push_back({name, level, problem.n_dofs(), dt, wall, newton, q + "_mean",
-                                      p.mean, refs.at(0)});
+                                      p.mean, refs.at(0), refined_refs.at(0)});
                       rows.push_back({name, level, problem.n_dofs(), dt, wall, newton,
-                                      q + "_amplitude", p.amplitude, refs.at(1)});
+                                      q + "_amplitude", p.amplitude, refs.at(1),
+                                      refined_refs.at(1)});
                       rows.push_back({name, level, problem.n_dofs(), dt, wall, newton,
-                                      q + "_frequency", p.frequency, refs.at(2)});
+                                      q + "_frequency", p.frequency, refs.at(2),
+                                      refined_refs.at(2)});
                     }
                 }
             }
@@ -312,29 +337,40 @@ main(int argc, char **argv)
   std::cout << "\n" << std::left << std::setw(6) << "case" << std::setw(6) << "level" << std::right
             << std::setw(9) << "DoFs" << std::setw(9) << "wall[s]" << std::setw(8) << "Newton"
             << "  " << std::left << std::setw(16) << "quantity" << std::right << std::setw(13)
-            << "value" << std::setw(11) << "reference" << std::setw(10) << "rel.err" << "  target\n";
+            << "value" << std::setw(11) << "reference" << std::setw(10) << "rel.err"
+            << "  target; refined value, rel.err, target\n";
   // A periodic mean whose reference is below small_mean_fraction of the reference amplitude
   // (lift and uy_A of FSI2 and FSI3) is judged against the amplitude (targets.json says why).
-  auto amplitude_reference = [&rows](const Row &mean) -> double {
+  auto amplitude_row = [&rows](const Row &mean) -> const Row * {
     const std::string suffix = "_mean";
     const auto       &q      = mean.quantity;
     if (q.size() <= suffix.size() || !ends_with(q, suffix))
-      return NAN;
+      return nullptr;
     const std::string amplitude = q.substr(0, q.size() - suffix.size()) + "_amplitude";
     for (const auto &r : rows)
       if (r.case_name == mean.case_name && r.level == mean.level && r.quantity == amplitude)
-        return r.reference;
-    return NAN;
+        return &r;
+    return nullptr;
+  };
+  // The relative error of a value against a reference, and whether it is relative to the
+  // amplitude's reference (a mean near zero).
+  auto judge = [small_mean_fraction](const double value, const double reference,
+                                     const double amplitude) -> std::pair<double, bool> {
+    const bool of_amplitude = std::abs(reference) < small_mean_fraction * std::abs(amplitude);
+    return {(value - reference) / std::abs(of_amplitude ? amplitude : reference), of_amplitude};
+  };
+  auto verdict = [](const double rel, const double t, const bool of_amplitude) {
+    std::ostringstream s;
+    s << (std::abs(rel) <= t ? "met" : "NOT met") << " (" << 100 * t
+      << (of_amplitude ? "% of the amplitude)" : "%)");
+    return s.str();
   };
   for (const auto &row : rows)
     {
-      double       rel = (row.value - row.reference) / std::abs(row.reference);
-      const double t   = target(row.case_name, row.quantity);
-      const double amplitude = amplitude_reference(row);
-      const bool   of_amplitude =
-        std::abs(row.reference) < small_mean_fraction * std::abs(amplitude);
-      if (of_amplitude)
-        rel = (row.value - row.reference) / std::abs(amplitude);
+      const double t         = target(row.case_name, row.quantity);
+      const Row   *amplitude = amplitude_row(row);
+      const auto [rel, of_amplitude] =
+        judge(row.value, row.reference, amplitude ? amplitude->reference : NAN);
       std::cout << std::left << std::setw(6) << row.case_name << std::setw(6) << row.level
                 << std::right << std::setw(9) << row.dofs << std::setw(9) << std::fixed
                 << std::setprecision(2) << row.wall << std::setw(8) << row.newton << "  "
@@ -342,8 +378,15 @@ main(int argc, char **argv)
                 << std::setprecision(5) << row.value << std::setw(11) << row.reference
                 << std::setw(9) << std::setprecision(3) << 100 * rel << "%";
       if (t > 0)
-        std::cout << "  " << (std::abs(rel) <= t ? "met" : "NOT met") << " (" << 100 * t
-                  << (of_amplitude ? "% of the amplitude)" : "%)");
+        std::cout << "  " << verdict(rel, t, of_amplitude);
+      if (!std::isnan(row.refined))
+        {
+          const auto [r, a] = judge(row.value, row.refined, amplitude ? amplitude->refined : NAN);
+          std::cout << "; " << std::setprecision(5) << std::defaultfloat << row.refined << ", "
+                    << std::fixed << std::setprecision(3) << 100 * r << "%";
+          if (t > 0)
+            std::cout << ", " << verdict(r, t, a);
+        }
       std::cout << std::defaultfloat << "\n";
     }
   std::cout << "\nwrote " << opt["--output"] << std::endl;
