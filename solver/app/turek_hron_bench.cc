@@ -13,8 +13,8 @@
 // python -m meshing). The CSV has the columns
 //   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
 // with displacements in mm and forces in N/m; periodic quantities (transient cases) give rows
-// <q>_mean, <q>_amplitude ((max-min)/2 over the last period) and <q>_frequency [Hz] from
-// the last third of the run (aortic/periodic.h). The printed table says where each row stands
+// <q>_mean, <q>_amplitude ((max-min)/2 over the last period of the slowest quantity) and
+// <q>_frequency [Hz] from the last third of the run (aortic/periodic.h). The printed table says where each row stands
 // against its target, from <case-dir>/targets.json, and for FSI2 and FSI3 also against the
 // Featflow group's refined values, <case-dir>/featflow_level4.json (which says why).
 #include <aortic/fsi.h>
@@ -261,15 +261,23 @@ main(int argc, char **argv)
                     {"uy_A", {"probe0_uy[m]", 1e3}},
                     {"drag", {"drag[N/m]", 1.}},
                     {"lift", {"lift[N/m]", 1.}}};
+                  // Every quantity's mean and amplitude over the same last period, the
+                  // slowest one's (periodic.h says why).
+                  std::vector<std::string>         quantities;
+                  std::vector<std::vector<double>> signals;
                   for (const auto &[q, column] : series)
+                    if (r.count(q))
+                      {
+                        quantities.push_back(q);
+                        signals.push_back(data[column.first]);
+                        for (auto &v : signals.back())
+                          v *= column.second;
+                      }
+                  const auto summaries = aortic::periodic_summaries(data["time[s]"], signals);
+                  for (std::size_t k = 0; k < quantities.size(); ++k)
                     {
-                      if (!r.count(q))
-                        continue;
-                      std::vector<double> values = data[column.first];
-                      for (auto &v : values)
-                        v *= column.second;
-                      const aortic::PeriodicSummary p =
-                        aortic::periodic_summary(data["time[s]"], values);
+                      const std::string             &q = quantities[k];
+                      const aortic::PeriodicSummary &p = summaries[k];
                       std::cout << "  " << q << ": " << p.periods
                                 << " complete period(s) in the last third of the run"
                                 << std::endl;

@@ -1,8 +1,8 @@
 // The periodic summary of the transient Turek-Hron benchmarks (aortic/periodic.h) on signals
 // whose mean, amplitude and frequency are known: a sine that grows into its periodic state
 // (as FSI2/FSI3 do after the inflow ramp), the same with a wiggle at the mid-range, a signal
-// with a second harmonic (the shape of the drag in FSI2), and signals with no or too few
-// periods in the window.
+// with a second harmonic (the shape of the drag in FSI2), alone and summarised with the lift
+// over the lift's period, and signals with no or too few periods in the window.
 #include "common.h"
 
 #include <aortic/periodic.h>
@@ -75,6 +75,38 @@ main()
   CHECK(close(p.frequency, 3.8, 1e-3), "the dominant frequency of a signal with two harmonics");
   CHECK(std::abs(p.amplitude - 70) <= 10 && std::abs(p.mean - 208.83) <= 10,
         "its amplitude and mean within the subharmonic's amplitude");
+
+  // The same drag with the lift beside it (1.9 Hz, amplitude 230): summarised together, the
+  // drag's mean and amplitude come from the lift's last period, which holds both humps. The
+  // exact extremes of 70 sin(2 pi 3.8 s) + 10 sin(2 pi 1.9 s) over a 1.9 Hz period, found
+  // on a grid 100 times finer than the samples, are what they must match.
+  {
+    std::vector<double> drag, lift;
+    sample(
+      15., 2e-3,
+      [&](double s) {
+        return 208.83 + 70 * std::sin(2 * pi * 3.8 * s) + 10 * std::sin(2 * pi * 1.9 * s);
+      },
+      t, drag);
+    sample(15., 2e-3, [&](double s) { return 230 * std::sin(2 * pi * 1.9 * s + 0.3); }, t, lift);
+    double lo = INFINITY, hi = -INFINITY;
+    for (unsigned int k = 0; k < 100000; ++k)
+      {
+        const double s = k / 1.9 / 100000;
+        const double v = 70 * std::sin(2 * pi * 3.8 * s) + 10 * std::sin(2 * pi * 1.9 * s);
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    const auto both = aortic::periodic_summaries(t, {drag, lift});
+    std::cout << "  drag beside the lift: mean " << both[0].mean << ", amplitude "
+              << both[0].amplitude << " (exact " << 0.5 * (hi - lo) << "), frequency "
+              << both[0].frequency << " Hz" << std::endl;
+    CHECK(close(both[0].amplitude, 0.5 * (hi - lo), 1e-3), "the drag's amplitude over both humps");
+    CHECK(std::abs(both[0].mean - (208.83 + 0.5 * (hi + lo))) <= 1e-3 * 70,
+          "the drag's mean over both humps");
+    CHECK(close(both[0].frequency, 3.8, 1e-3), "the drag keeps its own, dominant frequency");
+    CHECK(close(both[1].amplitude, 230, 1e-3) && close(both[1].frequency, 1.9, 1e-3),
+          "the lift's summary is its own");
+  }
 
   // A constant signal and a run too short for two crossings in the window: no summary.
   sample(10., 1e-3, [](double) { return 1.; }, t, q);

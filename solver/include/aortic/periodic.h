@@ -17,7 +17,24 @@ namespace aortic
     double       amplitude = NAN; // (max - min)/2 over the last period, unit of the signal
     double       frequency = NAN; // 1/period [Hz] when t is in s
     unsigned int periods   = 0;   // complete periods in the analysed window
+    double       last_start = NAN, last_end = NAN; // the last complete period [unit of t]
   };
+
+  /**
+   * Mean (max + min)/2 and amplitude (max - min)/2 of q from its samples with
+   * t_start <= t < t_end, into @p p (NaNs where there are none).
+   */
+  inline void
+  extremes_over(const std::vector<double> &t, const std::vector<double> &q, const double t_start,
+                const double t_end, PeriodicSummary &p)
+  {
+    double a = INFINITY, b = -INFINITY;
+    for (std::size_t i = 0; i < std::min(t.size(), q.size()); ++i)
+      if (t[i] >= t_start && t[i] < t_end)
+        a = std::min(a, q[i]), b = std::max(b, q[i]);
+    p.mean      = a <= b ? 0.5 * (a + b) : NAN;
+    p.amplitude = a <= b ? 0.5 * (b - a) : NAN;
+  }
 
   /**
    * The periodic summary of q(t) (samples in increasing t). Only the last @p window_fraction
@@ -27,7 +44,7 @@ namespace aortic
    * range since the previous one, so that wiggles near the mid-range add no crossings. The
    * frequency comes from all complete periods of the window (crossing times interpolated
    * linearly between samples), mean and amplitude from the extremes of the last complete
-   * period. Fewer than two crossings (not periodic, or too short a run) give NaNs and
+   * period (for several signals of one run, see periodic_summaries below). Fewer than two crossings (not periodic, or too short a run) give NaNs and
    * periods = 0.
    */
   inline PeriodicSummary
@@ -65,13 +82,46 @@ namespace aortic
       }
     if (crossings.size() < 2)
       return p;
-    p.periods   = crossings.size() - 1;
-    p.frequency = p.periods / (crossings.back() - crossings.front());
+    p.periods    = crossings.size() - 1;
+    p.frequency  = p.periods / (crossings.back() - crossings.front());
+    p.last_start = crossings[crossings.size() - 2];
+    p.last_end   = crossings.back();
     double a = q[index[index.size() - 2]], b = a;
     for (std::size_t i = index[index.size() - 2]; i < index.back(); ++i)
       a = std::min(a, q[i]), b = std::max(b, q[i]);
     p.mean      = 0.5 * (a + b);
     p.amplitude = 0.5 * (b - a);
+    return p;
+  }
+
+  /**
+   * The periodic summaries of several signals of one run (each as periodic_summary gives
+   * it), with every mean and amplitude taken from the extremes over one common period: the
+   * last complete period of the slowest signal, the run's fundamental. A signal at twice
+   * that frequency (the drag of FSI2 and FSI3: one hump per stroke of the bar, the two
+   * strokes unequal since the cylinder sits off the channel's centre line) has two unequal
+   * humps per fundamental period; its own last period holds one of them, which one depending
+   * on where the run ends (FSI2 on level 1: 75.7 and 72.1 N/m in turn). Its frequency stays
+   * its own, the dominant one, as the benchmark reports it.
+   */
+  inline std::vector<PeriodicSummary>
+  periodic_summaries(const std::vector<double> &t, const std::vector<std::vector<double>> &signals,
+                     const double window_fraction = 1. / 3.)
+  {
+    std::vector<PeriodicSummary> p;
+    const PeriodicSummary       *slowest = nullptr;
+    for (const auto &q : signals)
+      p.push_back(periodic_summary(t, q, window_fraction));
+    for (const auto &s : p)
+      if (s.periods > 0 && (!slowest || s.frequency < slowest->frequency))
+        slowest = &s;
+    if (slowest)
+      {
+        const double t_start = slowest->last_start, t_end = slowest->last_end;
+        for (std::size_t k = 0; k < p.size(); ++k)
+          if (p[k].periods > 0)
+            extremes_over(t, signals[k], t_start, t_end, p[k]);
+      }
     return p;
   }
 } // namespace aortic
