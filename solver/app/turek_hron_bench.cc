@@ -14,9 +14,10 @@
 //   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
 // with displacements in mm and forces in N/m; periodic quantities (transient cases) give rows
 // <q>_mean, <q>_amplitude ((max-min)/2 over the last period of the slowest quantity) and
-// <q>_frequency [Hz] from the last third of the run (aortic/periodic.h). The printed table says where each row stands
-// against its target, from <case-dir>/targets.json, and for FSI2 and FSI3 also against the
-// Featflow group's refined values, <case-dir>/featflow_level4.json (which says why).
+// <q>_frequency [Hz] from the last third of the run (aortic/periodic.h). The printed table
+// says where each row stands against its target, from <case-dir>/targets.json, and for FSI2
+// and FSI3 also against the Featflow group's refined values, <case-dir>/featflow_level4.json
+// (which says why).
 #include <aortic/fsi.h>
 #include <aortic/periodic.h>
 

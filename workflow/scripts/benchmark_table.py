@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 # The columns of a run's table (aortic_turek_hron_bench writes them).
-CASE, LEVEL, QUANTITY, VALUE, REFERENCE, REL_ERROR = 0, 1, 6, 7, 8, 9
+CASE, LEVEL, QUANTITY, VALUE, REFERENCE = 0, 1, 6, 7, 8
 # Where a periodic quantity's suffix sits in a [mean, amplitude, frequency] reference triple.
 PERIODIC = {"_mean": 0, "_amplitude": 1, "_frequency": 2}
 

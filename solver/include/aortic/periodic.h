@@ -44,8 +44,8 @@ namespace aortic
    * range since the previous one, so that wiggles near the mid-range add no crossings. The
    * frequency comes from all complete periods of the window (crossing times interpolated
    * linearly between samples), mean and amplitude from the extremes of the last complete
-   * period (for several signals of one run, see periodic_summaries below). Fewer than two crossings (not periodic, or too short a run) give NaNs and
-   * periods = 0.
+   * period (for several signals of one run, see periodic_summaries below). Fewer than two
+   * crossings (not periodic, or too short a run) give NaNs and periods = 0.
    */
   inline PeriodicSummary
   periodic_summary(const std::vector<double> &t, const std::vector<double> &q,
@@ -66,7 +66,6 @@ namespace aortic
       lo = std::min(lo, q[i]), hi = std::max(hi, q[i]);
     const double mid = 0.5 * (lo + hi), arm = mid - 0.1 * 0.5 * (hi - lo);
     std::vector<double>      crossings; // times of the upward crossings
-    std::vector<std::size_t> index;     // first sample at or above mid after each crossing
     bool                     armed = q[first] < arm;
     for (std::size_t i = first + 1; i < n; ++i)
       {
@@ -76,7 +75,6 @@ namespace aortic
           {
             crossings.push_back(t[i - 1] +
                                 (mid - q[i - 1]) / (q[i] - q[i - 1]) * (t[i] - t[i - 1]));
-            index.push_back(i);
             armed = false;
           }
       }
@@ -86,11 +84,7 @@ namespace aortic
     p.frequency  = p.periods / (crossings.back() - crossings.front());
     p.last_start = crossings[crossings.size() - 2];
     p.last_end   = crossings.back();
-    double a = q[index[index.size() - 2]], b = a;
-    for (std::size_t i = index[index.size() - 2]; i < index.back(); ++i)
-      a = std::min(a, q[i]), b = std::max(b, q[i]);
-    p.mean      = 0.5 * (a + b);
-    p.amplitude = 0.5 * (b - a);
+    extremes_over(t, q, p.last_start, p.last_end, p);
     return p;
   }
 
