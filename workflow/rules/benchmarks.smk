@@ -25,7 +25,9 @@ rule benchmark_run:
     threads: 2
     resources:
         mem_mb=8000,
-        runtime=720,
+        # [min] Levels 0 and 1 take at most about 2 h here (FSI3 on level 1); each further
+        # level has four times the DoFs and costs a transient run at least four times more.
+        runtime=lambda wildcards: 720 * 4 ** max(0, int(wildcards.level) - 1),
     params:
         reference=lambda wildcards: config["benchmarks"]["reference"],
         case_dir=SOLVER_CASES,
