@@ -43,8 +43,8 @@ def row(case, quantity, value, reference, level=1):
 def fsi3_rows(turek_hron_reference):
     """FSI3 on level 1 as measured, against the 2006 values."""
     ref = turek_hron_reference["reference"]["FSI3"]
-    measured = {"lift": (2.04, 149.41, 5.462), "uy_A": (1.457, 34.01, 5.462),
-                "drag": (457.17, 24.62, 10.919)}
+    measured = {"lift": (2.038, 149.41, 5.462), "uy_A": (1.457, 34.01, 5.462),
+                "drag": (458.54, 25.98, 10.919)}
     return [row("FSI3", f"{q}_{kind}", v[i], ref[q][i])
             for q, v in measured.items() for i, kind in enumerate(("mean", "amplitude",
                                                                    "frequency"))]
@@ -73,15 +73,15 @@ def test_a_frequency_is_judged_against_both_references(table, targets, refined,
     assert cols["lift_frequency"] == ["NOT met (2 %)", "5.46", "+0.04 % met (2 %)"]
     assert cols["uy_A_frequency"][0] == "NOT met (2 %)"
     assert cols["drag_frequency"] == ["met (2 %)", "10.93", "-0.10 % met (2 %)"]
-    # the drag amplitude 24.62 N/m: +8.6 % of 22.66, -11.2 % of 27.74, missed against both
-    assert cols["drag_amplitude"] == ["NOT met (5 %)", "27.74", "-11.25 % NOT met (5 %)"]
+    # the drag amplitude 25.98 N/m: +14.7 % of 22.66, -6.3 % of 27.74, missed against both
+    assert cols["drag_amplitude"] == ["NOT met (5 %)", "27.74", "-6.34 % NOT met (5 %)"]
 
 
 def test_a_mean_near_zero_is_judged_against_its_amplitude(table, targets, refined,
                                                           turek_hron_reference):
     rows = fsi3_rows(turek_hron_reference)
     cols = by_quantity(rows, table, targets, refined)
-    # lift mean 2.04 against 2.50 (refined) is -18 % of the mean but -0.3 % of the swing
+    # lift mean 2.038 against 2.50 (refined) is -18 % of the mean but -0.3 % of the swing
     assert cols["lift_mean"] == ["met (5 % of the amplitude)", "2.5",
                                  "-0.30 % met (5 % of the amplitude)"]
     # the drag's mean is far from zero: judged as itself
