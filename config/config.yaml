@@ -34,7 +34,7 @@ benchmarks:
   levels: [0, 1, 2]
   transient: [CSM3, FSI2, FSI3]
   transient_level: 0
-  # FSI2 and FSI3 need level 1 for their amplitudes (on level 0: FSI2's 6-9.5 % low, FSI3's
-  # 6-31 %); about 1.6 h (FSI2) and 2 h (FSI3) on 2 cores.
+  # FSI2 and FSI3 need level 1 for their amplitudes (on level 0: FSI2's 4-8 % low, FSI3's
+  # 6-27 %); about 1.6 h (FSI2) and 1.85 h (FSI3) on 2 cores.
   transient_levels: {FSI2: 1, FSI3: 1}
   manufactured_solutions: true
