@@ -229,6 +229,20 @@ namespace aortic
                                  std::to_string(v.size()));
       in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
     }
+
+    // A parameter fingerprint (restart_fingerprint) as entry -> value, e.g.
+    // "Time/Time step" -> "0.001".
+    std::map<std::string, std::string>
+    fingerprint_entries(const std::string &fingerprint)
+    {
+      std::map<std::string, std::string> entries;
+      std::istringstream                 lines(fingerprint);
+      std::string                        line;
+      while (std::getline(lines, line))
+        if (const auto eq = line.find(" = "); eq != std::string::npos)
+          entries[line.substr(0, eq)] = line.substr(eq + 3);
+      return entries;
+    }
   } // namespace
 
   // ------------------------------------------------------------------ scratch / copy data
@@ -1734,6 +1748,80 @@ namespace aortic
       return static_cast<unsigned int>(step);
     };
 
+    // Time/Initial state: another run's checkpoint, on this mesh or a coarser one of the same
+    // mesh file, with this time step or another. Returns the time it was written at [s].
+    auto read_initial_state = [&](const std::string &file) -> double {
+      std::ifstream in(file, std::ios::binary);
+      if (get_string(in) != magic)
+        throw std::runtime_error("not a checkpoint of this version of the solver");
+      auto              theirs = fingerprint_entries(get_string(in));
+      auto              ours   = fingerprint_entries(parameter_fingerprint);
+      const std::string step_entry = "Time/Time step", mesh_entry = "Mesh/Global refinements";
+      if (theirs.count(step_entry) == 0 || theirs.count(mesh_entry) == 0)
+        throw std::runtime_error("it does not say its " + step_entry + " and " + mesh_entry);
+      const double       source_dt          = std::stod(theirs.at(step_entry));
+      const unsigned int source_refinements = std::stoul(theirs.at(mesh_entry));
+      for (const std::string &entry : {step_entry, mesh_entry, std::string("Time/Initial state")})
+        {
+          theirs.erase(entry);
+          ours.erase(entry);
+        }
+      for (const auto &[entry, value] : ours)
+        if (theirs.count(entry) == 0 || theirs.at(entry) != value)
+          throw std::runtime_error(
+            "it was written with other parameters (checkpoint: '" + entry + " = " +
+            (theirs.count(entry) ? theirs.at(entry) : std::string("(none)")) + "', now: '" +
+            entry + " = " + value + "')");
+      for (const auto &[entry, value] : theirs)
+        if (ours.count(entry) == 0)
+          throw std::runtime_error("it was written with an entry this run does not have ('" +
+                                   entry + " = " + value + "')");
+      if (source_refinements > prm.mesh.global_refinements)
+        throw std::runtime_error("it is on a finer mesh (" + mesh_entry + " = " +
+                                 std::to_string(source_refinements) + ")");
+
+      std::uint64_t step           = 0;
+      double        source_largest = 0.;
+      in.read(reinterpret_cast<char *>(&step), sizeof step);
+      in.read(reinterpret_cast<char *>(&source_largest), sizeof(double));
+      in.read(reinterpret_cast<char *>(&last_step_size), sizeof(double));
+      if (source_refinements == prm.mesh.global_refinements)
+        {
+          get_vector(in, solution);
+          get_vector(in, old_solution);
+          cell_states.load(in);
+          largest_step_residual = source_largest;
+        }
+      else
+        {
+          if (cell_states.has_failure_zones())
+            throw std::runtime_error("with failure zones a run starts only from a checkpoint on "
+                                     "its own mesh, and this one has " + mesh_entry + " = " +
+                                     std::to_string(source_refinements));
+          // The source's mesh and DoFs, rebuilt from the same file; each of its cells is the
+          // parent of cells of this mesh, so interpolation represents the same functions.
+          parameters::All source_prm = prm;
+          source_prm.mesh.global_refinements = source_refinements;
+          FSIProblem<dim> source(source_prm);
+          source.read_mesh();
+          source.setup();
+          get_vector(in, source.solution);
+          get_vector(in, source.old_solution);
+          VectorTools::interpolate_to_different_mesh(source.dof_handler, source.solution,
+                                                     dof_handler, solution);
+          VectorTools::interpolate_to_different_mesh(source.dof_handler, source.old_solution,
+                                                     dof_handler, old_solution);
+          std::cout << "Initial state: interpolated from " << source.dof_handler.n_dofs()
+                    << " to " << dof_handler.n_dofs() << " DoFs" << std::endl;
+          // The residual's scale is the mesh's: its largest value is found again, as from t = 0.
+          largest_step_residual = 0.;
+        }
+      converted_since_step = false;
+      if (!in)
+        throw std::runtime_error("the checkpoint is truncated");
+      return static_cast<double>(step) * source_dt;
+    };
+
     unsigned int first_step = 1;
     if (restart && !parameter_fingerprint.empty() && fs::exists(checkpoint_path))
       {
@@ -1753,6 +1841,42 @@ namespace aortic
             throw ParameterError("Output/Directory", "cannot restart from " +
                                                        checkpoint_path.string() + ": " + e.what());
           }
+      }
+    else if (!prm.time.initial_state.empty())
+      {
+        const std::string &file    = prm.time.initial_state;
+        double             t_start = 0.;
+        try
+          {
+            if (parameter_fingerprint.empty())
+              throw std::runtime_error("this program does not say which parameters it runs");
+            t_start = read_initial_state(file);
+          }
+        catch (const std::exception &e)
+          {
+            throw ParameterError("Time/Initial state",
+                                 "cannot start from " + file + ": " + e.what());
+          }
+        const double steps = t_start / dt;
+        if (std::abs(steps - std::round(steps)) > 1e-6)
+          {
+            std::ostringstream msg;
+            msg << "the initial state's time, " << std::setprecision(10) << t_start
+                << " s, is not a whole number of steps of " << dt << " s";
+            throw ParameterError("Time/Time step", msg.str());
+          }
+        if (prm.time.end_time < t_start - 0.5 * dt)
+          throw ParameterError("Time/End time", "lies before the initial state's time, " +
+                                                  std::to_string(t_start) + " s");
+        first_step = static_cast<unsigned int>(std::llround(steps)) + 1;
+        for (unsigned int k = 0; k < written.size(); ++k)
+          written[k] = prm.output.output_times[k] <= t_start + 0.5 * dt + 1e-12;
+        // The first row is the state the run starts from; its forces' time derivative is
+        // that of the source's last step, as in the source's own row.
+        const double h = last_step_size > 0. ? last_step_size : dt;
+        set_time(t_start, t_start - h, prm.time.theta_for(h));
+        write_row(t_start, NewtonInfo(), compute_functionals(solution), 0.);
+        std::cout << "Initial state: " << file << " at t = " << t_start << " s" << std::endl;
       }
     else
       {

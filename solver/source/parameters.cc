@@ -523,6 +523,14 @@ namespace aortic
                         "Floor of the cut time step [s], positive: when a cut would go below "
                         "it, the run stops (Newton failure). A floor >= Time step disables "
                         "the cuts.");
+      prm.declare_entry("Initial state", "", Patterns::Anything(),
+                        "Empty: the run starts at rest at t = 0. Otherwise the checkpoint.bin of "
+                        "another run of the same case to start from, at the time it was written "
+                        "[path]: a run on a mesh with more Global refinements starts from that "
+                        "state interpolated (exactly: the spaces are nested), one with another "
+                        "Time step goes on with its own. Every other entry but End time, Output, "
+                        "Newton and Linear solver must be the same; with failure zones, the "
+                        "mesh too. The first table row is the state it starts from.");
       prm.leave_subsection();
     }
 
@@ -537,7 +545,16 @@ namespace aortic
       theta     = prm.get_double("Theta");
       step_cut_factor   = prm.get_double("Step cut factor");   // rupture branch
       minimum_time_step = prm.get_double("Minimum time step"); // rupture branch
+      initial_state     = Utilities::trim(prm.get("Initial state"));
       prm.leave_subsection();
+      if (!initial_state.empty())
+        {
+          if (steady)
+            throw ParameterError("Time/Initial state",
+                                 "only a transient run (Steady = false) starts from a checkpoint");
+          if (!std::ifstream(initial_state))
+            throw ParameterError("Time/Initial state", "cannot read '" + initial_state + "'");
+        }
       if (!steady)
         require_positive(time_step, "Time/Time step");
       // rupture branch: a cut must shrink the step, and the floor must be a time step

@@ -131,6 +131,7 @@ namespace aortic
       double      step_cut_factor;   // 1, in (0, 1): a failed step is retried with dt * factor
       double      minimum_time_step; // s, the floor below which the run stops
       // --- end rupture branch ---
+      std::string initial_state; // path of another run's checkpoint to start from; "": at rest, t = 0
 
       /** The implicitness theta of the one-step scheme for time step dt. */
       double theta_for(double dt) const;
