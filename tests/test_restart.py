@@ -114,3 +114,27 @@ def test_the_workflow_resumes_only_from_its_own_checkpoint(tmp_path):
     run, log = _run_solver_script(tmp_path, prm, mesh)  # another case: from t = 0 again
     assert run.returncode == 0 and "continuing from" not in log, log
     assert len(_rows(tmp_path)[1]) == 5
+
+
+def test_a_job_resumes_only_with_the_files_its_checkpoint_was_written_with(tmp_path):
+    """workflow/scripts/resume_flag.sh, which the solve and benchmark rules ask whether to
+    go on: only when a checkpoint is there and the program, case and mesh are unchanged."""
+    script = ROOT / "workflow" / "scripts" / "resume_flag.sh"
+    files = [tmp_path / name for name in ("program", "case.prm", "mesh.msh")]
+    for f in files:
+        f.write_text(f.name)
+    folder = tmp_path / "run"
+
+    def ask():
+        run = subprocess.run(["bash", str(script), str(folder), "--resume", *map(str, files)],
+                             capture_output=True, text=True, check=True)
+        return run.stdout.strip()
+
+    assert ask() == ""  # nothing to go on from
+    (folder / "checkpoint.bin").write_bytes(b"state")
+    assert ask() == "--resume"  # the same files: go on
+    files[0].write_text("rebuilt")
+    assert ask() == ""  # another program: from t = 0, and the old state is gone
+    assert not (folder / "checkpoint.bin").exists()
+    (folder / "checkpoint.bin").write_bytes(b"state of the rebuilt program")
+    assert ask() == "--resume"

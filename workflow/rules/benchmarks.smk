@@ -18,6 +18,7 @@ rule benchmark_run:
         mesh="results/benchmarks/meshes/turek_hron_level{level}.msh",
         case=str(SOLVER_CASES / "{case}.prm"),
         exe=SOLVER_BUILD_DIR / "aortic_turek_hron_bench",
+        resume_flag=SCRIPTS / "resume_flag.sh",
     output:
         "results/benchmarks/runs/{case}_level{level}.csv",
     log:
@@ -31,12 +32,16 @@ rule benchmark_run:
     params:
         reference=lambda wildcards: config["benchmarks"]["reference"],
         case_dir=SOLVER_CASES,
+        work_dir="results/benchmarks/runs/{case}_level{level}",
+    # A job run again after an interruption (a cluster's time limit) goes on from the
+    # checkpoint of its transient case, if the program, case and mesh are the same.
     shell:
-        "{input.exe} --cases {wildcards.case} --levels {wildcards.level}"
+        "resume=$(bash {input.resume_flag} {params.work_dir}/{wildcards.case}_level{wildcards.level}"
+        " --resume {input.exe} {input.case} {input.mesh}) &&"
+        " {input.exe} --cases {wildcards.case} --levels {wildcards.level}"
         " --transient-level {wildcards.level} --mesh-dir results/benchmarks/meshes"
-        " --work-dir results/benchmarks/runs/{wildcards.case}_level{wildcards.level}"
-        " --case-dir {params.case_dir} --reference {params.reference}"
-        " --set 'Output/Threads={threads}' --output {output} > {log} 2>&1"
+        " --work-dir {params.work_dir} --case-dir {params.case_dir} --reference {params.reference}"
+        " --set 'Output/Threads={threads}' $resume --output {output} > {log} 2>&1"
 
 
 rule benchmark_table:

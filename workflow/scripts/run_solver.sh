@@ -12,13 +12,9 @@ set -uo pipefail
 solver=$1 prm=$2 mesh=$3 threads=$4 log=$5 status=$6 tolerate=$7
 out_dir=$(dirname "$status")
 mkdir -p "$out_dir"
-identity=$(sha256sum "$solver" "$prm" "$mesh" | cut -d' ' -f1 | tr '\n' ' ')
-restart=()
-if [ -f "$out_dir/checkpoint.bin" ] && [ "$(cat "$out_dir/checkpoint.stamp" 2>/dev/null)" = "$identity" ]; then
-    restart=(--restart)
-fi
-echo "$identity" > "$out_dir/checkpoint.stamp"
-"$solver" "$prm" "${restart[@]}" --set "Output/Threads=$threads" > "$log" 2>&1
+restart=$(bash "$(dirname "$0")/resume_flag.sh" "$out_dir" --restart "$solver" "$prm" "$mesh") || exit 1
+# shellcheck disable=SC2086  # $restart is empty or one word
+"$solver" "$prm" $restart --set "Output/Threads=$threads" > "$log" 2>&1
 code=$?
 if [ "$code" -eq 0 ]; then
     echo finished > "$status"
