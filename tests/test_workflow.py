@@ -306,6 +306,61 @@ def test_a_transient_case_may_run_on_its_own_level(workdir):
     assert bad.returncode != 0 and "FSI4" in bad.output
 
 
+def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
+    """benchmarks.continued: CSM3's run on level 0 (cut to 10 steps here, with a checkpoint
+    at its end as the full runs have, run by hand as the benchmark_run job runs it), then the job that carries its end state to level 1 for
+    20 ms. The continued run starts from the same functions: the bar's tip displacement in
+    its first row is the source's last, and its cost includes the source's. (The mesh file
+    is named as the job names it: a checkpoint records its run's parameters, the mesh file's
+    path among them.)"""
+    from conftest import SHARED
+
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + yaml.safe_dump({"benchmarks": {
+        "reference": str(SHARED / "reference" / "turek_hron_2006.json"), "steady": [],
+        "levels": [0], "transient": ["CSM3"], "transient_level": 0,
+        "continued": {"CSM3": 0.02}, "manufactured_solutions": False}}))
+    bench = workdir / "results" / "benchmarks"
+    mesh = bench / "meshes" / "turek_hron_level0.msh"
+    mesh.parent.mkdir(parents=True)
+    subprocess.run([sys.executable, "-m", "meshing", "turek-hron", "--refinement", "0",
+                    "-o", str(mesh)], check=True, capture_output=True, cwd=ROOT)
+    source = subprocess.run(
+        [str(BUILD_DIR / "aortic_turek_hron_bench"), "--cases", "CSM3", "--transient-level", "0",
+         "--mesh-dir", "results/benchmarks/meshes", "--work-dir", "results/benchmarks/runs/CSM3_level0",
+         "--case-dir", str(ROOT / "solver" / "cases" / "turek_hron"),
+         "--reference", str(SHARED / "reference" / "turek_hron_2006.json"),
+         "--set", "Time/End time=0.05", "--set", "Output/Checkpoint interval=10",
+         "--output", "results/benchmarks/runs/CSM3_level0.csv"],
+        capture_output=True, text=True, cwd=workdir)
+    assert source.returncode == 0, source.stdout + source.stderr
+
+    run = snakemake(workdir, "results/benchmarks/runs/CSM3_level1_from0.csv",
+                    "--rerun-triggers", "mtime")
+    assert run.returncode == 0, run.output
+    assert "benchmark_continued" in run.output and "rule benchmark_run:" not in run.output
+    log = (bench / "logs" / "CSM3_level1_from0.log").read_text()
+    assert "from the last checkpoint of results/benchmarks/runs/CSM3_level0/CSM3_level0" in log
+    assert "CSM3_level0/checkpoint.bin at t = 0.05 s" in log
+    assert "interpolated from 17984 to 70624 DoFs" in log
+
+    def table(folder):
+        lines = (folder / "statistics.txt").read_text().splitlines()
+        return lines[0].split(), np.array([[float(v) for v in l.split()] for l in lines[1:]])
+
+    header, before = table(bench / "runs" / "CSM3_level0" / "CSM3_level0")
+    _, after = table(bench / "runs" / "CSM3_level1_from0" / "CSM3_level1")
+    np.testing.assert_allclose(after[:, 0], [0.05, 0.055, 0.06, 0.065, 0.07], atol=1e-12)
+    uy = header.index("probe0_uy[m]")
+    assert abs(before[-1, uy]) > 1e-5  # the bar has begun to fall under gravity
+    assert after[0, uy] == pytest.approx(before[-1, uy], rel=1e-9)
+    with open(bench / "runs" / "CSM3_level1_from0.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and {(r["case"], r["level"], r["dofs"]) for r in rows} == {("CSM3", "1", "70624")}
+    wall = header.index("wall_time[s]")
+    assert float(rows[0]["wall_s"]) > before[:, wall].sum() + after[:, wall].sum() - 1e-6
+
+
 def test_benchmarks_of_cfd1_on_two_meshes(workdir, turek_hron_reference):
     """A real, small benchmark run: CFD1 on levels 0 and 1, the table against the
     published drag and lift, and the work-precision figure."""

@@ -6,9 +6,15 @@
 //       --reference ../shared/reference/turek_hron_2006.json
 //       --output results/benchmarks/turek_hron.csv [--case-dir solver/cases/turek_hron]
 //       [--set "Subsection/Entry=value" ...] [--resume]
+//       [--refine N] [--continue-from DIR --continue-for SECONDS]
 //
 // Transient runs write checkpoints to their work folders; --resume continues each from its
 // checkpoint (one written with other parameters is refused, naming the entry).
+// --refine N refines each level's mesh N times globally; its rows are those of level L + N.
+// --continue-from DIR starts each transient case from the last checkpoint of its finished run
+// in DIR/<case>_level<L> (the benchmark runs write one at their end time) and runs it until
+// --continue-for seconds past that run's end: with --refine, a periodic state reached on one
+// level is carried to a finer one in a few periods instead of a whole run from rest.
 // Meshes are expected as <mesh-dir>/turek_hron_level<L>.msh (the bench target writes them with
 // python -m meshing). The CSV has the columns
 //   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
@@ -82,12 +88,18 @@ main(int argc, char **argv)
                                             {"--work-dir", "build/benchmarks"},
                                             {"--case-dir", "solver/cases/turek_hron"},
                                             {"--reference", "../shared/reference/turek_hron_2006.json"},
-                                            {"--output", "results/benchmarks/turek_hron.csv"}};
+                                            {"--output", "results/benchmarks/turek_hron.csv"},
+                                            {"--refine", "0"},
+                                            {"--continue-from", ""},
+                                            {"--continue-for", "0"}};
   const auto usage = [&opt](std::ostream &out) {
     out << "usage: aortic_turek_hron_bench [--option value ...] [--set \"Subsection/Entry=value\" ...]\n"
            "                               [--resume]\n"
            "--resume: continue each transient run from the checkpoint in its work folder (written\n"
            "every Output/Checkpoint interval steps), if there is one; without it they start at t = 0.\n"
+           "--refine N: refine each level's mesh N times; the rows are level L + N's.\n"
+           "--continue-from DIR: start each transient case from the last checkpoint of its\n"
+           "finished run in DIR/<case>_level<L>, to --continue-for seconds past that run's end.\n"
            "options and their defaults:\n";
     for (const auto &[key, value] : opt)
       out << "  " << std::left << std::setw(18) << key << value << "\n";
@@ -124,6 +136,25 @@ main(int argc, char **argv)
           usage(std::cerr);
           return 1;
         }
+    }
+
+  unsigned int refine = 0;
+  double       continue_for = 0.; // s
+  try
+    {
+      const int n = std::stoi(opt["--refine"]);
+      if (n < 0 || n > 4)
+        throw std::out_of_range("outside 0..4");
+      refine       = static_cast<unsigned int>(n);
+      continue_for = std::stod(opt["--continue-for"]);
+      if (!opt["--continue-from"].empty() && !(continue_for > 0.))
+        throw std::out_of_range("--continue-from needs a positive --continue-for [s]");
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "Error: --refine " << opt["--refine"] << " / --continue-for "
+                << opt["--continue-for"] << ": " << e.what() << std::endl;
+      return 1;
     }
 
   boost::property_tree::ptree ref;
@@ -176,18 +207,63 @@ main(int argc, char **argv)
       const auto &r = ref.get_child("reference").get_child(name);
       for (const auto &level_s : levels)
         {
-          const unsigned int level = std::stoi(level_s);
+          const unsigned int level = std::stoi(level_s) + refine; // of the mesh run on
           const std::string  mesh =
             (fs::path(opt["--mesh-dir"]) / ("turek_hron_level" + level_s + ".msh")).string();
           const std::string out =
-            (fs::path(opt["--work-dir"]) / (name + "_level" + level_s)).string();
+            (fs::path(opt["--work-dir"]) / (name + "_level" + std::to_string(level))).string();
           std::vector<std::string> o = {"Mesh/File=" + mesh, "Output/Directory=" + out,
                                         "Output/Verbose=false"};
           if (!transient)
             o.push_back("Output/Write snapshots=false");
+          if (refine > 0)
+            o.push_back("Mesh/Global refinements=" + std::to_string(refine));
+          std::string  from; // says where a continued run starts
+          unsigned int source_newton = 0;
+          double       source_wall   = 0.; // s
+          if (transient && !opt["--continue-from"].empty())
+            {
+              // The finished run's end: its table's last row.
+              const fs::path source = fs::path(opt["--continue-from"]) / (name + "_level" + level_s);
+              std::ifstream  table(source / "statistics.txt");
+              std::string    line, last;
+              std::getline(table, line); // the header
+              while (std::getline(table, line))
+                if (!line.empty())
+                  {
+                    last = line;
+                    // A continued run's result costs the source run too: its Newton
+                    // iterations (2nd column) and wall time (the last) count.
+                    std::istringstream cols(line);
+                    std::string        time_s, newton_s;
+                    cols >> time_s >> newton_s;
+                    source_newton += std::stoul(newton_s);
+                    source_wall += std::stod(line.substr(line.find_last_of(' ') + 1));
+                  }
+              double t_source = NAN;
+              try
+                {
+                  t_source = std::stod(last);
+                }
+              catch (const std::exception &)
+                {
+                }
+              if (!std::isfinite(t_source) || !fs::exists(source / "checkpoint.bin"))
+                {
+                  std::cerr << "Error: --continue-from: " << source.string()
+                            << " holds no finished run (statistics.txt and checkpoint.bin)"
+                            << std::endl;
+                  return 1;
+                }
+              std::ostringstream end;
+              end << std::setprecision(12) << t_source + continue_for;
+              o.push_back("Time/Initial state=" + (source / "checkpoint.bin").string());
+              o.push_back("Time/End time=" + end.str());
+              from = ", from the last checkpoint of " + source.string();
+            }
           o.insert(o.end(), overrides.begin(), overrides.end());
           std::cout << "== " << name << " on level " << level << (transient ? " (transient)" : "")
-                    << std::endl;
+                    << from << std::endl;
           // What a failed run still reports: its size, time step [s] and wall time [s].
           const auto   start     = std::chrono::steady_clock::now();
           unsigned int dofs      = 0;
@@ -253,10 +329,12 @@ main(int argc, char **argv)
                   for (const double n : data["newton_iterations[1]"])
                     newton += static_cast<unsigned int>(n);
                   // The run's cost: its steps' wall times, those before a resume included
-                  // (setup and output add seconds to runs of many minutes).
-                  double wall = 0.;
+                  // (setup and output add seconds to runs of many minutes), and for a continued run
+                  // those of the run it continues.
+                  double wall = source_wall;
                   for (const double w : data["wall_time[s]"])
                     wall += w;
+                  newton += source_newton;
                   const std::map<std::string, std::pair<std::string, double>> series = {
                     {"ux_A", {"probe0_ux[m]", 1e3}},
                     {"uy_A", {"probe0_uy[m]", 1e3}},

@@ -23,6 +23,8 @@ rule benchmark_run:
         "results/benchmarks/runs/{case}_level{level}.csv",
     log:
         "results/benchmarks/logs/{case}_level{level}.log",
+    wildcard_constraints:
+        level=r"\d+",
     threads: 2
     resources:
         mem_mb=8000,
@@ -40,6 +42,43 @@ rule benchmark_run:
         " --resume {input.exe} {input.case} {input.mesh}) &&"
         " {input.exe} --cases {wildcards.case} --levels {wildcards.level}"
         " --transient-level {wildcards.level} --mesh-dir results/benchmarks/meshes"
+        " --work-dir {params.work_dir} --case-dir {params.case_dir} --reference {params.reference}"
+        " --set 'Output/Threads={threads}' $resume --output {output} > {log} 2>&1"
+
+
+rule benchmark_continued:
+    """A transient case one level finer than its run, started from the end of that run (its
+    periodic state) on its mesh refined once, for benchmarks.continued[case] seconds."""
+    input:
+        source="results/benchmarks/runs/{case}_level{source}.csv",
+        mesh="results/benchmarks/meshes/turek_hron_level{source}.msh",
+        case=str(SOLVER_CASES / "{case}.prm"),
+        exe=SOLVER_BUILD_DIR / "aortic_turek_hron_bench",
+        resume_flag=SCRIPTS / "resume_flag.sh",
+    output:
+        "results/benchmarks/runs/{case}_level{level}_from{source}.csv",
+    log:
+        "results/benchmarks/logs/{case}_level{level}_from{source}.log",
+    wildcard_constraints:
+        level=r"\d+",
+        source=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=8000,
+        runtime=lambda wildcards: 720 * 4 ** max(0, int(wildcards.level) - 1),
+    params:
+        reference=lambda wildcards: config["benchmarks"]["reference"],
+        case_dir=SOLVER_CASES,
+        source_dir="results/benchmarks/runs/{case}_level{source}",
+        work_dir="results/benchmarks/runs/{case}_level{level}_from{source}",
+        refine=lambda wildcards: int(wildcards.level) - int(wildcards.source),
+        seconds=lambda wildcards: config["benchmarks"]["continued"][wildcards.case],
+    shell:
+        "resume=$(bash {input.resume_flag} {params.work_dir}/{wildcards.case}_level{wildcards.level}"
+        " --resume {input.exe} {input.case} {input.mesh} {input.source}) &&"
+        " {input.exe} --cases {wildcards.case} --transient-level {wildcards.source}"
+        " --refine {params.refine} --continue-from {params.source_dir}"
+        " --continue-for {params.seconds} --mesh-dir results/benchmarks/meshes"
         " --work-dir {params.work_dir} --case-dir {params.case_dir} --reference {params.reference}"
         " --set 'Output/Threads={threads}' $resume --output {output} > {log} 2>&1"
 

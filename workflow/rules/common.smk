@@ -224,7 +224,17 @@ def benchmark_runs():
     runs = [(case, level) for case in b["steady"] for level in b["levels"]]
     levels = b.get("transient_levels", {})
     runs += [(case, levels.get(case, b["transient_level"])) for case in b["transient"]]
-    return [f"results/benchmarks/runs/{case}_level{level}.csv" for case, level in runs]
+    files = [f"results/benchmarks/runs/{case}_level{level}.csv" for case, level in runs]
+    # continued: one level finer, from the end of the case's own run
+    for case in b.get("continued", {}):
+        if case not in b["transient"]:
+            raise ValueError(
+                f"config: benchmarks.continued.{case}: {case} is not one of "
+                f"benchmarks.transient {b['transient']}"
+            )
+        level = levels.get(case, b["transient_level"])
+        files.append(f"results/benchmarks/runs/{case}_level{level + 1}_from{level}.csv")
+    return files
 
 
 def benchmark_outputs():

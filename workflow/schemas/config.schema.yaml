@@ -79,6 +79,13 @@ properties:
         description: per transient case, a level other than transient_level
         propertyNames: {enum: [CSM3, CFD3, FSI2, FSI3]}
         additionalProperties: {type: integer, minimum: 0, maximum: 5}
+      continued:
+        type: object
+        description: >-
+          per transient case, the simulated time [s] of a run one level finer that starts
+          from the end of the case's own run (its periodic state), on its mesh refined once
+        propertyNames: {enum: [CSM3, CFD3, FSI2, FSI3]}
+        additionalProperties: {type: number, exclusiveMinimum: 0}
       manufactured_solutions:
         type: boolean
         description: also tabulate the manufactured-solution convergence (space and time)
