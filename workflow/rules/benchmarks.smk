@@ -65,7 +65,8 @@ rule benchmark_continued:
     threads: 2
     resources:
         mem_mb=8000,
-        runtime=lambda wildcards: 720 * 4 ** max(0, int(wildcards.level) - 1),
+        # [min] a few periods, not a whole run: 12 h for level 2, four times more per level above
+        runtime=lambda wildcards: 720 * 4 ** max(0, int(wildcards.level) - 2),
     params:
         reference=lambda wildcards: config["benchmarks"]["reference"],
         case_dir=SOLVER_CASES,
