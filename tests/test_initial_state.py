@@ -1,7 +1,8 @@
 """A run may start from another run's checkpoint (Time/Initial state): on the same mesh it
 goes on exactly as the other run would have; with another time step it goes on with its
 own; on a mesh with more global refinements it starts from the same functions, interpolated
-onto the nested finer space. So a periodic state reached once on a coarse mesh (hours for
+onto the nested finer space (exactly but next to curved boundaries, where the finer cells
+follow the manifold). So a periodic state reached once on a coarse mesh (hours for
 FSI3) can be carried to a finer mesh or a smaller time step, and a spin-up can be shared by
 the cases that branch from it. Anything else that differs is refused, naming the entry.
 

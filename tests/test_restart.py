@@ -138,3 +138,18 @@ def test_a_job_resumes_only_with_the_files_its_checkpoint_was_written_with(tmp_p
     assert not (folder / "checkpoint.bin").exists()
     (folder / "checkpoint.bin").write_bytes(b"state of the rebuilt program")
     assert ask() == "--resume"
+    # settings given on the job's command line count too
+    also = subprocess.run(["bash", str(script), str(folder), "--resume", "--also", "for 1.2 s",
+                           *map(str, files)], capture_output=True, text=True, check=True)
+    assert also.stdout.strip() == ""
+
+
+def test_a_restart_past_the_end_time_is_refused(tmp_path):
+    """A checkpoint later than End time cannot be continued to it: the run would keep the
+    longer table it restored."""
+    first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.012})
+    assert first.returncode == 0, first.stderr
+    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5),
+                        **{**CASE, "end_time": 0.007})
+    assert again.returncode == 1
+    assert "Time/End time" in again.stderr and "0.01 s" in again.stderr, again.stderr

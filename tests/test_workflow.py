@@ -288,6 +288,7 @@ def test_benchmarks_target_plans_every_run(workdir):
     transient_levels = {b.get("transient_levels", {}).get(c, b["transient_level"])
                         for c in b["transient"]}
     assert _jobs(run, "benchmark_mesh") == len(set(b["levels"]) | transient_levels)
+    assert _jobs(run, "benchmark_continued") == len(b.get("continued", {}))
     assert _jobs(run, "manufactured_convergence") == 2
     assert _jobs(run, "work_precision_figure") == 1
 
@@ -340,7 +341,7 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
     assert run.returncode == 0, run.output
     assert "benchmark_continued" in run.output and "rule benchmark_run:" not in run.output
     log = (bench / "logs" / "CSM3_level1_from0.log").read_text()
-    assert "from the last checkpoint of results/benchmarks/runs/CSM3_level0/CSM3_level0" in log
+    assert "from the end of results/benchmarks/runs/CSM3_level0/CSM3_level0 at t = 0.05 s" in log
     assert "CSM3_level0/checkpoint.bin at t = 0.05 s" in log
     assert "interpolated from 17984 to 70624 DoFs" in log
 
@@ -358,7 +359,10 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
         rows = list(csv.DictReader(f))
     assert rows and {(r["case"], r["level"], r["dofs"]) for r in rows} == {("CSM3", "1", "70624")}
     wall = header.index("wall_time[s]")
-    assert float(rows[0]["wall_s"]) > before[:, wall].sum() + after[:, wall].sum() - 1e-6
+    assert float(rows[0]["wall_s"]) == pytest.approx(before[:, wall].sum() + after[:, wall].sum(),
+                                                     rel=1e-8)
+    newton = header.index("newton_iterations[1]")
+    assert int(rows[0]["newton_steps"]) == before[:, newton].sum() + after[:, newton].sum()
 
 
 def test_benchmarks_of_cfd1_on_two_meshes(workdir, turek_hron_reference):

@@ -11,10 +11,11 @@
 // Transient runs write checkpoints to their work folders; --resume continues each from its
 // checkpoint (one written with other parameters is refused, naming the entry).
 // --refine N refines each level's mesh N times globally; its rows are those of level L + N.
-// --continue-from DIR starts each transient case from the last checkpoint of its finished run
-// in DIR/<case>_level<L> (the benchmark runs write one at their end time) and runs it until
-// --continue-for seconds past that run's end: with --refine, a periodic state reached on one
-// level is carried to a finer one in a few periods instead of a whole run from rest.
+// --continue-from DIR starts each transient case from the end of its finished run in
+// DIR/<case>_level<L> (its checkpoint there: the benchmark runs' steps are a multiple of the
+// checkpoint interval) and runs it --continue-for seconds [s] further: with --refine, a
+// periodic state reached on one level is carried to a finer one in a few periods instead of
+// a whole run from rest.
 // Meshes are expected as <mesh-dir>/turek_hron_level<L>.msh (the bench target writes them with
 // python -m meshing). The CSV has the columns
 //   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
@@ -98,8 +99,8 @@ main(int argc, char **argv)
            "--resume: continue each transient run from the checkpoint in its work folder (written\n"
            "every Output/Checkpoint interval steps), if there is one; without it they start at t = 0.\n"
            "--refine N: refine each level's mesh N times; the rows are level L + N's.\n"
-           "--continue-from DIR: start each transient case from the last checkpoint of its\n"
-           "finished run in DIR/<case>_level<L>, to --continue-for seconds past that run's end.\n"
+           "--continue-from DIR: start each transient case from the end of its finished run in\n"
+           "DIR/<case>_level<L> and run it --continue-for seconds [s] further.\n"
            "options and their defaults:\n";
     for (const auto &[key, value] : opt)
       out << "  " << std::left << std::setw(18) << key << value << "\n";
@@ -149,6 +150,11 @@ main(int argc, char **argv)
       continue_for = std::stod(opt["--continue-for"]);
       if (!opt["--continue-from"].empty() && !(continue_for > 0.))
         throw std::out_of_range("--continue-from needs a positive --continue-for [s]");
+      if (opt["--continue-from"].empty() && continue_for != 0.)
+        throw std::out_of_range("--continue-for is for a run continued with --continue-from");
+      if (!opt["--continue-from"].empty() &&
+          fs::weakly_canonical(opt["--continue-from"]) == fs::weakly_canonical(opt["--work-dir"]))
+        throw std::out_of_range("--continue-from must not be the --work-dir, whose runs start over");
     }
   catch (const std::exception &e)
     {
@@ -223,43 +229,56 @@ main(int argc, char **argv)
           double       source_wall   = 0.; // s
           if (transient && !opt["--continue-from"].empty())
             {
-              // The finished run's end: its table's last row.
+              // The finished run's end, its table's last row, must be its last checkpoint: a
+              // run that failed, or whose steps are not a multiple of Output/Checkpoint
+              // interval, has none at its end.
               const fs::path source = fs::path(opt["--continue-from"]) / (name + "_level" + level_s);
-              std::ifstream  table(source / "statistics.txt");
-              std::string    line, last;
-              std::getline(table, line); // the header
-              while (std::getline(table, line))
-                if (!line.empty())
-                  {
-                    last = line;
-                    // A continued run's result costs the source run too: its Newton
-                    // iterations (2nd column) and wall time (the last) count.
-                    std::istringstream cols(line);
-                    std::string        time_s, newton_s;
-                    cols >> time_s >> newton_s;
-                    source_newton += std::stoul(newton_s);
-                    source_wall += std::stod(line.substr(line.find_last_of(' ') + 1));
-                  }
-              double t_source = NAN;
+              double t_source = NAN, t_checkpoint = NAN;
               try
                 {
-                  t_source = std::stod(last);
+                  std::ifstream table(source / "statistics.txt");
+                  std::string   line;
+                  std::getline(table, line); // the header
+                  while (std::getline(table, line))
+                    if (!line.empty())
+                      {
+                        // A continued run's result costs the source run too: its Newton
+                        // iterations (2nd column) and wall time (the last) count.
+                        std::istringstream cols(line);
+                        std::string        time_s, newton_s;
+                        cols >> time_s >> newton_s;
+                        t_source = std::stod(time_s);
+                        source_newton += std::stoul(newton_s);
+                        source_wall += std::stod(line.substr(line.find_last_of(' ') + 1));
+                      }
+                  if (!std::isfinite(t_source))
+                    throw std::runtime_error("no table rows in statistics.txt");
+                  t_checkpoint = aortic::checkpoint_time((source / "checkpoint.bin").string());
                 }
-              catch (const std::exception &)
-                {
-                }
-              if (!std::isfinite(t_source) || !fs::exists(source / "checkpoint.bin"))
+              catch (const std::exception &e)
                 {
                   std::cerr << "Error: --continue-from: " << source.string()
-                            << " holds no finished run (statistics.txt and checkpoint.bin)"
+                            << " holds no finished run (statistics.txt and checkpoint.bin): "
+                            << e.what() << std::endl;
+                  return 1;
+                }
+              if (!(std::abs(t_checkpoint - t_source) <= 1e-9 * std::max(1., t_source)))
+                {
+                  std::cerr << "Error: --continue-from: the run in " << source.string()
+                            << " ended at t = " << t_source << " s, its last checkpoint is of t = "
+                            << t_checkpoint
+                            << " s (it failed, or its steps are not a multiple of Output/"
+                               "Checkpoint interval)"
                             << std::endl;
                   return 1;
                 }
               std::ostringstream end;
               end << std::setprecision(12) << t_source + continue_for;
+              std::ostringstream said;
+              said << ", from the end of " << source.string() << " at t = " << t_source << " s";
+              from = said.str();
               o.push_back("Time/Initial state=" + (source / "checkpoint.bin").string());
               o.push_back("Time/End time=" + end.str());
-              from = ", from the last checkpoint of " + source.string();
             }
           o.insert(o.end(), overrides.begin(), overrides.end());
           std::cout << "== " << name << " on level " << level << (transient ? " (transient)" : "")

@@ -230,6 +230,9 @@ namespace aortic
       in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
     }
 
+    // What a checkpoint file begins with; a new layout gets a new number.
+    const std::string checkpoint_magic = "aortic_solver checkpoint 2";
+
     // A parameter fingerprint (restart_fingerprint) as entry -> value, e.g.
     // "Time/Time step" -> "0.001".
     std::map<std::string, std::string>
@@ -1672,7 +1675,7 @@ namespace aortic
     // Jacobian is rebuilt, as it is after a restart, so that a restarted run takes exactly
     // the steps the uninterrupted one takes.
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
-    const std::string magic = "aortic_solver checkpoint 2";
+    const std::string &magic = checkpoint_magic;
     auto write_checkpoint = [&](const std::uint64_t step) {
       const fs::path tmp = checkpoint_path.string() + ".tmp";
       {
@@ -1790,7 +1793,10 @@ namespace aortic
           get_vector(in, solution);
           get_vector(in, old_solution);
           cell_states.load(in);
-          largest_step_residual = source_largest;
+          // The residual's scale is that of the step (its rows carry 1/dt): with another
+          // step, its largest value is found again, as from t = 0.
+          largest_step_residual =
+            std::abs(source_dt - prm.time.time_step) <= 1e-12 * source_dt ? source_largest : 0.;
         }
       else
         {
@@ -1799,7 +1805,8 @@ namespace aortic
                                      "its own mesh, and this one has " + mesh_entry + " = " +
                                      std::to_string(source_refinements));
           // The source's mesh and DoFs, rebuilt from the same file; each of its cells is the
-          // parent of cells of this mesh, so interpolation represents the same functions.
+          // parent of cells of this mesh, so interpolation represents the same functions,
+          // exactly but next to curved boundaries (there the children follow the manifold).
           parameters::All source_prm = prm;
           source_prm.mesh.global_refinements = source_refinements;
           FSIProblem<dim> source(source_prm);
@@ -1828,6 +1835,13 @@ namespace aortic
         try
           {
             first_step = read_checkpoint() + 1;
+            if (n_steps + 1 < first_step)
+              {
+                std::ostringstream msg;
+                msg << "lies before the time of the checkpoint to continue, "
+                    << std::setprecision(10) << (first_step - 1) * dt << " s";
+                throw ParameterError("Time/End time", msg.str());
+              }
             table.close();
             table.open(table_path.string() + ".tmp", std::ios::trunc);
             table << header.str() << table_rows;
@@ -1835,6 +1849,10 @@ namespace aortic
             std::cout << "Restart: continuing from " << checkpoint_path.string() << " after step "
                       << first_step - 1 << " (t = " << (first_step - 1) * dt << " s)"
                       << std::endl;
+          }
+        catch (const ParameterError &)
+          {
+            throw;
           }
         catch (const std::exception &e)
           {
@@ -1865,10 +1883,14 @@ namespace aortic
                 << " s, is not a whole number of steps of " << dt << " s";
             throw ParameterError("Time/Time step", msg.str());
           }
-        if (prm.time.end_time < t_start - 0.5 * dt)
-          throw ParameterError("Time/End time", "lies before the initial state's time, " +
-                                                  std::to_string(t_start) + " s");
         first_step = static_cast<unsigned int>(std::llround(steps)) + 1;
+        if (n_steps + 1 < first_step)
+          {
+            std::ostringstream msg;
+            msg << "lies before the initial state's time, " << std::setprecision(10) << t_start
+                << " s";
+            throw ParameterError("Time/End time", msg.str());
+          }
         for (unsigned int k = 0; k < written.size(); ++k)
           written[k] = prm.output.output_times[k] <= t_start + 0.5 * dt + 1e-12;
         // The first row is the state the run starts from; its forces' time derivative is
@@ -1963,6 +1985,22 @@ namespace aortic
           write_checkpoint(step);
       }
     finish_table();
+  }
+
+  double
+  checkpoint_time(const std::string &file)
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      throw std::runtime_error("cannot read " + file);
+    if (get_string(in) != checkpoint_magic)
+      throw std::runtime_error(file + " is not a checkpoint of this version of the solver");
+    const auto    entries = fingerprint_entries(get_string(in));
+    std::uint64_t step    = 0;
+    in.read(reinterpret_cast<char *>(&step), sizeof step);
+    if (!in || entries.count("Time/Time step") == 0)
+      throw std::runtime_error(file + " is truncated");
+    return static_cast<double>(step) * std::stod(entries.at("Time/Time step"));
   }
 
   template class FSIProblem<2>;

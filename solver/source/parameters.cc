@@ -527,7 +527,8 @@ namespace aortic
                         "Empty: the run starts at rest at t = 0. Otherwise the checkpoint.bin of "
                         "another run of the same case to start from, at the time it was written "
                         "[path]: a run on a mesh with more Global refinements starts from that "
-                        "state interpolated (exactly: the spaces are nested), one with another "
+                        "state interpolated (exactly but next to curved boundaries: the spaces are "
+                        "nested), one with another "
                         "Time step goes on with its own. Every other entry but End time, Output, "
                         "Newton and Linear solver must be the same; with failure zones, the "
                         "mesh too. The first table row is the state it starts from.");
@@ -880,13 +881,18 @@ namespace aortic
           {
             const std::string entry = Utilities::trim(l.substr(4, l.find('=') - 4));
             const std::string top   = path.empty() ? "" : path.front();
+            const std::string value = Utilities::trim(l.substr(l.find('=') + 1));
             if (top == "Output" || top == "Newton" || top == "Linear solver" ||
                 (path.size() == 1 && top == "Time" && entry == "End time"))
+              continue;
+            // A run from rest has the fingerprint it had before this entry existed, so that
+            // its older checkpoints can still be continued.
+            if (path.size() == 1 && top == "Time" && entry == "Initial state" && value.empty())
               continue;
             std::string where;
             for (const auto &p : path)
               where += p + "/";
-            out += where + entry + " = " + Utilities::trim(l.substr(l.find('=') + 1)) + "\n";
+            out += where + entry + " = " + value + "\n";
           }
       }
     return out;

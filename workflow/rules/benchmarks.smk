@@ -39,7 +39,7 @@ rule benchmark_run:
     # checkpoint of its transient case, if the program, case and mesh are the same.
     shell:
         "resume=$(bash {input.resume_flag} {params.work_dir}/{wildcards.case}_level{wildcards.level}"
-        " --resume {input.exe} {input.case} {input.mesh}) &&"
+        " --resume {input.exe} {input.case} {input.mesh} 2>> {log}) &&"
         " {input.exe} --cases {wildcards.case} --levels {wildcards.level}"
         " --transient-level {wildcards.level} --mesh-dir results/benchmarks/meshes"
         " --work-dir {params.work_dir} --case-dir {params.case_dir} --reference {params.reference}"
@@ -72,11 +72,12 @@ rule benchmark_continued:
         case_dir=SOLVER_CASES,
         source_dir="results/benchmarks/runs/{case}_level{source}",
         work_dir="results/benchmarks/runs/{case}_level{level}_from{source}",
-        refine=lambda wildcards: int(wildcards.level) - int(wildcards.source),
-        seconds=lambda wildcards: config["benchmarks"]["continued"][wildcards.case],
+        refine=lambda wildcards: continued_run(wildcards)[0],
+        seconds=lambda wildcards: continued_run(wildcards)[1],
     shell:
         "resume=$(bash {input.resume_flag} {params.work_dir}/{wildcards.case}_level{wildcards.level}"
-        " --resume {input.exe} {input.case} {input.mesh} {input.source}) &&"
+        " --resume --also 'continue for {params.seconds} s'"
+        " {input.exe} {input.case} {input.mesh} {input.source} 2>> {log}) &&"
         " {input.exe} --cases {wildcards.case} --transient-level {wildcards.source}"
         " --refine {params.refine} --continue-from {params.source_dir}"
         " --continue-for {params.seconds} --mesh-dir results/benchmarks/meshes"

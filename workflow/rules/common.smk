@@ -237,6 +237,19 @@ def benchmark_runs():
     return files
 
 
+def continued_run(wildcards):
+    """benchmark_continued's refinements of its source's mesh and its simulated time [s],
+    for a case in benchmarks.continued, one or more levels finer than its source."""
+    target = f"results/benchmarks/runs/{wildcards.case}_level{wildcards.level}_from{wildcards.source}.csv"
+    continued = config.get("benchmarks", {}).get("continued", {})
+    if wildcards.case not in continued:
+        raise ValueError(f"{target}: {wildcards.case} is not in benchmarks.continued")
+    refine = int(wildcards.level) - int(wildcards.source)
+    if refine < 1:
+        raise ValueError(f"{target}: its level must be finer than the one it continues")
+    return refine, continued[wildcards.case]
+
+
 def benchmark_outputs():
     if "benchmarks" not in config:
         return []

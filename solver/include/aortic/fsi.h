@@ -269,4 +269,9 @@ namespace aortic
     // Body force expressions f_f, f_s [m/s^2]: [fluid, solid][at time, at time_old].
     std::unique_ptr<dealii::Function<dim>> body_force[2][2];
   };
+
+  /** The time [s] a checkpoint.bin was written at: its step times its run's Time/Time step.
+   * Throws std::runtime_error for a file that is not a checkpoint of this solver. */
+  double
+  checkpoint_time(const std::string &file);
 } // namespace aortic
