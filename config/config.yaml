@@ -38,7 +38,7 @@ benchmarks:
   # 6-27 %); about 1.6 h (FSI2) and 1.85 h (FSI3) on 2 cores.
   transient_levels: {FSI2: 1, FSI3: 1}
   # FSI3's drag amplitude needs level 2: this carries the end of its level-1 run to level 1
-  # refined once and runs 1.2 s [s] more (a bit over six periods of the bar) there, instead of
-  # 10 s from rest; about 50 min on 2 cores.
+  # refined once and runs 1.2 s more there (6.6 periods of the bar; the summaries use the
+  # last third, two of them), instead of 10 s from rest: 1.56 h measured, partly on one thread.
   continued: {FSI3: 1.2}
   manufactured_solutions: true

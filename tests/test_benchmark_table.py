@@ -1,7 +1,7 @@
 """The benchmark table's verdicts (workflow/scripts/benchmark_table.py): each row against its
 target and the Turek & Hron (2006) value, and FSI2/FSI3 rows against the refined Featflow
 values as well. The rows are those a run writes; their values are measured ones (FSI3 on
-level 1), so the verdicts are the ones a user reads."""
+levels 1 and 2), so the verdicts are the ones a user reads."""
 
 from __future__ import annotations
 
@@ -46,6 +46,15 @@ def fsi3_rows(turek_hron_reference):
     measured = {"lift": (2.038, 149.41, 5.462), "uy_A": (1.457, 34.01, 5.462),
                 "drag": (458.54, 25.98, 10.919)}
     return [row("FSI3", f"{q}_{kind}", v[i], ref[q][i])
+            for q, v in measured.items() for i, kind in enumerate(("mean", "amplitude",
+                                                                   "frequency"))]
+
+
+def fsi3_level2_rows(turek_hron_reference):
+    """FSI3 on level 2 (continued from level 1's end) as measured, against the 2006 values."""
+    ref = turek_hron_reference["reference"]["FSI3"]
+    measured = {"drag": (459.998, 27.285, 11.002), "ux_A": (-2.846, 2.683, 10.937)}
+    return [row("FSI3", f"{q}_{kind}", v[i], ref[q][i], level=2)
             for q, v in measured.items() for i, kind in enumerate(("mean", "amplitude",
                                                                    "frequency"))]
 
@@ -95,3 +104,15 @@ def test_steady_and_failed_rows(table, targets, refined, turek_hron_reference):
     assert table.printed_columns(lift, [lift], targets, refined) == ["", "", ""]
     failed = ["FSI2", "1", "70624", "0.002", "12.5", "0", "failed", "nan", "nan", "nan"]
     assert table.printed_columns(failed, [failed], targets, refined) == ["run failed", "", ""]
+
+
+def test_level_2_meets_the_refined_values_where_2006_is_missed(table, targets, refined,
+                                                                turek_hron_reference):
+    """FSI3 on level 2: the drag amplitude and ux_A converge to the refined values, which
+    are 18 % and 5-7 % from the 2006 ones, so the verdicts part."""
+    rows = fsi3_level2_rows(turek_hron_reference)
+    cols = by_quantity(rows, table, targets, refined)
+    assert cols["drag_amplitude"] == ["NOT met (5 %)", "27.74", "-1.64 % met (5 %)"]
+    assert cols["ux_A_mean"] == ["NOT met (5 %)", "-2.88", "+1.18 % met (5 %)"]
+    assert cols["ux_A_amplitude"] == ["NOT met (5 %)", "2.72", "-1.36 % met (5 %)"]
+    assert cols["drag_mean"] == ["met (5 %)", "460.5", "-0.11 % met (5 %)"]
