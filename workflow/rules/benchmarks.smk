@@ -70,7 +70,8 @@ rule benchmark_continued:
     params:
         reference=lambda wildcards: config["benchmarks"]["reference"],
         case_dir=SOLVER_CASES,
-        source_dir="results/benchmarks/runs/{case}_level{source}",
+        # the source run's work folder: its CSV's name without the suffix
+        source_dir=lambda wildcards, input: input.source.removesuffix(".csv"),
         work_dir="results/benchmarks/runs/{case}_level{level}_from{source}",
         refine=lambda wildcards: continued_run(wildcards)[0],
         seconds=lambda wildcards: continued_run(wildcards)[1],
