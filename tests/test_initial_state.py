@@ -159,3 +159,27 @@ def test_a_finer_mesh_starts_from_the_coarse_state_interpolated(tmp_path):
     # the step after it is a real step of the finer problem, whose bar moves on
     assert f[1, header.index("newton_iterations[1]")] > 0
     assert np.isfinite(f).all()
+
+
+def test_a_run_started_from_a_checkpoint_restarts_from_its_own(spin_up):
+    """A run that started at 5 ms with another time step writes checkpoints counted in its
+    own steps: interrupted after 8.5 ms (its checkpoint of step 16, at 8 ms) and restarted,
+    it continues as the run through to 12 ms does. (One folder for all runs: a checkpoint
+    records its mesh file's path.)"""
+    base, start = spin_up
+    settings = ("Time/Time step=5e-4", "Output/Checkpoint interval=4")
+    whole = _from(spin_up, *settings)
+    assert whole.returncode == 0, whole.stderr
+    header, expected = _table(base / "case")
+    first = _from(spin_up, *settings, end_time=0.0085)
+    assert first.returncode == 0, first.stderr
+    args = ["--restart", "--set", f"Time/Initial state={start}"]
+    for setting in settings:
+        args += ["--set", setting]
+    again = run_channel(base / "case", solver_args=tuple(args), **CASE)
+    assert again.returncode == 0, again.stderr
+    assert "after step 16 (t = 0.008 s)" in again.stdout, again.stdout
+    _, got = _table(base / "case")
+    wall = header.index("wall_time[s]")
+    assert len(got) == len(expected) == 15
+    assert [r[:wall] for r in got] == [r[:wall] for r in expected]
