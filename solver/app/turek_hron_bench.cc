@@ -76,6 +76,43 @@ namespace
         out.push_back(item);
     return out;
   }
+
+  // A solver's per-step table (statistics.txt) by column, named as in its header.
+  std::map<std::string, std::vector<double>>
+  read_table(const fs::path &file)
+  {
+    std::ifstream table(file);
+    if (!table)
+      throw std::runtime_error("cannot read " + file.string());
+    std::string header;
+    std::getline(table, header);
+    const auto columns = split(header, ' ');
+    std::map<std::string, std::vector<double>> data;
+    std::string line;
+    while (std::getline(table, line))
+      {
+        // Token by token with std::stod: the table writes "nan" (min det F of the fluid in
+        // the CSM cases, which have no fluid), which operator>> does not read; it would fail
+        // the stream and zero every later column.
+        std::istringstream in(line);
+        std::string        token;
+        for (const auto &c : columns)
+          {
+            in >> token;
+            data[c].push_back(std::stod(token));
+          }
+      }
+    return data;
+  }
+
+  double
+  sum(const std::vector<double> &v)
+  {
+    double total = 0.;
+    for (const double x : v)
+      total += x;
+    return total;
+  }
 } // namespace
 
 int
@@ -236,23 +273,13 @@ main(int argc, char **argv)
               double t_source = NAN, t_checkpoint = NAN;
               try
                 {
-                  std::ifstream table(source / "statistics.txt");
-                  std::string   line;
-                  std::getline(table, line); // the header
-                  while (std::getline(table, line))
-                    if (!line.empty())
-                      {
-                        // A continued run's result costs the source run too: its Newton
-                        // iterations (2nd column) and wall time (the last) count.
-                        std::istringstream cols(line);
-                        std::string        time_s, newton_s;
-                        cols >> time_s >> newton_s;
-                        t_source = std::stod(time_s);
-                        source_newton += std::stoul(newton_s);
-                        source_wall += std::stod(line.substr(line.find_last_of(' ') + 1));
-                      }
-                  if (!std::isfinite(t_source))
+                  auto data = read_table(source / "statistics.txt");
+                  if (data["time[s]"].empty())
                     throw std::runtime_error("no table rows in statistics.txt");
+                  t_source = data["time[s]"].back();
+                  // A continued run's result costs the source run too.
+                  source_newton = static_cast<unsigned int>(sum(data["newton_iterations[1]"]));
+                  source_wall   = sum(data["wall_time[s]"]);
                   t_checkpoint = aortic::checkpoint_time((source / "checkpoint.bin").string());
                 }
               catch (const std::exception &e)
@@ -325,35 +352,13 @@ main(int argc, char **argv)
                 {
                   problem.run();
                   // Read the per-step table back: time, Newton iterations and functionals.
-                  std::ifstream table(fs::path(out) / "statistics.txt");
-                  std::string   header;
-                  std::getline(table, header);
-                  const auto columns = split(header, ' ');
-                  std::map<std::string, std::vector<double>> data;
-                  std::string line;
-                  while (std::getline(table, line))
-                    {
-                      // Token by token with std::stod: the table writes "nan" (min det F of
-                      // the fluid in the CSM cases, which have no fluid), which operator>>
-                      // does not read; it would fail the stream and zero every later column.
-                      std::istringstream in(line);
-                      std::string        token;
-                      for (const auto &c : columns)
-                        {
-                          in >> token;
-                          data[c].push_back(std::stod(token));
-                        }
-                    }
-                  unsigned int newton = 0;
-                  for (const double n : data["newton_iterations[1]"])
-                    newton += static_cast<unsigned int>(n);
+                  auto data = read_table(fs::path(out) / "statistics.txt");
+                  const unsigned int newton =
+                    static_cast<unsigned int>(sum(data["newton_iterations[1]"])) + source_newton;
                   // The run's cost: its steps' wall times, those before a resume included
                   // (setup and output add seconds to runs of many minutes), and for a continued run
                   // those of the run it continues.
-                  double wall = source_wall;
-                  for (const double w : data["wall_time[s]"])
-                    wall += w;
-                  newton += source_newton;
+                  const double wall = sum(data["wall_time[s]"]) + source_wall;
                   const std::map<std::string, std::pair<std::string, double>> series = {
                     {"ux_A", {"probe0_ux[m]", 1e3}},
                     {"uy_A", {"probe0_uy[m]", 1e3}},

@@ -233,6 +233,40 @@ namespace aortic
     // What a checkpoint file begins with; a new layout gets a new number.
     const std::string checkpoint_magic = "aortic_solver checkpoint 2";
 
+    // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
+    // the parameters it was written with (restart_fingerprint), the step it was written
+    // after, the largest step residual so far and the last step's size [s].
+    struct CheckpointHeader
+    {
+      std::string   fingerprint;
+      std::uint64_t step                  = 0;
+      double        largest_step_residual = 0.;
+      double        last_step_size        = 0.;
+    };
+    void
+    put_checkpoint_header(std::ostream &out, const CheckpointHeader &h)
+    {
+      put_string(out, checkpoint_magic);
+      put_string(out, h.fingerprint);
+      out.write(reinterpret_cast<const char *>(&h.step), sizeof h.step);
+      out.write(reinterpret_cast<const char *>(&h.largest_step_residual), sizeof(double));
+      out.write(reinterpret_cast<const char *>(&h.last_step_size), sizeof(double));
+    }
+    CheckpointHeader
+    get_checkpoint_header(std::istream &in)
+    {
+      if (get_string(in) != checkpoint_magic)
+        throw std::runtime_error("not a checkpoint of this version of the solver");
+      CheckpointHeader h;
+      h.fingerprint = get_string(in);
+      in.read(reinterpret_cast<char *>(&h.step), sizeof h.step);
+      in.read(reinterpret_cast<char *>(&h.largest_step_residual), sizeof(double));
+      in.read(reinterpret_cast<char *>(&h.last_step_size), sizeof(double));
+      if (!in)
+        throw std::runtime_error("the checkpoint is truncated");
+      return h;
+    }
+
     // A parameter fingerprint (restart_fingerprint) as entry -> value, e.g.
     // "Time/Time step" -> "0.001".
     std::map<std::string, std::string>
@@ -1675,16 +1709,12 @@ namespace aortic
     // Jacobian is rebuilt, as it is after a restart, so that a restarted run takes exactly
     // the steps the uninterrupted one takes.
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
-    const std::string &magic = checkpoint_magic;
     auto write_checkpoint = [&](const std::uint64_t step) {
       const fs::path tmp = checkpoint_path.string() + ".tmp";
       {
         std::ofstream out(tmp, std::ios::binary);
-        put_string(out, magic);
-        put_string(out, parameter_fingerprint);
-        out.write(reinterpret_cast<const char *>(&step), sizeof step);
-        out.write(reinterpret_cast<const char *>(&largest_step_residual), sizeof(double));
-        out.write(reinterpret_cast<const char *>(&last_step_size), sizeof(double));
+        put_checkpoint_header(out, {parameter_fingerprint, step, largest_step_residual,
+                                    last_step_size});
         put_vector(out, solution);
         put_vector(out, old_solution);
         cell_states.save(out);
@@ -1708,10 +1738,9 @@ namespace aortic
     };
     // The step the checkpoint was written after, or 0 when there is none to continue from.
     auto read_checkpoint = [&]() -> unsigned int {
-      std::ifstream in(checkpoint_path, std::ios::binary);
-      if (get_string(in) != magic)
-        throw std::runtime_error("not a checkpoint of this version of the solver");
-      const std::string fingerprint = get_string(in);
+      std::ifstream          in(checkpoint_path, std::ios::binary);
+      const CheckpointHeader header      = get_checkpoint_header(in);
+      const std::string     &fingerprint = header.fingerprint;
       if (fingerprint != parameter_fingerprint)
         {
           // Name the first entry that differs, so the user sees why.
@@ -1723,10 +1752,9 @@ namespace aortic
                                    Utilities::trim(la) + "', now: '" + Utilities::trim(lb) +
                                    "')");
         }
-      std::uint64_t step = 0;
-      in.read(reinterpret_cast<char *>(&step), sizeof step);
-      in.read(reinterpret_cast<char *>(&largest_step_residual), sizeof(double));
-      in.read(reinterpret_cast<char *>(&last_step_size), sizeof(double));
+      const std::uint64_t step = header.step;
+      largest_step_residual    = header.largest_step_residual;
+      last_step_size           = header.last_step_size;
       converted_since_step = false; // as at the end of every step (the t = 0 conversion is past)
       get_vector(in, solution);
       get_vector(in, old_solution);
@@ -1754,10 +1782,9 @@ namespace aortic
     // Time/Initial state: another run's checkpoint, on this mesh or a coarser one of the same
     // mesh file, with this time step or another. Returns the time it was written at [s].
     auto read_initial_state = [&](const std::string &file) -> double {
-      std::ifstream in(file, std::ios::binary);
-      if (get_string(in) != magic)
-        throw std::runtime_error("not a checkpoint of this version of the solver");
-      auto              theirs = fingerprint_entries(get_string(in));
+      std::ifstream          in(file, std::ios::binary);
+      const CheckpointHeader header = get_checkpoint_header(in);
+      auto              theirs = fingerprint_entries(header.fingerprint);
       auto              ours   = fingerprint_entries(parameter_fingerprint);
       const std::string step_entry = "Time/Time step", mesh_entry = "Mesh/Global refinements";
       if (theirs.count(step_entry) == 0 || theirs.count(mesh_entry) == 0)
@@ -1783,11 +1810,7 @@ namespace aortic
         throw std::runtime_error("it is on a finer mesh (" + mesh_entry + " = " +
                                  std::to_string(source_refinements) + ")");
 
-      std::uint64_t step           = 0;
-      double        source_largest = 0.;
-      in.read(reinterpret_cast<char *>(&step), sizeof step);
-      in.read(reinterpret_cast<char *>(&source_largest), sizeof(double));
-      in.read(reinterpret_cast<char *>(&last_step_size), sizeof(double));
+      last_step_size = header.last_step_size;
       if (source_refinements == prm.mesh.global_refinements)
         {
           get_vector(in, solution);
@@ -1796,7 +1819,9 @@ namespace aortic
           // The residual's scale is that of the step (its rows carry 1/dt): with another
           // step, its largest value is found again, as from t = 0.
           largest_step_residual =
-            std::abs(source_dt - prm.time.time_step) <= 1e-12 * source_dt ? source_largest : 0.;
+            std::abs(source_dt - prm.time.time_step) <= 1e-12 * source_dt ?
+              header.largest_step_residual :
+              0.;
         }
       else
         {
@@ -1826,7 +1851,7 @@ namespace aortic
       converted_since_step = false;
       if (!in)
         throw std::runtime_error("the checkpoint is truncated");
-      return static_cast<double>(step) * source_dt;
+      return static_cast<double>(header.step) * source_dt;
     };
 
     unsigned int first_step = 1;
@@ -1993,14 +2018,11 @@ namespace aortic
     std::ifstream in(file, std::ios::binary);
     if (!in)
       throw std::runtime_error("cannot read " + file);
-    if (get_string(in) != checkpoint_magic)
-      throw std::runtime_error(file + " is not a checkpoint of this version of the solver");
-    const auto    entries = fingerprint_entries(get_string(in));
-    std::uint64_t step    = 0;
-    in.read(reinterpret_cast<char *>(&step), sizeof step);
-    if (!in || entries.count("Time/Time step") == 0)
-      throw std::runtime_error(file + " is truncated");
-    return static_cast<double>(step) * std::stod(entries.at("Time/Time step"));
+    const CheckpointHeader header  = get_checkpoint_header(in);
+    const auto             entries = fingerprint_entries(header.fingerprint);
+    if (entries.count("Time/Time step") == 0)
+      throw std::runtime_error(file + " does not say its Time/Time step");
+    return static_cast<double>(header.step) * std::stod(entries.at("Time/Time step"));
   }
 
   template class FSIProblem<2>;
