@@ -37,10 +37,16 @@ rule paper:
 
 rule benchmarks:
     """The solver's verification benchmarks (config/config.yaml's benchmarks): the
-    Turek-Hron table, the manufactured-solution convergence, the work-precision figure.
+    Turek-Hron table, the manufactured-solution convergence, the work-precision figure;
+    then the verdict, which fails (exit 4) naming every row that misses its target. It
+    has no output file, so it runs, and judges, every time it is asked for.
     """
     input:
         benchmark_outputs(),
+    params:
+        table="results/benchmarks/turek_hron.csv",
+    shell:
+        "python workflow/scripts/benchmark_table.py check {params.table}"
 
 
 rule sweep:

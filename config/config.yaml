@@ -27,9 +27,9 @@ sweeps:
 
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
 # Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one
-# coarse level, against the published values; the manufactured-solution convergence tables.
+# coarse level, against the published values (solver/cases/turek_hron/: turek_hron_2006.json,
+# featflow_level4.json, targets.json); the manufactured-solution convergence tables.
 benchmarks:
-  reference: ../shared/reference/turek_hron_2006.json
   steady: [CSM1, CSM2, CFD1, CFD2, FSI1]
   levels: [0, 1, 2]
   transient: [CSM3, FSI2, FSI3]

@@ -1,4 +1,4 @@
-"""The layered channel of the paper's example (SPEC §4), all quadrilaterals.
+"""The layered channel of the paper's example (Schussnig et al. 2019), all quadrilaterals.
 
 From bottom to top (Y): lower wall, lumen, then the upper wall made of the flap (solid,
 next to the lumen), the rupturable layer and the outer wall. An optional entry tear is an

@@ -27,7 +27,7 @@ from .tags import BOUNDARIES, MATERIALS
 NAME = "turek-hron"
 DIM = 2
 
-# The benchmark's geometry, in m (shared/reference/turek_hron_2006.json).
+# The benchmark's geometry, in m (solver/cases/turek_hron/turek_hron_2006.json).
 LENGTH, HEIGHT = 2.5, 0.41
 CENTER, RADIUS = (0.2, 0.2), 0.05
 BAR_Y, BAR_X_END = (0.19, 0.21), 0.6

@@ -14,7 +14,8 @@ from meshing import load_params, write_mesh
 
 ROOT = Path(__file__).resolve().parents[1]
 BUILD_DIR = Path(os.environ.get("AORTIC_BUILD_DIR", ROOT / "build" / "solver"))
-SHARED = Path(os.environ.get("AORTIC_SHARED", ROOT.parent / "shared"))
+# The published benchmark values, kept in the repository with their citation.
+TUREK_HRON_CASES = ROOT / "solver" / "cases" / "turek_hron"
 
 # The meshes every mesh test looks at: each geometry with default parameters, and the
 # channel with an entry tear (the variant that adds the entry_tear material).
@@ -28,9 +29,7 @@ MESH_CASES = {
 
 @pytest.fixture(scope="session")
 def turek_hron_reference() -> dict:
-    path = SHARED / "reference" / "turek_hron_2006.json"
-    assert path.is_file(), f"benchmark reference data not found at {path} (set AORTIC_SHARED)"
-    return json.loads(path.read_text())
+    return json.loads((TUREK_HRON_CASES / "turek_hron_2006.json").read_text())
 
 
 @pytest.fixture(scope="session")

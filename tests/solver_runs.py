@@ -17,7 +17,7 @@ from meshing import load_params, write_mesh
 sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
 import solver_parameters  # noqa: E402  (the workflow's case -> parameter file translation)
 
-# The paper's inflow profile v1(Y) [m/s] (SPEC §4), as polynomial coefficients in Y [m].
+# The paper's inflow profile v1(Y) [m/s], as polynomial coefficients in Y [m].
 INFLOW = (-11072.66, 348.79, -0.95)
 LUMEN = (0.003, 0.0285)  # m
 RAMP = 0.01  # s, inflow ramped up smoothly from 0 over this time

@@ -1,72 +1,60 @@
-"""The benchmark table's verdicts (workflow/scripts/benchmark_table.py): each row against its
-target and the Turek & Hron (2006) value, and FSI2/FSI3 rows against the refined Featflow
-values as well. The rows are those a run writes; their values are measured ones (FSI3 on
-levels 1 and 2), so the verdicts are the ones a user reads."""
+"""The benchmark table judges, and fails: a transient Turek-Hron case run in full (CSM3 on
+level 0, 10 s of the bar swinging under gravity) against the published frequency, amplitude
+and mean of its tip's displacement; the same run with one target tightened below what it
+reaches, which the bench program and the workflow's verdict must both refuse, naming the row.
+(The verdict rule itself is tested in C++ on measured rows: solver/tests/benchmark_verdict.cc.)
+"""
 
 from __future__ import annotations
 
-import importlib.util
+import csv
 import json
+import shutil
+import subprocess
+import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import BUILD_DIR, ROOT, TUREK_HRON_CASES
 
-CASES = ROOT / "solver" / "cases" / "turek_hron"
+BENCH = BUILD_DIR / "aortic_turek_hron_bench"
+TABLE_SCRIPT = ROOT / "workflow" / "scripts" / "benchmark_table.py"
+# CSM3's targets (targets.json): 1 % on every frequency, mean and amplitude. Level 0 with
+# Crank-Nicolson is within 0.42 % of each (README), so 1 % leaves room for round-off and
+# BLAS differences but not for a damped scheme (the shifted one loses 1.3-1.5 % amplitude).
+CSM3_TARGET = 0.01
+
+
+def rows_of(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def bench(tmp, case_dir, *extra):
+    return subprocess.run(
+        [str(BENCH), "--cases", "CSM3", "--transient-level", "0", "--mesh-dir", str(tmp),
+         "--work-dir", str(tmp / "runs"), "--case-dir", str(case_dir),
+         "--set", "Output/Threads=2", *extra],
+        capture_output=True, text=True, cwd=tmp)
 
 
 @pytest.fixture(scope="module")
-def table():
-    spec = importlib.util.spec_from_file_location(
-        "benchmark_table", ROOT / "workflow" / "scripts" / "benchmark_table.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)  # without a snakemake object it defines, and runs nothing
-    return module
+def csm3(tmp_path_factory):
+    """CSM3 on level 0 for its full 10 s (2,000 steps, about a minute)."""
+    assert BENCH.is_file(), f"{BENCH} is missing: build the solver first (make setup)"
+    tmp = tmp_path_factory.mktemp("csm3")
+    subprocess.run([sys.executable, "-m", "meshing", "turek-hron", "--refinement", "0",
+                    "-o", str(tmp / "turek_hron_level0.msh")], check=True, capture_output=True,
+                   cwd=ROOT)
+    run = bench(tmp, TUREK_HRON_CASES, "--output", str(tmp / "csm3.csv"))
+    return tmp, run
 
 
-@pytest.fixture(scope="module")
-def targets():
-    return json.loads((CASES / "targets.json").read_text())
-
-
-@pytest.fixture(scope="module")
-def refined():
-    return json.loads((CASES / "featflow_level4.json").read_text())
-
-
-def row(case, quantity, value, reference, level=1):
-    rel = (value - reference) / abs(reference)
-    return [case, str(level), "70624", "0.001", "7224", "54000", quantity, str(value),
-            str(reference), str(rel)]
-
-
-def fsi3_rows(turek_hron_reference):
-    """FSI3 on level 1 as measured, against the 2006 values."""
-    ref = turek_hron_reference["reference"]["FSI3"]
-    measured = {"lift": (2.038, 149.41, 5.462), "uy_A": (1.457, 34.01, 5.462),
-                "drag": (458.54, 25.98, 10.919)}
-    return [row("FSI3", f"{q}_{kind}", v[i], ref[q][i])
-            for q, v in measured.items() for i, kind in enumerate(("mean", "amplitude",
-                                                                   "frequency"))]
-
-
-def fsi3_level2_rows(turek_hron_reference):
-    """FSI3 on level 2 (continued from level 1's end) as measured, against the 2006 values."""
-    ref = turek_hron_reference["reference"]["FSI3"]
-    measured = {"drag": (459.998, 27.285, 11.002), "ux_A": (-2.846, 2.683, 10.937)}
-    return [row("FSI3", f"{q}_{kind}", v[i], ref[q][i], level=2)
-            for q, v in measured.items() for i, kind in enumerate(("mean", "amplitude",
-                                                                   "frequency"))]
-
-
-def by_quantity(rows, table, targets, refined):
-    return {r[6]: table.printed_columns(r, rows, targets, refined) for r in rows}
-
-
-def test_the_refined_reference_is_self_consistent(refined, turek_hron_reference):
-    """Why the refined values are printed: the drag oscillates at twice the lift's
-    frequency (the bar's two strokes per period), which the refined values satisfy to their
-    digits and the 2006 ones do not (3.8 against 2 x 2.0 Hz, 10.9 against 2 x 5.3 Hz)."""
+def test_the_refined_reference_is_self_consistent(turek_hron_reference):
+    """Why FSI2 and FSI3 are judged against the refined values: the drag oscillates at twice
+    the lift's frequency (the bar's two strokes per period), which the refined values satisfy
+    to their digits and the 2006 ones do not (3.8 against 2 x 2.0 Hz, 10.9 against 2 x 5.3 Hz)."""
+    refined = json.loads((TUREK_HRON_CASES / "featflow_level4.json").read_text())
     for case in ("FSI2", "FSI3"):
         new, old = refined["reference"][case], turek_hron_reference["reference"][case]
         assert new["drag"][2] == pytest.approx(2 * new["lift"][2], rel=2e-3)
@@ -74,45 +62,51 @@ def test_the_refined_reference_is_self_consistent(refined, turek_hron_reference)
         assert abs(old["drag"][2] - 2 * old["lift"][2]) / old["drag"][2] > 0.02
 
 
-def test_a_frequency_is_judged_against_both_references(table, targets, refined,
-                                                       turek_hron_reference):
-    rows = fsi3_rows(turek_hron_reference)
-    cols = by_quantity(rows, table, targets, refined)
-    # 5.462 Hz: +3.1 % against the 2006 5.3 Hz, +0.04 % against the refined 5.46 Hz
-    assert cols["lift_frequency"] == ["NOT met (2 %)", "5.46", "+0.04 % met (2 %)"]
-    assert cols["uy_A_frequency"][0] == "NOT met (2 %)"
-    assert cols["drag_frequency"] == ["met (2 %)", "10.93", "-0.10 % met (2 %)"]
-    # the drag amplitude 25.98 N/m: +14.7 % of 22.66, -6.3 % of 27.74, missed against both
-    assert cols["drag_amplitude"] == ["NOT met (5 %)", "27.74", "-6.34 % NOT met (5 %)"]
+def test_csm3_swings_at_the_published_frequency_and_amplitude(csm3, turek_hron_reference):
+    tmp, run = csm3
+    assert run.returncode == 0, run.stdout + run.stderr
+    rows = {r["quantity"]: r for r in rows_of(tmp / "csm3.csv")}
+    reference = turek_hron_reference["reference"]["CSM3"]
+    for q in ("ux_A", "uy_A"):
+        for i, kind in enumerate(("mean", "amplitude", "frequency")):
+            row = rows[f"{q}_{kind}"]
+            # against the published value itself, not the CSV's copy of it
+            error = (float(row["value"]) - reference[q][i]) / abs(reference[q][i])
+            assert abs(error) <= CSM3_TARGET, (q, kind, error)
+            assert float(row["reference"]) == reference[q][i]
+            assert row["verdict"] == "met" and row["judged_against"] == "2006", row
+    # the tip swings at 1.0995 Hz with an amplitude of 65 mm: a wrong mass or stiffness
+    # term would move the frequency by far more than 1 %, damping would shrink the swing
+    assert float(rows["uy_A_frequency"]["value"]) == pytest.approx(1.0995, rel=CSM3_TARGET)
 
 
-def test_a_mean_near_zero_is_judged_against_its_amplitude(table, targets, refined,
-                                                          turek_hron_reference):
-    rows = fsi3_rows(turek_hron_reference)
-    cols = by_quantity(rows, table, targets, refined)
-    # lift mean 2.038 against 2.50 (refined) is -18 % of the mean but -0.3 % of the swing
-    assert cols["lift_mean"] == ["met (5 % of the amplitude)", "2.5",
-                                 "-0.30 % met (5 % of the amplitude)"]
-    # the drag's mean is far from zero: judged as itself
-    assert cols["drag_mean"][0] == "met (5 %)"
+def test_a_target_tightened_below_what_the_code_reaches_fails_naming_it(csm3, tmp_path):
+    """The same finished run (continued from its last checkpoint, no step taken) judged
+    against ux_A's amplitude target tightened to 0.01 %: the bench writes the whole table,
+    then exits with 4 naming the row; the workflow's verdict on that table does the same,
+    and passes on the untightened one."""
+    tmp, first = csm3
+    assert first.returncode == 0, first.stderr
+    cases = tmp_path / "cases"
+    shutil.copytree(TUREK_HRON_CASES, cases)
+    targets = json.loads((cases / "targets.json").read_text())
+    targets["relative_error"]["CSM3"]["ux_A_amplitude"] = 1e-4
+    (cases / "targets.json").write_text(json.dumps(targets))
+    run = bench(tmp, cases, "--resume", "--output", str(tmp_path / "tight.csv"))
+    assert run.returncode == 4, run.stdout + run.stderr
+    assert "1 benchmark target(s) NOT met" in run.stderr
+    assert "CSM3 level 0 ux_A_amplitude: NOT met (0.01 %)" in run.stderr
+    rows = {r["quantity"]: r for r in rows_of(tmp_path / "tight.csv")}
+    assert len(rows) == 6 and rows["ux_A_amplitude"]["verdict"] == "NOT met"
+    assert rows["uy_A_amplitude"]["verdict"] == "met"
+    # the same values as the full run: it was continued, not run again
+    full = {r["quantity"]: r for r in rows_of(tmp / "csm3.csv")}
+    assert rows["ux_A_amplitude"]["value"] == full["ux_A_amplitude"]["value"]
 
-
-def test_steady_and_failed_rows(table, targets, refined, turek_hron_reference):
-    cfd1 = row("CFD1", "drag", 14.30, turek_hron_reference["reference"]["CFD1"]["drag"], 0)
-    assert table.printed_columns(cfd1, [cfd1], targets, refined) == ["met (0.1 %)", "", ""]
-    lift = row("CFD1", "lift", 1.2, turek_hron_reference["reference"]["CFD1"]["lift"], 0)
-    assert table.printed_columns(lift, [lift], targets, refined) == ["", "", ""]
-    failed = ["FSI2", "1", "70624", "0.002", "12.5", "0", "failed", "nan", "nan", "nan"]
-    assert table.printed_columns(failed, [failed], targets, refined) == ["run failed", "", ""]
-
-
-def test_level_2_meets_the_refined_values_where_2006_is_missed(table, targets, refined,
-                                                                turek_hron_reference):
-    """FSI3 on level 2: the drag amplitude and ux_A converge to the refined values, which
-    are 18 % and 5-7 % from the 2006 ones, so the verdicts part."""
-    rows = fsi3_level2_rows(turek_hron_reference)
-    cols = by_quantity(rows, table, targets, refined)
-    assert cols["drag_amplitude"] == ["NOT met (5 %)", "27.74", "-1.64 % met (5 %)"]
-    assert cols["ux_A_mean"] == ["NOT met (5 %)", "-2.88", "+1.18 % met (5 %)"]
-    assert cols["ux_A_amplitude"] == ["NOT met (5 %)", "2.72", "-1.36 % met (5 %)"]
-    assert cols["drag_mean"] == ["met (5 %)", "460.5", "-0.11 % met (5 %)"]
+    check = subprocess.run([sys.executable, str(TABLE_SCRIPT), "check", str(tmp_path / "tight.csv")],
+                           capture_output=True, text=True, cwd=ROOT)
+    assert check.returncode == 4, check.stdout + check.stderr
+    assert "CSM3 level 0 ux_A_amplitude: NOT met" in check.stderr
+    good = subprocess.run([sys.executable, str(TABLE_SCRIPT), "check", str(tmp / "csm3.csv")],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert good.returncode == 0 and "every benchmark target met" in good.stdout, good.stderr

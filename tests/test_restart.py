@@ -1,4 +1,4 @@
-"""Checkpoint and restart (SPEC §7): a run restarted from a checkpoint continues exactly as
+"""Checkpoint and restart: a run restarted from a checkpoint continues exactly as
 if it had never been interrupted, and a checkpoint of other parameters is refused, naming
 the entry that differs (other Newton or linear-solver settings are allowed).
 

@@ -1,5 +1,5 @@
 # The paper's dissection case: Schussnig, Pacheco, Fries, "A concept for aortic dissection
-# with fluid-structure-crack interaction", PAMM 2019, doi 10.1002/pamm.201900100 (SPEC §4).
+# with fluid-structure-crack interaction", PAMM 2019, doi 10.1002/pamm.201900100.
 # Units: m.
 #
 # How the paper's inconsistent numbers are read (stated once, here and in the README):

@@ -1,4 +1,4 @@
-# The paper's dissection case with an entry tear through the flap (SPEC §4): as
+# The paper's dissection case with an entry tear through the flap: as
 # dissection.yaml (Schussnig, Pacheco, Fries, PAMM 2019, doi 10.1002/pamm.201900100),
 # except where the flap opens.
 # Units: m.

@@ -92,6 +92,11 @@ main(int argc, char **argv)
       std::cerr << "Error: " << e.what() << std::endl;
       return 1;
     }
+  catch (const aortic::MeshError &e)
+    {
+      std::cerr << "Error: mesh file: " << e.what() << std::endl;
+      return 1;
+    }
   catch (const aortic::NewtonFailure &e)
     {
       std::cerr << "Error: " << e.what() << std::endl;

@@ -3,7 +3,6 @@
 //
 //   aortic_turek_hron_bench --cases CSM1,CFD1,FSI1 --levels 0,1,2 --transient-level 0
 //       --mesh-dir build/benchmarks --work-dir build/benchmarks
-//       --reference ../shared/reference/turek_hron_2006.json
 //       --output results/benchmarks/turek_hron.csv [--case-dir solver/cases/turek_hron]
 //       [--set "Subsection/Entry=value" ...] [--resume]
 //       [--refine N] [--continue-from DIR --continue-for SECONDS]
@@ -21,10 +20,19 @@
 //   case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error
 // with displacements in mm and forces in N/m; periodic quantities (transient cases) give rows
 // <q>_mean, <q>_amplitude ((max-min)/2 over the last period of the slowest quantity) and
-// <q>_frequency [Hz] from the last third of the run (aortic/periodic.h). The printed table
-// says where each row stands against its target, from <case-dir>/targets.json, and for FSI2
-// and FSI3 also against the Featflow group's refined values, <case-dir>/featflow_level4.json
-// (which says why).
+// <q>_frequency [Hz] from the last third of the run (aortic/periodic.h). The reference values
+// are read from the case folder: <case-dir>/turek_hron_2006.json (the published ones) and, for
+// FSI2 and FSI3, <case-dir>/featflow_level4.json (the Featflow group's refined ones, which says
+// why). Each row is judged against its target, <case-dir>/targets.json, by the rule of
+// aortic/benchmark_verdict.h; the CSV goes on with the columns
+//   refined,rel_error_refined,target,judged_against,judged_error,judged_relative_to,verdict
+// (verdict: met, NOT met, failed, "below level N" where the case's targets hold from level N
+// on, or empty without a target), and the printed table says the same.
+//
+// Exit status: 0 when every row with a target meets it, 4 when one does not (or a run failed;
+// the whole table is written and printed first, and the rows are named), 1 for bad options or
+// unreadable reference files, before any case runs.
+#include <aortic/benchmark_verdict.h>
 #include <aortic/fsi.h>
 #include <aortic/periodic.h>
 
@@ -40,30 +48,14 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 namespace
 {
   namespace fs = std::filesystem;
 
-  struct Row
-  {
-    std::string  case_name;
-    unsigned int level;
-    unsigned int dofs;
-    double       dt, wall;
-    unsigned int newton;
-    std::string  quantity;
-    double       value, reference;
-    double       refined = NAN; // the refined value (featflow_level4.json); NaN: none
-  };
-
-  bool
-  ends_with(const std::string &s, const std::string &suffix)
-  {
-    return s.size() >= suffix.size() &&
-           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-  }
+  using aortic::benchmark::Row;
 
   std::vector<std::string>
   split(const std::string &s, const char sep)
@@ -125,7 +117,6 @@ main(int argc, char **argv)
                                             {"--mesh-dir", "build/benchmarks"},
                                             {"--work-dir", "build/benchmarks"},
                                             {"--case-dir", "solver/cases/turek_hron"},
-                                            {"--reference", "../shared/reference/turek_hron_2006.json"},
                                             {"--output", "results/benchmarks/turek_hron.csv"},
                                             {"--refine", "0"},
                                             {"--continue-from", ""},
@@ -200,44 +191,33 @@ main(int argc, char **argv)
       return 1;
     }
 
-  boost::property_tree::ptree ref;
-  try
-    {
-      boost::property_tree::read_json(opt["--reference"], ref);
-    }
-  catch (const std::exception &e)
-    {
-      std::cerr << "Error: cannot read the reference values: " << e.what() << std::endl;
-      return 1;
-    }
-
-  // The targets, read before any case runs so that a missing or broken file costs nothing.
-  boost::property_tree::ptree targets;
-  const std::string targets_file = (fs::path(opt["--case-dir"]) / "targets.json").string();
-  try
-    {
-      boost::property_tree::read_json(targets_file, targets);
-      targets.get<double>("small_mean_fraction");
-    }
-  catch (const std::exception &e)
-    {
-      std::cerr << "Error: cannot read the targets " << targets_file << ": " << e.what()
-                << std::endl;
-      return 1;
-    }
-  boost::property_tree::ptree refined;
-  const std::string refined_file = (fs::path(opt["--case-dir"]) / "featflow_level4.json").string();
-  try
-    {
-      boost::property_tree::read_json(refined_file, refined);
-      refined.get_child("reference");
-    }
-  catch (const std::exception &e)
-    {
-      std::cerr << "Error: cannot read the refined reference " << refined_file << ": "
-                << e.what() << std::endl;
-      return 1;
-    }
+  // The reference values and the targets, read before any case runs so that a missing or
+  // broken file costs nothing.
+  const fs::path case_dir = opt["--case-dir"];
+  boost::property_tree::ptree ref, refined;
+  std::unique_ptr<aortic::benchmark::Targets> targets;
+  for (const auto &[file, what] : std::vector<std::pair<std::string, std::string>>{
+         {"turek_hron_2006.json", "the published reference values"},
+         {"featflow_level4.json", "the refined reference values"},
+         {"targets.json", "the targets"}})
+    try
+      {
+        const std::string path = (case_dir / file).string();
+        if (file == "targets.json")
+          targets = std::make_unique<aortic::benchmark::Targets>(path);
+        else
+          {
+            auto &tree = file == "turek_hron_2006.json" ? ref : refined;
+            boost::property_tree::read_json(path, tree);
+            tree.get_child("reference");
+          }
+      }
+    catch (const std::exception &e)
+      {
+        std::cerr << "Error: --case-dir " << case_dir.string() << ": cannot read " << what
+                  << " (" << file << "): " << e.what() << std::endl;
+        return 1;
+      }
 
   std::vector<Row> rows;
   const std::vector<std::string> transient_cases = {"CFD3", "CSM3", "FSI2", "FSI3"};
@@ -418,88 +398,69 @@ main(int argc, char **argv)
         }
     }
 
-  // CSV, written atomically.
+  // Every row's verdict (aortic/benchmark_verdict.h), then the CSV, written atomically.
+  std::vector<aortic::benchmark::Verdict> verdicts;
+  for (const auto &row : rows)
+    verdicts.push_back(aortic::benchmark::judge(row, rows, *targets));
   if (const fs::path folder = fs::path(opt["--output"]).parent_path(); !folder.empty())
     fs::create_directories(folder);
   {
     std::ofstream csv(opt["--output"] + ".tmp");
-    csv << "case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error\n"
+    csv << "case,level,dofs,dt,wall_s,newton_steps,quantity,value,reference,rel_error,"
+           "refined,rel_error_refined,target,judged_against,judged_error,judged_relative_to,"
+           "verdict\n"
         << std::setprecision(10);
-    for (const auto &row : rows)
-      csv << row.case_name << "," << row.level << "," << row.dofs << "," << row.dt << ","
-          << row.wall << "," << row.newton << "," << row.quantity << "," << row.value << ","
-          << row.reference << "," << (row.value - row.reference) / std::abs(row.reference) << "\n";
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      {
+        const Row                       &row = rows[i];
+        const aortic::benchmark::Verdict &v   = verdicts[i];
+        csv << row.case_name << "," << row.level << "," << row.dofs << "," << row.dt << ","
+            << row.wall << "," << row.newton << "," << row.quantity << "," << row.value << ","
+            << row.reference << "," << (row.value - row.reference) / std::abs(row.reference)
+            << "," << row.refined << "," << (row.value - row.refined) / std::abs(row.refined)
+            << "," << v.target << "," << v.against << "," << v.error << ","
+            << (std::isnan(v.target) ? "" : v.of_amplitude ? "amplitude" : "reference") << ","
+            << v.state << "\n";
+      }
   }
   fs::rename(opt["--output"] + ".tmp", opt["--output"]);
 
-  // Printed table: where each row stands against its target (targets.json in the case
-  // folder, the one list the workflow's table reads too).
-  auto target = [&targets](const std::string &c, const std::string &q) -> double {
-    const auto of_case = targets.get_child_optional(
-      boost::property_tree::ptree::path_type("relative_error/" + c, '/'));
-    if (!of_case)
-      return -1;
-    for (const auto &[key, value] : *of_case)
-      if (key == q || (key.size() > 1 && key[0] == '*' && ends_with(q, key.substr(1))))
-        return value.get_value<double>();
-    return -1;
-  };
-  const double small_mean_fraction = targets.get<double>("small_mean_fraction");
+  // The printed table: each row's errors against both references and its verdict.
   std::cout << "\n" << std::left << std::setw(6) << "case" << std::setw(6) << "level" << std::right
             << std::setw(9) << "DoFs" << std::setw(9) << "wall[s]" << std::setw(8) << "Newton"
-            << "  " << std::left << std::setw(16) << "quantity" << std::right << std::setw(13)
-            << "value" << std::setw(11) << "reference" << std::setw(10) << "rel.err"
-            << "  target; refined value, rel.err, target\n";
-  // A periodic mean whose reference is below small_mean_fraction of the reference amplitude
-  // (lift and uy_A of FSI2 and FSI3) is judged against the amplitude (targets.json says why).
-  auto amplitude_row = [&rows](const Row &mean) -> const Row * {
-    const std::string suffix = "_mean";
-    const auto       &q      = mean.quantity;
-    if (q.size() <= suffix.size() || !ends_with(q, suffix))
-      return nullptr;
-    const std::string amplitude = q.substr(0, q.size() - suffix.size()) + "_amplitude";
-    for (const auto &r : rows)
-      if (r.case_name == mean.case_name && r.level == mean.level && r.quantity == amplitude)
-        return &r;
-    return nullptr;
-  };
-  // The relative error of a value against a reference, and whether it is relative to the
-  // amplitude's reference (a mean near zero).
-  auto judge = [small_mean_fraction](const double value, const double reference,
-                                     const double amplitude) -> std::pair<double, bool> {
-    const bool of_amplitude = std::abs(reference) < small_mean_fraction * std::abs(amplitude);
-    return {(value - reference) / std::abs(of_amplitude ? amplitude : reference), of_amplitude};
-  };
-  auto verdict = [](const double rel, const double t, const bool of_amplitude) {
-    std::ostringstream s;
-    s << (std::abs(rel) <= t ? "met" : "NOT met") << " (" << 100 * t
-      << (of_amplitude ? "% of the amplitude)" : "%)");
-    return s.str();
-  };
-  for (const auto &row : rows)
+            << "  " << std::left << std::setw(19) << "quantity" << std::right << std::setw(13)
+            << "value" << std::setw(11) << "2006" << std::setw(10) << "rel.err" << std::setw(11)
+            << "refined" << std::setw(10) << "rel.err"
+            << "  verdict (target, of what, against which)\n";
+  std::vector<std::string> missed;
+  for (std::size_t i = 0; i < rows.size(); ++i)
     {
-      const double t         = target(row.case_name, row.quantity);
-      const Row   *amplitude = amplitude_row(row);
-      const auto [rel, of_amplitude] =
-        judge(row.value, row.reference, amplitude ? amplitude->reference : NAN);
+      const Row &row = rows[i];
       std::cout << std::left << std::setw(6) << row.case_name << std::setw(6) << row.level
                 << std::right << std::setw(9) << row.dofs << std::setw(9) << std::fixed
                 << std::setprecision(2) << row.wall << std::setw(8) << row.newton << "  "
-                << std::left << std::setw(16) << row.quantity << std::right << std::setw(13)
+                << std::left << std::setw(19) << row.quantity << std::right << std::setw(13)
                 << std::setprecision(5) << row.value << std::setw(11) << row.reference
-                << std::setw(9) << std::setprecision(3) << 100 * rel << "%";
-      if (t > 0)
-        std::cout << "  " << verdict(rel, t, of_amplitude);
-      if (!std::isnan(row.refined))
-        {
-          const auto [r, a] = judge(row.value, row.refined, amplitude ? amplitude->refined : NAN);
-          std::cout << "; " << std::setprecision(5) << std::defaultfloat << row.refined << ", "
-                    << std::fixed << std::setprecision(3) << 100 * r << "%";
-          if (t > 0)
-            std::cout << ", " << verdict(r, t, a);
-        }
-      std::cout << std::defaultfloat << "\n";
+                << std::setw(9) << std::setprecision(3)
+                << 100 * (row.value - row.reference) / std::abs(row.reference) << "%";
+      if (std::isnan(row.refined))
+        std::cout << std::setw(21) << "";
+      else
+        std::cout << std::setw(11) << std::setprecision(5) << row.refined << std::setw(9)
+                  << std::setprecision(3)
+                  << 100 * (row.value - row.refined) / std::abs(row.refined) << "%";
+      std::cout << "  " << aortic::benchmark::describe(verdicts[i]) << std::defaultfloat << "\n";
+      if (verdicts[i].missed())
+        missed.push_back(row.case_name + " level " + std::to_string(row.level) + " " +
+                         row.quantity + ": " + aortic::benchmark::describe(verdicts[i]));
     }
   std::cout << "\nwrote " << opt["--output"] << std::endl;
+  if (!missed.empty())
+    {
+      std::cerr << "\n" << missed.size() << " benchmark target(s) NOT met:\n";
+      for (const auto &m : missed)
+        std::cerr << "  " << m << "\n";
+      return 4;
+    }
   return 0;
 }

@@ -1,6 +1,6 @@
 // The monolithic ALE FSI problem: assembly, Newton, functionals, output.
 //
-// Notation (SPEC 1): reference coordinates X, F = I + grad u, J = det F. Fluid cells carry
+// Notation: reference coordinates X, F = I + grad u, J = det F. Fluid cells carry
 // ALE Navier-Stokes plus harmonic mesh motion, solid cells St. Venant-Kirchhoff in mixed
 // v-u form with the pressure pinned to zero. All integrals are over the reference domain.
 #include <aortic/fsi.h>
@@ -435,6 +435,33 @@ namespace aortic
       }
     if (prm.mesh.global_refinements > 0)
       triangulation.refine_global(prm.mesh.global_refinements);
+
+    // Every probe point must lie in the mesh (the reference configuration), or each step's
+    // point evaluation would fail after all the work before it.
+    for (const auto &pp : prm.output.probe_points)
+      {
+        Point<dim> X;
+        for (unsigned int d = 0; d < dim; ++d)
+          X[d] = pp[d];
+        bool inside = false;
+        try
+          {
+            inside = GridTools::find_active_cell_around_point(mapping, triangulation, X).first.state() ==
+                     IteratorState::valid;
+          }
+        catch (const std::exception &)
+          {} // deal.II's "point not found"
+        if (!inside)
+          {
+            const BoundingBox<dim> box = GridTools::compute_bounding_box(triangulation);
+            std::ostringstream     msg;
+            msg << "the point " << format_point(X) << " lies in no cell of the mesh, which spans "
+                << format_point(box.get_boundary_points().first) << " to "
+                << format_point(box.get_boundary_points().second)
+                << " (holes, such as a rigid obstacle's, have no cells)";
+            throw ParameterError("Output/Probe points", msg.str());
+          }
+      }
 
     // rupture branch: the per-cell state starts from the material ids
     cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
@@ -1178,6 +1205,7 @@ namespace aortic
         Vector<double> admissible, admissible_residual;
         double         admissible_norm = std::numeric_limits<double>::infinity();
         bool           decreased       = false;
+        std::string    inversion; // the last trial's, where it inverted the mesh
         for (unsigned int ls = 0; ls <= np.max_line_search_steps; ++ls)
           {
             trial = solution;
@@ -1186,9 +1214,10 @@ namespace aortic
               {
                 trial_norm = assemble_residual(trial, trial_residual);
               }
-            catch (const MeshInversion &)
+            catch (const MeshInversion &e)
               {
                 trial_norm = std::numeric_limits<double>::infinity();
+                inversion  = e.what();
               }
             if (std::isfinite(trial_norm) && longest_admissible_step == 0.)
               {
@@ -1224,7 +1253,9 @@ namespace aortic
               }
             if (longest_admissible_step == 0.)
               throw NewtonFailure(report("every line-search step inverts the mesh or gives a "
-                                         "non-finite residual"));
+                                         "non-finite residual" +
+                                         (inversion.empty() ? "" : " (" + inversion + ")")),
+                                  inversion);
             step = longest_admissible_step;
             trial.swap(admissible);
             trial_residual.swap(admissible_residual);
@@ -1314,9 +1345,13 @@ namespace aortic
               {
                 solution    = converged;
                 load_factor = 1.;
-                throw NewtonFailure(std::string(e.what()) +
-                                    " (load continuation gave up at load factor " +
-                                    std::to_string(lambda) + ")");
+                const std::string msg = std::string(e.what()) +
+                                        " (load continuation gave up at load factor " +
+                                        std::to_string(lambda) + ")";
+                // A solve lost because every step inverted the mesh stops as an inversion.
+                if (const auto *n = dynamic_cast<const NewtonFailure *>(&e); n && !n->inversion.empty())
+                  throw MeshInversion(msg);
+                throw NewtonFailure(msg);
               }
             if (prm.output.verbose)
               std::cout << "  Newton failed at load factor " << target << "; halving the load increment"
@@ -1704,7 +1739,7 @@ namespace aortic
     };
     double largest_step_residual = 0.;
 
-    // Checkpoints (SPEC 7): everything the loop below carries from one step to the next,
+    // Checkpoints: everything the loop below carries from one step to the next,
     // at the end of a step, written to a temporary name and renamed. After writing one the
     // Jacobian is rebuilt, as it is after a restart, so that a restarted run takes exactly
     // the steps the uninterrupted one takes.
@@ -1981,6 +2016,10 @@ namespace aortic
                         << t_end << " s; a further cut to dt = " << h_new
                         << " s would go below Time/Minimum time step = "
                         << prm.time.minimum_time_step << " s]";
+                    // Lost because every line-search step inverted the mesh: an inversion,
+                    // which the message locates, not a convergence failure.
+                    if (!e.inversion.empty())
+                      throw MeshInversion(msg.str());
                     throw NewtonFailure(msg.str());
                   }
                 ++cuts;

@@ -12,10 +12,6 @@ namespace aortic
 {
   namespace
   {
-    // Errors in a user's mesh file: a plain message, no stack trace, caught by the
-    // programs' main and printed as it is.
-    using MeshError = std::runtime_error;
-
     template <int dim>
     std::string
     where(const dealii::Point<dim> &p)

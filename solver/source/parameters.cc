@@ -75,6 +75,15 @@ namespace aortic
                                     ") nor a non-negative integer id");
     }
 
+    // A number as a user wrote it (std::to_string would print 1e-06 as 0.000001).
+    std::string
+    format_number(const double x)
+    {
+      std::ostringstream s;
+      s << x;
+      return s.str();
+    }
+
     // Every physical quantity must be positive (or non-negative) to mean anything.
     void
     require_positive(const double value, const std::string &entry, const bool allow_zero = false)
@@ -82,7 +91,7 @@ namespace aortic
       if (!std::isfinite(value) || value < 0 || (!allow_zero && value == 0))
         throw ParameterError(entry, "must be " +
                                       std::string(allow_zero ? "non-negative" : "positive") +
-                                      ", got " + std::to_string(value));
+                                      ", got " + format_number(value));
     }
 
     // The "Additional information" of a deal.II exception, without file, line and stack.
@@ -201,12 +210,12 @@ namespace aortic
             {
               std::size_t pos = 0;
               result.push_back(std::stod(s, &pos));
-              if (pos != s.size())
+              if (pos != s.size() || !std::isfinite(result.back()))
                 throw std::invalid_argument(s);
             }
           catch (...)
             {
-              throw ParameterError(entry, "'" + s + "' is not a number");
+              throw ParameterError(entry, "'" + s + "' is not a finite number");
             }
         }
       return result;
@@ -412,7 +421,7 @@ namespace aortic
                         "(du/dt - v, psi)]: positive and small, so that mesh motion does not feed "
                         "back into the momentum balance.");
       prm.declare_entry("Jacobian stiffening", "true", Patterns::Bool(),
-                        "true: -div(alpha_u J^-1 grad u) as in SPEC 1 (compressed cells stiffen, "
+                        "true: -div(alpha_u J^-1 grad u) as in Schussnig et al. 2019 (compressed cells stiffen, "
                         "which protects small cells); false: linear harmonic extension.");
       prm.declare_entry("Cell size stiffening", "0", Patterns::Double(0., 4.),
                         "exponent chi [1] of a second, static stiffening: alpha_u is multiplied "
@@ -458,7 +467,7 @@ namespace aortic
                         "fixes a boundary. Fluid boundaries normally get u = 0 (mesh fixed).");
       prm.declare_entry("Do-nothing outflow", "", Patterns::Anything(),
                         "Comma-separated boundaries with the do-nothing outflow condition "
-                        "(natural condition corrected by the Gamma_out term of SPEC 1). Any "
+                        "(natural condition corrected by the Gamma_out term of the weak form). Any "
                         "boundary not listed anywhere is traction-free.");
       prm.leave_subsection();
     }
@@ -753,6 +762,21 @@ namespace aortic
           if (std::find(list.begin(), list.end(), m) != list.end())
             throw ParameterError("Inactive cells/Material ids",
                                  "material " + std::to_string(m) + " is also fluid or solid");
+      // A transient run takes ceil(End time / Time step) steps of Time step (the last ends on
+      // or just after End time); a snapshot is written at the step nearest each output time.
+      if (!time.steady)
+        {
+          require_positive(time.end_time, "Time/End time");
+          if (time.time_step > time.end_time)
+            throw ParameterError("Time/Time step", "Delta t = " + format_number(time.time_step) +
+                                                     " s is longer than Time/End time = " +
+                                                     format_number(time.end_time) + " s");
+          for (const double t : output.output_times)
+            if (!(t >= 0. && t <= time.end_time * (1. + 1e-12)))
+              throw ParameterError("Output/Output times",
+                                   "t = " + format_number(t) + " s lies outside [0, Time/End time = " +
+                                     format_number(time.end_time) + " s]: its snapshot would never be written");
+        }
       if (mesh.spherical_manifold_boundaries.size() > 0 &&
           mesh.spherical_manifold_center.size() != dim)
         throw ParameterError("Mesh/Spherical manifold center",

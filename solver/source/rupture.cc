@@ -72,7 +72,7 @@ namespace aortic
       prm.enter_subsection("Rupture");
       prm.declare_entry(
         "Failure zones", "", Patterns::Anything(),
-        "Failure zones of SPEC 3: 'materials: phi; materials: phi; ...', materials a "
+        "Failure zones: 'materials: phi; materials: phi; ...', materials a "
         "comma-separated list of solid material names/ids (meshing/tags.json), phi a muparser "
         "expression of the reference coordinates x, y, (z) [m], the time t [s] and the "
         "constants of Boundary conditions/Constants. In each time step (and at t = 0) every "

@@ -1,6 +1,7 @@
 # C++ tests, run by ctest (make test runs them together with pytest).
 # Each test is a program that exits non-zero with a message when a check fails.
 set(AORTIC_CXX_TESTS
+  benchmark_verdict
   jacobian_fd
   mesh_inversion
   mesh_motion_stiffening
@@ -29,36 +30,31 @@ foreach(mode whole closed tear cuts)
 endforeach()
 
 # Turek-Hron benchmarks on the level-0 mesh of meshing/ (written once by a fixture) against
-# the published values, which live outside the repository (as for pytest: AORTIC_SHARED).
+# the published values, kept with their citation beside the case files.
 get_filename_component(AORTIC_REPO ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 set(AORTIC_PYTHON ${AORTIC_REPO}/.venv/bin/python CACHE FILEPATH
   "Python with the meshing package (the project's venv)")
-if(DEFINED ENV{AORTIC_SHARED})
-  set(AORTIC_SHARED_DEFAULT $ENV{AORTIC_SHARED})
-else()
-  get_filename_component(AORTIC_SHARED_DEFAULT ${AORTIC_REPO}/../shared ABSOLUTE)
-endif()
-set(AORTIC_SHARED ${AORTIC_SHARED_DEFAULT} CACHE PATH "Folder with reference/turek_hron_2006.json")
+set(TH_CASES ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron)
 set(TH_MESH ${CMAKE_CURRENT_BINARY_DIR}/turek_hron_level0.msh)
 add_test(NAME solver.turek_hron.mesh
   COMMAND ${AORTIC_PYTHON} -m meshing turek-hron --refinement 0 -o ${TH_MESH}
   WORKING_DIRECTORY ${AORTIC_REPO})
 set_tests_properties(solver.turek_hron.mesh PROPERTIES FIXTURES_SETUP turek_hron_mesh TIMEOUT 120)
-# The other case files, which only `make bench` runs in full: each must parse and check
-# against the level-0 mesh and take its first step (1 ms), so that a bad entry is caught here.
-foreach(case CFD2 CFD3 CSM3 FSI2 FSI3)
-  add_test(NAME solver.turek_hron.${case}.first_step
-    COMMAND aortic_solver ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
-            --set "Mesh/File=${TH_MESH}" --set "Output/Directory=${CMAKE_CURRENT_BINARY_DIR}/th_${case}"
-            --set "Time/Time step=1e-3" --set "Time/End time=1e-3" --set "Output/Verbose=false"
-            --set "Output/Write snapshots=false")
-  set_tests_properties(solver.turek_hron.${case}.first_step PROPERTIES
-    FIXTURES_REQUIRED turek_hron_mesh TIMEOUT 300)
-endforeach()
-foreach(case CFD1 CSM1 CSM2 FSI1)
+# The steady cases against the published values; the transient case files, which only
+# `make bench` runs in full, by their first step (1 ms) against what that step must give
+# (turek_hron.cc says what), so that a bad entry or a broken term is caught here.
+add_test(NAME solver.benchmark_verdict COMMAND test_benchmark_verdict ${TH_CASES})
+foreach(case CFD1 CFD2 CSM1 CSM2 FSI1)
   add_test(NAME solver.turek_hron.${case}
-    COMMAND test_turek_hron ${case} ${CMAKE_CURRENT_SOURCE_DIR}/../cases/turek_hron/${case}.prm
-            ${TH_MESH} ${AORTIC_SHARED}/reference/turek_hron_2006.json)
+    COMMAND test_turek_hron ${case} ${TH_CASES}/${case}.prm ${TH_MESH}
+            ${TH_CASES}/turek_hron_2006.json)
   set_tests_properties(solver.turek_hron.${case} PROPERTIES FIXTURES_REQUIRED turek_hron_mesh
     TIMEOUT 300)
+endforeach()
+foreach(case CFD3 CSM3 FSI2 FSI3)
+  add_test(NAME solver.turek_hron.${case}.first_step
+    COMMAND test_turek_hron ${case} ${TH_CASES}/${case}.prm ${TH_MESH}
+            ${TH_CASES}/turek_hron_2006.json --first-step)
+  set_tests_properties(solver.turek_hron.${case}.first_step PROPERTIES
+    FIXTURES_REQUIRED turek_hron_mesh TIMEOUT 300)
 endforeach()

@@ -1,4 +1,4 @@
-// The paper's layered channel (SPEC 4) as a coarse deal.II mesh for the rupture tests:
+// The paper's layered channel (Schussnig et al. 2019) as a coarse deal.II mesh for the rupture tests:
 // 0.05 m long in 25 cells of 2 mm; bottom to top the lower wall [0, 0.003] m (1 cell), the
 // lumen [0.003, 0.0285] m (6 cells), the flap (0.1 mm, 1 cell), the rupturable layer
 // (0.1 mm, 1 cell) and the outer wall up to 0.0315 m (1 cell). With an entry tear, the flap
@@ -77,7 +77,7 @@ namespace layered_channel
           }
   }
 
-  /** The paper's case (SPEC 4) for this mesh; @p extra is appended (PRM syntax); the
+  /** The paper's case (Schussnig et al. 2019) for this mesh; @p extra is appended (PRM syntax); the
    * paper's inflow profile is multiplied by @p inflow_scale [1]. */
   inline std::string
   parameters(const std::string &solid_materials, const std::string &fluid_materials,

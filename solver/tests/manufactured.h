@@ -1,5 +1,5 @@
 // Manufactured solutions for the FSI equations: the exact fields are template functions of
-// the reference point, and the source terms are obtained from the *strong* form of SPEC 1 by
+// the reference point, and the source terms are obtained from the *strong* form of the model (aortic/fsi.h) by
 // nested forward AD (Sacado): the inner level gives gradients, the outer level the divergence
 // of the stress. The strong-form stresses are written here again, independently of the
 // solver's weak-form kernel, so that the test compares two separate derivations.

@@ -1,7 +1,7 @@
 // Steady manufactured solutions on the unit square, all-fluid (ALE Navier-Stokes on a
 // deformed mesh, harmonic mesh motion; outlet with prescribed traction, or with the
 // do-nothing condition) and all-solid (St. Venant-Kirchhoff), over four meshes. Q2/P1disc must converge in L2 with order 3 for v and u and
-// 2 for p (SPEC 5). The test asserts the observed order between the two finest meshes within
+// 2 for p. The test asserts the observed order between the two finest meshes within
 // 0.3 of the theoretical one: pre-asymptotic effects on 8-32 cells per side are smaller than
 // that for these smooth solutions, while a wrong term in the weak form stalls the error
 // (order ~0) and an inconsistent one reduces it by at least one.

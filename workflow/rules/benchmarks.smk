@@ -32,18 +32,19 @@ rule benchmark_run:
         # level has four times the DoFs and costs a transient run at least four times more.
         runtime=lambda wildcards: 720 * 4 ** max(0, int(wildcards.level) - 1),
     params:
-        reference=lambda wildcards: config["benchmarks"]["reference"],
         case_dir=SOLVER_CASES,
         work_dir="results/benchmarks/runs/{case}_level{level}",
     # A job run again after an interruption (a cluster's time limit) goes on from the
-    # checkpoint of its transient case, if the program, case and mesh are the same.
+    # checkpoint of its transient case, if the program, case and mesh are the same. Exit 4
+    # (a target missed, the table written) is a result: the `benchmarks` target judges.
     shell:
         "resume=$(bash {input.resume_flag} {params.work_dir}/{wildcards.case}_level{wildcards.level}"
         " --resume {input.exe} {input.case} {input.mesh} 2>> {log}) &&"
         " {input.exe} --cases {wildcards.case} --levels {wildcards.level}"
         " --transient-level {wildcards.level} --mesh-dir results/benchmarks/meshes"
-        " --work-dir {params.work_dir} --case-dir {params.case_dir} --reference {params.reference}"
+        " --work-dir {params.work_dir} --case-dir {params.case_dir}"
         " --set 'Output/Threads={threads}' $resume --output {output} > {log} 2>&1"
+        " || [ $? -eq 4 ]"
 
 
 rule benchmark_continued:
@@ -68,7 +69,6 @@ rule benchmark_continued:
         # [min] a few periods, not a whole run: 12 h for level 2, four times more per level above
         runtime=lambda wildcards: 720 * 4 ** max(0, int(wildcards.level) - 2),
     params:
-        reference=lambda wildcards: config["benchmarks"]["reference"],
         case_dir=SOLVER_CASES,
         # the source run's work folder: its CSV's name without the suffix
         source_dir=lambda wildcards, input: input.source.removesuffix(".csv"),
@@ -82,8 +82,9 @@ rule benchmark_continued:
         " {input.exe} --cases {wildcards.case} --transient-level {wildcards.source}"
         " --refine {params.refine} --continue-from {params.source_dir}"
         " --continue-for {params.seconds} --mesh-dir results/benchmarks/meshes"
-        " --work-dir {params.work_dir} --case-dir {params.case_dir} --reference {params.reference}"
+        " --work-dir {params.work_dir} --case-dir {params.case_dir}"
         " --set 'Output/Threads={threads}' $resume --output {output} > {log} 2>&1"
+        " || [ $? -eq 4 ]"
 
 
 rule benchmark_table:

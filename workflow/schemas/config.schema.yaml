@@ -12,7 +12,8 @@ properties:
     description: the sweep that the target `sweep` runs
   sweeps:
     type: object
-    description: parameter sweeps, by name
+    description: parameter sweeps, by name (a folder name, as the workflow's sweep wildcard allows)
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
     additionalProperties:
       type: object
       additionalProperties: false
@@ -53,12 +54,9 @@ properties:
   benchmarks:
     type: object
     additionalProperties: false
-    required: [reference, steady, levels, transient, transient_level]
+    required: [steady, levels, transient, transient_level]
     description: the solver's verification benchmarks
     properties:
-      reference:
-        type: string
-        description: the Turek-Hron reference values (turek_hron_2006.json)
       steady:
         type: array
         items: {enum: [CSM1, CSM2, CFD1, CFD2, FSI1]}

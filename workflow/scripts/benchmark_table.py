@@ -1,139 +1,102 @@
-"""Rule benchmark_table: the runs' tables in one (header once, rows by case and level),
-and the same as a printed table in the log and on the terminal, with a column saying where
-each quantity stands against its target (the targets the solver's aortic_turek_hron_bench
-prints, from the same file), and, for FSI2 and FSI3, two more: the Featflow group's refined
-value (featflow_level4.json, which says why) and where the row stands against it.
+"""The benchmark table: the runs' tables in one (header once, rows by case, level and
+quantity), printed to the log and the terminal. Each row carries its verdict from the run
+that wrote it (aortic_turek_hron_bench judges by solver/include/aortic/benchmark_verdict.h,
+the one place the rule is written); this script only gathers and prints.
 
-The functions take their data as arguments, so that tests can import them; the rule's
-work is in main()."""
+    rule benchmark_table     (script:) gathers the runs into results/benchmarks/turek_hron.csv
+    python benchmark_table.py check TABLE
+                             prints the rows that miss their target and exits with 4 if any
+                             does (the `benchmarks` target's last job), else 0
+"""
+
+from __future__ import annotations
 
 import csv
-import json
 import math
 import sys
 from pathlib import Path
 
-# The columns of a run's table (aortic_turek_hron_bench writes them).
-CASE, LEVEL, QUANTITY, VALUE, REFERENCE = 0, 1, 6, 7, 8
-# Where a periodic quantity's suffix sits in a [mean, amplitude, frequency] reference triple.
-PERIODIC = {"_mean": 0, "_amplitude": 1, "_frequency": 2}
+from postprocess.benchmarks import COLUMNS, missed, read_benchmark_table
 
-
-def target(targets, case, quantity):
-    """The largest relative error for this row, or None: its quantity's key, or a
-    '*_suffix' key matching a periodic quantity (targets: targets.json)."""
-    for key, value in targets["relative_error"].get(case, {}).items():
-        if key == quantity or (key.startswith("*") and quantity.endswith(key[1:])):
-            return value
-    return None
-
-
-def _float(text):
-    try:
-        return float(text)
-    except ValueError:
-        return math.nan
-
-
-def verdict(targets, case, quantity, value, reference, amplitude_reference):
-    """(relative error, "met (t %)" / "NOT met (t %)" or "" without a target) of one value
-    against one reference. amplitude_reference: the *_amplitude reference of a *_mean row
-    (None otherwise); a mean whose reference is below small_mean_fraction of it is judged
-    relative to the amplitude (targets.json says why)."""
-    rel, scale = (value - reference) / abs(reference), "%"
-    if amplitude_reference and abs(reference) < targets["small_mean_fraction"] * abs(
-        amplitude_reference
-    ):
-        rel, scale = (value - reference) / abs(amplitude_reference), "% of the amplitude"
-    t = target(targets, case, quantity)
-    if t is None:
-        return rel, ""
-    met = "met" if abs(rel) <= t else "NOT met"  # a NaN (failed run) is not met
-    return rel, f"{met} ({100 * t:g} {scale})"
-
-
-def refined_reference(refined, case, quantity):
-    """(value, amplitude value of a *_mean row or None) of a periodic row in the refined
-    reference (featflow_level4.json), or None where it has none."""
-    for suffix, index in PERIODIC.items():
-        if quantity.endswith(suffix):
-            triple = refined["reference"].get(case, {}).get(quantity[: -len(suffix)])
-            if triple is None:
-                return None
-            return triple[index], (triple[1] if suffix == "_mean" else None)
-    return None
-
-
-def amplitude_reference(row, rows):
-    """The 2006 reference of a *_mean row's *_amplitude row (same case and level)."""
-    if not row[QUANTITY].endswith("_mean"):
-        return None
-    name = row[QUANTITY][: -len("_mean")] + "_amplitude"
-    for r in rows:
-        if r[CASE] == row[CASE] and r[LEVEL] == row[LEVEL] and r[QUANTITY] == name:
-            return _float(r[REFERENCE])
-    return None
-
-
-def printed_columns(row, rows, targets, refined):
-    """The printed table's extra columns of one row: target, refined, vs refined."""
-    if row[QUANTITY] == "failed":  # the solver's run stopped (its log says when and where)
-        return ["run failed", "", ""]
-    case, quantity, value = row[CASE], row[QUANTITY], _float(row[VALUE])
-    _, against_2006 = verdict(
-        targets, case, quantity, value, _float(row[REFERENCE]), amplitude_reference(row, rows)
-    )
-    ref = refined_reference(refined, case, quantity)
-    if ref is None:
-        return [against_2006, "", ""]
-    rel, against_refined = verdict(targets, case, quantity, value, ref[0], ref[1])
-    return [against_2006, f"{ref[0]:g}", f"{100 * rel:+.2f} % {against_refined}".strip()]
+HEADING = ("Turek-Hron benchmarks (displacements in mm, forces in N/m, frequencies in Hz, dt in s,"
+           " wall_s in s; errors relative to the Turek & Hron 2006 values and to the refined"
+           " Featflow level-4 values; verdict against the target of solver/cases/turek_hron/"
+           "targets.json)")
+PRINTED = ["case", "level", "dofs", "dt", "wall_s", "newton_steps", "quantity", "value",
+           "reference", "rel_error", "refined", "rel_error_refined", "verdict"]
 
 
 def read_runs(paths):
-    """The runs' rows, sorted by case, level and quantity, and their common header."""
-    header, rows = None, []
+    """The runs' rows (dicts of strings), sorted by case, level and quantity."""
+    rows = []
     for path in paths:
         with open(path, newline="") as f:
-            reader = csv.reader(f)
-            run_header = next(reader)
-            if header is None:
-                header = run_header
-            elif run_header != header:
-                sys.exit(f"{path}: columns {run_header} differ from {header}")
+            reader = csv.DictReader(f)
+            if reader.fieldnames != COLUMNS:
+                sys.exit(f"{path}: columns {reader.fieldnames} differ from {COLUMNS}")
             rows += list(reader)
-    rows.sort(key=lambda r: (r[CASE], int(r[LEVEL]), r[QUANTITY]))
-    return header, rows
+    rows.sort(key=lambda r: (r["case"], int(r["level"]), r["quantity"]))
+    return rows
+
+
+def _percent(text):
+    x = float(text)
+    return "" if math.isnan(x) else f"{100 * x:+.2f} %"
+
+
+def verdict_text(row):
+    """The printed verdict, e.g. "met (5 % of the amplitude, refined)"."""
+    state = row["verdict"]
+    if state in ("", "failed") or state.startswith("below level"):
+        return {"": "", "failed": "run failed"}.get(state, f"not judged {state}")
+    of = " of the amplitude" if row["judged_relative_to"] == "amplitude" else ""
+    against = ", refined" if row["judged_against"] == "refined" else ""
+    return f"{state} ({100 * float(row['target']):g} %{of}{against})"
+
+
+def printed_table(rows):
+    """The table as text: one line per row, columns aligned."""
+    cells = [[r[c] for c in PRINTED[:9]] + [_percent(r["rel_error"]), r["refined"].replace("nan", ""),
+              _percent(r["rel_error_refined"]), verdict_text(r)] for r in rows]
+    widths = [max(len(PRINTED[i]), *(len(c[i]) for c in cells)) for i in range(len(PRINTED))]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(PRINTED, widths)).rstrip()]
+    lines += ["  ".join(v.ljust(w) for v, w in zip(c, widths)).rstrip() for c in cells]
+    return HEADING + "\n" + "\n".join(lines) + "\n"
+
+
+def check(table) -> int:
+    """4 and the rows that miss their target, or 0 when every target is met."""
+    rows = read_benchmark_table(table)
+    misses = [r for r in rows if missed(r)]
+    for r in misses:
+        print(f"{r['case']} level {int(r['level'])} {r['quantity']}: {r['verdict']}"
+              + (f" (error {100 * r['judged_error']:+.2f} % against the {r['judged_against']}"
+                 f" value, target {100 * r['target']:g} %)" if r["verdict"] == "NOT met" else ""),
+              file=sys.stderr)
+    if misses:
+        print(f"{len(misses)} benchmark target(s) NOT met ({table})", file=sys.stderr)
+        return 4
+    print(f"every benchmark target met ({table}: {len(rows)} rows)")
+    return 0
 
 
 def main(snakemake):
-    targets = json.loads(Path(snakemake.input.targets).read_text())
-    refined = json.loads(Path(snakemake.input.refined).read_text())
-    header, rows = read_runs(snakemake.input.runs)
-    tmp = Path(snakemake.output[0] + ".tmp")
+    rows = read_runs(snakemake.input.runs)
+    output = Path(snakemake.output[0])
+    tmp = output.with_name(output.name + ".tmp")
     with tmp.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
         writer.writerows(rows)
-    tmp.rename(snakemake.output[0])
-
-    printed_header = header + ["target", "refined", "vs refined"]
-    printed = [r + printed_columns(r, rows, targets, refined) for r in rows]
-    widths = [
-        max(len(printed_header[i]), *(len(r[i]) for r in printed))
-        for i in range(len(printed_header))
-    ]
-    lines = ["  ".join(h.ljust(w) for h, w in zip(printed_header, widths)).rstrip()]
-    lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip() for r in printed]
-    text = (
-        "Turek-Hron benchmarks (displacements in mm, forces in N/m, frequencies in Hz, dt in s,"
-        " wall_s in s; reference: Turek & Hron 2006; refined: Featflow level 4)\n"
-        + "\n".join(lines)
-        + "\n"
-    )
+    tmp.rename(output)
+    text = printed_table(rows)
     Path(snakemake.log[0]).write_text(text)
     sys.stderr.write(text)
 
 
 if "snakemake" in globals():
     main(globals()["snakemake"])
+elif __name__ == "__main__":
+    if len(sys.argv) != 3 or sys.argv[1] != "check":
+        sys.exit(__doc__)
+    sys.exit(check(sys.argv[2]))

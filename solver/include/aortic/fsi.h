@@ -1,4 +1,4 @@
-// The monolithic ALE fluid-structure problem of SPEC 1-2: unknowns (v, u, p) on the whole
+// The monolithic ALE fluid-structure problem of Schussnig, Pacheco, Fries (2019): unknowns (v, u, p) on the whole
 // reference domain, Q_k^dim x Q_k^dim x P_{k-1}^disc, fluid and solid told apart by the
 // material id of each cell.
 #pragma once
@@ -40,7 +40,13 @@ namespace aortic
   class NewtonFailure : public std::runtime_error
   {
   public:
-    using std::runtime_error::runtime_error;
+    explicit NewtonFailure(const std::string &what, const std::string &inversion = "")
+      : std::runtime_error(what)
+      , inversion(inversion)
+    {}
+    /** Where the mesh inverted, when that is why Newton failed (every line-search step
+     *  inverted it); empty otherwise. A caller that gives up turns it into a MeshInversion. */
+    std::string inversion;
   };
 
   /**
@@ -212,7 +218,7 @@ namespace aortic
     }
 
     /**
-     * SPEC 3 at time t [s]: convert the failed solid cells of the failure zones, give their
+     * Rupture by cell conversion at time t [s]: convert the failed solid cells of the failure zones, give their
      * pressure unknowns in @p solution start values (v and u are kept) and invalidate the
      * Jacobian. Returns the number of cells converted by this call.
      */

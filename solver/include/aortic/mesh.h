@@ -5,11 +5,20 @@
 #include <deal.II/grid/tria.h>
 
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
 namespace aortic
 {
+  /** An error in a user's mesh file (missing, binary, untagged, unreadable): a plain message,
+   *  no stack trace; the programs exit with 1 (bad input) on it. */
+  class MeshError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
   /**
    * Spatial dimension of an ASCII Gmsh file (MSH 4.1 or 2.2): 3 if it holds hexahedra,
    * tetrahedra, prisms or pyramids, else 2. Throws if the file cannot be read or is

@@ -100,7 +100,7 @@ namespace aortic
     struct MeshMotion
     {
       double alpha_u; // 1 (scales the artificial harmonic extension)
-      bool   jacobian_stiffening; // the J^-1 factor of SPEC 1 (true) or plain harmonic (false)
+      bool   jacobian_stiffening; // the J^-1 factor of the mesh-motion equation (true) or plain harmonic (false)
       double      cell_size_stiffening; // 1, exponent chi of (|K_min| / |K|)^chi (0: off)
       bool        lobatto_quadrature;   // the mesh-motion term at Gauss-Lobatto (true) or Gauss points
 
@@ -180,7 +180,7 @@ namespace aortic
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
     };
 
-    // --- rupture branch: failure zones (SPEC 3); parsed in source/rupture.cc ---
+    // --- rupture branch: failure zones; parsed in source/rupture.cc ---
     /** One failure zone: solid materials and an indicator phi(x, y, (z,) t) [m, s]. */
     struct FailureZone
     {

@@ -1,4 +1,4 @@
-// Rupture (SPEC 3): solid cells of failure zones turn into fluid cells when a prescribed
+// Rupture (cell conversion, Schussnig et al. 2019): solid cells of failure zones turn into fluid cells when a prescribed
 // indicator phi(X, t) in reference coordinates X [m] and time t [s] is <= 0 at the cell
 // centre. Conversion is monotone (a converted cell never turns back) and changes only a
 // per-cell state that the assembly reads instead of the material id: the unknowns (v, u, p)
