@@ -87,6 +87,7 @@ def test_mesh_inversion_inside_the_line_search_exits_3_with_its_location(mesh, t
     assert run.returncode == 3, run.stdout + run.stderr
     assert "Error: mesh inversion:" in run.stderr
     assert "at t = 0.01 s" in run.stderr and "<= 0 at reference point (" in run.stderr
-    # the last good state (t = 0) and the table up to it, no snapshot series
-    assert (out / "last_good.vtu").is_file() and (out / "statistics.txt").is_file()
-    assert not (out / "solution.pvd").exists()
+    # the last good state (t = 0), which the snapshot series names, and the table up to it:
+    # its header, no step
+    assert (out / "last_good.vtu").is_file() and "last_good.vtu" in (out / "solution.pvd").read_text()
+    assert len((out / "statistics.txt").read_text().splitlines()) == 1
