@@ -42,11 +42,14 @@ rule benchmarks:
     has no output file, so it runs, and judges, every time it is asked for.
     """
     input:
-        benchmark_outputs(),
-    params:
         table="results/benchmarks/turek_hron.csv",
+        outputs=benchmark_outputs(),
+        script=SCRIPTS / "benchmark_table.py",
+    log:
+        "results/benchmarks/logs/verdict.log",
     shell:
-        "python workflow/scripts/benchmark_table.py check {params.table}"
+        # Snakemake's bash has pipefail: the check's exit status (4: a target missed) stands
+        "python {input.script} check {input.table} 2>&1 | tee {log}"
 
 
 rule sweep:

@@ -21,6 +21,7 @@ sweeps:
     base: dissection
     set:
       time.end: 0.3
+      output.times: [0.3]  # s: the base case's 0.7 and 0.9 s lie past this end
     vary:
       rupture.failure_speed: [0.0045, 0.02]             # m/s
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa

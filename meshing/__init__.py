@@ -6,9 +6,10 @@ all-hexahedral ASCII MSH 4.1 files whose physical groups carry the tags of tags.
 """
 
 from .generate import GEOMETRIES, sidecar_path, write_mesh
-from .params import MeshConfigError
+from .params import EntryError, MeshConfigError, require_finite
 
-__all__ = ["GEOMETRIES", "MeshConfigError", "load_params", "sidecar_path", "write_mesh"]
+__all__ = ["GEOMETRIES", "EntryError", "MeshConfigError", "load_params", "require_finite",
+           "sidecar_path", "write_mesh"]
 
 
 def load_params(geometry: str, mapping=None):

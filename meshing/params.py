@@ -12,17 +12,42 @@ before Gmsh is started, so bad input never produces a mesh file.
 from __future__ import annotations
 
 import dataclasses
+import math
 import typing
 from collections.abc import Mapping
 from typing import Any
 
 
-class MeshConfigError(ValueError):
-    """A mesh parameter is missing, unknown, of the wrong type or out of range."""
+class EntryError(ValueError):
+    """An entry of a configuration, named by its dotted path, is wrong."""
 
     def __init__(self, entry: str, message: str):
         super().__init__(f"{entry}: {message}")
         self.entry = entry
+
+
+class MeshConfigError(EntryError):
+    """A mesh parameter is missing, unknown, of the wrong type or out of range."""
+
+
+def require_finite(data: Any, prefix: str = "", error: type[EntryError] = EntryError) -> None:
+    """Every number in ``data`` (a value, or mappings and lists of them, as read from
+    YAML) is finite; else ``error`` naming the first that is not by its dotted path
+    (``rupture.failure_speed``, ``output.times[1]``).
+
+    YAML reads ``.nan`` and ``.inf`` as floats, and neither JSON Schema's bounds nor
+    comparisons such as ``value > 0`` reject NaN (every comparison with it is false), so a
+    NaN would pass every range check and reach the solver. This one function is the
+    check for the mesh parameters here, the workflow's case files and config, and the
+    workflow's scripts that read case files."""
+    if isinstance(data, Mapping):
+        for key, value in data.items():
+            require_finite(value, f"{prefix}.{key}" if prefix else str(key), error)
+    elif isinstance(data, (list, tuple)):
+        for i, value in enumerate(data):
+            require_finite(value, f"{prefix}[{i}]", error)
+    elif isinstance(data, float) and not math.isfinite(data):
+        raise error(prefix or "value", f"must be a finite number, got {data!r}")
 
 
 def param(default: Any, unit: str, doc: str) -> Any:
@@ -56,6 +81,7 @@ def _convert(value: Any, tp: Any, entry: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise MeshConfigError(entry, f"expected a number, got {value!r}")
+        require_finite(value, entry, MeshConfigError)
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):

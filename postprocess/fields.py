@@ -75,7 +75,11 @@ def snapshot_quantities(path: str | Path, dim: int, probes: np.ndarray,
         out["pressure_mean"] = float(np.asarray(integrated.point_data["pressure"])[0]) / measure
         speed = np.linalg.norm(np.asarray(fluid.point_data["velocity"]), axis=1)
         out["velocity_magnitude_max"] = float(speed.max())
-    for name, kinds in (("fluid", [FLUID]), ("solid", [SOLID]), ("converted", [CONVERTED])):
+    # "fluid" as the solver's table means it (min_J_fluid): every cell that obeys the fluid
+    # equations, converted cells included, i.e. the ALE mesh quality of the whole fluid
+    # region; "converted" is those cells alone.
+    for name, kinds in (("fluid", [FLUID, CONVERTED]), ("solid", [SOLID]),
+                        ("converted", [CONVERTED])):
         part = _cells(mesh, kinds, states)
         if part is None:
             out[f"det_F_min_{name}"] = np.nan

@@ -129,7 +129,9 @@ def timeseries_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> l
         ax = axes[1, 0]
         for name in ("min_J_fluid", "min_J_solid", "min_J_converted"):
             if name in ds:
-                ax.plot(ds.time, ds[name], label=name.replace("min_J_", ""))
+                part = name.replace("min_J_", "")
+                label = "fluid (converted included)" if part == "fluid" else part
+                ax.plot(ds.time, ds[name], label=label)
         ax.set_ylabel("min det F [1]")
         ax.legend(fontsize=8)
         ax = axes[1, 1]

@@ -26,7 +26,9 @@ LONG_NAMES = {
     "newton_iterations": "Newton iterations of the time step",
     "jacobian_builds": "Jacobian assemblies and factorisations of the time step",
     "residual_l2": "l2 norm of the final nonlinear residual",
-    "min_J_fluid": "minimum of det F over the fluid cells",
+    # The solver's meaning: fluid = every cell that obeys the fluid equations (the ALE
+    # mesh quality of the whole fluid region), converted = those converted from solid.
+    "min_J_fluid": "minimum of det F over the fluid cells, converted cells included",
     "min_J_solid": "minimum of det F over the solid cells",
     "min_J_converted": "minimum of det F over the converted cells",
     "p_min": "minimum pressure",
@@ -56,11 +58,15 @@ SNAPSHOT_VARIABLES = {
     "false_lumen_size_current": ("false-lumen area (3D: volume), current configuration",
                                  "m2", "m3"),
 }
-for _part in ("fluid", "solid", "converted"):
-    SNAPSHOT_VARIABLES[f"det_F_min_{_part}"] = (f"minimum of det F over the {_part} cells", "1", "1")
+# The parts as the solver's table names them (fields.snapshot_quantities): fluid includes
+# the converted cells.
+_PARTS = {"fluid": "the fluid cells, converted cells included", "solid": "the solid cells",
+          "converted": "the converted cells"}
+for _part, _cells in _PARTS.items():
+    SNAPSHOT_VARIABLES[f"det_F_min_{_part}"] = (f"minimum of det F over {_cells}", "1", "1")
     for _q in fields.PERCENTILES:
         SNAPSHOT_VARIABLES[f"det_F_p{_q:g}_{_part}"] = (
-            f"{_q:g}th percentile of det F over the {_part} cells' nodes", "1", "1")
+            f"{_q:g}th percentile of det F over the nodes of {_cells}", "1", "1")
 
 _PROBE_COLUMN = re.compile(r"^probe(?P<k>\d+)_(?P<quantity>.+)$")
 
@@ -254,7 +260,9 @@ def run_summary(ds: xr.Dataset) -> str:
     for part in ("fluid", "solid", "converted"):
         name = f"min_J_{part}"
         if name in ds:
-            lines.append(f"min det F {part:<9} {at(name, np.argmin)}")
+            # fluid as the solver's table means it: every fluid cell, converted ones too
+            note = " (converted cells included)" if part == "fluid" else ""
+            lines.append(f"min det F {part:<9} {at(name, np.argmin)}{note}")
     if "converted_cells" in ds:
         n = ds["converted_cells"].values
         lines.append(f"converted cells  {int(n[0])} after the first step, {int(n[-1])} at the end")

@@ -51,6 +51,9 @@ def test_opens_with_xarray_and_netcdf4_and_everything_has_units(timeseries):
     assert ds.attrs["solid_young_s_modulus"] == 4e5
     assert ds.attrs["solid_young_s_modulus_units"] == "Pa"
     assert ds.attrs["fluid_kinematic_viscosity_units"] == "m^2/s"
+    # one meaning of "fluid" for det F, the solver's: converted cells included
+    for name in ("min_J_fluid", "det_F_min_fluid", "det_F_p1_fluid"):
+        assert "converted cells included" in ds[name].attrs["long_name"], name
 
 
 def test_time_series_equal_the_solver_table(finished, timeseries):
@@ -83,6 +86,18 @@ def test_snapshot_values_agree_with_direct_pyvista_evaluation(finished, timeseri
         assert float(row.velocity_magnitude_max) == pytest.approx(speed.max(), rel=1e-6)
         J = np.asarray(mesh.point_data["J"])
         assert float(row.det_F_min_solid) == pytest.approx(J[state == 1].min(), rel=1e-6)
+        # det F over the fluid as the solver's table means it (min_J_fluid): every cell that
+        # obeys the fluid equations, converted cells included, whose own minimum
+        # (min_J_converted) it never exceeds. The snapshot's nodes are among the solver's det
+        # F sample points (the element's nodes), so where the minimum lies on a node, as
+        # here in a converted cell, the two agree to the VTU file's single precision; over
+        # the originally-fluid cells alone (state 0) it would be larger by far.
+        step = ds.sel(time=t)
+        assert float(row.det_F_min_fluid) == pytest.approx(J[fluid_points].min(), rel=1e-6)
+        assert float(row.det_F_min_fluid) == pytest.approx(float(step.min_J_fluid), rel=1e-6)
+        assert float(row.det_F_min_fluid) <= float(row.det_F_min_converted)
+        assert float(step.min_J_fluid) <= float(step.min_J_converted)
+        assert J[state == 0].min() > float(step.min_J_fluid) + 1e-3  # the two meanings differ
         # inlet flux by another route: sample the velocity along the inlet and integrate
         line = mesh.sample_over_line((1e-9, 0, 0), (1e-9, mesh.bounds[3], 0), resolution=20000)
         y = np.asarray(line.points[:, 1])
@@ -94,12 +109,22 @@ def test_snapshot_values_agree_with_direct_pyvista_evaluation(finished, timeseri
         # on 0.1 mm thin cells, 2e-5 relative. In the current configuration the snapshot's
         # sub-cells are straight while the solver integrates J over the curved Q2 cells: a
         # geometric discretisation difference, measured 8e-4 here.
-        step = ds.sel(time=t)
         assert int(row.converted_cells_from_snapshot) == int(step.converted_cells) > 0
         assert float(row.false_lumen_size_reference) == pytest.approx(
             float(step.false_lumen_area_ref), rel=1e-4)
         assert float(row.false_lumen_size_current) == pytest.approx(
             float(step.false_lumen_area_cur), rel=5e-3)
+
+
+def test_summary_says_what_fluid_means(timeseries):
+    """python -m postprocess summary, as the workflow's summary.txt has it."""
+    run = _cli("summary", timeseries)
+    assert run.returncode == 0, run.stderr
+    ds = xr.open_dataset(timeseries)
+    k = int(np.argmin(ds.min_J_fluid.values))
+    line = next(l for l in run.stdout.splitlines() if l.startswith("min det F fluid"))
+    assert line == (f"min det F fluid     {ds.min_J_fluid.values[k]:.4g} at t = "
+                    f"{ds.time.values[k]:.4g} s (converted cells included)")
 
 
 def test_inlet_flux_is_the_prescribed_one(finished, timeseries):

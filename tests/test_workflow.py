@@ -107,6 +107,13 @@ def test_the_paper_case_end_to_end_with_conversion_during_the_run(workdir):
     # to 1 % while its reference area grows by the converted cells
     for part in ("fluid", "solid", "converted"):
         assert (ds[f"min_J_{part}"].values > 0.5).all(), part
+    # "fluid" means the same in the snapshot and in the table: every fluid cell, converted
+    # ones included, so neither minimum exceeds the converted cells' own; the snapshot's
+    # nodes are among the solver's det F sample points, so the table's is never above it
+    snapshot, step = ds.sel(snapshot_time=0.035), ds.sel(time=0.035)
+    assert float(snapshot.det_F_min_fluid) <= float(snapshot.det_F_min_converted)
+    assert float(step.min_J_fluid) <= float(step.min_J_converted)
+    assert float(step.min_J_fluid) <= float(snapshot.det_F_min_fluid) * (1 + 1e-6)
     drift = np.abs(ds.false_lumen_area_cur.values / ds.false_lumen_area_ref.values - 1)
     assert drift.max() < 0.01
     assert (ds.time_step_cuts.values == 0).all()
@@ -296,7 +303,7 @@ def test_benchmarks_target_plans_every_run(workdir):
 def test_a_transient_case_may_run_on_its_own_level(workdir):
     config = workdir / "config" / "config.yaml"
     config.write_text(config.read_text() + yaml.safe_dump({"benchmarks": {
-        "reference": "ref.json", "steady": [], "levels": [0], "transient": ["CSM3", "FSI3"],
+        "steady": [], "levels": [0], "transient": ["CSM3", "FSI3"],
         "transient_level": 0, "transient_levels": {"FSI3": 3}}}))
     run = snakemake(workdir, "-n", "benchmarks")
     assert run.returncode == 0, run.output
@@ -314,11 +321,9 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
     its first row is the source's last, and its cost includes the source's. (The mesh file
     is named as the job names it: a checkpoint records its run's parameters, the mesh file's
     path among them.)"""
-    from conftest import SHARED
-
     config = workdir / "config" / "config.yaml"
     config.write_text(config.read_text() + yaml.safe_dump({"benchmarks": {
-        "reference": str(SHARED / "reference" / "turek_hron_2006.json"), "steady": [],
+        "steady": [],
         "levels": [0], "transient": ["CSM3"], "transient_level": 0,
         "continued": {"CSM3": 0.02}, "manufactured_solutions": False}}))
     bench = workdir / "results" / "benchmarks"
@@ -330,11 +335,13 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
         [str(BUILD_DIR / "aortic_turek_hron_bench"), "--cases", "CSM3", "--transient-level", "0",
          "--mesh-dir", "results/benchmarks/meshes", "--work-dir", "results/benchmarks/runs/CSM3_level0",
          "--case-dir", str(ROOT / "solver" / "cases" / "turek_hron"),
-         "--reference", str(SHARED / "reference" / "turek_hron_2006.json"),
          "--set", "Time/End time=0.05", "--set", "Output/Checkpoint interval=10",
          "--output", "results/benchmarks/runs/CSM3_level0.csv"],
         capture_output=True, text=True, cwd=workdir)
-    assert source.returncode == 0, source.stdout + source.stderr
+    # 10 steps hold no period of the bar: its periodic rows are NaN and miss their targets
+    # (exit 4), but the run and its table are there to continue from
+    assert source.returncode == 4, source.stdout + source.stderr
+    assert "CSM3 level 0 uy_A_amplitude: NOT met" in source.stderr
 
     run = snakemake(workdir, "results/benchmarks/runs/CSM3_level1_from0.csv",
                     "--rerun-triggers", "mtime")
@@ -368,11 +375,8 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
 def test_benchmarks_of_cfd1_on_two_meshes(workdir, turek_hron_reference):
     """A real, small benchmark run: CFD1 on levels 0 and 1, the table against the
     published drag and lift, and the work-precision figure."""
-    from conftest import SHARED
-
     config = workdir / "config" / "config.yaml"
     config.write_text(config.read_text() + yaml.safe_dump({"benchmarks": {
-        "reference": str(SHARED / "reference" / "turek_hron_2006.json"),
         "steady": ["CFD1"], "levels": [0, 1], "transient": [], "transient_level": 0,
         "manufactured_solutions": False}}))
     run = snakemake(workdir, "--cores", "2", "benchmarks")
@@ -390,11 +394,14 @@ def test_benchmarks_of_cfd1_on_two_meshes(workdir, turek_hron_reference):
     # drag within 0.5 % already on the coarsest mesh (Turek & Hron's CFD1: 14.29 N/m)
     drag = [r for r in rows if r["quantity"] == "drag"]
     assert len(drag) == 2 and all(abs(float(r["rel_error"])) < 5e-3 for r in drag)
-    # the printed table judges each drag row against CFD1's 0.1 % target (targets.json)
+    # CFD1's 0.1 % drag target holds from level 1 (targets.json): level 0's drag is shown,
+    # not judged, level 1's meets it, and the `benchmarks` target's verdict passes
+    verdicts = {(r["level"], r["quantity"]): r["verdict"] for r in rows}
+    assert verdicts[("0", "drag")] == "below level 1"
+    assert verdicts[("1", "drag")] == "met"
     printed = [line.split() for line in run.output.splitlines()
                if line.startswith("CFD1") and " drag " in line]
     assert len(printed) == 2
-    for cols in printed:
-        verdict = "met" if abs(float(cols[9])) <= 1e-3 else "NOT met"
-        assert " ".join(cols[10:]) == f"{verdict} (0.1 %)", cols
+    assert " ".join(printed[1][-3:]) == "met (0.1 %)", printed
+    assert "every benchmark target met" in run.output
     assert (bench / "figures" / "work_precision.png").stat().st_size > 10_000

@@ -83,15 +83,22 @@ namespace
     std::string line;
     while (std::getline(table, line))
       {
-        // Token by token with std::stod: the table writes "nan" (min det F of the fluid in
-        // the CSM cases, which have no fluid), which operator>> does not read; it would fail
-        // the stream and zero every later column.
+        // Token by token with std::strtod: the table writes "nan" (min det F of the fluid in
+        // the CSM cases, which have no fluid), which operator>> does not read (it would fail
+        // the stream and zero every later column), and subnormal numbers (a probe's 1e-310 m
+        // on the rigid bar of CFD3), on which std::stod throws.
         std::istringstream in(line);
         std::string        token;
         for (const auto &c : columns)
           {
-            in >> token;
-            data[c].push_back(std::stod(token));
+            if (!(in >> token))
+              throw std::runtime_error(file.string() + ": a row with fewer columns than the header");
+            char        *end   = nullptr;
+            const double value = std::strtod(token.c_str(), &end);
+            if (end == token.c_str() || *end != '\0')
+              throw std::runtime_error(file.string() + ": '" + token + "' in column " + c +
+                                       " is not a number");
+            data[c].push_back(value);
           }
       }
     return data;

@@ -1,19 +1,20 @@
 # Validation of the configuration, the case files and the sweeps, before any job starts,
-# and the helpers the rules share.
+# and the helpers the rules share. Every refusal names the entry by its dotted path
+# (rupture.failure_speed, output.times[1], sweeps.<name>.vary.<entry>) and where it is.
 
 import copy
 import itertools
+import math
 from pathlib import Path
 
+import jsonschema
 import yaml
-from snakemake.utils import validate
 
-from meshing import MeshConfigError, load_params
+from meshing import EntryError, MeshConfigError, load_params, require_finite
 
-validate(config, schema="../schemas/config.schema.yaml")
-CASE_SCHEMA = yaml.safe_load(
-    (Path(workflow.basedir) / "workflow/schemas/case.schema.yaml").read_text()
-)
+SCHEMAS = Path(workflow.basedir) / "workflow" / "schemas"
+CONFIG_SCHEMA = yaml.safe_load((SCHEMAS / "config.schema.yaml").read_text())
+CASE_SCHEMA = yaml.safe_load((SCHEMAS / "case.schema.yaml").read_text())
 
 CASE_DIR = Path("config/cases")
 # The solver's programs, as the setup (make setup) builds them.
@@ -23,18 +24,145 @@ SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 SOLVER_CASES = Path(workflow.basedir) / "solver" / "cases" / "turek_hron"
 
 
-def check_case(data, where):
-    """A case (from a case file, or a sweep's point): the schema, then the mesh section by
-    meshing/'s strict parser, so that a bad entry fails here, naming it, not in a job.
-    """
+def dotted_path(path):
+    """A path into YAML data as the messages name entries: mapping keys joined by dots,
+    list items as [i]."""
+    text = ""
+    for key in path:
+        if isinstance(key, int):
+            text += f"[{key}]"
+        else:
+            text += f".{key}" if text else str(key)
+    return text
+
+
+def check_schema(data, schema, where):
+    """``data`` against a JSON Schema; its first error (jsonschema's best match) as a
+    ValueError that names the entry by its dotted path, like every other check here."""
+    validator = jsonschema.validators.validator_for(schema)(schema)
+    error = jsonschema.exceptions.best_match(validator.iter_errors(data))
+    if error is not None:
+        entry = dotted_path(error.absolute_path)
+        raise ValueError(f"{where}: {f'{entry}: ' if entry else ''}{error.message}")
+
+
+def check_finite(data, where):
+    """No NaN or infinity anywhere in ``data``: JSON Schema's bounds let NaN through."""
     try:
-        validate(data, schema="../schemas/case.schema.yaml")
-    except Exception as e:
+        require_finite(data)
+    except EntryError as e:
         raise ValueError(f"{where}: {e}") from None
+
+
+check_finite(config, "config")
+check_schema(config, CONFIG_SCHEMA, "config")
+
+
+def snapshot_step(t, step):
+    """The time step whose end the solver writes the snapshot of output time ``t`` [s] at:
+    the first step within half a step of it (the earlier one at a tie)."""
+    return max(0, math.ceil(t / step - 0.5 - 1e-9))
+
+
+def check_run(case, mesh):
+    """What the schema cannot say of a case: entries that are each in range but do not
+    fit together (time step, end time and output times; all in s), or lie outside the
+    channel, whose length and height [m] the mesh section gives. An EntryError naming
+    the entry."""
+    time = case.get("time")
+    output = case.get("output", {})
+    if time is not None:
+        end, step = time["end"], time["step"]
+        if step > end:
+            raise EntryError(
+                "time.step", f"{step:g} s is longer than the run, time.end = {end:g} s"
+            )
+        # The solver takes ceil(end / step) whole steps: a remainder would run past end.
+        n_steps = math.ceil(end / step - 1e-9)
+        if n_steps * step - end > 1e-6 * step:
+            raise EntryError(
+                "time.end",
+                f"{end:g} s is not a whole number of time steps (time.step = {step:g} s):"
+                f" the solver would run to {n_steps * step:g} s",
+            )
+        times = output.get("times", [])
+        steps = {}  # the time step each output time is written at -> its index
+        for i, t in enumerate(times):
+            # The solver writes a snapshot at the step nearest each output time, and
+            # silently none for a time outside the run.
+            if not 0 <= t <= end:
+                raise EntryError(
+                    f"output.times[{i}]",
+                    f"{t:g} s lies outside the run, [0, {end:g}] s (time.end = {end:g} s):"
+                    f" the solver would write no snapshot for it",
+                )
+            k = snapshot_step(t, step)
+            if k in steps:
+                j = steps[k]
+                raise EntryError(
+                    f"output.times[{i}]",
+                    f"{t:g} s falls on the same time step as output.times[{j}] = "
+                    f"{times[j]:g} s (t = {k * step:g} s, time.step = {step:g} s): the "
+                    f"solver writes one snapshot per step, so one of them would be missing",
+                )
+            steps[k] = i
+    if case["geometry"] != "channel":
+        return
+    length, height = mesh.length, mesh.height  # m
+    for i, point in enumerate(output.get("probes", [])):
+        if len(point) != 2:
+            raise EntryError(
+                f"output.probes[{i}]",
+                f"the channel is 2D: give x, y in m, got {len(point)} coordinates",
+            )
+        x, y = point
+        if not (0 <= x <= length and 0 <= y <= height):
+            raise EntryError(
+                f"output.probes[{i}]",
+                f"({x:g}, {y:g}) m lies outside the channel, "
+                f"[0, {length:g}] x [0, {height:g}] m (mesh.length and the wall and "
+                f"lumen widths)",
+            )
+    rupture = case.get("rupture")
+    if rupture is not None:
+        if "entry_tear" in rupture["materials"] and mesh.entry_tear is None:
+            raise EntryError(
+                "rupture.materials",
+                "lists entry_tear, but the mesh has none (mesh.entry_tear is null)",
+            )
+        # The failure front x = front_start + failure_speed t [m] must be inside the
+        # channel, x in (0, length), at some time of the run, or it does nothing.
+        x0, speed = rupture["front_start"], rupture["failure_speed"]
+        if x0 >= length:
+            raise EntryError(
+                "rupture.front_start",
+                f"{x0:g} m lies at or past the outlet (mesh.length = {length:g} m): "
+                f"every cell of rupture.materials would have failed before the first step",
+            )
+        if time is not None and x0 + speed * time["end"] <= 0:
+            raise EntryError(
+                "rupture.front_start",
+                f"the failure front x = front_start + failure_speed t stays behind the "
+                f"inlet (x = 0 m) for the whole run ({x0:g} m + {speed:g} m/s x "
+                f"{time['end']:g} s): no cell would fail",
+            )
+
+
+def check_case(data, where):
+    """A case (from a case file, or a sweep's point): no NaN or infinity, the schema, then
+    the mesh section by meshing/'s strict parser, then the entries that must fit together
+    (check_run), so that a bad entry fails here, naming it, not in a job.
+    """
+    check_finite(data, where)
+    check_schema(data, CASE_SCHEMA, where)
     try:
-        load_params(data["geometry"], data.get("mesh"))
+        mesh = load_params(data["geometry"], data.get("mesh"))
     except MeshConfigError as e:
         raise ValueError(f"{where}: mesh.{str(e).split('.', 1)[1]}") from None
+    try:
+        check_run(data, mesh)
+    except EntryError as e:
+        raise ValueError(f"{where}: {e}") from None
     return data
 
 
@@ -92,6 +220,32 @@ def point_name(values):
     return "_".join(f"{key.split('.')[-1]}={value:g}" for key, value in values.items())
 
 
+def check_point_names(vary, where):
+    """Every point of a sweep gets a folder of its own: a point is named by the last part
+    of each varied entry and its value to 6 significant digits (point_name), and sweep.nc
+    has a dimension of each last part. Two entries with the same last part, or two values
+    that look the same, would make two points one (the second overwriting the first)."""
+    entries = {}
+    for dotted, values in vary.items():
+        name = dotted.split(".")[-1]
+        if name in entries:
+            raise ValueError(
+                f"{where}.vary: {entries[name]} and {dotted} would both be named "
+                f"{name!r} (in the points' folder names and as sweep.nc's dimensions)"
+            )
+        entries[name] = dotted
+        seen = {}
+        for value in values:
+            label = f"{value:g}"
+            if label in seen:
+                raise ValueError(
+                    f"{where}.vary.{dotted}: {seen[label]!r} and {value!r} would be the "
+                    f"same point, {name}={label} (points are told apart by 6 significant "
+                    f"digits)"
+                )
+            seen[label] = value
+
+
 def sweep_points(name, sweep):
     """{case id: (case data, {dotted entry: value})} of every point of a sweep."""
     where = f"sweeps.{name}"
@@ -106,6 +260,12 @@ def sweep_points(name, sweep):
             raise ValueError(
                 f"{where}.vary.{dotted}: not a numeric entry of a case file"
             )
+        if dotted in sweep.get("set", {}):
+            raise ValueError(
+                f"{where}.set.{dotted}: also varied ({where}.vary.{dotted}), whose "
+                f"values would replace it at every point"
+            )
+    check_point_names(sweep["vary"], where)
     points = {}
     keys = list(sweep["vary"])
     for combo in itertools.product(*(sweep["vary"][k] for k in keys)):
@@ -157,7 +317,9 @@ if PAPER is not None:
         derived_case(PAPER["base"], PAPER.get("set", {}), "paper"), "paper"
     )
     missing = [
-        t for t in PAPER["figure_times"] if t not in CASES["paper"]["output"]["times"]
+        t
+        for t in PAPER["figure_times"]
+        if t not in CASES["paper"].get("output", {}).get("times", [])
     ]
     if missing:
         raise ValueError(
@@ -165,10 +327,65 @@ if PAPER is not None:
         )
 
 
+def check_figure_times(case):
+    """The paper's figures look for a snapshot at exactly each figure time [s]; the solver
+    writes it at the time step nearest the output time, so a figure time between two
+    steps would fail the figure job after the whole run."""
+    step = CASES[case].get("time", {}).get("step")
+    for t in PAPER["figure_times"] if step else []:
+        k = snapshot_step(t, step)
+        if abs(t - k * step) > 1e-9 * max(1.0, t):
+            raise ValueError(
+                f"paper.figure_times: {t:g} s is not a time step of case {case} "
+                f"(time.step = {step:g} s): its snapshot would be the one at "
+                f"{k * step:g} s"
+            )
+
+
+if PAPER is not None:
+    check_figure_times("paper")
+
+
+def case_where(case):
+    """Where a case comes from, as the messages name it."""
+    path = CASE_DIR / f"{case}.yaml"
+    return str(path) if path.is_file() else case
+
+
 def case_source(case):
-    """The case file a case is read from, if it has one of its own."""
+    """The case file a case is read from, if it has one of its own (an input function:
+    an unknown case is refused here, when the DAG is built)."""
+    if case not in CASES:
+        raise ValueError(
+            f"case {case!r}: no case file {CASE_DIR / f'{case}.yaml'}, and no sweep "
+            f"point or paper case of that name"
+        )
     path = CASE_DIR / f"{case}.yaml"
     return [path] if path.is_file() else []
+
+
+def solver_case(wildcards):
+    """The case file rule parameters makes the solver's parameter file from, once the
+    case is one the solver side can run (an input function, so that this is checked when
+    the DAG is built, before any job starts; a case that is only meshed needs none of it):
+    solver_parameters.py has boundary conditions for the channel only, and needs the
+    case's physics, inflow and time."""
+    case = CASES.get(wildcards.case)
+    if case is not None:
+        where = case_where(wildcards.case)
+        if case["geometry"] != "channel":
+            raise ValueError(
+                f"{where}: geometry: only channel cases can be solved so far, got "
+                f"{case['geometry']!r} (its mesh can be made: "
+                f"results/{wildcards.case}/mesh.msh)"
+            )
+        for section in ("physics", "inflow", "time"):
+            if section not in case:
+                raise ValueError(
+                    f"{where}: {section}: missing; the solver needs the case's physics, "
+                    f"inflow and time"
+                )
+    return f"results/{wildcards.case}/case.yaml"
 
 
 def case_outputs(case):
@@ -182,8 +399,10 @@ def case_outputs(case):
         f"results/{case}/figures/timeseries.png",
     ]
     if PAPER is not None and all(
-        t in CASES[case]["output"].get("times", []) for t in PAPER["figure_times"]
+        t in CASES[case].get("output", {}).get("times", [])
+        for t in PAPER["figure_times"]
     ):
+        check_figure_times(case)
         outputs += [
             f"results/{case}/figures/fig1_pressure.png",
             f"results/{case}/figures/fig2_pressure_velocity_deformed.png",
@@ -210,9 +429,15 @@ SWEEP_FIGURES = {
 
 
 def sweep_outputs(name):
-    return [f"results/sweeps/{name}/sweep.nc"] + [
-        f"results/sweeps/{name}/figures/{quantity}.png" for quantity in SWEEP_FIGURES
-    ]
+    """sweep.nc, and its heat maps, which have an axis for each of two varied entries:
+    a sweep over one entry, or three, has its dataset only."""
+    outputs = [f"results/sweeps/{name}/sweep.nc"]
+    if len(config["sweeps"][name]["vary"]) == 2:
+        outputs += [
+            f"results/sweeps/{name}/figures/{quantity}.png"
+            for quantity in SWEEP_FIGURES
+        ]
+    return outputs
 
 
 # The solver's verification benchmarks (rules/benchmarks.smk): one run per Turek-Hron case

@@ -2,8 +2,11 @@
 
 
 rule parameters:
+    """The solver's parameter file and the provenance of the run; a case the solver side
+    cannot run (another geometry, a missing section) is refused when the DAG is built.
+    """
     input:
-        case="results/{case}/case.yaml",
+        case=solver_case,
         mesh="results/{case}/mesh.msh",
     output:
         prm="results/{case}/case.prm",

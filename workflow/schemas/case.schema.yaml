@@ -66,13 +66,14 @@ properties:
     additionalProperties: false
     required: [materials, front_start, failure_speed]
     description: >
-      Tissue failure (SPEC 3): a solid cell of the listed materials turns into fluid for
+      Tissue failure: a solid cell of the listed materials turns into fluid for
       good once phi = x - front_start - failure_speed * t <= 0 at its centre (reference
       coordinates).
     properties:
       materials:
         type: array
         minItems: 1
+        uniqueItems: true
         items: {enum: [lower_wall, flap, rupturable_layer, outer_wall, entry_tear]}
       front_start: {type: number, description: "m, x of the failure front at t = 0"}
       failure_speed: {type: number, minimum: 0, description: "m/s, speed of the failure front along x"}
@@ -90,9 +91,9 @@ properties:
       times:
         type: array
         items: {type: number, minimum: 0}
-        description: "s, snapshot times"
+        description: "s, snapshot times, in [0, time.end] and on distinct time steps"
       probes:
         type: array
         items: {type: array, items: {type: number}, minItems: 2, maxItems: 3}
-        description: "m, probe points in reference coordinates"
+        description: "m, probe points in reference coordinates, inside the mesh"
 required: [geometry, mesh]

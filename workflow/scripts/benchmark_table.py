@@ -9,8 +9,6 @@ the one place the rule is written); this script only gathers and prints.
                              does (the `benchmarks` target's last job), else 0
 """
 
-from __future__ import annotations
-
 import csv
 import math
 import sys

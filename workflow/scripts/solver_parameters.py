@@ -2,7 +2,7 @@
 
 The case file says the physics (fluid, solid, mesh motion), the inflow profile, the time
 stepping and the outputs; the boundary conditions follow from the mesh family and its
-tags (meshing/tags.json). For the layered channel (the paper's case, SPEC §4):
+tags (meshing/tags.json). For the layered channel (the paper's case):
 
 - inlet: the inflow profile v = (v1(y), 0) [m/s], times the smooth ramp
   (1 - cos(pi t / ramp_time)) / 2 up to ``ramp_time`` [s], 1 after it (none when 0: the
@@ -24,6 +24,8 @@ from pathlib import Path
 
 import yaml
 
+from meshing import EntryError, require_finite
+
 CHANNEL_WALL_ENDS = [f"{part}_{end}_end" for part in ("lower_wall", "flap", "layer", "outer_wall")
                      for end in ("inlet", "outlet")]
 CHANNEL_SOLIDS = ["lower_wall", "flap", "rupturable_layer", "outer_wall"]
@@ -35,7 +37,8 @@ def _list(values) -> str:
 
 def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     """The PRM text of a channel case."""
-    physics, inflow, time, output = case["physics"], case["inflow"], case["time"], case["output"]
+    physics, inflow, time = case["physics"], case["inflow"], case["time"]
+    output = case.get("output", {})  # no snapshots and no probes without it
     fluid, solid = physics["fluid"], physics["solid"]
     solids = list(CHANNEL_SOLIDS)
     if case["mesh"].get("entry_tear"):
@@ -113,9 +116,17 @@ def case_prm(case: dict, mesh, out_dir) -> str:
     return channel_prm(case, mesh, out_dir)
 
 
-def main(case_file: str, mesh: str, out_dir: str) -> str:
+def read_case(case_file: str | Path) -> dict:
+    """A case file as read, refused (EntryError naming the entry, e.g.
+    rupture.failure_speed) if it holds a NaN or an infinity: the solver's parameter
+    reader would take "nan" as a number."""
     case = yaml.safe_load(Path(case_file).read_text())
-    return case_prm(case, mesh, out_dir)
+    require_finite(case)
+    return case
+
+
+def main(case_file: str, mesh: str, out_dir: str) -> str:
+    return case_prm(read_case(case_file), mesh, out_dir)
 
 
 def provenance(case_file: str) -> dict:
@@ -131,11 +142,17 @@ def provenance(case_file: str) -> dict:
     return {"project_commit": git("rev-parse", "HEAD") or "unknown",
             "working_tree_modified": bool(git("status", "--porcelain", "--untracked-files=no")),
             "case_file": str(case_file),
-            "case": yaml.safe_load(Path(case_file).read_text())}
+            "case": read_case(case_file)}
 
 
 if __name__ == "__main__" and "snakemake" not in globals():
-    sys.stdout.write(main(*sys.argv[1:4]))
+    try:
+        text = main(*sys.argv[1:4])
+    except EntryError as e:
+        # Nothing on stdout: no parameter file, not even a partial one.
+        sys.stderr.write(f"solver_parameters.py: error: {sys.argv[1]}: {e}\n")
+        sys.exit(2)
+    sys.stdout.write(text)
 elif "snakemake" in globals():
     snakemake = globals()["snakemake"]
     Path(snakemake.output.prm).write_text(

@@ -1,0 +1,386 @@
+"""Bad input is refused with a message naming the entry, before any job or assembly starts,
+and nothing that looks finished is written: NaN and infinity anywhere in a case file or
+the config, output times outside the run, and the entries that are each in range but do
+not fit together (time step and end time, probes and failure front outside the channel,
+sweeps whose points would collide).
+
+Most cases go through the workflow's own validation code (workflow/rules/common.smk, run
+as Snakemake runs it at parse time, in milliseconds); a few go through `snakemake` itself,
+`python -m meshing` and `python workflow/scripts/solver_parameters.py`, end to end."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+import yaml
+
+from conftest import ROOT
+from meshing import EntryError
+from test_workflow import _jobs, make_workdir, snakemake
+
+NAN, INF = math.nan, math.inf
+# The tiny case of make_workdir: time.end 0.003 s in steps of 0.001 s, output at 0.003 s,
+# the paper's channel (0.05 m long, 0.0315 m high) on a tiny mesh.
+TINY_SWEEP = {"base": "tiny", "vary": {"rupture.failure_speed": [0.0045, 0.02],  # m/s
+                                       "physics.solid.youngs_modulus": [4.0e5, 8.0e5]}}  # Pa
+
+
+@pytest.fixture
+def workdir(tmp_path) -> Path:
+    return make_workdir(tmp_path)
+
+
+def files_under(folder: Path) -> set[Path]:
+    return {p.relative_to(folder) for p in folder.rglob("*")}
+
+
+def validate(workdir: Path) -> dict:
+    """Run the workflow's validation (common.smk) on ``workdir`` as Snakemake does when it
+    reads the Snakefile, and return what it defines (CASES, SWEEPS, ...)."""
+    config = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
+    names = {"config": config, "workflow": SimpleNamespace(basedir=str(ROOT)),
+             "__name__": "common_smk"}
+    source = ROOT / "workflow" / "rules" / "common.smk"
+    cwd = os.getcwd()
+    os.chdir(workdir)  # the case files are read from config/cases/, relative to it
+    try:
+        exec(compile(source.read_text(), str(source), "exec"), names)
+    finally:
+        os.chdir(cwd)
+    return names
+
+
+def refused(workdir: Path, *message: str) -> str:
+    """Validation fails with a message holding each of ``message``, and writes nothing."""
+    before = files_under(workdir)
+    with pytest.raises(ValueError) as err:
+        validate(workdir)
+    for words in message:
+        assert words in str(err.value), str(err.value)
+    assert files_under(workdir) == before
+    return str(err.value)
+
+
+def edit_case(workdir: Path, edit, name: str = "tiny") -> None:
+    path = workdir / "config" / "cases" / f"{name}.yaml"
+    case = yaml.safe_load(path.read_text())
+    edit(case)
+    path.write_text(yaml.safe_dump(case))
+
+
+def set_entry(case: dict, dotted: str, value) -> None:
+    *parents, last = dotted.split(".")
+    for key in parents:
+        case = case[key]
+    case[last] = value
+
+
+def add_config(workdir: Path, entries: dict) -> None:
+    path = workdir / "config" / "config.yaml"
+    config = yaml.safe_load(path.read_text())
+    config.update(entries)
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def test_the_tiny_case_itself_is_accepted(workdir):
+    """The baseline every test below changes one entry of."""
+    add_config(workdir, {"sweeps": {"s": TINY_SWEEP}})
+    names = validate(workdir)
+    assert "tiny" in names["CASES"] and len(names["SWEEPS"]["s"]) == 4
+
+
+# --------------------------------------------------------------- NaN and infinity
+
+NON_FINITE = [
+    # (entry of the case, value, what the message names)
+    ("rupture.failure_speed", NAN, "rupture.failure_speed: must be a finite number, got nan"),
+    ("rupture.front_start", -INF, "rupture.front_start: must be a finite number, got -inf"),
+    ("physics.solid.youngs_modulus", INF, "physics.solid.youngs_modulus: must be a finite number, got inf"),
+    ("physics.fluid.density", NAN, "physics.fluid.density: must be a finite number"),
+    ("time.end", INF, "time.end: must be a finite number, got inf"),
+    ("inflow.ramp_time", NAN, "inflow.ramp_time: must be a finite number"),
+    ("output.times", [0.001, NAN], "output.times[1]: must be a finite number, got nan"),
+    ("output.probes", [[0.025, 0.02855], [NAN, 0.01]], "output.probes[1][0]: must be a finite"),
+    ("mesh.length", NAN, "mesh.length: must be a finite number, got nan"),
+    ("mesh.max_growth", INF, "mesh.max_growth: must be a finite number, got inf"),
+]
+
+
+@pytest.mark.parametrize("entry,value,message", NON_FINITE, ids=[c[0] for c in NON_FINITE])
+def test_non_finite_case_entry_is_named(workdir, entry, value, message):
+    edit_case(workdir, lambda case: set_entry(case, entry, value))
+    refused(workdir, f"tiny.yaml: {message}")
+
+
+def test_nan_in_a_case_file_stops_snakemake_before_any_job(workdir):
+    """As a user types it: YAML's .nan, through snakemake itself. Without the check the
+    whole chain ran to a summary.txt."""
+    path = workdir / "config" / "cases" / "tiny.yaml"
+    path.write_text(path.read_text().replace("failure_speed: 0.0045", "failure_speed: .nan"))
+    assert "failure_speed: .nan" in path.read_text()
+    run = snakemake(workdir)
+    assert run.returncode != 0
+    assert "tiny.yaml: rupture.failure_speed: must be a finite number, got nan" in run.output
+    assert not (workdir / "results").exists()
+
+
+@pytest.mark.parametrize("where,sweep,message", [
+    ("vary", {**TINY_SWEEP, "vary": {"rupture.failure_speed": [0.0045, NAN]}},
+     "config: sweeps.s.vary.rupture.failure_speed[1]: must be a finite number, got nan"),
+    ("set", {**TINY_SWEEP, "set": {"physics.fluid.density": INF}},
+     "config: sweeps.s.set.physics.fluid.density: must be a finite number, got inf"),
+])
+def test_non_finite_sweep_entry_is_named(workdir, where, sweep, message):
+    add_config(workdir, {"sweeps": {"s": sweep}})
+    refused(workdir, message)
+
+
+def test_nan_in_a_sweep_stops_snakemake_before_any_job(workdir):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + "sweeps:\n  s:\n    base: tiny\n    vary:\n"
+                      "      rupture.failure_speed: [0.0045, .nan]\n"
+                      "      physics.solid.youngs_modulus: [4.0e+5, 8.0e+5]\n")
+    run = snakemake(workdir, "sweep")
+    assert run.returncode != 0
+    assert "sweeps.s.vary.rupture.failure_speed[1]: must be a finite number, got nan" in run.output
+    assert not (workdir / "results").exists()
+
+
+def test_meshing_refuses_nan_and_writes_no_mesh(workdir, tmp_path):
+    """python -m meshing channel --config CASE --section mesh, as the mesh job runs it."""
+    case = workdir / "config" / "cases" / "tiny.yaml"
+    case.write_text(case.read_text().replace("length: 0.05", "length: .nan"))
+    mesh = tmp_path / "out" / "mesh.msh"
+    run = subprocess.run([sys.executable, "-m", "meshing", "channel", "--config", str(case),
+                          "--section", "mesh", "-o", str(mesh)],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert run.returncode == 2
+    assert "meshing: error: channel.length: must be a finite number, got nan" in run.stderr
+    assert not (tmp_path / "out").exists()  # neither mesh nor sidecar, not even the folder
+
+
+def test_solver_parameters_script_refuses_nan_and_writes_nothing(workdir, tmp_path):
+    """python workflow/scripts/solver_parameters.py CASE MESH OUT_DIR > case.prm: no
+    parameter file text at all, so a redirected case.prm stays empty."""
+    case = workdir / "config" / "cases" / "tiny.yaml"
+    case.write_text(case.read_text().replace("failure_speed: 0.0045", "failure_speed: .inf"))
+    job = tmp_path / "job"
+    job.mkdir()
+    run = subprocess.run([sys.executable, str(ROOT / "workflow" / "scripts" / "solver_parameters.py"),
+                          str(case), str(job / "mesh.msh"), str(job / "out")],
+                         capture_output=True, text=True, cwd=job)
+    assert run.returncode == 2
+    assert f"{case}: rupture.failure_speed: must be a finite number, got inf" in run.stderr
+    assert run.stdout == ""
+    assert list(job.iterdir()) == []
+
+
+def test_write_case_script_refuses_nan_and_writes_no_case_file(tmp_path):
+    """Rule case_file's script, with the snakemake object it gets: the case as run is
+    never written with a NaN in it."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection.yaml").read_text())
+    case["rupture"]["failure_speed"] = NAN
+    out, log = tmp_path / "case.yaml", tmp_path / "case_file.log"
+    job = SimpleNamespace(output=[str(out)], log=[str(log)], params=SimpleNamespace(case=case))
+    script = ROOT / "workflow" / "scripts" / "write_case.py"
+    with pytest.raises(EntryError, match=r"^rupture\.failure_speed: must be a finite number"):
+        exec(compile(script.read_text(), str(script), "exec"), {"snakemake": job})
+    assert not out.exists() and not log.exists()
+
+
+# ----------------------------------------------------- output times and time steps
+
+def test_output_time_past_the_end_is_refused_before_any_job(workdir):
+    """The solver writes no snapshot for it, and exits 0."""
+    edit_case(workdir, lambda case: case["output"].update(times=[0.001, 0.004]))
+    run = snakemake(workdir)
+    assert run.returncode != 0
+    assert ("tiny.yaml: output.times[1]: 0.004 s lies outside the run, [0, 0.003] s "
+            "(time.end = 0.003 s)") in run.output
+    assert not (workdir / "results").exists()
+
+
+def test_sweep_setting_an_end_before_the_base_output_time_is_refused(workdir):
+    """set: {time.end: 0.002} leaves the base case's snapshot at 0.003 s past every
+    point's end; checked after set and vary are applied."""
+    add_config(workdir, {"sweeps": {"s": {**TINY_SWEEP, "set": {"time.end": 0.002}}},
+                         "default_sweep": "s"})
+    message = refused(workdir, "sweeps.s, point ",
+                      "output.times[0]: 0.003 s lies outside the run, [0, 0.002] s "
+                      "(time.end = 0.002 s)")
+    assert "failure_speed=0.0045_youngs_modulus=400000" in message
+    run = snakemake(workdir, "sweep")
+    assert run.returncode != 0 and "output.times[0]: 0.003 s lies outside the run" in run.output
+    assert not (workdir / "results").exists()
+
+
+def test_sweep_that_also_sets_the_output_times_is_accepted(workdir):
+    """The fix for the sweep above: set the snapshots the shorter runs can write."""
+    add_config(workdir, {"sweeps": {"s": {**TINY_SWEEP, "set": {"time.end": 0.002,
+                                                                "output.times": [0.002]}}}})
+    assert len(validate(workdir)["SWEEPS"]["s"]) == 4
+
+
+BAD_CASES = [
+    # (id, edit of the tiny case, words of the message, the entry first)
+    ("step longer than the run", lambda c: c["time"].update(step=0.01),
+     "time.step: 0.01 s is longer than the run, time.end = 0.003 s"),
+    ("end not positive", lambda c: c["time"].update(end=0.0),
+     "time.end: 0.0 is less than or equal to the minimum of 0"),
+    ("end between two steps", lambda c: c["time"].update(end=0.0035),
+     "time.end: 0.0035 s is not a whole number of time steps (time.step = 0.001 s): the "
+     "solver would run to 0.004 s"),
+    ("negative output time", lambda c: c["output"].update(times=[-0.001]),
+     "output.times[0]: -0.001 is less than the minimum of 0"),
+    ("two output times on one step", lambda c: c["output"].update(times=[0.002, 0.0021]),
+     "output.times[1]: 0.0021 s falls on the same time step as output.times[0] = 0.002 s "
+     "(t = 0.002 s, time.step = 0.001 s)"),
+    ("an output time twice", lambda c: c["output"].update(times=[0.003, 0.003]),
+     "output.times[1]: 0.003 s falls on the same time step as output.times[0]"),
+    # the channel: x in [0, 0.05] m, y in [0, 0.003 + 0.0255 + 0.003] m
+    ("probe past the outlet", lambda c: c["output"].update(probes=[[0.025, 0.02855], [0.06, 0.01]]),
+     "output.probes[1]: (0.06, 0.01) m lies outside the channel, [0, 0.05] x [0, 0.0315] m"),
+    ("probe below the lower wall", lambda c: c["output"].update(probes=[[0.01, -0.001]]),
+     "output.probes[0]: (0.01, -0.001) m lies outside the channel"),
+    ("probe with three coordinates", lambda c: c["output"].update(probes=[[0.01, 0.01, 0.0]]),
+     "output.probes[0]: the channel is 2D: give x, y in m, got 3 coordinates"),
+    ("front past the outlet", lambda c: c["rupture"].update(front_start=0.06),
+     "rupture.front_start: 0.06 m lies at or past the outlet (mesh.length = 0.05 m)"),
+    ("front never reaching the inlet", lambda c: c["rupture"].update(front_start=-0.01),
+     "rupture.front_start: the failure front x = front_start + failure_speed t stays behind "
+     "the inlet (x = 0 m) for the whole run"),
+    ("entry tear failing without a tear", lambda c: c["rupture"].update(
+        materials=["rupturable_layer", "entry_tear"]),
+     "rupture.materials: lists entry_tear, but the mesh has none (mesh.entry_tear is null)"),
+    ("a failing material twice", lambda c: c["rupture"].update(
+        materials=["rupturable_layer", "rupturable_layer"]),
+     "rupture.materials: ['rupturable_layer', 'rupturable_layer'] has non-unique elements"),
+    ("tear past the outlet", lambda c: c["mesh"].update(entry_tear={"x_start": 0.06, "x_end": 0.07}),
+     "mesh.entry_tear.x_start: 0.06 m lies outside the channel's interior (0, 0.05) m"),
+    ("tear ending past the outlet", lambda c: c["mesh"].update(entry_tear={"x_start": 0.04, "x_end": 0.07}),
+     "mesh.entry_tear.x_end: 0.07 m must lie between x_start = 0.04 m and the outlet at 0.05 m"),
+    ("zero fluid density", lambda c: c["physics"]["fluid"].update(density=0.0),
+     "physics.fluid.density: 0.0 is less than or equal to the minimum of 0"),
+    ("negative viscosity", lambda c: c["physics"]["fluid"].update(kinematic_viscosity=-3.5e-6),
+     "physics.fluid.kinematic_viscosity: -3.5e-06 is less than or equal to the minimum of 0"),
+    ("negative solid density", lambda c: c["physics"]["solid"].update(density=-1200.0),
+     "physics.solid.density: -1200.0 is less than or equal to the minimum of 0"),
+    ("zero Young's modulus", lambda c: c["physics"]["solid"].update(youngs_modulus=0),
+     "physics.solid.youngs_modulus: 0 is less than or equal to the minimum of 0"),
+    ("incompressible Poisson ratio", lambda c: c["physics"]["solid"].update(poisson_ratio=0.5),
+     "physics.solid.poisson_ratio: 0.5 is greater than or equal to the maximum of 0.5"),
+    ("zero alpha_u", lambda c: c["physics"]["mesh_motion"].update(alpha_u=0),
+     "physics.mesh_motion.alpha_u: 0 is less than or equal to the minimum of 0"),
+    ("unknown entry", lambda c: c["time"].update(ende=1.0),
+     "time: Additional properties are not allowed ('ende' was unexpected)"),
+]
+
+
+@pytest.mark.parametrize("edit,message", [c[1:] for c in BAD_CASES], ids=[c[0] for c in BAD_CASES])
+def test_bad_case_entry_is_named(workdir, edit, message):
+    edit_case(workdir, edit)
+    refused(workdir, f"tiny.yaml: {message}")
+
+
+def test_probe_outside_the_channel_stops_snakemake_before_any_job(workdir):
+    edit_case(workdir, lambda case: case["output"].update(probes=[[0.025, 0.04]]))
+    run = snakemake(workdir)
+    assert run.returncode != 0
+    assert "tiny.yaml: output.probes[0]: (0.025, 0.04) m lies outside the channel" in run.output
+    assert not (workdir / "results").exists()
+
+
+# ---------------------------------------------------------------------------- sweeps
+
+BAD_SWEEPS = [
+    ("empty vary list", {**TINY_SWEEP, "vary": {"rupture.failure_speed": []}},
+     "config: sweeps.s.vary.rupture.failure_speed: [] should be non-empty"),
+    ("a value twice", {**TINY_SWEEP, "vary": {"rupture.failure_speed": [0.02, 0.0045, 0.02]}},
+     "sweeps.s.vary.rupture.failure_speed: 0.02 and 0.02 would be the same point, "
+     "failure_speed=0.02"),
+    ("values alike to 6 digits", {**TINY_SWEEP, "vary": {
+        "physics.solid.youngs_modulus": [400000.1, 400000.2]}},
+     "sweeps.s.vary.physics.solid.youngs_modulus: 400000.1 and 400000.2 would be the same "
+     "point, youngs_modulus=400000"),
+    ("two entries of one name", {**TINY_SWEEP, "vary": {"physics.fluid.density": [1000.0],
+                                                         "physics.solid.density": [1200.0]}},
+     "sweeps.s.vary: physics.fluid.density and physics.solid.density would both be named "
+     "'density'"),
+    ("set and varied", {**TINY_SWEEP, "set": {"rupture.failure_speed": 0.01}},
+     "sweeps.s.set.rupture.failure_speed: also varied (sweeps.s.vary.rupture.failure_speed)"),
+    ("a point out of range", {**TINY_SWEEP, "vary": {"physics.solid.poisson_ratio": [0.3, 0.5]}},
+     "sweeps.s, point poisson_ratio=0.5: physics.solid.poisson_ratio: 0.5 is greater than "
+     "or equal to the maximum of 0.5"),
+    ("a time step longer than the run", {**TINY_SWEEP, "vary": {"time.step": [0.001, 0.005]}},
+     "sweeps.s, point step=0.005: time.step: 0.005 s is longer than the run"),
+]
+
+
+@pytest.mark.parametrize("sweep,message", [c[1:] for c in BAD_SWEEPS], ids=[c[0] for c in BAD_SWEEPS])
+def test_bad_sweep_entry_is_named(workdir, sweep, message):
+    add_config(workdir, {"sweeps": {"s": sweep}})
+    refused(workdir, message)
+
+
+def test_sweep_name_that_is_no_folder_name(workdir):
+    add_config(workdir, {"sweeps": {"my sweep": TINY_SWEEP}})
+    refused(workdir, "config: sweeps: 'my sweep' does not match '^[A-Za-z0-9_-]+$'")
+
+
+def test_sweep_over_one_entry_plans_its_dataset_without_heat_maps(tmp_path):
+    """The heat maps need two varied entries; a one-entry sweep used to run every point
+    and then fail in its figure job."""
+    workdir = make_workdir(tmp_path)
+    # a stand-in for the solver's build: a dry run only needs the files to exist
+    (workdir / "build" / "solver").unlink()
+    (workdir / "build" / "solver").mkdir()
+    for exe in ("aortic_solver", "mesh_info"):
+        (workdir / "build" / "solver" / exe).write_text("")
+    add_config(workdir, {"sweeps": {"s": {"base": "tiny",
+                                          "vary": {"rupture.failure_speed": [0.0045, 0.02]}}},
+                         "default_sweep": "s"})
+    run = snakemake(workdir, "-n", "sweep")
+    assert run.returncode == 0, run.output
+    assert _jobs(run, "solve") == 2 and _jobs(run, "sweep_dataset") == 1
+    assert _jobs(run, "sweep_figure") == 0
+    assert not (workdir / "results").exists()
+
+
+# ----------------------------------------------------------- the paper and the targets
+
+def test_paper_figure_time_between_two_steps_is_refused(workdir):
+    """The solver writes the snapshot of 0.0015 s at 0.001 s; the figure job would find
+    none at 0.0015 s after the whole run."""
+    add_config(workdir, {"paper": {"base": "tiny", "set": {"output.times": [0.0015, 0.003]},
+                                   "figure_times": [0.0015, 0.003]}})
+    refused(workdir, "paper.figure_times: 0.0015 s is not a time step of case paper "
+                     "(time.step = 0.001 s): its snapshot would be the one at 0.001 s")
+
+
+def test_unknown_case_target_is_named_before_any_job(workdir):
+    run = snakemake(workdir, "results/nothing_here/mesh.msh")
+    assert run.returncode != 0
+    assert "case 'nothing_here': no case file config/cases/nothing_here.yaml" in run.output
+    assert not (workdir / "results").exists()
+
+
+@pytest.mark.parametrize("case,message", [
+    ({"geometry": "tube", "mesh": {}},
+     "geometry: only channel cases can be solved so far, got 'tube'"),
+    ({"geometry": "channel", "mesh": {}},
+     "physics: missing; the solver needs the case's physics, inflow and time"),
+])
+def test_case_the_solver_cannot_run_is_refused_before_any_job(workdir, case, message):
+    """Accepted as a case (its mesh can be made), but solving it failed in the parameters
+    job, after the mesh job; now refused when the DAG is built."""
+    (workdir / "config" / "cases" / "other.yaml").write_text(yaml.safe_dump(case))
+    run = snakemake(workdir, "results/other/summary.txt")
+    assert run.returncode != 0
+    assert f"config/cases/other.yaml: {message}" in run.output
+    assert not (workdir / "results").exists()
