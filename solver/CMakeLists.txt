@@ -19,10 +19,19 @@ include(cmake/generate_tags.cmake)
 aortic_generate_tag_header(${AORTIC_TAG_TABLE}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/aortic/tags.h)
 
+# The library, one job per file: parameters, meshes, the FSI problem's setup, the physics
+# of a cell, assembly, linear solves, Newton, outputs, checkpoints and the run, and rupture.
 add_library(aortic STATIC
-  source/mesh.cc
   source/parameters.cc
-  source/fsi.cc
+  source/mesh.cc
+  source/fsi_setup.cc
+  source/fsi_cell.cc
+  source/fsi_assembly.cc
+  source/fsi_linear_solver.cc
+  source/fsi_newton.cc
+  source/fsi_outputs.cc
+  source/fsi_checkpoint.cc
+  source/fsi_run.cc
   source/rupture.cc)
 target_include_directories(aortic PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

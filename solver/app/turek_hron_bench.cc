@@ -35,6 +35,7 @@
 #include <aortic/benchmark_verdict.h>
 #include <aortic/fsi.h>
 #include <aortic/periodic.h>
+#include <aortic/statistics_table.h>
 
 #include <deal.II/base/mpi.h>
 
@@ -67,41 +68,6 @@ namespace
       if (!item.empty())
         out.push_back(item);
     return out;
-  }
-
-  // A solver's per-step table (statistics.txt) by column, named as in its header.
-  std::map<std::string, std::vector<double>>
-  read_table(const fs::path &file)
-  {
-    std::ifstream table(file);
-    if (!table)
-      throw std::runtime_error("cannot read " + file.string());
-    std::string header;
-    std::getline(table, header);
-    const auto columns = split(header, ' ');
-    std::map<std::string, std::vector<double>> data;
-    std::string line;
-    while (std::getline(table, line))
-      {
-        // Token by token with std::strtod: the table writes "nan" (min det F of the fluid in
-        // the CSM cases, which have no fluid), which operator>> does not read (it would fail
-        // the stream and zero every later column), and subnormal numbers (a probe's 1e-310 m
-        // on the rigid bar of CFD3), on which std::stod throws.
-        std::istringstream in(line);
-        std::string        token;
-        for (const auto &c : columns)
-          {
-            if (!(in >> token))
-              throw std::runtime_error(file.string() + ": a row with fewer columns than the header");
-            char        *end   = nullptr;
-            const double value = std::strtod(token.c_str(), &end);
-            if (end == token.c_str() || *end != '\0')
-              throw std::runtime_error(file.string() + ": '" + token + "' in column " + c +
-                                       " is not a number");
-            data[c].push_back(value);
-          }
-      }
-    return data;
   }
 
   double
@@ -260,7 +226,7 @@ main(int argc, char **argv)
               double t_source = NAN, t_checkpoint = NAN;
               try
                 {
-                  auto data = read_table(source / "statistics.txt");
+                  auto data = aortic::read_statistics_table(source / "statistics.txt");
                   if (data["time[s]"].empty())
                     throw std::runtime_error("no table rows in statistics.txt");
                   t_source = data["time[s]"].back();
@@ -339,7 +305,7 @@ main(int argc, char **argv)
                 {
                   problem.run();
                   // Read the per-step table back: time, Newton iterations and functionals.
-                  auto data = read_table(fs::path(out) / "statistics.txt");
+                  auto data = aortic::read_statistics_table(fs::path(out) / "statistics.txt");
                   const unsigned int newton =
                     static_cast<unsigned int>(sum(data["newton_iterations[1]"])) + source_newton;
                   // The run's cost: its steps' wall times, those before a resume included

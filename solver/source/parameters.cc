@@ -6,9 +6,13 @@
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
 
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -249,10 +253,12 @@ namespace aortic
                         "Number of uniform refinements of the mesh read from the file [1].");
       prm.declare_entry("Spherical manifold boundaries", "", Patterns::Anything(),
                         "Comma-separated boundary names/ids that lie on a circle (sphere) with "
-                        "the center below, e.g. 'cylinder, bar_clamp' for Turek-Hron; new "
-                        "vertices on them are placed on the circle. Empty: none.");
-      prm.declare_entry("Spherical manifold center", "0.2, 0.2", Patterns::Anything(),
-                        "Center of that circle, comma-separated coordinates [m].");
+                        "the center below; new vertices on them are placed on the circle. "
+                        "Empty: the circle the mesh's sidecar (the .json that meshing/ writes "
+                        "beside the .msh) records, e.g. Turek-Hron's cylinder, or none.");
+      prm.declare_entry("Spherical manifold center", "", Patterns::Anything(),
+                        "Center of that circle, comma-separated coordinates [m]; with empty "
+                        "boundaries, the sidecar's.");
       prm.leave_subsection();
     }
 
@@ -268,6 +274,48 @@ namespace aortic
       spherical_manifold_center =
         parse_doubles(prm.get("Spherical manifold center"), "Mesh/Spherical manifold center");
       prm.leave_subsection();
+      if (spherical_manifold_boundaries.empty())
+        read_sidecar_manifold();
+    }
+
+    void
+    Mesh::read_sidecar_manifold()
+    {
+      // meshing/ writes <name>.json beside <name>.msh; its geometry_data.manifolds lists the
+      // curved boundaries, so that parameter files need not repeat them.
+      const std::filesystem::path sidecar = std::filesystem::path(file).replace_extension(".json");
+      if (file.empty() || !std::filesystem::exists(sidecar))
+        return;
+      boost::property_tree::ptree tree;
+      try
+        {
+          boost::property_tree::read_json(sidecar.string(), tree);
+        }
+      catch (const std::exception &e)
+        {
+          throw ParameterError("Mesh/File", "its sidecar " + sidecar.string() +
+                                              " is not JSON: " + e.what());
+        }
+      const auto manifolds = tree.get_child_optional("geometry_data.manifolds");
+      if (!manifolds)
+        return;
+      unsigned int circles = 0;
+      for (const auto &[key, manifold] : *manifolds)
+        {
+          (void)key;
+          if (manifold.get<std::string>("kind", "") != "circle")
+            continue;
+          if (++circles > 1)
+            throw ParameterError("Mesh/File", "its sidecar " + sidecar.string() +
+                                                " records more than one circle; name one in "
+                                                "Mesh/Spherical manifold boundaries and center");
+          spherical_manifold_center.clear();
+          for (const auto &[k, c] : manifold.get_child("center"))
+            spherical_manifold_center.push_back(c.get_value<double>());
+          for (const auto &[name, id] : manifold.get_child("boundaries"))
+            spherical_manifold_boundaries.push_back(
+              static_cast<types::boundary_id>(id.get_value<int>()));
+        }
     }
 
     // ------------------------------------------------------------------ FE

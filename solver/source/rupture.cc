@@ -1,5 +1,6 @@
 // Rupture: failure zones in the parameter file, the per-cell state, conversion of failed
 // solid cells to fluid, the start pressure of converted cells, and the rupture functionals.
+#include <aortic/constitutive.h>
 #include <aortic/kinematics.h>
 #include <aortic/rupture.h>
 #include <aortic/tags.h>
@@ -276,8 +277,8 @@ namespace aortic
       return integral / measure;
     };
 
-    // Mean normal stress of the solid state of a cell, -tr(sigma)/dim [Pa], with the Cauchy
-    // stress sigma = J^-1 F S F^T of St. Venant-Kirchhoff, S = 2 mu E + lambda tr(E) I.
+    // Mean normal stress of the solid state of a cell, -tr(sigma)/dim [Pa], with the
+    // St. Venant-Kirchhoff Cauchy stress sigma (aortic/constitutive.h).
     const double mu = solid.mu(), lambda = solid.lambda();
     auto         solid_pressure = [&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
       fev.reinit(cell);
@@ -285,14 +286,8 @@ namespace aortic
       double integral = 0, measure = 0;
       for (unsigned int q = 0; q < quad.size(); ++q)
         {
-          const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
-          Tensor<2, dim> E = 0.5 * (transpose(F) * F);
-          for (unsigned int d = 0; d < dim; ++d)
-            E[d][d] -= 0.5;
-          Tensor<2, dim> S = 2. * mu * E;
-          for (unsigned int d = 0; d < dim; ++d)
-            S[d][d] += lambda * trace(E);
-          const Tensor<2, dim> sigma = (1. / determinant(F)) * (F * S * transpose(F));
+          const Tensor<2, dim> F     = deformation_gradient_at(fe, fev, q, state, dofs);
+          const Tensor<2, dim> sigma = constitutive::svk_cauchy_stress(F, mu, lambda);
           integral += -trace(sigma) / dim * fev.JxW(q);
           measure += fev.JxW(q);
         }

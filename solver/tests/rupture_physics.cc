@@ -11,6 +11,7 @@
 #include "layered_channel.h"
 
 #include <aortic/kinematics.h>
+#include <aortic/statistics_table.h>
 #include <aortic/rupture.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -32,27 +33,7 @@ namespace
   std::vector<double>
   column(const std::string &file, const std::string &name)
   {
-    std::ifstream in(file);
-    std::string   line;
-    std::getline(in, line);
-    std::istringstream header(line);
-    std::string        h;
-    int                index = -1;
-    for (int k = 0; header >> h; ++k)
-      if (h.substr(0, h.find('[')) == name)
-        index = k;
-    CHECK(index >= 0, "the table has the column " + name);
-    std::vector<double> values;
-    while (std::getline(in, line))
-      {
-        // Tokens as strings: operator>> cannot read "nan" (min_J_solid of a pure fluid).
-        std::istringstream row(line);
-        std::string        token;
-        for (int k = 0; k <= index; ++k)
-          row >> token;
-        values.push_back(std::stod(token));
-      }
-    return values;
+    return aortic::table_column(aortic::read_statistics_table(file), name);
   }
 
   std::unique_ptr<aortic::FSIProblem<2>>

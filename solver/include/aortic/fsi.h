@@ -20,6 +20,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/vector.h>
 
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <set>
@@ -271,6 +272,54 @@ namespace aortic
     bool                                   converted_since_step  = false;
 
     std::vector<std::pair<double, std::string>> pvd_records;
+
+    /**
+     * What the time loop carries from one step to the next beside the problem's own state
+     * (solution, old_solution, cell_states, last_step_size, pvd_records). A checkpoint is
+     * this and that state: write_checkpoint() writes both, read_checkpoint() reads both.
+     */
+    struct RunState
+    {
+      unsigned int      step = 0;                  // the last step done
+      double            largest_step_residual = 0; // the largest initial residual of a step
+      std::vector<bool> written;                   // per output time: its snapshot is written
+      std::string       table_rows;                // the per-step table's rows so far
+      double            t_good = 0;                // [s] the last converged state's time
+    };
+
+    // --- the per-step table (fsi_outputs.cc): its header and one row, units in the header ---
+    std::string
+    table_header() const;
+    std::string
+    table_row(double t, const NewtonInfo &info, const Functionals<dim> &f, double step_wall,
+              unsigned int cuts) const;
+
+    // --- checkpoints (fsi_checkpoint.cc) ---
+    /** checkpoint.bin in the output directory, atomically; the Jacobian is then rebuilt,
+     *  as after a restart, so that a restarted run takes exactly the uninterrupted steps. */
+    void
+    write_checkpoint(const RunState &state);
+    /** The state after the step checkpoint.bin was written after; refuses other parameters. */
+    void
+    read_checkpoint(RunState &state);
+    /** Time/Initial state: another run's checkpoint, on this mesh or a coarser one of the
+     *  same mesh file, with this time step or another. Returns its time [s]. */
+    double
+    read_initial_state(const std::string &file, RunState &state);
+
+    // --- the time loop (fsi_run.cc) ---
+    /** Where a transient run starts: t = 0, a checkpoint (restart) or another run's state
+     *  (Time/Initial state). Writes the first row or snapshot; returns the first step. */
+    unsigned int
+    start_transient(RunState &state, std::ofstream &table);
+    /** The step from t_begin to t_end [s], cut into smaller sub-steps where Newton fails, down
+     *  to Time/Minimum time step; rupture before each sub-step. On failure the state is the
+     *  last converged one, at state.t_good. */
+    NewtonInfo
+    advance(double t_begin, double t_end, RunState &state, unsigned int &cuts);
+    /** The snapshot of an output time that t [s] is the nearest step to. */
+    void
+    write_due_snapshot(double t, unsigned int step, RunState &state);
 
     // Body force expressions f_f, f_s [m/s^2]: [fluid, solid][at time, at time_old].
     std::unique_ptr<dealii::Function<dim>> body_force[2][2];

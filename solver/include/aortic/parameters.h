@@ -42,6 +42,9 @@ namespace aortic
       /** Boundary ids whose faces (and the cells behind them) follow a circle/sphere. */
       std::vector<dealii::types::boundary_id> spherical_manifold_boundaries;
       std::vector<double>                     spherical_manifold_center;
+      /** The circle of the mesh's sidecar (meshing/'s .json beside the .msh), if it records
+       *  one: fills the two entries above when the parameter file leaves them empty. */
+      void read_sidecar_manifold();
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);

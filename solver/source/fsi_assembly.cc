@@ -1,0 +1,163 @@
+// Assembly of the global residual and Jacobian from the cell terms (fsi_cell.cc), on all
+// threads (WorkStream), with the det F check of every cell.
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  // ------------------------------------------------------------------ assembly
+  template <int dim>
+  double
+  FSIProblem<dim>::assemble_residual(const Vector<double> &state, Vector<double> &residual)
+  {
+    TimerOutput::Scope timer_scope(timer, "assembly: residual");
+    residual.reinit(dof_handler.n_dofs());
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    double                min_J = std::numeric_limits<double>::max();
+    Point<dim>            min_J_point;
+
+    auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, ScratchData &s,
+                      CopyData &c) {
+      const unsigned int n = fe.n_dofs_per_cell();
+      c.dofs.resize(n);
+      begin_cell(s, cell, c.dofs);
+      std::vector<double> local(n), R(n);
+      for (unsigned int i = 0; i < n; ++i)
+        local[i] = state[c.dofs[i]];
+      c.vector.reinit(n);
+      if (!is_active(cell->material_id()))
+        {
+          c.min_J = std::numeric_limits<double>::max();
+          return;
+        }
+      cell_residual(s, local, R, false);
+      for (unsigned int i = 0; i < n; ++i)
+        c.vector[i] = R[i];
+      cell_min_J(s, local);
+      c.min_J       = s.min_J;
+      c.min_J_point = s.min_J_point;
+    };
+    auto copier = [&](const CopyData &c) {
+      zero_constraints.distribute_local_to_global(c.vector, c.dofs, residual);
+      if (c.min_J < min_J)
+        {
+          min_J       = c.min_J;
+          min_J_point = c.min_J_point;
+        }
+    };
+    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
+                    ScratchData(mapping, fe, quad, face_quad), CopyData());
+    if (!(min_J > 0))
+      throw MeshInversion("det F = " + std::to_string(min_J) + " <= 0 at reference point " +
+                          format_point(min_J_point) + ": the mesh (or the solid) has inverted");
+    return residual.l2_norm();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assemble_raw_residual(const Vector<double> &state, Vector<double> &residual)
+  {
+    residual.reinit(dof_handler.n_dofs());
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    ScratchData           s(mapping, fe, quad, face_quad);
+    const unsigned int    n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<double>                  local(n), R(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        begin_cell(s, cell, dofs);
+        for (unsigned int i = 0; i < n; ++i)
+          local[i] = state[dofs[i]];
+        cell_residual(s, local, R, false);
+        for (unsigned int i = 0; i < n; ++i)
+          residual[dofs[i]] += R[i];
+      }
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assemble_raw_jacobian(const Vector<double> &state, SparseMatrix<double> &matrix,
+                                         SparsityPattern &sparsity)
+  {
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity.copy_from(dsp);
+    matrix.reinit(sparsity);
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    ScratchData           s(mapping, fe, quad, face_quad);
+    const unsigned int    n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    FullMatrix<double>                   cell_matrix(n, n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        begin_cell(s, cell, dofs);
+        ADHelper ad(n, n);
+        ad.register_dof_values(state, dofs);
+        const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
+        std::vector<ADNumber>        R(n);
+        cell_residual(s, ad_local, R, false);
+        ad.register_residual_vector(R);
+        ad.compute_linearization(cell_matrix);
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < n; ++j)
+            matrix.add(dofs[i], dofs[j], cell_matrix(i, j));
+      }
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assemble_jacobian(const Vector<double> &state)
+  {
+    TimerOutput::Scope timer_scope(timer, "assembly: Jacobian");
+    const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
+    if (use_umfpack)
+      umfpack_matrix = 0;
+    else
+      trilinos_matrix = 0;
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+
+    auto worker = [&](const typename DoFHandler<dim>::active_cell_iterator &cell, ScratchData &s,
+                      CopyData &c) {
+      const unsigned int n = fe.n_dofs_per_cell();
+      c.dofs.resize(n);
+      begin_cell(s, cell, c.dofs);
+      c.matrix.reinit(n, n);
+      if (!is_active(cell->material_id()))
+        return;
+      // Sacado forward-mode AD: the residual of the cell with every local DoF an independent
+      // variable; its derivatives are the exact local Jacobian.
+      ADHelper ad(n, n);
+      ad.register_dof_values(state, c.dofs);
+      const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
+      std::vector<ADNumber>        R(n);
+      cell_residual(s, ad_local, R, false);
+      ad.register_residual_vector(R);
+      ad.compute_linearization(c.matrix);
+    };
+    auto copier = [&](const CopyData &c) {
+      if (use_umfpack)
+        zero_constraints.distribute_local_to_global(c.matrix, c.dofs, umfpack_matrix);
+      else
+        zero_constraints.distribute_local_to_global(c.matrix, c.dofs, trilinos_matrix);
+    };
+    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
+                    ScratchData(mapping, fe, quad, face_quad), CopyData());
+    if (!use_umfpack)
+      trilinos_matrix.compress(VectorOperation::add);
+    jacobian_is_current = true;
+    have_factorization  = false;
+  }
+
+
+  template double FSIProblem<2>::assemble_residual(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<2>::assemble_raw_residual(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<2>::assemble_raw_jacobian(const Vector<double> &, SparseMatrix<double> &, SparsityPattern &);
+  template void FSIProblem<2>::assemble_jacobian(const Vector<double> &);
+  template double FSIProblem<3>::assemble_residual(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<3>::assemble_raw_residual(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<3>::assemble_raw_jacobian(const Vector<double> &, SparseMatrix<double> &, SparsityPattern &);
+  template void FSIProblem<3>::assemble_jacobian(const Vector<double> &);
+} // namespace aortic

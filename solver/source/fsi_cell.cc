@@ -1,0 +1,340 @@
+// The physics of one cell: the weak form's terms at its quadrature points (ALE Navier-Stokes
+// and mesh motion in fluid cells, St. Venant-Kirchhoff in mixed v-u form in solid cells, the
+// do-nothing correction on outflow faces), written once for the residual (double) and the
+// Jacobian (automatic differentiation numbers), and the cell's smallest det F.
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  // ------------------------------------------------------------------ the physics of a cell
+
+  template <int dim>
+  template <typename Number>
+  void
+  FSIProblem<dim>::cell_residual(ScratchData &s, const std::vector<Number> &local,
+                                 std::vector<Number> &R, const bool force_mode) const
+  {
+    const FEValues<dim> &fev       = s.fe_values;
+    const unsigned int   n_dofs    = local.size();
+    const bool           steady    = prm.time.steady;
+    const double         dt        = time - time_old;       // s
+    const double         th        = force_mode ? 1. : theta; // implicit weight
+    const double         rho_f     = prm.fluid.density;     // kg/m^3
+    const double         rho_nu    = rho_f * prm.fluid.kinematic_viscosity; // Pa s
+    const double         rho_s     = prm.solid.density;     // kg/m^3
+    const double         mu_s      = prm.solid.mu();        // Pa
+    const double         lambda_s  = prm.solid.lambda();    // Pa
+    const double         alpha_u   = prm.mesh_motion.alpha_u;
+    const double         alpha_K   = alpha_u * s.motion_stiffness; // this cell's
+    const bool motion_at_lobatto_points = prm.mesh_motion.lobatto_quadrature;
+    // The mesh-motion flux alpha_K J^-1 grad u (or alpha_K grad u) [alpha_u].
+    const auto mesh_motion_flux = [this](const Tensor<2, dim, Number> &grad_u, const Number &J,
+                                         const double alpha) {
+      return prm.mesh_motion.jacobian_stiffening ? Tensor<2, dim, Number>(Number(alpha / J) * grad_u) :
+                                                   Tensor<2, dim, Number>(alpha * grad_u);
+    };
+    const bool           transient = !steady;
+    const double         u_row_scale = rho_nu / alpha_u; // Pa s / alpha_u
+
+    for (unsigned int i = 0; i < n_dofs; ++i)
+      R[i] = Number(0.);
+
+    PointState<dim, Number> st;
+    PointState<dim, double> so;
+    for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+      {
+        evaluate_state(fev, q, s.component, local, st);
+        if (transient)
+          evaluate_state(fev, q, s.component, s.old_local, so);
+        const Point<dim> &X  = fev.quadrature_point(q);
+        const double      dx = fev.JxW(q);
+
+        const Tensor<2, dim, Number> F     = deformation_gradient(st.grad_u);
+        const Number                 J     = determinant(F);
+        PointResidual<dim, Number> r;
+
+        if (s.fluid)
+          {
+            const Tensor<2, dim, Number> F_inv = invert(F);
+            // Momentum: rho J [F^-1 (v - w) . grad] v + (J sigma F^-T) : grad psi, with the
+            // viscous part and the convection weighted by theta and the pressure implicit.
+            const Tensor<2, dim, Number> grad_v_F_inv = st.grad_v * F_inv;
+            const Tensor<1, dim, Number> conv         = Number(rho_f * J) * (grad_v_F_inv * st.v);
+            const Tensor<2, dim, Number> P_visc =
+              fluid_piola_stress(J, F_inv, st.grad_v, st.p, rho_nu, false);
+            const Tensor<2, dim, Number> P_pres =
+              fluid_piola_stress(J, F_inv, st.grad_v, st.p, 0., true);
+
+            Vector<double> f_new(dim);
+            body_force[0][0]->vector_value(X, f_new);
+            f_new *= load_factor;
+
+            r.M_v = th * conv;
+            r.P_v = th * P_visc + P_pres;
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_v[d] -= th * rho_f * J * f_new[d];
+
+            if (transient)
+              {
+                const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
+                const double         J_o     = determinant(F_o);
+                const Tensor<2, dim> F_inv_o = invert(F_o);
+                const Tensor<2, dim> gvFi_o  = so.grad_v * F_inv_o;
+                const Tensor<1, dim> conv_o  = rho_f * J_o * (gvFi_o * so.v);
+                const Tensor<2, dim> P_visc_o =
+                  fluid_piola_stress(J_o, F_inv_o, so.grad_v, so.p, rho_nu, false);
+                Vector<double> f_old(dim);
+                body_force[0][1]->vector_value(X, f_old);
+                f_old *= load_factor;
+
+                // J_theta rho (v - v_old)/dt, and the ALE term -rho J grad v F^-1 w with the
+                // mesh velocity w = (u - u_old)/dt, both levels weighted by theta.
+                const Number J_theta = th * J + (1. - th) * J_o;
+                Tensor<1, dim, Number> w;
+                for (unsigned int d = 0; d < dim; ++d)
+                  w[d] = (st.u[d] - so.u[d]) / dt;
+                const Tensor<1, dim, Number> ale_new = Number(rho_f * J) * (grad_v_F_inv * w);
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    Number ale_old = Number(0.);
+                    for (unsigned int j = 0; j < dim; ++j)
+                      ale_old += gvFi_o[d][j] * w[j];
+                    ale_old *= rho_f * J_o;
+                    r.M_v[d] += J_theta * rho_f * (st.v[d] - so.v[d]) / dt - th * ale_new[d] -
+                                (1. - th) * ale_old + (1. - th) * conv_o[d] -
+                                (1. - th) * rho_f * J_o * f_old[d];
+                    for (unsigned int j = 0; j < dim; ++j)
+                      r.P_v[d][j] += (1. - th) * P_visc_o[d][j];
+                  }
+                // The pressure is implicit, but its geometry is theta-weighted like every
+                // other term: -p_new (theta J F^-T + (1 - theta) J_old F_old^-T). With the new
+                // geometry alone, the pressure force is off by O(dt) wherever the mesh moves
+                // non-uniformly, and Crank-Nicolson drops to first order on a moving mesh
+                // (test mms_transient, "fluid on a moving mesh").
+                const Tensor<2, dim> JF_iT_o = J_o * transpose(F_inv_o);
+                for (unsigned int d = 0; d < dim; ++d)
+                  for (unsigned int j = 0; j < dim; ++j)
+                    r.P_v[d][j] -= (1. - th) * (st.p * JF_iT_o[d][j] + P_pres[d][j]);
+              }
+            // Incompressibility div(J F^-1 v) = J tr(grad v F^-1) (Piola identity), implicit.
+            r.M_p = J * trace(grad_v_F_inv);
+            // Harmonic mesh motion with Jacobian stiffening, implicit (here, or below at the
+            // Gauss-Lobatto points).
+            if (!motion_at_lobatto_points)
+              r.P_u = mesh_motion_flux(st.grad_u, J, alpha_K);
+          }
+        else
+          {
+            // Solid: rho_s (dv/dt - f_s) psi_v + F Sigma : grad psi_v, and the kinematic
+            // relation du/dt - v = 0 tested with psi_u; pressure pinned: p psi_p.
+            const Tensor<2, dim, Number> P = svk_piola_stress(F, mu_s, lambda_s);
+            Vector<double>               f_new(dim);
+            body_force[1][0]->vector_value(X, f_new);
+            f_new *= load_factor;
+            r.P_v = th * P;
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_v[d] = -th * rho_s * f_new[d];
+            if (transient)
+              {
+                const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
+                const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
+                Vector<double>       f_old(dim);
+                body_force[1][1]->vector_value(X, f_old);
+                f_old *= load_factor;
+                for (unsigned int d = 0; d < dim; ++d)
+                  {
+                    r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d];
+                    for (unsigned int j = 0; j < dim; ++j)
+                      r.P_v[d][j] += (1. - th) * P_o[d][j];
+                    r.M_u[d] = (st.u[d] - so.u[d]) / dt - th * st.v[d] - (1. - th) * so.v[d];
+                  }
+              }
+            else
+              for (unsigned int d = 0; d < dim; ++d)
+                r.M_u[d] = -st.v[d];
+            r.M_p = st.p;
+          }
+
+        // Manufactured sources (tests), theta-weighted like the other explicit data.
+        if (sources.momentum)
+          {
+            Tensor<1, dim> f = th * sources.momentum(X, time);
+            if (transient && th < 1)
+              f += (1. - th) * sources.momentum(X, time_old);
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_v[d] -= f[d];
+          }
+        if (sources.mass && s.fluid)
+          r.M_p -= sources.mass(X, time);
+        if (sources.displacement)
+          {
+            Tensor<1, dim> g = sources.displacement(X, time, s.fluid);
+            for (unsigned int d = 0; d < dim; ++d)
+              r.M_u[d] -= g[d];
+          }
+
+        // The displacement rows form one equation, (du/dt - v, psi_u)_s + (alpha_u J^-1 grad u,
+        // grad psi_u)_f = 0, so scaling all of them by one constant leaves the solution alone.
+        // With c = rho_f nu_f / alpha_u the mesh-motion block has the size of the fluid's
+        // viscous block instead of alpha_u ~ 1e-8 of it; unscaled, a direct solver's backward
+        // error of ~1e-10 turns into errors of the fluid mesh as large as the solid's
+        // displacement whenever v = 0 (CSM cases) and Newton stalls.
+        r.M_u *= u_row_scale;
+        r.P_u *= u_row_scale;
+
+        // Test with every shape function of the cell.
+        for (unsigned int i = 0; i < n_dofs; ++i)
+          {
+            const unsigned int c = s.component[i];
+            if (c < dim)
+              {
+                const Tensor<1, dim> g = fev.shape_grad(i, q);
+                Number               val = r.M_v[c] * fev.shape_value(i, q);
+                for (unsigned int j = 0; j < dim; ++j)
+                  val += r.P_v[c][j] * g[j];
+                R[i] += val * dx;
+              }
+            else if (c < 2 * dim)
+              {
+                const Tensor<1, dim> g = fev.shape_grad(i, q);
+                Number               val = r.M_u[c - dim] * fev.shape_value(i, q);
+                for (unsigned int j = 0; j < dim; ++j)
+                  val += r.P_u[c - dim][j] * g[j];
+                R[i] += val * dx;
+              }
+            else
+              R[i] += r.M_p * fev.shape_value(i, q) * dx;
+          }
+      }
+
+    // The mesh-motion term at the Gauss-Lobatto points, which include the vertices: J^-1
+    // grows without bound where a cell is about to invert first (at a vertex next to a
+    // re-entrant corner of the structure, for instance), which Gauss points never see.
+    if (s.fluid && motion_at_lobatto_points)
+      {
+        FEValues<dim> &fg = s.fe_values_motion;
+        fg.reinit(s.cell);
+        for (unsigned int q = 0; q < fg.n_quadrature_points; ++q)
+          {
+            const Tensor<2, dim, Number> grad_u = displacement_gradient(fg, q, s.component, local);
+            const Tensor<2, dim, Number> P_u =
+              Number(u_row_scale) *
+              mesh_motion_flux(grad_u, determinant(deformation_gradient(grad_u)), alpha_K);
+            for (unsigned int i = 0; i < n_dofs; ++i)
+              if (s.component[i] >= dim && s.component[i] < 2 * dim)
+                {
+                  const Tensor<1, dim> g   = fg.shape_grad(i, q);
+                  Number               val = Number(0.);
+                  for (unsigned int j = 0; j < dim; ++j)
+                    val += P_u[s.component[i] - dim][j] * g[j];
+                  R[i] += val * fg.JxW(q);
+                }
+          }
+      }
+
+    // Boundary terms: the do-nothing correction -<rho nu J F^-T grad v^T F^-T N, psi_v> on
+    // outflow boundaries of fluid cells, and prescribed tractions (manufactured solutions).
+    if (!s.cell->at_boundary())
+      return;
+    for (const unsigned int f : s.cell->face_indices())
+      {
+        if (!s.cell->face(f)->at_boundary())
+          continue;
+        const types::boundary_id b = s.cell->face(f)->boundary_id();
+        const bool do_nothing =
+          s.fluid && std::find(prm.bc.do_nothing.begin(), prm.bc.do_nothing.end(), b) !=
+                       prm.bc.do_nothing.end();
+        const bool traction = sources.traction && sources.traction_boundaries.count(b);
+        if (!do_nothing && !traction)
+          continue;
+        s.fe_face_values.reinit(s.cell, f);
+        const FEFaceValues<dim> &fv = s.fe_face_values;
+        for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+          {
+            Tensor<1, dim, Number> h; // force per reference area on psi_v [N/m^2]
+            const Tensor<1, dim>  &N = fv.normal_vector(q);
+            if (do_nothing)
+              {
+                evaluate_state(fv, q, s.component, local, st);
+                const Tensor<2, dim, Number> F     = deformation_gradient(st.grad_u);
+                const Number                 J     = determinant(F);
+                const Tensor<2, dim, Number> F_iT  = transpose(invert(F));
+                const Tensor<2, dim, Number> T     = Number(rho_nu * J) * (F_iT * transpose(st.grad_v) * F_iT);
+                for (unsigned int d = 0; d < dim; ++d)
+                  for (unsigned int j = 0; j < dim; ++j)
+                    h[d] -= th * T[d][j] * N[j];
+                if (transient && th < 1)
+                  {
+                    evaluate_state(fv, q, s.component, s.old_local, so);
+                    const Tensor<2, dim> F_o   = deformation_gradient(so.grad_u);
+                    const Tensor<2, dim> F_iT_o = transpose(invert(F_o));
+                    const Tensor<2, dim> T_o =
+                      rho_nu * determinant(F_o) * (F_iT_o * transpose(so.grad_v) * F_iT_o);
+                    for (unsigned int d = 0; d < dim; ++d)
+                      h[d] -= (1. - th) * (T_o * N)[d];
+                  }
+              }
+            if (traction)
+              {
+                Tensor<1, dim> t = th * sources.traction(fv.quadrature_point(q), time, N);
+                if (transient && th < 1)
+                  t += (1. - th) * sources.traction(fv.quadrature_point(q), time_old, N);
+                for (unsigned int d = 0; d < dim; ++d)
+                  h[d] -= t[d];
+              }
+            for (unsigned int i = 0; i < n_dofs; ++i)
+              if (s.component[i] < dim)
+                R[i] += h[s.component[i]] * fv.shape_value(i, q) * fv.JxW(q);
+          }
+      }
+  }
+
+
+  template <int dim>
+  void
+  FSIProblem<dim>::begin_cell(ScratchData &s,
+                              const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+                              std::vector<types::global_dof_index> &dofs) const
+  {
+    s.fe_values.reinit(cell);
+    s.cell  = cell;
+    s.fluid = is_fluid_cell(cell); // rupture branch
+    s.motion_stiffness =
+      prm.mesh_motion.cell_size_stiffening > 0 ?
+        std::pow(smallest_cell_measure / cell->measure(), prm.mesh_motion.cell_size_stiffening) :
+        1.;
+    cell->get_dof_indices(dofs);
+    for (unsigned int i = 0; i < dofs.size(); ++i)
+      s.old_local[i] = old_solution[dofs[i]];
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::cell_min_J(ScratchData &s, const std::vector<double> &local) const
+  {
+    FEValues<dim> &fev = s.fe_values_J;
+    fev.reinit(s.cell);
+    s.min_J = std::numeric_limits<double>::max();
+    for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+      {
+        // Only the displacement's gradient: this runs in every residual assembly.
+        const double J =
+          determinant(deformation_gradient(displacement_gradient(fev, q, s.component, local)));
+        if (J < s.min_J)
+          {
+            s.min_J       = J;
+            s.min_J_point = fev.quadrature_point(q);
+          }
+      }
+  }
+
+
+  template void FSIProblem<2>::cell_residual<double>(ScratchData &, const std::vector<double> &, std::vector<double> &, bool) const;
+  template void FSIProblem<2>::cell_residual<ADNumber>(ScratchData &, const std::vector<ADNumber> &, std::vector<ADNumber> &, bool) const;
+  template void FSIProblem<2>::begin_cell(ScratchData &, const typename DoFHandler<2>::active_cell_iterator &, std::vector<types::global_dof_index> &) const;
+  template void FSIProblem<2>::cell_min_J(ScratchData &, const std::vector<double> &) const;
+  template void FSIProblem<3>::cell_residual<double>(ScratchData &, const std::vector<double> &, std::vector<double> &, bool) const;
+  template void FSIProblem<3>::cell_residual<ADNumber>(ScratchData &, const std::vector<ADNumber> &, std::vector<ADNumber> &, bool) const;
+  template void FSIProblem<3>::begin_cell(ScratchData &, const typename DoFHandler<3>::active_cell_iterator &, std::vector<types::global_dof_index> &) const;
+  template void FSIProblem<3>::cell_min_J(ScratchData &, const std::vector<double> &) const;
+} // namespace aortic

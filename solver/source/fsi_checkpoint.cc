@@ -1,0 +1,185 @@
+// Checkpoints: the state of a transient run at the end of a step (the problem's solution,
+// old level, cell states, last step size and snapshot records, and the loop's RunState),
+// written to a temporary name and renamed; read back on a restart, or by another run as its
+// Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  namespace fs = std::filesystem;
+
+  template <int dim>
+  void
+  FSIProblem<dim>::write_checkpoint(const RunState &state)
+  {
+    const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
+    const fs::path tmp = checkpoint_path.string() + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      put_checkpoint_header(out, {parameter_fingerprint, state.step,
+                                  state.largest_step_residual, last_step_size});
+      put_vector(out, solution);
+      put_vector(out, old_solution);
+      cell_states.save(out);
+      std::string flags;
+      for (const bool w : state.written)
+        flags += w ? '1' : '0';
+      put_string(out, flags);
+      const std::uint64_t n_records = pvd_records.size();
+      out.write(reinterpret_cast<const char *>(&n_records), sizeof n_records);
+      for (const auto &[t, file] : pvd_records)
+        {
+          out.write(reinterpret_cast<const char *>(&t), sizeof t);
+          put_string(out, file);
+        }
+      put_string(out, state.table_rows);
+      if (!out)
+        throw std::runtime_error("cannot write " + tmp.string());
+    }
+    fs::rename(tmp, checkpoint_path);
+    jacobian_is_current = false;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::read_checkpoint(RunState &state)
+  {
+    const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
+    std::ifstream          in(checkpoint_path, std::ios::binary);
+    const CheckpointHeader header      = get_checkpoint_header(in);
+    const std::string     &fingerprint = header.fingerprint;
+    if (fingerprint != parameter_fingerprint)
+      {
+        // Name the first entry that differs, so the user sees why.
+        std::istringstream a(fingerprint), b(parameter_fingerprint);
+        std::string        la, lb;
+        while (std::getline(a, la) && std::getline(b, lb) && la == lb)
+          ;
+        throw std::runtime_error("it was written with other parameters (checkpoint: '" +
+                                 Utilities::trim(la) + "', now: '" + Utilities::trim(lb) +
+                                 "')");
+      }
+    const std::uint64_t step = header.step;
+    state.largest_step_residual = header.largest_step_residual;
+    last_step_size           = header.last_step_size;
+    converted_since_step = false; // as at the end of every step (the t = 0 conversion is past)
+    get_vector(in, solution);
+    get_vector(in, old_solution);
+    cell_states.load(in);
+    const std::string flags = get_string(in);
+    if (flags.size() != state.written.size())
+      throw std::runtime_error("it has another list of output times");
+    for (unsigned int k = 0; k < flags.size(); ++k)
+      state.written[k] = flags[k] == '1';
+    std::uint64_t n_records = 0;
+    in.read(reinterpret_cast<char *>(&n_records), sizeof n_records);
+    pvd_records.clear();
+    for (std::uint64_t k = 0; k < n_records && in; ++k)
+      {
+        double t = 0;
+        in.read(reinterpret_cast<char *>(&t), sizeof t);
+        pvd_records.emplace_back(t, get_string(in));
+      }
+    state.table_rows = get_string(in);
+    if (!in)
+      throw std::runtime_error("the checkpoint is truncated");
+    state.step = static_cast<unsigned int>(step);
+  }
+
+  template <int dim>
+  double
+  FSIProblem<dim>::read_initial_state(const std::string &file, RunState &state)
+  {
+    std::ifstream          in(file, std::ios::binary);
+    const CheckpointHeader header = get_checkpoint_header(in);
+    auto              theirs = fingerprint_entries(header.fingerprint);
+    auto              ours   = fingerprint_entries(parameter_fingerprint);
+    const std::string step_entry = "Time/Time step", mesh_entry = "Mesh/Global refinements";
+    if (theirs.count(step_entry) == 0 || theirs.count(mesh_entry) == 0)
+      throw std::runtime_error("it does not say its " + step_entry + " and " + mesh_entry);
+    const double       source_dt          = std::stod(theirs.at(step_entry));
+    const unsigned int source_refinements = std::stoul(theirs.at(mesh_entry));
+    for (const std::string &entry : {step_entry, mesh_entry, std::string("Time/Initial state")})
+      {
+        theirs.erase(entry);
+        ours.erase(entry);
+      }
+    for (const auto &[entry, value] : ours)
+      if (theirs.count(entry) == 0 || theirs.at(entry) != value)
+        throw std::runtime_error(
+          "it was written with other parameters (checkpoint: '" + entry + " = " +
+          (theirs.count(entry) ? theirs.at(entry) : std::string("(none)")) + "', now: '" +
+          entry + " = " + value + "')");
+    for (const auto &[entry, value] : theirs)
+      if (ours.count(entry) == 0)
+        throw std::runtime_error("it was written with an entry this run does not have ('" +
+                                 entry + " = " + value + "')");
+    if (source_refinements > prm.mesh.global_refinements)
+      throw std::runtime_error("it is on a finer mesh (" + mesh_entry + " = " +
+                               std::to_string(source_refinements) + ")");
+
+    last_step_size = header.last_step_size;
+    if (source_refinements == prm.mesh.global_refinements)
+      {
+        get_vector(in, solution);
+        get_vector(in, old_solution);
+        cell_states.load(in);
+        // The residual's scale is that of the step (its rows carry 1/dt): with another
+        // step, its largest value is found again, as from t = 0.
+        state.largest_step_residual =
+          std::abs(source_dt - prm.time.time_step) <= 1e-12 * source_dt ?
+            header.largest_step_residual :
+            0.;
+      }
+    else
+      {
+        if (cell_states.has_failure_zones())
+          throw std::runtime_error("with failure zones a run starts only from a checkpoint on "
+                                   "its own mesh, and this one has " + mesh_entry + " = " +
+                                   std::to_string(source_refinements));
+        // The source's mesh and DoFs, rebuilt from the same file; each of its cells is the
+        // parent of cells of this mesh, so interpolation represents the same functions,
+        // exactly but next to curved boundaries (there the children follow the manifold).
+        parameters::All source_prm = prm;
+        source_prm.mesh.global_refinements = source_refinements;
+        FSIProblem<dim> source(source_prm);
+        source.read_mesh();
+        source.setup();
+        get_vector(in, source.solution);
+        get_vector(in, source.old_solution);
+        VectorTools::interpolate_to_different_mesh(source.dof_handler, source.solution,
+                                                   dof_handler, solution);
+        VectorTools::interpolate_to_different_mesh(source.dof_handler, source.old_solution,
+                                                   dof_handler, old_solution);
+        std::cout << "Initial state: interpolated from " << source.dof_handler.n_dofs()
+                  << " to " << dof_handler.n_dofs() << " DoFs" << std::endl;
+        // The residual's scale is the mesh's: its largest value is found again, as from t = 0.
+        state.largest_step_residual = 0.;
+      }
+    converted_since_step = false;
+    if (!in)
+      throw std::runtime_error("the checkpoint is truncated");
+    return static_cast<double>(header.step) * source_dt;
+  }
+
+  double
+  checkpoint_time(const std::string &file)
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      throw std::runtime_error("cannot read " + file);
+    const CheckpointHeader header  = get_checkpoint_header(in);
+    const auto             entries = fingerprint_entries(header.fingerprint);
+    if (entries.count("Time/Time step") == 0)
+      throw std::runtime_error(file + " does not say its Time/Time step");
+    return static_cast<double>(header.step) * std::stod(entries.at("Time/Time step"));
+  }
+
+
+  template void FSIProblem<2>::write_checkpoint(const RunState &);
+  template void FSIProblem<2>::read_checkpoint(RunState &);
+  template double FSIProblem<2>::read_initial_state(const std::string &, RunState &);
+  template void FSIProblem<3>::write_checkpoint(const RunState &);
+  template void FSIProblem<3>::read_checkpoint(RunState &);
+  template double FSIProblem<3>::read_initial_state(const std::string &, RunState &);
+} // namespace aortic

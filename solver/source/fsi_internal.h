@@ -1,0 +1,304 @@
+// What the parts of the FSI problem share and the class's users need not see: the AD number
+// type of the Jacobian, a point's state and residual, the evaluation of a cell's unknowns,
+// the binary pieces of a checkpoint, and the scratch and copy data of the assembly loops.
+// Included by the source files of FSIProblem only.
+#pragma once
+
+#include <aortic/constitutive.h>
+#include <aortic/fsi.h>
+#include <aortic/kinematics.h>
+#include <aortic/mesh.h>
+#include <aortic/tags.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/multithread_info.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/work_stream.h>
+#include <deal.II/differentiation/ad.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_dgp.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+
+namespace aortic
+{
+  using namespace dealii;
+  using namespace constitutive;
+
+  namespace internal
+  {
+    using ADHelper =
+      Differentiation::AD::ResidualLinearization<Differentiation::AD::NumberTypes::sacado_dfad,
+                                                 double>;
+    using ADNumber = typename ADHelper::ad_type;
+
+    /** Values and reference gradients of (v, u, p) at one point. */
+    template <int dim, typename Number>
+    struct PointState
+    {
+      Tensor<1, dim, Number> v, u;
+      Tensor<2, dim, Number> grad_v, grad_u; // grad[i][j] = d(.)_i / dX_j
+      Number                 p = Number(0.);
+    };
+
+    // The terms of the weak form at one quadrature point, sorted by the test function they
+    // multiply: R_v = M_v . psi_v + P_v : grad psi_v, R_u likewise, R_p = M_p psi_p.
+    template <int dim, typename Number>
+    struct PointResidual
+    {
+      Tensor<1, dim, Number> M_v, M_u;
+      Tensor<2, dim, Number> P_v, P_u;
+      Number                 M_p = Number(0.);
+    };
+
+    // grad u at point q of @p fe_values from the cell's coefficients @p local: the displacement
+    // alone, for the det F check and the mesh-motion term at the Gauss-Lobatto points.
+    template <int dim, typename Number>
+    Tensor<2, dim, Number>
+    displacement_gradient(const FEValuesBase<dim> &fe_values, const unsigned int q,
+                          const std::vector<unsigned int> &component,
+                          const std::vector<Number>       &local)
+    {
+      Tensor<2, dim, Number> grad_u;
+      for (unsigned int i = 0; i < local.size(); ++i)
+        if (component[i] >= dim && component[i] < 2 * dim)
+          {
+            const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+            for (unsigned int j = 0; j < dim; ++j)
+              grad_u[component[i] - dim][j] += local[i] * g[j];
+          }
+      return grad_u;
+    }
+
+    template <int dim, typename Number>
+    void
+    evaluate_state(const FEValuesBase<dim> &fe_values, const unsigned int q,
+                   const std::vector<unsigned int> &component, const std::vector<Number> &local,
+                   PointState<dim, Number> &s)
+    {
+      s = PointState<dim, Number>();
+      for (unsigned int i = 0; i < local.size(); ++i)
+        {
+          const unsigned int c = component[i];
+          if (c < dim)
+            {
+              s.v[c] += local[i] * fe_values.shape_value(i, q);
+              const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                s.grad_v[c][j] += local[i] * g[j];
+            }
+          else if (c < 2 * dim)
+            {
+              s.u[c - dim] += local[i] * fe_values.shape_value(i, q);
+              const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                s.grad_u[c - dim][j] += local[i] * g[j];
+            }
+          else
+            s.p += local[i] * fe_values.shape_value(i, q);
+        }
+    }
+
+    // One parsed vector expression of x,y,(z),t with the user constants.
+    template <int dim>
+    std::unique_ptr<FunctionParser<dim>>
+    make_parser(const std::vector<std::string> &components, const unsigned int n_components,
+                const unsigned int first, const std::map<std::string, double> &constants)
+    {
+      std::vector<std::string> expr(n_components, "0");
+      for (unsigned int c = 0; c < components.size(); ++c)
+        expr[first + c] = components[c];
+      auto f = std::make_unique<FunctionParser<dim>>(n_components);
+      f->initialize(dim == 2 ? "x,y,t" : "x,y,z,t", expr, constants, true);
+      return f;
+    }
+
+    inline std::string
+    format_point(const Point<2> &p)
+    {
+      std::ostringstream s;
+      s << "(" << p[0] << ", " << p[1] << ") m";
+      return s.str();
+    }
+    inline std::string
+    format_point(const Point<3> &p)
+    {
+      std::ostringstream s;
+      s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ") m";
+      return s.str();
+    }
+
+    // Binary pieces of a checkpoint: a length-prefixed string, a length-checked vector.
+    inline void
+    put_string(std::ostream &out, const std::string &text)
+    {
+      const std::uint64_t n = text.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(text.data(), n);
+    }
+    inline std::string
+    get_string(std::istream &in)
+    {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n > (std::uint64_t(1) << 32))
+        throw std::runtime_error("the checkpoint is truncated");
+      std::string text(n, '\0');
+      in.read(text.data(), n);
+      return text;
+    }
+    inline void
+    put_vector(std::ostream &out, const Vector<double> &v)
+    {
+      const std::uint64_t n = v.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(reinterpret_cast<const char *>(v.begin()), n * sizeof(double));
+    }
+    inline void
+    get_vector(std::istream &in, Vector<double> &v)
+    {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n != v.size())
+        throw std::runtime_error("the checkpoint has " + std::to_string(n) +
+                                 " unknowns, this mesh and element have " +
+                                 std::to_string(v.size()));
+      in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
+    }
+
+    // What a checkpoint file begins with; a new layout gets a new number.
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 2";
+
+    // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
+    // the parameters it was written with (restart_fingerprint), the step it was written
+    // after, the largest step residual so far and the last step's size [s].
+    struct CheckpointHeader
+    {
+      std::string   fingerprint;
+      std::uint64_t step                  = 0;
+      double        largest_step_residual = 0.;
+      double        last_step_size        = 0.;
+    };
+    inline void
+    put_checkpoint_header(std::ostream &out, const CheckpointHeader &h)
+    {
+      put_string(out, checkpoint_magic);
+      put_string(out, h.fingerprint);
+      out.write(reinterpret_cast<const char *>(&h.step), sizeof h.step);
+      out.write(reinterpret_cast<const char *>(&h.largest_step_residual), sizeof(double));
+      out.write(reinterpret_cast<const char *>(&h.last_step_size), sizeof(double));
+    }
+    inline CheckpointHeader
+    get_checkpoint_header(std::istream &in)
+    {
+      if (get_string(in) != checkpoint_magic)
+        throw std::runtime_error("not a checkpoint of this version of the solver");
+      CheckpointHeader h;
+      h.fingerprint = get_string(in);
+      in.read(reinterpret_cast<char *>(&h.step), sizeof h.step);
+      in.read(reinterpret_cast<char *>(&h.largest_step_residual), sizeof(double));
+      in.read(reinterpret_cast<char *>(&h.last_step_size), sizeof(double));
+      if (!in)
+        throw std::runtime_error("the checkpoint is truncated");
+      return h;
+    }
+
+    // A parameter fingerprint (restart_fingerprint) as entry -> value, e.g.
+    // "Time/Time step" -> "0.001".
+    inline std::map<std::string, std::string>
+    fingerprint_entries(const std::string &fingerprint)
+    {
+      std::map<std::string, std::string> entries;
+      std::istringstream                 lines(fingerprint);
+      std::string                        line;
+      while (std::getline(lines, line))
+        if (const auto eq = line.find(" = "); eq != std::string::npos)
+          entries[line.substr(0, eq)] = line.substr(eq + 3);
+      return entries;
+    }
+  } // namespace internal
+  using namespace internal;
+
+  // ------------------------------------------------------------------ scratch / copy data
+
+  template <int dim>
+  struct FSIProblem<dim>::ScratchData
+  {
+    ScratchData(const Mapping<dim> &mapping, const FiniteElement<dim> &fe,
+                const Quadrature<dim> &quad, const Quadrature<dim - 1> &face_quad)
+      : fe_values(mapping, fe, quad,
+                  update_values | update_gradients | update_quadrature_points |
+                    update_JxW_values)
+      , fe_face_values(mapping, fe, face_quad,
+                       update_values | update_gradients | update_quadrature_points |
+                         update_JxW_values | update_normal_vectors)
+      , fe_values_J(mapping, fe, det_F_sample_points<dim>(fe.degree),
+                    update_gradients | update_quadrature_points)
+      , fe_values_motion(mapping, fe, QGaussLobatto<dim>(fe.degree + 2),
+                         update_gradients | update_JxW_values)
+      , component(fe.n_dofs_per_cell())
+      , old_local(fe.n_dofs_per_cell())
+    {
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        component[i] = fe.system_to_component_index(i).first;
+    }
+    ScratchData(const ScratchData &o)
+      : fe_values(o.fe_values.get_mapping(), o.fe_values.get_fe(), o.fe_values.get_quadrature(),
+                  o.fe_values.get_update_flags())
+      , fe_face_values(o.fe_face_values.get_mapping(), o.fe_face_values.get_fe(),
+                       o.fe_face_values.get_quadrature(), o.fe_face_values.get_update_flags())
+      , fe_values_J(o.fe_values_J.get_mapping(), o.fe_values_J.get_fe(),
+                    o.fe_values_J.get_quadrature(), o.fe_values_J.get_update_flags())
+      , fe_values_motion(o.fe_values_motion.get_mapping(), o.fe_values_motion.get_fe(),
+                         o.fe_values_motion.get_quadrature(), o.fe_values_motion.get_update_flags())
+      , component(o.component)
+      , old_local(o.old_local)
+    {}
+
+    FEValues<dim>             fe_values;
+    FEFaceValues<dim>         fe_face_values;
+    FEValues<dim>             fe_values_J; // at the det F sample points
+    FEValues<dim>             fe_values_motion; // Gauss-Lobatto, for Mesh motion/Quadrature
+    std::vector<unsigned int> component;
+    std::vector<double>       old_local;
+    // Set per cell by the caller of cell_residual.
+    typename DoFHandler<dim>::active_cell_iterator cell;
+    bool                                           fluid = true;
+    // Factor of alpha_u from the cell's reference size (Mesh motion/Cell size stiffening).
+    double motion_stiffness = 1.;
+    // Smallest J at the det F sample points of this cell and where (filled by cell_min_J).
+    double     min_J = std::numeric_limits<double>::max();
+    Point<dim> min_J_point;
+  };
+
+  template <int dim>
+  struct FSIProblem<dim>::CopyData
+  {
+    FullMatrix<double>                   matrix;
+    Vector<double>                       vector;
+    std::vector<types::global_dof_index> dofs;
+    double                               min_J = std::numeric_limits<double>::max();
+    Point<dim>                           min_J_point;
+  };
+
+} // namespace aortic

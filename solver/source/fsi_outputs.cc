@@ -1,0 +1,271 @@
+// What a run reports: the functionals of a state (det F extremes, pressure and velocity
+// extremes, probe displacements, drag and lift in the weak-residual form), and snapshots for
+// ParaView (VTU and PVD) on the deformed configuration.
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  // ------------------------------------------------------------------ functionals
+
+  template <int dim>
+  Functionals<dim>
+  FSIProblem<dim>::compute_functionals(const Vector<double> &state) const
+  {
+    Functionals<dim> out;
+    out.min_J_fluid = out.min_J_solid = std::numeric_limits<double>::max();
+    out.p_min                         = std::numeric_limits<double>::max();
+    out.p_max                         = -std::numeric_limits<double>::max();
+
+    const QGauss<dim>     quad(fe.degree + 1);
+    const QGauss<dim - 1> face_quad(fe.degree + 1);
+    ScratchData           s(mapping, fe, quad, face_quad);
+    const unsigned int    n = fe.n_dofs_per_cell();
+    std::vector<types::global_dof_index> dofs(n);
+    std::vector<double>                  local(n), R(n);
+
+    // Test function of the force: psi = e_k on the velocity DoFs of the wetted body
+    // (force boundaries and solid cells of the force materials), 0 elsewhere.
+    std::vector<bool> on_body(dof_handler.n_dofs(), false);
+    const std::set<types::boundary_id> force_b(prm.output.force_boundaries.begin(),
+                                               prm.output.force_boundaries.end());
+    const std::set<types::material_id> force_m(prm.output.force_materials.begin(),
+                                               prm.output.force_materials.end());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        cell->get_dof_indices(dofs);
+        if (force_m.count(cell->material_id()))
+          for (unsigned int i = 0; i < n; ++i)
+            on_body[dofs[i]] = true;
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() && force_b.count(cell->face(f)->boundary_id()))
+            for (unsigned int i = 0; i < n; ++i)
+              if (fe.has_support_on_face(i, f))
+                on_body[dofs[i]] = true;
+      }
+
+    auto self = const_cast<FSIProblem<dim> *>(this);
+    PointState<dim, double> st;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        if (!is_active(cell->material_id()))
+          continue;
+        begin_cell(s, cell, dofs);
+        for (unsigned int i = 0; i < n; ++i)
+          local[i] = state[dofs[i]];
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          {
+            evaluate_state(s.fe_values, q, s.component, local, st);
+            if (s.fluid)
+              {
+                out.p_min = std::min(out.p_min, st.p);
+                out.p_max = std::max(out.p_max, st.p);
+              }
+            out.v_max = std::max(out.v_max, st.v.norm());
+          }
+        // min J where the assembly checks it, so the table shows what stops a run.
+        cell_min_J(s, local);
+        double &min_J = s.fluid ? out.min_J_fluid : out.min_J_solid;
+        min_J         = std::min(min_J, s.min_J);
+        // Force on the body = minus the fluid's momentum residual tested with psi (the
+        // discrete residual vanishes for test functions inside the fluid, so this is the
+        // boundary integral of the traction, but far more accurate on coarse meshes).
+        if (s.fluid && (!force_b.empty() || !force_m.empty()))
+          {
+            bool touches = false;
+            for (unsigned int i = 0; i < n; ++i)
+              touches = touches || on_body[dofs[i]];
+            if (touches)
+              {
+                self->cell_residual(s, local, R, true);
+                for (unsigned int i = 0; i < n; ++i)
+                  if (s.component[i] < dim && on_body[dofs[i]])
+                    out.force[s.component[i]] -= R[i];
+              }
+          }
+      }
+    if (out.min_J_solid == std::numeric_limits<double>::max())
+      out.min_J_solid = std::numeric_limits<double>::quiet_NaN();
+    if (out.min_J_fluid == std::numeric_limits<double>::max())
+      {
+        out.min_J_fluid = std::numeric_limits<double>::quiet_NaN();
+        out.p_min = out.p_max = std::numeric_limits<double>::quiet_NaN();
+      }
+
+    for (const auto &pp : prm.output.probe_points)
+      {
+        Point<dim> X;
+        for (unsigned int d = 0; d < dim; ++d)
+          X[d] = pp[d];
+        Vector<double> value(2 * dim + 1);
+        VectorTools::point_value(mapping, dof_handler, state, X, value);
+        Tensor<1, dim> u;
+        for (unsigned int d = 0; d < dim; ++d)
+          u[d] = value[dim + d];
+        out.probe_displacement.push_back(u);
+      }
+    return out;
+  }
+
+  // ------------------------------------------------------------------ output
+
+  namespace
+  {
+    // J = det(I + grad u) from the displacement components.
+    template <int dim>
+    class JacobianPostprocessor : public DataPostprocessorScalar<dim>
+    {
+    public:
+      JacobianPostprocessor()
+        : DataPostprocessorScalar<dim>("J", update_gradients)
+      {}
+      void
+      evaluate_vector_field(const DataPostprocessorInputs::Vector<dim> &in,
+                            std::vector<Vector<double>> &computed) const override
+      {
+        for (unsigned int q = 0; q < in.solution_gradients.size(); ++q)
+          {
+            Tensor<2, dim> F;
+            for (unsigned int i = 0; i < dim; ++i)
+              for (unsigned int j = 0; j < dim; ++j)
+                F[i][j] = (i == j) + in.solution_gradients[q][dim + i][j];
+            computed[q](0) = determinant(F);
+          }
+      }
+    };
+  } // namespace
+
+  template <int dim>
+  void
+  FSIProblem<dim>::write_snapshot(const Vector<double> &state, const double t,
+                                  const std::string &name)
+  {
+    TimerOutput::Scope timer_scope(timer, "output");
+    for (unsigned int i = 0; i < state.size(); ++i)
+      if (!std::isfinite(state[i]))
+        throw NewtonFailure("refusing to write snapshot '" + name +
+                            "': the state holds non-finite values");
+    namespace fs = std::filesystem;
+    fs::create_directories(prm.output.directory);
+
+    std::vector<std::string> names;
+    std::vector<DataComponentInterpretation::DataComponentInterpretation> interp;
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        names.push_back("velocity");
+        interp.push_back(DataComponentInterpretation::component_is_part_of_vector);
+      }
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        names.push_back("displacement");
+        interp.push_back(DataComponentInterpretation::component_is_part_of_vector);
+      }
+    names.push_back("pressure");
+    interp.push_back(DataComponentInterpretation::component_is_scalar);
+
+    Vector<float> state_of_cell(triangulation.n_active_cells()), material(triangulation.n_active_cells());
+    Vector<float> conversion_time(triangulation.n_active_cells()); // rupture branch
+    for (const auto &cell : triangulation.active_cell_iterators())
+      {
+        // 0 fluid, 1 solid, 2 converted (from the per-cell state), -1 inactive.
+        const unsigned int i = cell->active_cell_index();
+        state_of_cell[i]     = !is_active(cell->material_id()) ?
+                                 -1.f :
+                                 static_cast<float>(cell_states.state(i));
+        conversion_time[i]   = cell_states.conversion_time(i); // s, -1 never
+        material[i]          = cell->material_id();
+      }
+
+    JacobianPostprocessor<dim> jac;
+    DataOut<dim>               data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(state, names, DataOut<dim>::type_dof_data, interp);
+    data_out.add_data_vector(state, jac);
+    data_out.add_data_vector(state_of_cell, "cell_state");
+    data_out.add_data_vector(material, "material_id");
+    if (cell_states.has_failure_zones()) // rupture branch
+      data_out.add_data_vector(conversion_time, "conversion_time");
+    DataOutBase::VtkFlags flags;
+    flags.time = t;
+    data_out.set_flags(flags);
+    data_out.build_patches(mapping, fe.degree, DataOut<dim>::curved_inner_cells);
+
+    // Write to a temporary name and rename, so an interrupted run leaves no half file.
+    const std::string file = name + ".vtu";
+    const fs::path    path = fs::path(prm.output.directory) / file;
+    {
+      std::ofstream out(path.string() + ".tmp");
+      data_out.write_vtu(out);
+    }
+    fs::rename(path.string() + ".tmp", path);
+
+    pvd_records.emplace_back(t, file);
+    const fs::path pvd = fs::path(prm.output.directory) / "solution.pvd";
+    {
+      std::ofstream out(pvd.string() + ".tmp");
+      DataOutBase::write_pvd_record(out, pvd_records);
+    }
+    fs::rename(pvd.string() + ".tmp", pvd);
+  }
+
+
+  // ------------------------------------------------------------------ the per-step table
+
+  template <int dim>
+  std::string
+  FSIProblem<dim>::table_header() const
+  {
+    const std::string  force_unit = dim == 2 ? "N/m" : "N";
+    std::ostringstream header;
+    header << "time[s] newton_iterations[1] jacobian_builds[1] residual_l2[-] min_J_fluid[1] "
+             "min_J_solid[1] p_min[Pa] p_max[Pa] v_max[m/s]";
+    for (unsigned int k = 0; k < prm.output.probe_points.size(); ++k)
+      for (unsigned int d = 0; d < dim; ++d)
+        header << " probe" << k << "_u" << "xyz"[d] << "[m]";
+    if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
+      header << " drag[" << force_unit << "] lift[" << force_unit << "]";
+    // time-step cuts always, rupture quantities with failure zones only
+    const std::string size_unit = dim == 2 ? "m^2" : "m^3";
+    header << " time_step_cuts[1]";
+    if (cell_states.has_failure_zones())
+      header << " converted_cells[1] false_lumen_area_ref[" << size_unit
+            << "] false_lumen_area_cur[" << size_unit << "] min_J_converted[1]";
+    header << " wall_time[s]\n";
+    return header.str();
+  }
+
+  template <int dim>
+  std::string
+  FSIProblem<dim>::table_row(const double t, const NewtonInfo &info, const Functionals<dim> &f,
+                             const double step_wall, const unsigned int cuts) const
+  {
+    std::ostringstream row;
+    row << std::setprecision(10) << t << " " << info.iterations << " " << info.jacobian_builds
+        << " " << info.final_residual << " " << f.min_J_fluid << " " << f.min_J_solid << " "
+        << f.p_min << " " << f.p_max << " " << f.v_max;
+    for (const auto &u : f.probe_displacement)
+      for (unsigned int d = 0; d < dim; ++d)
+        row << " " << u[d];
+    if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
+      row << " " << f.force[0] << " " << f.force[1];
+    row << " " << cuts;
+    if (cell_states.has_failure_zones())
+      {
+        const RuptureFunctionals r =
+          compute_rupture_functionals(mapping, dof_handler, cell_states, solution);
+        row << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
+            << " " << r.min_J_converted;
+      }
+    row << " " << step_wall << "\n";
+    return row.str();
+  }
+
+
+  template Functionals<2> FSIProblem<2>::compute_functionals(const Vector<double> &) const;
+  template void FSIProblem<2>::write_snapshot(const Vector<double> &, double, const std::string &);
+  template Functionals<3> FSIProblem<3>::compute_functionals(const Vector<double> &) const;
+  template void FSIProblem<3>::write_snapshot(const Vector<double> &, double, const std::string &);
+  template std::string FSIProblem<2>::table_header() const;
+  template std::string FSIProblem<3>::table_header() const;
+  template std::string FSIProblem<2>::table_row(double, const NewtonInfo &, const Functionals<2> &, double, unsigned int) const;
+  template std::string FSIProblem<3>::table_row(double, const NewtonInfo &, const Functionals<3> &, double, unsigned int) const;
+} // namespace aortic

@@ -1,0 +1,319 @@
+// The run: the steady solve, or the time loop of the theta scheme from its start (t = 0, a
+// restart, another run's state), each step with rupture by cell conversion before it and
+// time-step cuts where Newton fails, the per-step table, snapshots at the output times and
+// checkpoints.
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  namespace fs = std::filesystem;
+
+  namespace
+  {
+    // The per-step table is written as statistics.txt.tmp, row by row, and renamed when the
+    // run ends (finished or stopped by a failure), so that a table under its own name is one
+    // whose run has ended.
+    fs::path
+    table_path(const std::string &directory)
+    {
+      return fs::path(directory) / "statistics.txt";
+    }
+    void
+    append_row(std::ofstream &table, std::string &rows, const std::string &row)
+    {
+      table << row;
+      table.flush();
+      rows += row;
+    }
+    void
+    finish_table(std::ofstream &table, const std::string &directory)
+    {
+      table.close();
+      fs::rename(table_path(directory).string() + ".tmp", table_path(directory));
+    }
+  } // namespace
+
+  // ------------------------------------------------------------------ rupture (branch)
+
+  template <int dim>
+  unsigned int
+  FSIProblem<dim>::convert_failed_cells(const double t)
+  {
+    if (!cell_states.has_failure_zones())
+      return 0; // a scene without failure zones pays nothing
+    TimerOutput::Scope timer_scope(timer, "rupture: conversion");
+    const std::vector<unsigned int> converted = cell_states.convert(triangulation, t);
+    if (converted.empty())
+      return 0;
+    initialize_converted_pressure(mapping, dof_handler, cell_states, converted, prm.solid,
+                                  solution);
+    converted_since_step = true;
+    // The converted cells obey other equations now: the Jacobian is no longer current.
+    jacobian_is_current = false;
+    have_factorization  = false;
+    if (prm.output.verbose)
+      std::cout << "  rupture: " << converted.size() << " cell(s) converted at t = " << t
+                << " s (" << cell_states.n_converted() << " in all)" << std::endl;
+    return converted.size();
+  }
+
+  // ------------------------------------------------------------------ the run
+
+  template <int dim>
+  void
+  FSIProblem<dim>::run()
+  {
+    fs::create_directories(prm.output.directory);
+    const auto wall_start = std::chrono::steady_clock::now();
+    auto       wall       = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    };
+    std::ofstream table(table_path(prm.output.directory).string() + ".tmp");
+    table << table_header();
+    RunState state;
+    state.written.assign(prm.output.output_times.size(), false);
+
+    std::cout << "Mesh: " << triangulation.n_active_cells() << " cells, " << dof_handler.n_dofs()
+              << " DoFs (Q" << fe.degree << "^" << dim << " x Q" << fe.degree << "^" << dim
+              << " x P" << fe.degree - 1 << "disc)" << std::endl;
+
+    if (prm.time.steady)
+      {
+        convert_failed_cells(prm.time.end_time); // phi at the steady time
+        const double     t0   = wall();
+        const NewtonInfo info = solve_steady();
+        const auto       f    = compute_functionals(solution);
+        append_row(table, state.table_rows, table_row(time, info, f, wall() - t0, 0));
+        finish_table(table, prm.output.directory);
+        if (prm.output.write_snapshots)
+          write_snapshot(solution, time, "solution-steady");
+        std::cout << "Steady solve: " << info.load_steps << " load step(s), " << info.iterations << " Newton iterations, "
+                  << info.jacobian_builds << " Jacobians, |R| = " << info.final_residual
+                  << std::endl;
+        return;
+      }
+
+    const double       dt      = prm.time.time_step;
+    const unsigned int n_steps = static_cast<unsigned int>(std::ceil(prm.time.end_time / dt - 1e-9));
+    const unsigned int first   = start_transient(state, table);
+    jacobian_is_current        = false;
+    for (unsigned int step = first; step <= n_steps; ++step)
+      {
+        const double t_end = step * dt, t0 = wall();
+        unsigned int cuts  = 0;
+        NewtonInfo   info;
+        try
+          {
+            info = advance((step - 1) * dt, t_end, state, cuts);
+          }
+        catch (const std::exception &)
+          {
+            // Stop loudly with the last converged state and the table up to it.
+            finish_table(table, prm.output.directory);
+            write_snapshot(solution, state.t_good, "last_good");
+            throw;
+          }
+        const auto f = compute_functionals(solution);
+        append_row(table, state.table_rows, table_row(t_end, info, f, wall() - t0, cuts));
+        if (prm.output.verbose)
+          std::cout << "  step " << step << " t = " << t_end << " s: " << info.iterations
+                    << " Newton iterations" << (cuts ? ", " + std::to_string(cuts) + " cut(s)" : "")
+                    << std::endl;
+        write_due_snapshot(t_end, step, state);
+        state.step = step;
+        if (!parameter_fingerprint.empty() && prm.output.checkpoint_interval > 0 &&
+            step % prm.output.checkpoint_interval == 0)
+          write_checkpoint(state);
+      }
+    finish_table(table, prm.output.directory);
+  }
+
+  template <int dim>
+  unsigned int
+  FSIProblem<dim>::start_transient(RunState &state, std::ofstream &table)
+  {
+    // From rest: v = u = 0 with the Dirichlet data of t = 0, and the failure zones then.
+    const double       dt      = prm.time.time_step;
+    const unsigned int n_steps = static_cast<unsigned int>(std::ceil(prm.time.end_time / dt - 1e-9));
+    solution                   = 0;
+    apply_dirichlet(solution, 0.);
+    convert_failed_cells(0.);
+    old_solution = solution;
+
+    const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
+    if (restart && !parameter_fingerprint.empty() && fs::exists(checkpoint_path))
+      {
+        try
+          {
+            read_checkpoint(state);
+            if (n_steps < state.step)
+              {
+                std::ostringstream msg;
+                msg << "lies before the time of the checkpoint to continue, "
+                    << std::setprecision(10) << state.step * dt << " s";
+                throw ParameterError("Time/End time", msg.str());
+              }
+            table.close();
+            table.open(table_path(prm.output.directory).string() + ".tmp", std::ios::trunc);
+            table << table_header() << state.table_rows;
+            table.flush();
+            std::cout << "Restart: continuing from " << checkpoint_path.string() << " after step "
+                      << state.step << " (t = " << state.step * dt << " s)" << std::endl;
+          }
+        catch (const ParameterError &)
+          {
+            throw;
+          }
+        catch (const std::exception &e)
+          {
+            throw ParameterError("Output/Directory", "cannot restart from " +
+                                                       checkpoint_path.string() + ": " + e.what());
+          }
+        return state.step + 1;
+      }
+    if (!prm.time.initial_state.empty())
+      {
+        const std::string &file    = prm.time.initial_state;
+        double             t_start = 0.;
+        try
+          {
+            if (parameter_fingerprint.empty())
+              throw std::runtime_error("this program does not say which parameters it runs");
+            t_start = read_initial_state(file, state);
+          }
+        catch (const std::exception &e)
+          {
+            throw ParameterError("Time/Initial state",
+                                 "cannot start from " + file + ": " + e.what());
+          }
+        const double steps = t_start / dt;
+        if (std::abs(steps - std::round(steps)) > 1e-6)
+          {
+            std::ostringstream msg;
+            msg << "the initial state's time, " << std::setprecision(10) << t_start
+                << " s, is not a whole number of steps of " << dt << " s";
+            throw ParameterError("Time/Time step", msg.str());
+          }
+        state.step = static_cast<unsigned int>(std::llround(steps));
+        if (n_steps < state.step)
+          {
+            std::ostringstream msg;
+            msg << "lies before the initial state's time, " << std::setprecision(10) << t_start
+                << " s";
+            throw ParameterError("Time/End time", msg.str());
+          }
+        for (unsigned int k = 0; k < state.written.size(); ++k)
+          state.written[k] = prm.output.output_times[k] <= t_start + 0.5 * dt + 1e-12;
+        // The first row is the state the run starts from; its forces' time derivative is
+        // that of the source's last step, as in the source's own row.
+        const double h = last_step_size > 0. ? last_step_size : dt;
+        set_time(t_start, t_start - h, prm.time.theta_for(h));
+        append_row(table, state.table_rows,
+                   table_row(t_start, NewtonInfo(), compute_functionals(solution), 0., 0));
+        std::cout << "Initial state: " << file << " at t = " << t_start << " s" << std::endl;
+        return state.step + 1;
+      }
+    if (restart)
+      std::cout << "Restart: no checkpoint in " << prm.output.directory << ", starting at t = 0"
+                << std::endl;
+    write_due_snapshot(0., 0, state);
+    return 1;
+  }
+
+  template <int dim>
+  NewtonInfo
+  FSIProblem<dim>::advance(const double t_begin, const double t_end, RunState &state,
+                           unsigned int &cuts)
+  {
+    // The step [t_begin, t_end] is done in sub-steps of size h, h = dt first; a Newton
+    // failure restores the sub-step's start (state and cell states, so that conversion is
+    // evaluated again at the new sub-step's end time) and retries with h * factor, until the
+    // floor. The next step is of size dt again.
+    const double dt    = prm.time.time_step;
+    NewtonInfo   info;
+    double       h     = dt;
+    double       t_old = t_begin;
+    while (t_old < t_end - 1e-9 * dt)
+      {
+        const double          t           = (t_end - (t_old + h) < 1e-9 * dt) ? t_end : t_old + h;
+        const Vector<double>  start_state = solution;
+        CellStates<dim>       start_cells; // copied only where conversion can change it
+        if (cell_states.has_failure_zones())
+          start_cells = cell_states;
+        state.t_good = t_old;
+        try
+          {
+            if (cell_states.has_failure_zones())
+              convert_failed_cells(t);
+            const NewtonInfo sub =
+              do_time_step(t_old, t, prm.time.theta_for(t - t_old), state.largest_step_residual);
+            state.largest_step_residual = std::max(state.largest_step_residual, sub.initial_residual);
+            info.iterations += sub.iterations;
+            info.jacobian_builds += sub.jacobian_builds;
+            info.final_residual = sub.final_residual;
+            t_old               = t;
+          }
+        catch (const NewtonFailure &e)
+          {
+            solution = start_state;
+            if (cell_states.has_failure_zones())
+              cell_states = start_cells;
+            jacobian_is_current = false;
+            const double h_new  = h * prm.time.step_cut_factor;
+            if (h_new < prm.time.minimum_time_step)
+              {
+                // The floor is reached: the caller keeps the last converged state.
+                std::ostringstream msg;
+                msg << e.what() << " [after " << cuts << " time-step cut(s) in the step to t = "
+                    << t_end << " s; a further cut to dt = " << h_new
+                    << " s would go below Time/Minimum time step = "
+                    << prm.time.minimum_time_step << " s]";
+                // Lost because every line-search step inverted the mesh: an inversion, which
+                // the message locates, not a convergence failure.
+                if (!e.inversion.empty())
+                  throw MeshInversion(msg.str());
+                throw NewtonFailure(msg.str());
+              }
+            ++cuts;
+            h = h_new;
+            std::cout << "Time-step cut: Newton failed in the step from t = " << t_old
+                      << " s to t = " << t << " s; retrying with dt = " << h << " s"
+                      << std::endl;
+          }
+        catch (const std::exception &)
+          {
+            // Anything else (mesh inversion): the caller keeps the last converged state.
+            solution = start_state;
+            throw;
+          }
+      }
+    return info;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::write_due_snapshot(const double t, const unsigned int step, RunState &state)
+  {
+    if (!prm.output.write_snapshots)
+      return;
+    const double dt = prm.time.time_step;
+    for (unsigned int k = 0; k < prm.output.output_times.size(); ++k)
+      if (!state.written[k] && std::abs(prm.output.output_times[k] - t) <= 0.5 * dt + 1e-12)
+        {
+          state.written[k] = true;
+          write_snapshot(solution, t, "solution-" + Utilities::int_to_string(step, 6));
+          break;
+        }
+  }
+
+  template unsigned int FSIProblem<2>::convert_failed_cells(double);
+  template void FSIProblem<2>::run();
+  template unsigned int FSIProblem<2>::start_transient(RunState &, std::ofstream &);
+  template NewtonInfo FSIProblem<2>::advance(double, double, RunState &, unsigned int &);
+  template void FSIProblem<2>::write_due_snapshot(double, unsigned int, RunState &);
+  template unsigned int FSIProblem<3>::convert_failed_cells(double);
+  template void FSIProblem<3>::run();
+  template unsigned int FSIProblem<3>::start_transient(RunState &, std::ofstream &);
+  template NewtonInfo FSIProblem<3>::advance(double, double, RunState &, unsigned int &);
+  template void FSIProblem<3>::write_due_snapshot(double, unsigned int, RunState &);
+} // namespace aortic

@@ -1,0 +1,262 @@
+// Setting up the FSI problem: the finite element, the mesh and its manifolds checked against
+// the parameters, the DoFs, the constraints, the Dirichlet data and the time levels.
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  // ------------------------------------------------------------------ construction
+
+  template <int dim>
+  FSIProblem<dim>::FSIProblem(const parameters::All &prm_in)
+    : prm(prm_in)
+    , fe(FE_Q<dim>(prm_in.fe.degree), dim, FE_Q<dim>(prm_in.fe.degree), dim,
+         FE_DGP<dim>(prm_in.fe.degree - 1), 1)
+    , mapping(prm_in.fe.mapping_degree)
+    , dof_handler(triangulation)
+    , timer(std::cout, TimerOutput::never, TimerOutput::wall_times)
+    , direct_control(1, 0)
+  {
+    fluid_materials.insert(prm.fluid.material_ids.begin(), prm.fluid.material_ids.end());
+    solid_materials.insert(prm.solid.material_ids.begin(), prm.solid.material_ids.end());
+    inactive_materials.insert(prm.inactive.material_ids.begin(), prm.inactive.material_ids.end());
+    MultithreadInfo::set_thread_limit(prm.output.threads);
+    cell_states.set_zones(prm.rupture, prm.bc.constants); // rupture branch
+    for (unsigned int level = 0; level < 2; ++level)
+      {
+        body_force[0][level] = make_parser<dim>(prm.fluid.body_force, dim, 0, prm.bc.constants);
+        body_force[1][level] = make_parser<dim>(prm.solid.body_force, dim, 0, prm.bc.constants);
+      }
+  }
+
+  template <int dim>
+  FSIProblem<dim>::~FSIProblem()
+  {
+    dof_handler.clear();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::read_mesh()
+  {
+    TimerOutput::Scope t(timer, "mesh read");
+    aortic::read_mesh<dim>(prm.mesh.file, triangulation);
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::setup()
+  {
+    TimerOutput::Scope t(timer, "setup");
+    // --- the parameters must describe this mesh ---
+    const MeshCensus census = take_census(triangulation);
+    for (const auto &[m, n] : census.cells_per_material)
+      if (!is_fluid(m) && solid_materials.count(m) == 0 && is_active(m))
+        throw ParameterError("Fluid/Material ids, Solid/Material ids",
+                             "the mesh has " + std::to_string(n) + " cells of material " +
+                               material_name(m) + " (id " + std::to_string(m) +
+                               ") that neither list classifies");
+    auto require_material = [&](const types::material_id m, const std::string &entry) {
+      if (census.cells_per_material.count(m) == 0)
+        throw ParameterError(entry, "material " + material_name(m) + " (id " +
+                                      std::to_string(m) + ") does not occur in the mesh");
+    };
+    auto require_boundary = [&](const types::boundary_id b, const std::string &entry) {
+      if (census.faces_per_boundary.count(b) == 0)
+        throw ParameterError(entry, "boundary " + boundary_name(b) + " (id " + std::to_string(b) +
+                                      ") does not occur in the mesh");
+    };
+    for (const auto m : prm.output.force_materials)
+      require_material(m, "Output/Force materials");
+    for (const auto &be : prm.bc.velocity)
+      require_boundary(be.boundary_id, "Boundary conditions/Velocity");
+    for (const auto &be : prm.bc.displacement)
+      require_boundary(be.boundary_id, "Boundary conditions/Displacement");
+    for (const auto b : prm.bc.do_nothing)
+      require_boundary(b, "Boundary conditions/Do-nothing outflow");
+    for (const auto b : prm.output.force_boundaries)
+      require_boundary(b, "Output/Force boundaries");
+    for (const auto b : prm.mesh.spherical_manifold_boundaries)
+      require_boundary(b, "Mesh/Spherical manifold boundaries");
+    cell_states.check_against_mesh(census); // rupture branch
+
+    // --- curved boundaries: faces on the cylinder follow a circle, also under refinement ---
+    if (!prm.mesh.spherical_manifold_boundaries.empty())
+      {
+        Point<dim> center;
+        for (unsigned int d = 0; d < dim; ++d)
+          center[d] = prm.mesh.spherical_manifold_center[d];
+        const std::set<types::boundary_id> curved(prm.mesh.spherical_manifold_boundaries.begin(),
+                                                  prm.mesh.spherical_manifold_boundaries.end());
+        for (const auto &cell : triangulation.active_cell_iterators())
+          for (const auto &face : cell->face_iterators())
+            if (face->at_boundary() && curved.count(face->boundary_id()))
+              face->set_all_manifold_ids(1);
+        triangulation.set_manifold(1, SphericalManifold<dim>(center));
+      }
+    if (prm.mesh.global_refinements > 0)
+      triangulation.refine_global(prm.mesh.global_refinements);
+
+    // Every probe point must lie in the mesh (the reference configuration), or each step's
+    // point evaluation would fail after all the work before it.
+    for (const auto &pp : prm.output.probe_points)
+      {
+        Point<dim> X;
+        for (unsigned int d = 0; d < dim; ++d)
+          X[d] = pp[d];
+        bool inside = false;
+        try
+          {
+            inside = GridTools::find_active_cell_around_point(mapping, triangulation, X).first.state() ==
+                     IteratorState::valid;
+          }
+        catch (const std::exception &)
+          {} // deal.II's "point not found"
+        if (!inside)
+          {
+            const BoundingBox<dim> box = GridTools::compute_bounding_box(triangulation);
+            std::ostringstream     msg;
+            msg << "the point " << format_point(X) << " lies in no cell of the mesh, which spans "
+                << format_point(box.get_boundary_points().first) << " to "
+                << format_point(box.get_boundary_points().second)
+                << " (holes, such as a rigid obstacle's, have no cells)";
+            throw ParameterError("Output/Probe points", msg.str());
+          }
+      }
+
+    // rupture branch: the per-cell state starts from the material ids
+    cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
+    smallest_cell_measure = std::numeric_limits<double>::max();
+    for (const auto &cell : triangulation.active_cell_iterators())
+      smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
+    dof_handler.distribute_dofs(fe);
+    solution.reinit(dof_handler.n_dofs());
+    old_solution.reinit(dof_handler.n_dofs());
+    make_constraints();
+
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
+    if (prm.linear_solver.solver == "UMFPACK")
+      {
+        sparsity_pattern.copy_from(dsp);
+        umfpack_matrix.reinit(sparsity_pattern);
+      }
+    else
+      trilinos_matrix.reinit(dsp);
+    have_factorization = false;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::make_constraints()
+  {
+    // Homogeneous constraints for Newton updates: Dirichlet data are put into the state
+    // itself by apply_dirichlet(), so every update vanishes on Dirichlet boundaries.
+    zero_constraints.clear();
+    const FEValuesExtractors::Vector velocity(0), displacement(dim);
+    for (const auto &be : prm.bc.velocity)
+      VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
+                                               Functions::ZeroFunction<dim>(2 * dim + 1),
+                                               zero_constraints, fe.component_mask(velocity));
+    for (const auto &be : prm.bc.displacement)
+      VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
+                                               Functions::ZeroFunction<dim>(2 * dim + 1),
+                                               zero_constraints, fe.component_mask(displacement));
+    // Inactive cells: their DoFs that no active cell shares are fixed at zero.
+    if (!inactive_materials.empty())
+      {
+        std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+        std::vector<bool>                    in_active(dof_handler.n_dofs(), false);
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (is_active(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                in_active[d] = true;
+            }
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (!is_active(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                if (!in_active[d] && !zero_constraints.is_constrained(d))
+                  zero_constraints.add_line(d);
+            }
+      }
+    // Rigid solid materials: every velocity and displacement DoF of their cells is zero.
+    if (!prm.solid.rigid_material_ids.empty())
+      {
+        const std::set<types::material_id> rigid(prm.solid.rigid_material_ids.begin(),
+                                                 prm.solid.rigid_material_ids.end());
+        std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (rigid.count(cell->material_id()))
+            {
+              cell->get_dof_indices(dofs);
+              for (unsigned int i = 0; i < dofs.size(); ++i)
+                if (fe.system_to_component_index(i).first < 2 * dim &&
+                    !zero_constraints.is_constrained(dofs[i]))
+                  zero_constraints.add_line(dofs[i]);
+            }
+      }
+    zero_constraints.close();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::apply_dirichlet(Vector<double> &state, const double t) const
+  {
+    const FEValuesExtractors::Vector velocity(0), displacement(dim);
+    std::map<types::global_dof_index, double> values;
+    for (const auto &be : prm.bc.velocity)
+      {
+        auto f = make_parser<dim>(be.components, 2 * dim + 1, 0, prm.bc.constants);
+        f->set_time(t);
+        VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id, *f, values,
+                                                 fe.component_mask(velocity));
+      }
+    for (const auto &be : prm.bc.displacement)
+      {
+        auto f = make_parser<dim>(be.components, 2 * dim + 1, dim, prm.bc.constants);
+        f->set_time(t);
+        VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id, *f, values,
+                                                 fe.component_mask(displacement));
+      }
+    for (const auto &[i, v] : values)
+      state[i] = load_factor * v;
+    // Rigid materials (and any other homogeneous constraint without boundary data) stay zero.
+    for (const auto &line : zero_constraints.get_lines())
+      if (values.count(line.index) == 0)
+        state[line.index] = 0.;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::set_time(const double t, const double t_old, const double theta_in)
+  {
+    time     = t;
+    time_old = t_old;
+    theta    = theta_in;
+    // Body forces at both time levels, set here (serially) so that assembly threads only read.
+    for (unsigned int m = 0; m < 2; ++m)
+      {
+        body_force[m][0]->set_time(t);
+        body_force[m][1]->set_time(t_old);
+      }
+  }
+
+
+  template FSIProblem<2>::FSIProblem(const parameters::All &);
+  template FSIProblem<2>::~FSIProblem();
+  template void FSIProblem<2>::read_mesh();
+  template void FSIProblem<2>::setup();
+  template void FSIProblem<2>::make_constraints();
+  template void FSIProblem<2>::apply_dirichlet(Vector<double> &, double) const;
+  template void FSIProblem<2>::set_time(double, double, double);
+  template FSIProblem<3>::FSIProblem(const parameters::All &);
+  template FSIProblem<3>::~FSIProblem();
+  template void FSIProblem<3>::read_mesh();
+  template void FSIProblem<3>::setup();
+  template void FSIProblem<3>::make_constraints();
+  template void FSIProblem<3>::apply_dirichlet(Vector<double> &, double) const;
+  template void FSIProblem<3>::set_time(double, double, double);
+} // namespace aortic
