@@ -126,6 +126,12 @@ main(int argc, char **argv)
   nan_row.value = NAN;
   CHECK(judge(nan_row, {nan_row}, targets).missed(), "a value that is not a number misses");
 
+  Targets one_tightened(folder + "/targets.json");
+  one_tightened.set("FSI3", "drag_amplitude", 0.01);
+  CHECK(judge(find(fsi3, 2, "drag_amplitude"), fsi3, one_tightened).state == "NOT met",
+        "a quantity's own target overrides its '*_amplitude' one");
+  CHECK(judge(find(fsi3, 2, "ux_A_amplitude"), fsi3, one_tightened).state == "met",
+        "and leaves the other amplitudes to it");
   targets.set("FSI3", "*_amplitude", 0.01);
   CHECK(judge(find(fsi3, 2, "drag_amplitude"), fsi3, targets).state == "NOT met",
         "tightened to 1 %, FSI3 level 2's drag amplitude (-1.64 %) is NOT met");

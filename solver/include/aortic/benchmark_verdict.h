@@ -80,15 +80,20 @@ namespace aortic::benchmark
           throw std::runtime_error(file + ": against." + c + " must be \"2006\" or \"refined\"");
     }
 
-    /** The largest relative error of this case's quantity, NaN without one: its key, or a
-     *  '*_suffix' key matching a periodic quantity. */
+    /** The largest relative error of this case's quantity, NaN without one: its own key,
+     *  else a '*_suffix' key matching a periodic quantity. */
     double
     target(const std::string &c, const std::string &q) const
     {
-      if (const auto of_case = child("relative_error", c))
-        for (const auto &[key, value] : *of_case)
-          if (key == q || (key.size() > 1 && key[0] == '*' && ends_with(q, key.substr(1))))
-            return value.get_value<double>();
+      const auto of_case = child("relative_error", c);
+      if (!of_case)
+        return NAN;
+      for (const auto &[key, value] : *of_case)
+        if (key == q)
+          return value.get_value<double>();
+      for (const auto &[key, value] : *of_case)
+        if (key.size() > 1 && key[0] == '*' && ends_with(q, key.substr(1)))
+          return value.get_value<double>();
       return NAN;
     }
 
