@@ -39,7 +39,6 @@ def nothing_finished(out):
     ("Boundary conditions/Constants=U=nan, H=0.41", "Boundary conditions/Constants"),
     ("Solid/Density=inf", "Solid/Density"),
     ("Output/Probe points=0.6, nan", "Output/Probe points"),
-    ("Output/Output times=0.5, 20", "Output/Output times"),
     ("Output/Output times=-0.1", "Output/Output times"),
     ("Time/Time step=20", "Time/Time step"),
 ])
@@ -51,9 +50,15 @@ def test_a_bad_number_is_refused_naming_its_entry(mesh, tmp_path, setting, entry
     assert nothing_finished(tmp_path / "out")
 
 
-def test_an_output_time_past_the_end_names_the_end_time(mesh, tmp_path):
-    run = solve("FSI3", mesh, tmp_path / "out", "Output/Output times=20")
-    assert "t = 20 s lies outside [0, Time/End time = 10 s]" in run.stderr, run.stderr
+def test_an_output_time_past_the_end_is_said(mesh, tmp_path):
+    """A time past Time/End time is kept, since a run may be extended by a restart (which
+    needs the same list of output times), but the solver says it will not be written (the
+    workflow, whose cases are not extended, refuses it: tests/test_bad_input.py)."""
+    run = solve("CSM1", mesh, tmp_path / "out", "Time/Steady=false", "Time/Time step=1e-3",
+                "Time/End time=1e-3", "Output/Output times=0.5")
+    assert run.returncode == 0, run.stderr
+    assert ("Warning: Output/Output times: t = 0.5 s lies past Time/End time = 0.001 s: no "
+            "snapshot of it unless the run is extended") in run.stderr, run.stderr
 
 
 @pytest.mark.parametrize("point", ["3.0, 0.2", "0.2, 0.2"])  # past the outlet; in the cylinder

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 namespace aortic
@@ -819,11 +820,18 @@ namespace aortic
             throw ParameterError("Time/Time step", "Delta t = " + format_number(time.time_step) +
                                                      " s is longer than Time/End time = " +
                                                      format_number(time.end_time) + " s");
+          // A time past the end is kept for a run that is to be extended (a restart needs the
+          // same list of output times), but said; one before the start is never reached.
           for (const double t : output.output_times)
-            if (!(t >= 0. && t <= time.end_time * (1. + 1e-12)))
+            if (!(t >= 0.))
               throw ParameterError("Output/Output times",
-                                   "t = " + format_number(t) + " s lies outside [0, Time/End time = " +
-                                     format_number(time.end_time) + " s]: its snapshot would never be written");
+                                   "t = " + format_number(t) + " s lies before the start, t = 0");
+            else if (t > time.end_time * (1. + 1e-12))
+              std::cerr << "Warning: Output/Output times: t = " << format_number(t)
+                        << " s lies past Time/End time = " << format_number(time.end_time)
+                        << " s: no snapshot of it unless the run is extended (--restart with a "
+                           "later End time)"
+                        << std::endl;
         }
       if (mesh.spherical_manifold_boundaries.size() > 0 &&
           mesh.spherical_manifold_center.size() != dim)
