@@ -33,11 +33,13 @@ sweeps:
 benchmarks:
   steady: [CSM1, CSM2, CFD1, CFD2, FSI1]
   levels: [0, 1, 2]
-  transient: [CSM3, FSI2, FSI3]
+  transient: [CSM3, CFD3, FSI2, FSI3]
   transient_level: 0
   # FSI2 and FSI3 need level 1 for their amplitudes (on level 0: FSI2's 4-8 % low, FSI3's
-  # 6-27 %); about 1.6 h (FSI2) and 1.85 h (FSI3) on 2 cores.
-  transient_levels: {FSI2: 1, FSI3: 1}
+  # 6-27 %); about 1.6 h (FSI2) and 1.85 h (FSI3) on 2 cores. CFD3 sheds no vortices on level
+  # 0 within its 10 s (the lift settles at -52 N/m); on level 1 it does from t = 4 s, 1 h
+  # measured beside other runs (so an upper bound).
+  transient_levels: {CFD3: 1, FSI2: 1, FSI3: 1}
   # FSI3's drag amplitude needs level 2: this carries the end of its level-1 run to level 1
   # refined once and runs 1.2 s more there (6.6 periods of the bar; the summaries use the
   # last third, two of them), instead of 10 s from rest: 1.56 h measured, partly on one thread.

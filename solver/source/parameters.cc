@@ -274,19 +274,32 @@ namespace aortic
                             "Mesh/Spherical manifold boundaries");
       spherical_manifold_center =
         parse_doubles(prm.get("Spherical manifold center"), "Mesh/Spherical manifold center");
-      prm.leave_subsection();
+      // The sidecar's circle, when the file names none, written back into the entries: so
+      // used_parameters.prm says what was used, and a checkpoint's fingerprint is the same
+      // whether the file or the sidecar names the circle.
       if (spherical_manifold_boundaries.empty())
-        read_sidecar_manifold();
+        {
+          const std::string names = read_sidecar_manifold();
+          if (!names.empty())
+            {
+              std::ostringstream center;
+              for (std::size_t d = 0; d < spherical_manifold_center.size(); ++d)
+                center << (d ? ", " : "") << spherical_manifold_center[d];
+              prm.set("Spherical manifold boundaries", names);
+              prm.set("Spherical manifold center", center.str());
+            }
+        }
+      prm.leave_subsection();
     }
 
-    void
+    std::string
     Mesh::read_sidecar_manifold()
     {
       // meshing/ writes <name>.json beside <name>.msh; its geometry_data.manifolds lists the
       // curved boundaries, so that parameter files need not repeat them.
       const std::filesystem::path sidecar = std::filesystem::path(file).replace_extension(".json");
       if (file.empty() || !std::filesystem::exists(sidecar))
-        return;
+        return "";
       boost::property_tree::ptree tree;
       try
         {
@@ -299,8 +312,9 @@ namespace aortic
         }
       const auto manifolds = tree.get_child_optional("geometry_data.manifolds");
       if (!manifolds)
-        return;
+        return "";
       unsigned int circles = 0;
+      std::string  names;
       for (const auto &[key, manifold] : *manifolds)
         {
           (void)key;
@@ -314,9 +328,13 @@ namespace aortic
           for (const auto &[k, c] : manifold.get_child("center"))
             spherical_manifold_center.push_back(c.get_value<double>());
           for (const auto &[name, id] : manifold.get_child("boundaries"))
-            spherical_manifold_boundaries.push_back(
-              static_cast<types::boundary_id>(id.get_value<int>()));
+            {
+              spherical_manifold_boundaries.push_back(
+                static_cast<types::boundary_id>(id.get_value<int>()));
+              names += (names.empty() ? "" : ", ") + name;
+            }
         }
+      return names;
     }
 
     // ------------------------------------------------------------------ FE

@@ -43,8 +43,9 @@ namespace aortic
       std::vector<dealii::types::boundary_id> spherical_manifold_boundaries;
       std::vector<double>                     spherical_manifold_center;
       /** The circle of the mesh's sidecar (meshing/'s .json beside the .msh), if it records
-       *  one: fills the two entries above when the parameter file leaves them empty. */
-      void read_sidecar_manifold();
+       *  one: fills the two members above (the parameter file left them empty) and returns
+       *  the boundaries' names, comma-separated; "" without one. */
+      std::string read_sidecar_manifold();
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
