@@ -8,33 +8,155 @@ namespace aortic
 {
   // ------------------------------------------------------------------ the physics of a cell
 
+  namespace
+  {
+    /** The mesh-motion flux alpha J^-1 grad u (or alpha grad u) [alpha_u]. */
+    template <int dim, typename Number>
+    Tensor<2, dim, Number>
+    mesh_motion_flux(const CellCoefficients &c, const Tensor<2, dim, Number> &grad_u, const Number &J,
+                     const double alpha)
+    {
+      return c.jacobian_stiffening ? Tensor<2, dim, Number>(Number(alpha / J) * grad_u) :
+                                     Tensor<2, dim, Number>(alpha * grad_u);
+    }
+
+    /**
+     * A fluid point's terms: ALE Navier-Stokes (momentum, with the theta-weighted geometry of
+     * the implicit pressure, and incompressibility) and the harmonic mesh motion; @p so is the
+     * old level, @p f_new and @p f_old the body force [m/s^2] at both levels.
+     */
+    template <int dim, typename Number>
+    void
+    fluid_point_terms(const CellCoefficients &c, const PointState<dim, Number> &st,
+                      const PointState<dim, double> &so, const Tensor<2, dim, Number> &F,
+                      const Number &J, const Vector<double> &f_new, const Vector<double> &f_old,
+                      PointResidual<dim, Number> &r)
+    {
+      const double th = c.th, dt = c.dt, rho_f = c.rho_f, rho_nu = c.rho_nu, alpha_K = c.alpha_K;
+      const bool   transient = c.transient, motion_at_lobatto_points = c.motion_at_lobatto_points;
+        const Tensor<2, dim, Number> F_inv = invert(F);
+        // Momentum: rho J [F^-1 (v - w) . grad] v + (J sigma F^-T) : grad psi, with the
+        // viscous part and the convection weighted by theta and the pressure implicit.
+        const Tensor<2, dim, Number> grad_v_F_inv = st.grad_v * F_inv;
+        const Tensor<1, dim, Number> conv         = Number(rho_f * J) * (grad_v_F_inv * st.v);
+        const Tensor<2, dim, Number> P_visc =
+          fluid_piola_stress(J, F_inv, st.grad_v, st.p, rho_nu, false);
+        const Tensor<2, dim, Number> P_pres =
+          fluid_piola_stress(J, F_inv, st.grad_v, st.p, 0., true);
+
+        r.M_v = th * conv;
+        r.P_v = th * P_visc + P_pres;
+        for (unsigned int d = 0; d < dim; ++d)
+          r.M_v[d] -= th * rho_f * J * f_new[d];
+
+        if (transient)
+          {
+            const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
+            const double         J_o     = determinant(F_o);
+            const Tensor<2, dim> F_inv_o = invert(F_o);
+            const Tensor<2, dim> gvFi_o  = so.grad_v * F_inv_o;
+            const Tensor<1, dim> conv_o  = rho_f * J_o * (gvFi_o * so.v);
+            const Tensor<2, dim> P_visc_o =
+              fluid_piola_stress(J_o, F_inv_o, so.grad_v, so.p, rho_nu, false);
+
+            // J_theta rho (v - v_old)/dt, and the ALE term -rho J grad v F^-1 w with the
+            // mesh velocity w = (u - u_old)/dt, both levels weighted by theta.
+            const Number J_theta = th * J + (1. - th) * J_o;
+            Tensor<1, dim, Number> w;
+            for (unsigned int d = 0; d < dim; ++d)
+              w[d] = (st.u[d] - so.u[d]) / dt;
+            const Tensor<1, dim, Number> ale_new = Number(rho_f * J) * (grad_v_F_inv * w);
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                Number ale_old = Number(0.);
+                for (unsigned int j = 0; j < dim; ++j)
+                  ale_old += gvFi_o[d][j] * w[j];
+                ale_old *= rho_f * J_o;
+                r.M_v[d] += J_theta * rho_f * (st.v[d] - so.v[d]) / dt - th * ale_new[d] -
+                            (1. - th) * ale_old + (1. - th) * conv_o[d] -
+                            (1. - th) * rho_f * J_o * f_old[d];
+                for (unsigned int j = 0; j < dim; ++j)
+                  r.P_v[d][j] += (1. - th) * P_visc_o[d][j];
+              }
+            // The pressure is implicit, but its geometry is theta-weighted like every
+            // other term: -p_new (theta J F^-T + (1 - theta) J_old F_old^-T). With the new
+            // geometry alone, the pressure force is off by O(dt) wherever the mesh moves
+            // non-uniformly, and Crank-Nicolson drops to first order on a moving mesh
+            // (test mms_transient, "fluid on a moving mesh").
+            const Tensor<2, dim> JF_iT_o = J_o * transpose(F_inv_o);
+            for (unsigned int d = 0; d < dim; ++d)
+              for (unsigned int j = 0; j < dim; ++j)
+                r.P_v[d][j] -= (1. - th) * (st.p * JF_iT_o[d][j] + P_pres[d][j]);
+          }
+        // Incompressibility div(J F^-1 v) = J tr(grad v F^-1) (Piola identity), implicit.
+        r.M_p = J * trace(grad_v_F_inv);
+        // Harmonic mesh motion with Jacobian stiffening, implicit (here, or below at the
+        // Gauss-Lobatto points).
+        if (!motion_at_lobatto_points)
+          r.P_u = mesh_motion_flux(c, st.grad_u, J, alpha_K);
+    }
+
+    /**
+     * A solid point's terms: St. Venant-Kirchhoff elastodynamics in mixed v-u form, the
+     * kinematic relation du/dt = v, the pressure pinned to zero.
+     */
+    template <int dim, typename Number>
+    void
+    solid_point_terms(const CellCoefficients &c, const PointState<dim, Number> &st,
+                      const PointState<dim, double> &so, const Tensor<2, dim, Number> &F,
+                      const Vector<double> &f_new, const Vector<double> &f_old,
+                      PointResidual<dim, Number> &r)
+    {
+      const double th = c.th, dt = c.dt, rho_s = c.rho_s, mu_s = c.mu_s, lambda_s = c.lambda_s;
+      const bool   transient = c.transient;
+        // Solid: rho_s (dv/dt - f_s) psi_v + F Sigma : grad psi_v, and the kinematic
+        // relation du/dt - v = 0 tested with psi_u; pressure pinned: p psi_p.
+        const Tensor<2, dim, Number> P = svk_piola_stress(F, mu_s, lambda_s);
+        r.P_v = th * P;
+        for (unsigned int d = 0; d < dim; ++d)
+          r.M_v[d] = -th * rho_s * f_new[d];
+        if (transient)
+          {
+            const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
+            const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d];
+                for (unsigned int j = 0; j < dim; ++j)
+                  r.P_v[d][j] += (1. - th) * P_o[d][j];
+                r.M_u[d] = (st.u[d] - so.u[d]) / dt - th * st.v[d] - (1. - th) * so.v[d];
+              }
+          }
+        else
+          for (unsigned int d = 0; d < dim; ++d)
+            r.M_u[d] = -st.v[d];
+        r.M_p = st.p;
+    }
+  } // namespace
+
   template <int dim>
   template <typename Number>
   void
   FSIProblem<dim>::cell_residual(ScratchData &s, const std::vector<Number> &local,
                                  std::vector<Number> &R, const bool force_mode) const
   {
-    const FEValues<dim> &fev       = s.fe_values;
-    const unsigned int   n_dofs    = local.size();
-    const bool           steady    = prm.time.steady;
-    const double         dt        = time - time_old;       // s
-    const double         th        = force_mode ? 1. : theta; // implicit weight
-    const double         rho_f     = prm.fluid.density;     // kg/m^3
-    const double         rho_nu    = rho_f * prm.fluid.kinematic_viscosity; // Pa s
-    const double         rho_s     = prm.solid.density;     // kg/m^3
-    const double         mu_s      = prm.solid.mu();        // Pa
-    const double         lambda_s  = prm.solid.lambda();    // Pa
-    const double         alpha_u   = prm.mesh_motion.alpha_u;
-    const double         alpha_K   = alpha_u * s.motion_stiffness; // this cell's
-    const bool motion_at_lobatto_points = prm.mesh_motion.lobatto_quadrature;
-    // The mesh-motion flux alpha_K J^-1 grad u (or alpha_K grad u) [alpha_u].
-    const auto mesh_motion_flux = [this](const Tensor<2, dim, Number> &grad_u, const Number &J,
-                                         const double alpha) {
-      return prm.mesh_motion.jacobian_stiffening ? Tensor<2, dim, Number>(Number(alpha / J) * grad_u) :
-                                                   Tensor<2, dim, Number>(alpha * grad_u);
-    };
-    const bool           transient = !steady;
-    const double         u_row_scale = rho_nu / alpha_u; // Pa s / alpha_u
+    const FEValues<dim> &fev    = s.fe_values;
+    const unsigned int   n_dofs = local.size();
+    const double         alpha_u = prm.mesh_motion.alpha_u;
+    const CellCoefficients c      = {time - time_old,
+                                    force_mode ? 1. : theta,
+                                    prm.fluid.density,
+                                    prm.fluid.density * prm.fluid.kinematic_viscosity,
+                                    prm.solid.density,
+                                    prm.solid.mu(),
+                                    prm.solid.lambda(),
+                                    alpha_u * s.motion_stiffness,
+                                    !prm.time.steady,
+                                    prm.mesh_motion.jacobian_stiffening,
+                                    prm.mesh_motion.lobatto_quadrature};
+    const bool           transient   = c.transient;
+    const double         th          = c.th;
+    const double         u_row_scale = c.rho_nu / alpha_u; // Pa s / alpha_u
 
     for (unsigned int i = 0; i < n_dofs; ++i)
       R[i] = Number(0.);
@@ -53,107 +175,20 @@ namespace aortic
         const Number                 J     = determinant(F);
         PointResidual<dim, Number> r;
 
+        // Body forces f [m/s^2] at both time levels, then the point's terms.
+        const unsigned int k = s.fluid ? 0 : 1;
+        Vector<double>     f_new(dim), f_old(dim);
+        body_force[k][0]->vector_value(X, f_new);
+        f_new *= load_factor;
+        if (transient)
+          {
+            body_force[k][1]->vector_value(X, f_old);
+            f_old *= load_factor;
+          }
         if (s.fluid)
-          {
-            const Tensor<2, dim, Number> F_inv = invert(F);
-            // Momentum: rho J [F^-1 (v - w) . grad] v + (J sigma F^-T) : grad psi, with the
-            // viscous part and the convection weighted by theta and the pressure implicit.
-            const Tensor<2, dim, Number> grad_v_F_inv = st.grad_v * F_inv;
-            const Tensor<1, dim, Number> conv         = Number(rho_f * J) * (grad_v_F_inv * st.v);
-            const Tensor<2, dim, Number> P_visc =
-              fluid_piola_stress(J, F_inv, st.grad_v, st.p, rho_nu, false);
-            const Tensor<2, dim, Number> P_pres =
-              fluid_piola_stress(J, F_inv, st.grad_v, st.p, 0., true);
-
-            Vector<double> f_new(dim);
-            body_force[0][0]->vector_value(X, f_new);
-            f_new *= load_factor;
-
-            r.M_v = th * conv;
-            r.P_v = th * P_visc + P_pres;
-            for (unsigned int d = 0; d < dim; ++d)
-              r.M_v[d] -= th * rho_f * J * f_new[d];
-
-            if (transient)
-              {
-                const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
-                const double         J_o     = determinant(F_o);
-                const Tensor<2, dim> F_inv_o = invert(F_o);
-                const Tensor<2, dim> gvFi_o  = so.grad_v * F_inv_o;
-                const Tensor<1, dim> conv_o  = rho_f * J_o * (gvFi_o * so.v);
-                const Tensor<2, dim> P_visc_o =
-                  fluid_piola_stress(J_o, F_inv_o, so.grad_v, so.p, rho_nu, false);
-                Vector<double> f_old(dim);
-                body_force[0][1]->vector_value(X, f_old);
-                f_old *= load_factor;
-
-                // J_theta rho (v - v_old)/dt, and the ALE term -rho J grad v F^-1 w with the
-                // mesh velocity w = (u - u_old)/dt, both levels weighted by theta.
-                const Number J_theta = th * J + (1. - th) * J_o;
-                Tensor<1, dim, Number> w;
-                for (unsigned int d = 0; d < dim; ++d)
-                  w[d] = (st.u[d] - so.u[d]) / dt;
-                const Tensor<1, dim, Number> ale_new = Number(rho_f * J) * (grad_v_F_inv * w);
-                for (unsigned int d = 0; d < dim; ++d)
-                  {
-                    Number ale_old = Number(0.);
-                    for (unsigned int j = 0; j < dim; ++j)
-                      ale_old += gvFi_o[d][j] * w[j];
-                    ale_old *= rho_f * J_o;
-                    r.M_v[d] += J_theta * rho_f * (st.v[d] - so.v[d]) / dt - th * ale_new[d] -
-                                (1. - th) * ale_old + (1. - th) * conv_o[d] -
-                                (1. - th) * rho_f * J_o * f_old[d];
-                    for (unsigned int j = 0; j < dim; ++j)
-                      r.P_v[d][j] += (1. - th) * P_visc_o[d][j];
-                  }
-                // The pressure is implicit, but its geometry is theta-weighted like every
-                // other term: -p_new (theta J F^-T + (1 - theta) J_old F_old^-T). With the new
-                // geometry alone, the pressure force is off by O(dt) wherever the mesh moves
-                // non-uniformly, and Crank-Nicolson drops to first order on a moving mesh
-                // (test mms_transient, "fluid on a moving mesh").
-                const Tensor<2, dim> JF_iT_o = J_o * transpose(F_inv_o);
-                for (unsigned int d = 0; d < dim; ++d)
-                  for (unsigned int j = 0; j < dim; ++j)
-                    r.P_v[d][j] -= (1. - th) * (st.p * JF_iT_o[d][j] + P_pres[d][j]);
-              }
-            // Incompressibility div(J F^-1 v) = J tr(grad v F^-1) (Piola identity), implicit.
-            r.M_p = J * trace(grad_v_F_inv);
-            // Harmonic mesh motion with Jacobian stiffening, implicit (here, or below at the
-            // Gauss-Lobatto points).
-            if (!motion_at_lobatto_points)
-              r.P_u = mesh_motion_flux(st.grad_u, J, alpha_K);
-          }
+          fluid_point_terms(c, st, so, F, J, f_new, f_old, r);
         else
-          {
-            // Solid: rho_s (dv/dt - f_s) psi_v + F Sigma : grad psi_v, and the kinematic
-            // relation du/dt - v = 0 tested with psi_u; pressure pinned: p psi_p.
-            const Tensor<2, dim, Number> P = svk_piola_stress(F, mu_s, lambda_s);
-            Vector<double>               f_new(dim);
-            body_force[1][0]->vector_value(X, f_new);
-            f_new *= load_factor;
-            r.P_v = th * P;
-            for (unsigned int d = 0; d < dim; ++d)
-              r.M_v[d] = -th * rho_s * f_new[d];
-            if (transient)
-              {
-                const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
-                const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
-                Vector<double>       f_old(dim);
-                body_force[1][1]->vector_value(X, f_old);
-                f_old *= load_factor;
-                for (unsigned int d = 0; d < dim; ++d)
-                  {
-                    r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d];
-                    for (unsigned int j = 0; j < dim; ++j)
-                      r.P_v[d][j] += (1. - th) * P_o[d][j];
-                    r.M_u[d] = (st.u[d] - so.u[d]) / dt - th * st.v[d] - (1. - th) * so.v[d];
-                  }
-              }
-            else
-              for (unsigned int d = 0; d < dim; ++d)
-                r.M_u[d] = -st.v[d];
-            r.M_p = st.p;
-          }
+          solid_point_terms(c, st, so, F, f_new, f_old, r);
 
         // Manufactured sources (tests), theta-weighted like the other explicit data.
         if (sources.momentum)
@@ -185,21 +220,21 @@ namespace aortic
         // Test with every shape function of the cell.
         for (unsigned int i = 0; i < n_dofs; ++i)
           {
-            const unsigned int c = s.component[i];
-            if (c < dim)
+            const unsigned int comp = s.component[i];
+            if (comp < dim)
               {
                 const Tensor<1, dim> g = fev.shape_grad(i, q);
-                Number               val = r.M_v[c] * fev.shape_value(i, q);
+                Number               val = r.M_v[comp] * fev.shape_value(i, q);
                 for (unsigned int j = 0; j < dim; ++j)
-                  val += r.P_v[c][j] * g[j];
+                  val += r.P_v[comp][j] * g[j];
                 R[i] += val * dx;
               }
-            else if (c < 2 * dim)
+            else if (comp < 2 * dim)
               {
                 const Tensor<1, dim> g = fev.shape_grad(i, q);
-                Number               val = r.M_u[c - dim] * fev.shape_value(i, q);
+                Number               val = r.M_u[comp - dim] * fev.shape_value(i, q);
                 for (unsigned int j = 0; j < dim; ++j)
-                  val += r.P_u[c - dim][j] * g[j];
+                  val += r.P_u[comp - dim][j] * g[j];
                 R[i] += val * dx;
               }
             else
@@ -210,32 +245,55 @@ namespace aortic
     // The mesh-motion term at the Gauss-Lobatto points, which include the vertices: J^-1
     // grows without bound where a cell is about to invert first (at a vertex next to a
     // re-entrant corner of the structure, for instance), which Gauss points never see.
-    if (s.fluid && motion_at_lobatto_points)
-      {
-        FEValues<dim> &fg = s.fe_values_motion;
-        fg.reinit(s.cell);
-        for (unsigned int q = 0; q < fg.n_quadrature_points; ++q)
-          {
-            const Tensor<2, dim, Number> grad_u = displacement_gradient(fg, q, s.component, local);
-            const Tensor<2, dim, Number> P_u =
-              Number(u_row_scale) *
-              mesh_motion_flux(grad_u, determinant(deformation_gradient(grad_u)), alpha_K);
-            for (unsigned int i = 0; i < n_dofs; ++i)
-              if (s.component[i] >= dim && s.component[i] < 2 * dim)
-                {
-                  const Tensor<1, dim> g   = fg.shape_grad(i, q);
-                  Number               val = Number(0.);
-                  for (unsigned int j = 0; j < dim; ++j)
-                    val += P_u[s.component[i] - dim][j] * g[j];
-                  R[i] += val * fg.JxW(q);
-                }
-          }
-      }
+    if (s.fluid && c.motion_at_lobatto_points)
+      mesh_motion_at_lobatto_points(s, local, R, c, u_row_scale);
+    // Boundary terms: the do-nothing correction and prescribed tractions.
+    if (s.cell->at_boundary())
+      boundary_terms(s, local, R, c);
+  }
 
-    // Boundary terms: the do-nothing correction -<rho nu J F^-T grad v^T F^-T N, psi_v> on
-    // outflow boundaries of fluid cells, and prescribed tractions (manufactured solutions).
-    if (!s.cell->at_boundary())
-      return;
+  template <int dim>
+  template <typename Number>
+  void
+  FSIProblem<dim>::mesh_motion_at_lobatto_points(ScratchData &s, const std::vector<Number> &local,
+                                                 std::vector<Number> &R, const CellCoefficients &c,
+                                                 const double u_row_scale) const
+  {
+    const unsigned int n_dofs  = local.size();
+    const double       alpha_K = c.alpha_K;
+    FEValues<dim> &fg = s.fe_values_motion;
+    fg.reinit(s.cell);
+    for (unsigned int q = 0; q < fg.n_quadrature_points; ++q)
+      {
+        const Tensor<2, dim, Number> grad_u = displacement_gradient(fg, q, s.component, local);
+        const Tensor<2, dim, Number> P_u =
+          Number(u_row_scale) *
+          mesh_motion_flux(c, grad_u, determinant(deformation_gradient(grad_u)), alpha_K);
+        for (unsigned int i = 0; i < n_dofs; ++i)
+          if (s.component[i] >= dim && s.component[i] < 2 * dim)
+            {
+              const Tensor<1, dim> g   = fg.shape_grad(i, q);
+              Number               val = Number(0.);
+              for (unsigned int j = 0; j < dim; ++j)
+                val += P_u[s.component[i] - dim][j] * g[j];
+              R[i] += val * fg.JxW(q);
+            }
+      }
+  }
+
+  template <int dim>
+  template <typename Number>
+  void
+  FSIProblem<dim>::boundary_terms(ScratchData &s, const std::vector<Number> &local,
+                                  std::vector<Number> &R, const CellCoefficients &c) const
+  {
+    // The do-nothing correction -<rho nu J F^-T grad v^T F^-T N, psi_v> on outflow boundaries
+    // of fluid cells, and prescribed tractions (manufactured solutions).
+    const unsigned int      n_dofs = local.size();
+    const double            th = c.th, rho_nu = c.rho_nu;
+    const bool              transient = c.transient;
+    PointState<dim, Number> st;
+    PointState<dim, double> so;
     for (const unsigned int f : s.cell->face_indices())
       {
         if (!s.cell->face(f)->at_boundary())
@@ -288,7 +346,6 @@ namespace aortic
           }
       }
   }
-
 
   template <int dim>
   void

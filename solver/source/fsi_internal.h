@@ -71,6 +71,22 @@ namespace aortic
       Number                 M_p = Number(0.);
     };
 
+    /** The coefficients of one cell's terms. */
+    struct CellCoefficients
+    {
+      double dt;       // s, the step (unused when steady)
+      double th;       // 1, the implicit weight theta (1 for forces)
+      double rho_f;    // kg/m^3
+      double rho_nu;   // Pa s, rho_f nu_f
+      double rho_s;    // kg/m^3
+      double mu_s;     // Pa
+      double lambda_s; // Pa
+      double alpha_K;  // this cell's mesh-motion coefficient [alpha_u]
+      bool   transient;
+      bool   jacobian_stiffening;      // the J^-1 factor of the mesh motion
+      bool   motion_at_lobatto_points; // the mesh motion at the Gauss-Lobatto points instead
+    };
+
     // grad u at point q of @p fe_values from the cell's coefficients @p local: the displacement
     // alone, for the det F check and the mesh-motion term at the Gauss-Lobatto points.
     template <int dim, typename Number>

@@ -49,63 +49,9 @@ namespace aortic
           }
         solve_linear(residual, update);
 
-        // Backtracking line search; a step that inverts the mesh or gives a non-finite
-        // residual counts as not decreasing. A step length is accepted when it decreases the
-        // residual norm, or else (Newton/Natural monotonicity test) when it passes
-        // Deuflhard's natural monotonicity test |J^-1 R(x - s dx)| <= (1 - s/4) |dx| (the
-        // simplified Newton correction with the factorization at hand; one more
-        // back-substitution per trial). The residual norm alone is a poor merit function for
-        // slender elastic bodies: the quadratic remainder of the stiff axial internal forces
-        // dwarfs the load (CSM2: |R| = 1.4 at u = 0, ~3e3 at the linear solution, whose uy
-        // is within 20 % of the nonlinear one), so only steps of ~1/256 lower |R| and Newton
-        // creeps. The Newton-scaled residual measures that remainder in displacements, where
-        // it is small. If no step length passes with a fresh Jacobian, take the longest
-        // admissible step, i.e. plain Newton, and let the iteration limit and the divergence
-        // limit guard it.
-        Vector<double> simplified_update;
-        const double   update_l2 = update.l2_norm();
-        double       step = 1., trial_norm = std::numeric_limits<double>::infinity();
-        double       longest_admissible_step = 0.;
-        Vector<double> admissible, admissible_residual;
-        double         admissible_norm = std::numeric_limits<double>::infinity();
-        bool           decreased       = false;
-        std::string    inversion; // the last trial's, where it inverted the mesh
-        for (unsigned int ls = 0; ls <= np.max_line_search_steps; ++ls)
-          {
-            trial = solution;
-            trial.add(-step, update);
-            try
-              {
-                trial_norm = assemble_residual(trial, trial_residual);
-              }
-            catch (const MeshInversion &e)
-              {
-                trial_norm = std::numeric_limits<double>::infinity();
-                inversion  = e.what();
-              }
-            if (std::isfinite(trial_norm) && longest_admissible_step == 0.)
-              {
-                longest_admissible_step = step;
-                admissible              = trial;
-                admissible_residual     = trial_residual;
-                admissible_norm         = trial_norm;
-              }
-            if (std::isfinite(trial_norm) && trial_norm < norm)
-              {
-                decreased = true;
-                break;
-              }
-            if (np.natural_monotonicity && std::isfinite(trial_norm))
-              {
-                solve_linear(trial_residual, simplified_update);
-                if (simplified_update.l2_norm() <= (1. - 0.25 * step) * update_l2)
-                  {
-                    decreased = true;
-                    break;
-                  }
-              }
-            step *= 0.5;
-          }
+        const LineSearch ls        = line_search(update, norm, trial, trial_residual);
+        const bool       decreased = ls.decreased;
+        const double     step      = ls.step, trial_norm = ls.trial_norm;
         if (!decreased)
           {
             if (!fresh)
@@ -115,15 +61,11 @@ namespace aortic
                 info.history.push_back(norm);
                 continue;
               }
-            if (longest_admissible_step == 0.)
+            if (!ls.admissible)
               throw NewtonFailure(report("every line-search step inverts the mesh or gives a "
                                          "non-finite residual" +
-                                         (inversion.empty() ? "" : " (" + inversion + ")")),
-                                  inversion);
-            step = longest_admissible_step;
-            trial.swap(admissible);
-            trial_residual.swap(admissible_residual);
-            trial_norm = admissible_norm;
+                                         (ls.inversion.empty() ? "" : " (" + ls.inversion + ")")),
+                                  ls.inversion);
           }
         // Stagnation: three iterations in a row that needed the plain-Newton fallback or a
         // step below 1/32 mean this Newton solve is lost; stop early so that a caller (load
@@ -159,6 +101,81 @@ namespace aortic
       }
     info.final_residual = norm;
     return info;
+  }
+
+  template <int dim>
+  typename FSIProblem<dim>::LineSearch
+  FSIProblem<dim>::line_search(const Vector<double> &update, const double norm,
+                               Vector<double> &trial, Vector<double> &trial_residual)
+  {
+    const auto &np = prm.newton;
+    // Backtracking line search; a step that inverts the mesh or gives a non-finite
+    // residual counts as not decreasing. A step length is accepted when it decreases the
+    // residual norm, or else (Newton/Natural monotonicity test) when it passes
+    // Deuflhard's natural monotonicity test |J^-1 R(x - s dx)| <= (1 - s/4) |dx| (the
+    // simplified Newton correction with the factorization at hand; one more
+    // back-substitution per trial). The residual norm alone is a poor merit function for
+    // slender elastic bodies: the quadratic remainder of the stiff axial internal forces
+    // dwarfs the load (CSM2: |R| = 1.4 at u = 0, ~3e3 at the linear solution, whose uy
+    // is within 20 % of the nonlinear one), so only steps of ~1/256 lower |R| and Newton
+    // creeps. The Newton-scaled residual measures that remainder in displacements, where
+    // it is small. If no step length passes with a fresh Jacobian, take the longest
+    // admissible step, i.e. plain Newton, and let the iteration limit and the divergence
+    // limit guard it.
+    Vector<double> simplified_update;
+    const double   update_l2 = update.l2_norm();
+    double       step = 1., trial_norm = std::numeric_limits<double>::infinity();
+    double       longest_admissible_step = 0.;
+    Vector<double> admissible, admissible_residual;
+    double         admissible_norm = std::numeric_limits<double>::infinity();
+    bool           decreased       = false;
+    std::string    inversion; // the last trial's, where it inverted the mesh
+    for (unsigned int k = 0; k <= np.max_line_search_steps; ++k)
+      {
+        trial = solution;
+        trial.add(-step, update);
+        try
+          {
+            trial_norm = assemble_residual(trial, trial_residual);
+          }
+        catch (const MeshInversion &e)
+          {
+            trial_norm = std::numeric_limits<double>::infinity();
+            inversion  = e.what();
+          }
+        if (std::isfinite(trial_norm) && longest_admissible_step == 0.)
+          {
+            longest_admissible_step = step;
+            admissible              = trial;
+            admissible_residual     = trial_residual;
+            admissible_norm         = trial_norm;
+          }
+        if (std::isfinite(trial_norm) && trial_norm < norm)
+          {
+            decreased = true;
+            break;
+          }
+        if (np.natural_monotonicity && std::isfinite(trial_norm))
+          {
+            solve_linear(trial_residual, simplified_update);
+            if (simplified_update.l2_norm() <= (1. - 0.25 * step) * update_l2)
+              {
+                decreased = true;
+                break;
+              }
+          }
+        step *= 0.5;
+      }
+    // Without a decrease, the longest admissible step (plain Newton) is what the caller may
+    // take: it is left in trial and trial_residual.
+    if (!decreased && longest_admissible_step > 0.)
+      {
+        step = longest_admissible_step;
+        trial.swap(admissible);
+        trial_residual.swap(admissible_residual);
+        trial_norm = admissible_norm;
+      }
+    return {decreased, longest_admissible_step > 0., step, trial_norm, inversion};
   }
 
   template <int dim>
@@ -274,9 +291,11 @@ namespace aortic
 
 
   template NewtonInfo FSIProblem<2>::solve_newton(const std::string &, double);
+  template FSIProblem<2>::LineSearch FSIProblem<2>::line_search(const Vector<double> &, double, Vector<double> &, Vector<double> &);
   template NewtonInfo FSIProblem<2>::solve_steady();
   template NewtonInfo FSIProblem<2>::do_time_step(double, double, double, double);
   template NewtonInfo FSIProblem<3>::solve_newton(const std::string &, double);
+  template FSIProblem<3>::LineSearch FSIProblem<3>::line_search(const Vector<double> &, double, Vector<double> &, Vector<double> &);
   template NewtonInfo FSIProblem<3>::solve_steady();
   template NewtonInfo FSIProblem<3>::do_time_step(double, double, double, double);
 } // namespace aortic

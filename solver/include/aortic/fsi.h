@@ -94,6 +94,11 @@ namespace aortic
     std::vector<double> history;
   };
 
+  namespace internal
+  {
+    struct CellCoefficients; // fsi_internal.h
+  }
+
   template <int dim>
   class FSIProblem
   {
@@ -235,6 +240,17 @@ namespace aortic
     void
     cell_residual(ScratchData &scratch, const std::vector<Number> &local,
                   std::vector<Number> &residual, bool force_mode) const;
+    /** cell_residual's mesh-motion term at the Gauss-Lobatto points (Mesh motion/Quadrature). */
+    template <typename Number>
+    void
+    mesh_motion_at_lobatto_points(ScratchData &scratch, const std::vector<Number> &local,
+                                  std::vector<Number> &residual,
+                                  const internal::CellCoefficients &c, double u_row_scale) const;
+    /** cell_residual's boundary terms: the do-nothing correction, prescribed tractions. */
+    template <typename Number>
+    void
+    boundary_terms(ScratchData &scratch, const std::vector<Number> &local,
+                   std::vector<Number> &residual, const internal::CellCoefficients &c) const;
     /** Scratch data on @p cell: values, cell, fluid or solid, its DoFs, the old state. */
     void
     begin_cell(ScratchData &scratch,
@@ -243,6 +259,23 @@ namespace aortic
     /** Smallest det F over the det F sample points of scratch.cell, into scratch.min_J. */
     void
     cell_min_J(ScratchData &scratch, const std::vector<double> &local) const;
+
+    /** What a line search found: whether a step decreased the residual (or passed the
+     *  natural monotonicity test), whether any step was admissible, the step taken and its
+     *  residual norm, and the last trial's inversion message. */
+    struct LineSearch
+    {
+      bool        decreased  = false;
+      bool        admissible = false;
+      double      step       = 1.;
+      double      trial_norm = 0.;
+      std::string inversion;
+    };
+    /** Backtracking along -@p update from the solution, whose residual norm is @p norm: the
+     *  step's state and residual in @p trial and @p trial_residual. */
+    LineSearch
+    line_search(const dealii::Vector<double> &update, double norm, dealii::Vector<double> &trial,
+                dealii::Vector<double> &trial_residual);
 
     void
     factorize();
