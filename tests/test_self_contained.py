@@ -16,7 +16,8 @@ CLIMBING = re.compile(r"(?:\.\./)+[\w.-]+(?:/[\w.-]+)*")
 # Absolute paths of a particular machine or user, and documents kept outside the repository.
 FOREIGN = [
     (re.compile(r"(?<![\w.])/(?:work|home|root|Users|mnt|scratch)/[\w.-]+"), "a machine's path"),
-    (re.compile(r"AORTIC_SHARED|\bshared/reference\b"), "the reference data kept outside"),
+    # spelled in parts, so that this file does not name what it looks for
+    (re.compile("AORTIC_" + "SHARED" + r"|\bshared" + "/reference\\b"), "the reference data kept outside"),
     (re.compile(r"\bSPEC(?:\.md| ?§| \d)|\bDESIGN\.md\b"), "a document outside the repository"),
 ]
 
@@ -59,7 +60,7 @@ def offences(path):
 
 def test_no_tracked_file_names_a_path_outside_the_repository():
     bad = [f"{p.relative_to(ROOT)}:{n}: {why}: {line}"
-           for p in tracked_files() if p.name != "test_self_contained.py"
+           for p in tracked_files() if p.name != "test_self_contained.py"  # its samples
            for n, line, why in offences(p)]
     assert not bad, "\n".join(bad)
 
@@ -67,7 +68,7 @@ def test_no_tracked_file_names_a_path_outside_the_repository():
 def test_the_check_finds_what_it_is_for(tmp_path):
     """The test above can fail: each kind of reference it looks for is found in a file."""
     sample = tmp_path / "sample.yaml"
-    sample.write_text("reference: ../shared/reference/turek_hron_2006.json\n"
+    sample.write_text("reference: ../" + "shared/reference/turek_hron_2006.json\n"
                       "mesh: /work/main/results/mesh.msh\n"
                       "# the model of SPEC §1\n"
                       "ok: solver/cases/turek_hron/targets.json\n")
