@@ -21,11 +21,12 @@ from .solver_output import SolverOutputError  # noqa: E402
 # against the Turek & Hron (2006) and the refined Featflow values (nan where none), and its
 # verdict: the target [1] (nan: none), the reference it is judged against ("2006",
 # "refined" or empty), the signed relative error the verdict rests on [1], what that error
-# is relative to ("reference", or "amplitude" for a mean near zero), and "met",
-# "NOT met", "failed", "below level N" or empty (solver/include/aortic/benchmark_verdict.h).
+# is relative to ("reference", or "amplitude" for a mean near zero), "met", "NOT met",
+# "failed", "below level N" or empty, and the verdict as the tables print it
+# (solver/include/aortic/benchmark_verdict.h, the one place both are written).
 COLUMNS = ["case", "level", "dofs", "dt", "wall_s", "newton_steps", "quantity", "value",
            "reference", "rel_error", "refined", "rel_error_refined", "target", "judged_against",
-           "judged_error", "judged_relative_to", "verdict"]
+           "judged_error", "judged_relative_to", "verdict", "verdict_text"]
 NUMERIC = ["level", "dofs", "dt", "wall_s", "newton_steps", "value", "reference", "rel_error",
            "refined", "rel_error_refined", "target", "judged_error"]
 

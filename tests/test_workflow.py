@@ -17,6 +17,7 @@ import yaml
 
 from conftest import BUILD_DIR, ROOT
 from solver_runs import RAMP, TINY_MESH
+from postprocess.solver_output import read_table
 
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
@@ -352,13 +353,10 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
     assert "CSM3_level0/checkpoint.bin at t = 0.05 s" in log
     assert "interpolated from 17984 to 70624 DoFs" in log
 
-    def table(folder):
-        lines = (folder / "statistics.txt").read_text().splitlines()
-        return lines[0].split(), np.array([[float(v) for v in l.split()] for l in lines[1:]])
-
-    header, before = table(bench / "runs" / "CSM3_level0" / "CSM3_level0")
-    _, after = table(bench / "runs" / "CSM3_level1_from0" / "CSM3_level1")
+    columns, before = read_table(bench / "runs" / "CSM3_level0" / "CSM3_level0" / "statistics.txt")
+    _, after = read_table(bench / "runs" / "CSM3_level1_from0" / "CSM3_level1" / "statistics.txt")
     np.testing.assert_allclose(after[:, 0], [0.05, 0.055, 0.06, 0.065, 0.07], atol=1e-12)
+    header = [f"{c.name}[{c.unit}]" for c in columns]
     uy = header.index("probe0_uy[m]")
     assert abs(before[-1, uy]) > 1e-5  # the bar has begun to fall under gravity
     assert after[0, uy] == pytest.approx(before[-1, uy], rel=1e-9)

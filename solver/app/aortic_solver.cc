@@ -36,7 +36,7 @@ namespace
     problem.read_mesh();
     problem.setup();
     problem.run();
-    problem.timer.print_summary();
+    problem.get_timer().print_summary();
   }
 } // namespace
 

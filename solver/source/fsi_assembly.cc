@@ -55,59 +55,6 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::assemble_raw_residual(const Vector<double> &state, Vector<double> &residual)
-  {
-    residual.reinit(dof_handler.n_dofs());
-    const QGauss<dim>     quad(fe.degree + 1);
-    const QGauss<dim - 1> face_quad(fe.degree + 1);
-    ScratchData           s(mapping, fe, quad, face_quad);
-    const unsigned int    n = fe.n_dofs_per_cell();
-    std::vector<types::global_dof_index> dofs(n);
-    std::vector<double>                  local(n), R(n);
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        begin_cell(s, cell, dofs);
-        for (unsigned int i = 0; i < n; ++i)
-          local[i] = state[dofs[i]];
-        cell_residual(s, local, R, false);
-        for (unsigned int i = 0; i < n; ++i)
-          residual[dofs[i]] += R[i];
-      }
-  }
-
-  template <int dim>
-  void
-  FSIProblem<dim>::assemble_raw_jacobian(const Vector<double> &state, SparseMatrix<double> &matrix,
-                                         SparsityPattern &sparsity)
-  {
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp);
-    sparsity.copy_from(dsp);
-    matrix.reinit(sparsity);
-    const QGauss<dim>     quad(fe.degree + 1);
-    const QGauss<dim - 1> face_quad(fe.degree + 1);
-    ScratchData           s(mapping, fe, quad, face_quad);
-    const unsigned int    n = fe.n_dofs_per_cell();
-    std::vector<types::global_dof_index> dofs(n);
-    FullMatrix<double>                   cell_matrix(n, n);
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        begin_cell(s, cell, dofs);
-        ADHelper ad(n, n);
-        ad.register_dof_values(state, dofs);
-        const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
-        std::vector<ADNumber>        R(n);
-        cell_residual(s, ad_local, R, false);
-        ad.register_residual_vector(R);
-        ad.compute_linearization(cell_matrix);
-        for (unsigned int i = 0; i < n; ++i)
-          for (unsigned int j = 0; j < n; ++j)
-            matrix.add(dofs[i], dofs[j], cell_matrix(i, j));
-      }
-  }
-
-  template <int dim>
-  void
   FSIProblem<dim>::assemble_jacobian(const Vector<double> &state)
   {
     TimerOutput::Scope timer_scope(timer, "assembly: Jacobian");
@@ -153,11 +100,7 @@ namespace aortic
 
 
   template double FSIProblem<2>::assemble_residual(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<2>::assemble_raw_residual(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<2>::assemble_raw_jacobian(const Vector<double> &, SparseMatrix<double> &, SparsityPattern &);
   template void FSIProblem<2>::assemble_jacobian(const Vector<double> &);
   template double FSIProblem<3>::assemble_residual(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<3>::assemble_raw_residual(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<3>::assemble_raw_jacobian(const Vector<double> &, SparseMatrix<double> &, SparsityPattern &);
   template void FSIProblem<3>::assemble_jacobian(const Vector<double> &);
 } // namespace aortic

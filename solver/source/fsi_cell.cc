@@ -132,6 +132,39 @@ namespace aortic
             r.M_u[d] = -st.v[d];
         r.M_p = st.p;
     }
+
+    /** R_i += (M . phi_i + P : grad phi_i) dx for every shape function of the cell at
+     *  quadrature point q: the point's residual tested. */
+    template <int dim, typename Number>
+    void
+    test_with_shape_functions(const FEValues<dim> &fev, const unsigned int q,
+                              const std::vector<unsigned int> &component,
+                              const PointResidual<dim, Number> &r, const double dx,
+                              std::vector<Number> &R)
+    {
+      for (unsigned int i = 0; i < R.size(); ++i)
+        {
+          const unsigned int comp = component[i];
+          if (comp < dim)
+            {
+              const Tensor<1, dim> g = fev.shape_grad(i, q);
+              Number               val = r.M_v[comp] * fev.shape_value(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                val += r.P_v[comp][j] * g[j];
+              R[i] += val * dx;
+            }
+          else if (comp < 2 * dim)
+            {
+              const Tensor<1, dim> g = fev.shape_grad(i, q);
+              Number               val = r.M_u[comp - dim] * fev.shape_value(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                val += r.P_u[comp - dim][j] * g[j];
+              R[i] += val * dx;
+            }
+          else
+            R[i] += r.M_p * fev.shape_value(i, q) * dx;
+        }
+    }
   } // namespace
 
   template <int dim>
@@ -155,7 +188,6 @@ namespace aortic
                                     prm.mesh_motion.jacobian_stiffening,
                                     prm.mesh_motion.lobatto_quadrature};
     const bool           transient   = c.transient;
-    const double         th          = c.th;
     const double         u_row_scale = c.rho_nu / alpha_u; // Pa s / alpha_u
 
     for (unsigned int i = 0; i < n_dofs; ++i)
@@ -190,23 +222,8 @@ namespace aortic
         else
           solid_point_terms(c, st, so, F, f_new, f_old, r);
 
-        // Manufactured sources (tests), theta-weighted like the other explicit data.
-        if (sources.momentum)
-          {
-            Tensor<1, dim> f = th * sources.momentum(X, time);
-            if (transient && th < 1)
-              f += (1. - th) * sources.momentum(X, time_old);
-            for (unsigned int d = 0; d < dim; ++d)
-              r.M_v[d] -= f[d];
-          }
-        if (sources.mass && s.fluid)
-          r.M_p -= sources.mass(X, time);
-        if (sources.displacement)
-          {
-            Tensor<1, dim> g = sources.displacement(X, time, s.fluid);
-            for (unsigned int d = 0; d < dim; ++d)
-              r.M_u[d] -= g[d];
-          }
+        if (sources.momentum || sources.mass || sources.displacement)
+          add_sources(X, s.fluid, c, r);
 
         // The displacement rows form one equation, (du/dt - v, psi_u)_s + (alpha_u J^-1 grad u,
         // grad psi_u)_f = 0, so scaling all of them by one constant leaves the solution alone.
@@ -217,29 +234,7 @@ namespace aortic
         r.M_u *= u_row_scale;
         r.P_u *= u_row_scale;
 
-        // Test with every shape function of the cell.
-        for (unsigned int i = 0; i < n_dofs; ++i)
-          {
-            const unsigned int comp = s.component[i];
-            if (comp < dim)
-              {
-                const Tensor<1, dim> g = fev.shape_grad(i, q);
-                Number               val = r.M_v[comp] * fev.shape_value(i, q);
-                for (unsigned int j = 0; j < dim; ++j)
-                  val += r.P_v[comp][j] * g[j];
-                R[i] += val * dx;
-              }
-            else if (comp < 2 * dim)
-              {
-                const Tensor<1, dim> g = fev.shape_grad(i, q);
-                Number               val = r.M_u[comp - dim] * fev.shape_value(i, q);
-                for (unsigned int j = 0; j < dim; ++j)
-                  val += r.P_u[comp - dim][j] * g[j];
-                R[i] += val * dx;
-              }
-            else
-              R[i] += r.M_p * fev.shape_value(i, q) * dx;
-          }
+        test_with_shape_functions(fev, q, s.component, r, dx, R);
       }
 
     // The mesh-motion term at the Gauss-Lobatto points, which include the vertices: J^-1
@@ -250,6 +245,33 @@ namespace aortic
     // Boundary terms: the do-nothing correction and prescribed tractions.
     if (s.cell->at_boundary())
       boundary_terms(s, local, R, c);
+  }
+
+  template <int dim>
+  template <typename Number>
+  void
+  FSIProblem<dim>::add_sources(const Point<dim> &X, const bool fluid, const CellCoefficients &c,
+                               PointResidual<dim, Number> &r) const
+  {
+    // Manufactured sources, theta-weighted like the other explicit data.
+    const bool   transient = c.transient;
+    const double th        = c.th;
+    if (sources.momentum)
+      {
+        Tensor<1, dim> f = th * sources.momentum(X, time);
+        if (transient && th < 1)
+          f += (1. - th) * sources.momentum(X, time_old);
+        for (unsigned int d = 0; d < dim; ++d)
+          r.M_v[d] -= f[d];
+      }
+    if (sources.mass && fluid)
+      r.M_p -= sources.mass(X, time);
+    if (sources.displacement)
+      {
+        Tensor<1, dim> g = sources.displacement(X, time, fluid);
+        for (unsigned int d = 0; d < dim; ++d)
+          r.M_u[d] -= g[d];
+      }
   }
 
   template <int dim>

@@ -91,9 +91,30 @@ namespace aortic
     zero_constraints.distribute(x);
   }
 
+  template <int dim>
+  void
+  FSIProblem<dim>::jacobian_vmult(const Vector<double> &src, Vector<double> &dst) const
+  {
+    dst.reinit(src.size());
+    if (prm.linear_solver.solver == "UMFPACK")
+      umfpack_matrix.vmult(dst, src);
+    else
+      {
+        const IndexSet                all = complete_index_set(src.size());
+        TrilinosWrappers::MPI::Vector in(all, MPI_COMM_WORLD), out(all, MPI_COMM_WORLD);
+        for (unsigned int i = 0; i < src.size(); ++i)
+          in[i] = src[i];
+        in.compress(VectorOperation::insert);
+        trilinos_matrix.vmult(out, in);
+        for (unsigned int i = 0; i < src.size(); ++i)
+          dst[i] = out[i];
+      }
+  }
 
   template void FSIProblem<2>::factorize();
   template void FSIProblem<2>::solve_linear(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<2>::jacobian_vmult(const Vector<double> &, Vector<double> &) const;
   template void FSIProblem<3>::factorize();
+  template void FSIProblem<3>::jacobian_vmult(const Vector<double> &, Vector<double> &) const;
   template void FSIProblem<3>::solve_linear(const Vector<double> &, Vector<double> &);
 } // namespace aortic

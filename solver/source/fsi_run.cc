@@ -94,7 +94,7 @@ namespace aortic
       }
 
     const double       dt      = prm.time.time_step;
-    const unsigned int n_steps = static_cast<unsigned int>(std::ceil(prm.time.end_time / dt - 1e-9));
+    const unsigned int n_steps = prm.time.n_steps();
     const unsigned int first   = start_transient(state, table);
     jacobian_is_current        = false;
     for (unsigned int step = first; step <= n_steps; ++step)
@@ -134,7 +134,7 @@ namespace aortic
   {
     // From rest: v = u = 0 with the Dirichlet data of t = 0, and the failure zones then.
     const double       dt      = prm.time.time_step;
-    const unsigned int n_steps = static_cast<unsigned int>(std::ceil(prm.time.end_time / dt - 1e-9));
+    const unsigned int n_steps = prm.time.n_steps();
     solution                   = 0;
     apply_dirichlet(solution, 0.);
     convert_failed_cells(0.);

@@ -7,8 +7,9 @@ namespace aortic
   // ------------------------------------------------------------------ construction
 
   template <int dim>
-  FSIProblem<dim>::FSIProblem(const parameters::All &prm_in)
+  FSIProblem<dim>::FSIProblem(const parameters::All &prm_in, ExtraSources<dim> sources_in)
     : prm(prm_in)
+    , sources(std::move(sources_in))
     , fe(FE_Q<dim>(prm_in.fe.degree), dim, FE_Q<dim>(prm_in.fe.degree), dim,
          FE_DGP<dim>(prm_in.fe.degree - 1), 1)
     , mapping(prm_in.fe.mapping_degree)
@@ -32,6 +33,18 @@ namespace aortic
   FSIProblem<dim>::~FSIProblem()
   {
     dof_handler.clear();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::set_state(const Vector<double> &new_solution, const Vector<double> &new_old)
+  {
+    AssertDimension(new_solution.size(), dof_handler.n_dofs());
+    AssertDimension(new_old.size(), dof_handler.n_dofs());
+    solution            = new_solution;
+    old_solution        = new_old;
+    jacobian_is_current = false;
+    last_step_size      = 0.;
   }
 
   template <int dim>
@@ -245,14 +258,16 @@ namespace aortic
   }
 
 
-  template FSIProblem<2>::FSIProblem(const parameters::All &);
+  template FSIProblem<2>::FSIProblem(const parameters::All &, ExtraSources<2>);
+  template void FSIProblem<2>::set_state(const Vector<double> &, const Vector<double> &);
   template FSIProblem<2>::~FSIProblem();
   template void FSIProblem<2>::read_mesh();
   template void FSIProblem<2>::setup();
   template void FSIProblem<2>::make_constraints();
   template void FSIProblem<2>::apply_dirichlet(Vector<double> &, double) const;
   template void FSIProblem<2>::set_time(double, double, double);
-  template FSIProblem<3>::FSIProblem(const parameters::All &);
+  template FSIProblem<3>::FSIProblem(const parameters::All &, ExtraSources<3>);
+  template void FSIProblem<3>::set_state(const Vector<double> &, const Vector<double> &);
   template FSIProblem<3>::~FSIProblem();
   template void FSIProblem<3>::read_mesh();
   template void FSIProblem<3>::setup();

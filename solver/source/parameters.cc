@@ -653,6 +653,12 @@ namespace aortic
       return theta;
     }
 
+    unsigned int
+    Time::n_steps() const
+    {
+      return static_cast<unsigned int>(std::ceil(end_time / time_step - 1e-9));
+    }
+
     // ------------------------------------------------------------------ Newton
     void
     Newton::declare_parameters(ParameterHandler &prm)

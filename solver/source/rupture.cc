@@ -238,6 +238,101 @@ namespace aortic
 
   // ------------------------------------------------------------------ start pressure
 
+  namespace
+  {
+    /** The pressures of single cells of a state: the cell mean of p, the mean normal stress
+     *  of the solid there, and setting p to a constant on a cell. */
+    template <int dim>
+    class CellPressure
+    {
+    public:
+      CellPressure(const Mapping<dim> &mapping, const FiniteElement<dim> &fe)
+        : fe(fe)
+        , quad(fe.degree + 1)
+        , fev(mapping, fe, quad, update_values | update_gradients | update_JxW_values)
+        , dofs(fe.n_dofs_per_cell())
+      {
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          if (fe.system_to_component_index(i).first == pc)
+            p_local.push_back(i);
+      }
+
+      /** (1/|K|) int_K p dX [Pa]. */
+      double
+      mean(const typename DoFHandler<dim>::active_cell_iterator &cell, const Vector<double> &state)
+      {
+        return cell_mean(cell, [&](const unsigned int q) {
+          double p = 0;
+          for (const unsigned int i : p_local)
+            p += state[dofs[i]] * fev.shape_value(i, q);
+          return p;
+        });
+      }
+
+      /** The solid state's mean normal stress -tr(sigma)/dim [Pa], cell mean, with the
+       *  St. Venant-Kirchhoff Cauchy stress sigma (aortic/constitutive.h). */
+      double
+      solid(const typename DoFHandler<dim>::active_cell_iterator &cell, const Vector<double> &state,
+            const parameters::Solid &material)
+      {
+        const double mu = material.mu(), lambda = material.lambda();
+        return cell_mean(cell, [&](const unsigned int q) {
+          const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
+          return -trace(constitutive::svk_cauchy_stress(F, mu, lambda)) / dim;
+        });
+      }
+
+      /** p = p0 [Pa] on the cell: the L2 projection onto the cell's pressure space, which
+       *  holds the constants, so that it is exact: M c = int p0 phi_a. */
+      void
+      set(const typename DoFHandler<dim>::active_cell_iterator &cell, const double p0,
+          Vector<double> &state)
+      {
+        fev.reinit(cell);
+        cell->get_dof_indices(dofs);
+        const unsigned int np = p_local.size();
+        FullMatrix<double> M(np, np), M_inv(np, np);
+        Vector<double>     b(np), c(np);
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          for (unsigned int a = 0; a < np; ++a)
+            {
+              const double phi_a = fev.shape_value(p_local[a], q);
+              b[a] += p0 * phi_a * fev.JxW(q);
+              for (unsigned int k = 0; k < np; ++k)
+                M(a, k) += phi_a * fev.shape_value(p_local[k], q) * fev.JxW(q);
+            }
+        M_inv.invert(M);
+        M_inv.vmult(c, b);
+        for (unsigned int a = 0; a < np; ++a)
+          state[dofs[p_local[a]]] = c[a];
+      }
+
+    private:
+      static constexpr unsigned int pc = 2 * dim; // the pressure component
+
+      template <typename Integrand>
+      double
+      cell_mean(const typename DoFHandler<dim>::active_cell_iterator &cell, const Integrand &f)
+      {
+        fev.reinit(cell);
+        cell->get_dof_indices(dofs);
+        double integral = 0, measure = 0;
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          {
+            integral += f(q) * fev.JxW(q);
+            measure += fev.JxW(q);
+          }
+        return integral / measure;
+      }
+
+      const FiniteElement<dim>            &fe;
+      const QGauss<dim>                    quad;
+      FEValues<dim>                        fev;
+      std::vector<types::global_dof_index> dofs;
+      std::vector<unsigned int>            p_local; // the cell's pressure shape functions
+    };
+  } // namespace
+
   template <int dim>
   void
   initialize_converted_pressure(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
@@ -247,52 +342,11 @@ namespace aortic
   {
     if (converted.empty())
       return;
-    const FiniteElement<dim> &fe = dof_handler.get_fe();
-    const unsigned int        n  = fe.n_dofs_per_cell();
-    const unsigned int        pc = 2 * dim; // pressure component
-    const QGauss<dim>         quad(fe.degree + 1);
-    FEValues<dim>             fev(mapping, fe, quad,
-                      update_values | update_gradients | update_JxW_values);
-    std::vector<types::global_dof_index> dofs(n);
-
+    CellPressure<dim> pressure(mapping, dof_handler.get_fe());
     std::vector<typename DoFHandler<dim>::active_cell_iterator> cell_of(
       dof_handler.get_triangulation().n_active_cells());
     for (const auto &cell : dof_handler.active_cell_iterators())
       cell_of[cell->active_cell_index()] = cell;
-
-    // Mean pressure of a cell, (1/|K|) int_K p dX [Pa].
-    auto mean_pressure = [&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
-      fev.reinit(cell);
-      cell->get_dof_indices(dofs);
-      double integral = 0, measure = 0;
-      for (unsigned int q = 0; q < quad.size(); ++q)
-        {
-          double p = 0;
-          for (unsigned int i = 0; i < n; ++i)
-            if (fe.system_to_component_index(i).first == pc)
-              p += state[dofs[i]] * fev.shape_value(i, q);
-          integral += p * fev.JxW(q);
-          measure += fev.JxW(q);
-        }
-      return integral / measure;
-    };
-
-    // Mean normal stress of the solid state of a cell, -tr(sigma)/dim [Pa], with the
-    // St. Venant-Kirchhoff Cauchy stress sigma (aortic/constitutive.h).
-    const double mu = solid.mu(), lambda = solid.lambda();
-    auto         solid_pressure = [&](const typename DoFHandler<dim>::active_cell_iterator &cell) {
-      fev.reinit(cell);
-      cell->get_dof_indices(dofs);
-      double integral = 0, measure = 0;
-      for (unsigned int q = 0; q < quad.size(); ++q)
-        {
-          const Tensor<2, dim> F     = deformation_gradient_at(fe, fev, q, state, dofs);
-          const Tensor<2, dim> sigma = constitutive::svk_cauchy_stress(F, mu, lambda);
-          integral += -trace(sigma) / dim * fev.JxW(q);
-          measure += fev.JxW(q);
-        }
-      return integral / measure;
-    };
 
     // Known pressures: every fluid cell that was fluid before this conversion.
     std::vector<char> fresh(cell_states.size(), 0);
@@ -313,7 +367,7 @@ namespace aortic
             continue;
           double pj;
           if (!fresh[j])
-            pj = mean_pressure(cell_of[j]);
+            pj = pressure.mean(cell_of[j], state);
           else if (known_fresh.count(j))
             pj = known_fresh[j];
           else
@@ -347,38 +401,12 @@ namespace aortic
           }
         pending.swap(still);
       }
+    // A region cut off from the lumen starts from the solid's own pressure.
     for (const unsigned int i : pending)
-      known_fresh[i] = solid_pressure(cell_of[i]);
+      known_fresh[i] = pressure.solid(cell_of[i], state, solid);
 
-    // p = const on the cell: L2 projection onto the cell's pressure space (which contains
-    // the constants, so the projection is exact), M c = int p0 phi_i.
-    std::vector<unsigned int> p_local;
-    for (unsigned int i = 0; i < n; ++i)
-      if (fe.system_to_component_index(i).first == pc)
-        p_local.push_back(i);
-    const unsigned int np = p_local.size();
-    FullMatrix<double> M(np, np), M_inv(np, np);
-    Vector<double>     b(np), c(np);
     for (const auto &[i, p0] : known_fresh)
-      {
-        const auto &cell = cell_of[i];
-        fev.reinit(cell);
-        cell->get_dof_indices(dofs);
-        M = 0;
-        b = 0;
-        for (unsigned int q = 0; q < quad.size(); ++q)
-          for (unsigned int a = 0; a < np; ++a)
-            {
-              const double phi_a = fev.shape_value(p_local[a], q);
-              b[a] += p0 * phi_a * fev.JxW(q);
-              for (unsigned int k = 0; k < np; ++k)
-                M(a, k) += phi_a * fev.shape_value(p_local[k], q) * fev.JxW(q);
-            }
-        M_inv.invert(M);
-        M_inv.vmult(c, b);
-        for (unsigned int a = 0; a < np; ++a)
-          state[dofs[p_local[a]]] = c[a];
-      }
+      pressure.set(cell_of[i], p0, state);
   }
 
   template <int dim>

@@ -34,31 +34,35 @@ parameters_from(const std::string &text, const unsigned int dim = 2)
 }
 
 /**
- * Velocity and displacement of @p problem.solution set to @p f (components v, u, p) at the
- * Q2 nodes, each value times @p weight(X) [1]; the discontinuous pressure is left alone.
+ * Velocity and displacement of @p problem's state at t set to @p f (components v, u, p) at the
+ * Q2 nodes, each value times @p weight(X) [1]; the discontinuous pressure and the state at
+ * t_old are left alone.
  */
 template <class Weight>
 void
 set_nodal_velocity_displacement(aortic::FSIProblem<2> &problem, const dealii::Function<2> &f,
                                 const Weight &weight)
 {
-  const dealii::Quadrature<2> nodes(problem.fe.base_element(0).get_unit_support_points());
-  dealii::FEValues<2>         fv(problem.mapping, problem.fe, nodes, dealii::update_quadrature_points);
-  std::vector<dealii::types::global_dof_index> dofs(problem.fe.n_dofs_per_cell());
+  const auto                  &fe = problem.get_fe();
+  const dealii::Quadrature<2> nodes(fe.base_element(0).get_unit_support_points());
+  dealii::FEValues<2> fv(problem.get_mapping(), fe, nodes, dealii::update_quadrature_points);
+  std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
   dealii::Vector<double>                       value(5);
-  for (const auto &cell : problem.dof_handler.active_cell_iterators())
+  dealii::Vector<double>                       state = problem.get_solution();
+  for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
     {
       fv.reinit(cell);
       cell->get_dof_indices(dofs);
       for (unsigned int i = 0; i < dofs.size(); ++i)
         {
-          const auto [c, k] = problem.fe.system_to_component_index(i);
+          const auto [c, k] = fe.system_to_component_index(i);
           if (c < 4)
             {
               const dealii::Point<2> &X = fv.quadrature_point(k);
               f.vector_value(X, value);
-              problem.solution[dofs[i]] = weight(X) * value[c];
+              state[dofs[i]] = weight(X) * value[c];
             }
         }
     }
+  problem.set_state(state, problem.get_old_solution());
 }

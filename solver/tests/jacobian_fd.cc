@@ -1,6 +1,8 @@
 // The Jacobian that Newton uses (Sacado AD of the cell residual) against central finite
 // differences of the residual, on a small mesh with fluid and solid cells, a do-nothing
-// boundary, random states and both steady and transient (theta = 0.6) forms. Central
+// boundary, random states and both steady and transient (theta = 0.6) forms. Both are the
+// assembled ones Newton solves with, compared on the unconstrained rows and columns (the
+// constrained rows of the residual are zero, their Jacobian rows the identity). Central
 // differences with step h have error O(h^2 |R'''|) + O(eps |R| / h); with h ~ 1e-6 of each
 // unknown's scale both are ~1e-9 relative, so a tolerance of 1e-6 on the largest entry
 // difference (relative to the largest entry of its column) separates round-off from a
@@ -51,9 +53,9 @@ subsection Time
 end
 )";
     aortic::FSIProblem<2> problem(parameters_from(text));
-    GridGenerator::subdivided_hyper_rectangle(problem.triangulation, {3, 2}, Point<2>(0, 0),
+    GridGenerator::subdivided_hyper_rectangle(problem.get_triangulation(), {3, 2}, Point<2>(0, 0),
                                               Point<2>(1.5, 1), true);
-    for (const auto &cell : problem.triangulation.active_cell_iterators())
+    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
       {
         cell->set_material_id(cell->center()[1] < 0.5 ? aortic::tags::material::bar :
                                                         aortic::tags::material::fluid);
@@ -72,51 +74,60 @@ end
     const unsigned int                     n = problem.n_dofs();
     std::vector<double>                    scale(n);
     {
-      std::vector<types::global_dof_index> dofs(problem.fe.n_dofs_per_cell());
-      for (const auto &cell : problem.dof_handler.active_cell_iterators())
+      std::vector<types::global_dof_index> dofs(problem.get_fe().n_dofs_per_cell());
+      for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
         {
           cell->get_dof_indices(dofs);
           for (unsigned int i = 0; i < dofs.size(); ++i)
             {
-              const unsigned int c = problem.fe.system_to_component_index(i).first;
+              const unsigned int c = problem.get_fe().system_to_component_index(i).first;
               scale[dofs[i]]       = (c >= 2 && c < 4) ? 0.02 : 1.;
             }
         }
     }
-    Vector<double> state(n);
+    Vector<double> state(n), old(n);
     for (unsigned int i = 0; i < n; ++i)
       {
-        state[i]                 = scale[i] * uni(gen);
-        problem.old_solution[i] = scale[i] * uni(gen);
+        state[i] = scale[i] * uni(gen);
+        old[i]   = scale[i] * uni(gen);
       }
+    problem.set_state(state, old);
+    problem.assemble_jacobian(state);
 
-    SparsityPattern      sp;
-    SparseMatrix<double> A;
-    problem.assemble_raw_jacobian(state, A, sp);
-
-    double         worst = 0;
-    Vector<double> rp, rm, s = state;
+    Vector<double> r0, rp, rm, column, unit(n), s = state;
+    problem.assemble_residual(state, r0);
+    std::vector<bool> free(n); // the constrained rows are exactly zero
+    for (unsigned int i = 0; i < n; ++i)
+      free[i] = r0[i] != 0.;
+    double       worst  = 0;
+    unsigned int n_free = 0;
     for (unsigned int j = 0; j < n; ++j)
       {
+        if (!free[j])
+          continue;
+        ++n_free;
+        unit[j] = 1.;
+        problem.jacobian_vmult(unit, column);
+        unit[j]        = 0.;
         const double h = 1e-6 * scale[j];
         s[j]           = state[j] + h;
-        problem.assemble_raw_residual(s, rp);
+        problem.assemble_residual(s, rp);
         s[j] = state[j] - h;
-        problem.assemble_raw_residual(s, rm);
+        problem.assemble_residual(s, rm);
         s[j] = state[j];
         double col_max = 0, col_diff = 0;
         for (unsigned int i = 0; i < n; ++i)
-          {
-            const double fd = (rp[i] - rm[i]) / (2 * h);
-            const double ad = sp.exists(i, j) ? A.el(i, j) : 0.;
-            col_max         = std::max(col_max, std::abs(ad));
-            col_diff        = std::max(col_diff, std::abs(ad - fd));
-          }
+          if (free[i])
+            {
+              const double fd = (rp[i] - rm[i]) / (2 * h);
+              col_max         = std::max(col_max, std::abs(column[i]));
+              col_diff        = std::max(col_diff, std::abs(column[i] - fd));
+            }
         if (col_max > 0)
           worst = std::max(worst, col_diff / col_max);
       }
-    std::cout << (steady ? "steady" : "transient") << ": " << n
-              << " DoFs, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
+    std::cout << (steady ? "steady" : "transient") << ": " << n << " DoFs, " << n_free
+              << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
     return worst;
   }
 } // namespace

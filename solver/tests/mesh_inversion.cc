@@ -25,14 +25,14 @@ subsection Time
 end
 )";
 
-  // Sets u = (-c x y, 0) [m] at the nodes of the displacement components, v = p = 0.
-  void
-  set_shear(aortic::FSIProblem<2> &problem, const double c)
+  // The state u = (-c x y, 0) [m] at the nodes of the displacement components, v = p = 0.
+  Vector<double>
+  shear(const aortic::FSIProblem<2> &problem, const double c)
   {
-    const FiniteElement<2>              &fe = problem.fe;
+    const FiniteElement<2>              &fe = problem.get_fe();
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    problem.solution = 0.;
-    for (const auto &cell : problem.dof_handler.active_cell_iterators())
+    Vector<double>                       state(problem.n_dofs());
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
       {
         cell->get_dof_indices(dofs);
         for (unsigned int i = 0; i < dofs.size(); ++i)
@@ -40,9 +40,10 @@ end
             {
               const auto        base = fe.system_to_base_index(i);
               const Point<2>    X    = fe.base_element(base.first.first).unit_support_point(base.second);
-              problem.solution[dofs[i]] = -c * X[0] * X[1];
+              state[dofs[i]] = -c * X[0] * X[1];
             }
       }
+    return state;
   }
 } // namespace
 
@@ -52,7 +53,7 @@ main(int argc, char **argv)
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
 
   aortic::FSIProblem<2> problem(parameters_from(parameters_text));
-  GridGenerator::hyper_cube(problem.triangulation, 0., 1.);
+  GridGenerator::hyper_cube(problem.get_triangulation(), 0., 1.);
   problem.setup();
   Vector<double> residual;
 
@@ -61,30 +62,30 @@ main(int argc, char **argv)
   CHECK(1. - c_inverted * y_gauss_top > 0.05, "the Gauss points alone see J > 0 at c = 1.05");
 
   // A sound cell: J = 1 - 0.95 = 0.05 at the top, reported as such.
-  set_shear(problem, 0.95);
+  Vector<double> state = shear(problem, 0.95);
   bool thrown = false;
   try
     {
-      problem.assemble_residual(problem.solution, residual);
+      problem.assemble_residual(state, residual);
     }
   catch (const aortic::MeshInversion &)
     {
       thrown = true;
     }
   CHECK(!thrown, "J = 0.05 > 0 at the nodes: no inversion reported");
-  const double min_J_sound = problem.compute_functionals(problem.solution).min_J_fluid;
+  const double min_J_sound = problem.compute_functionals(state).min_J_fluid;
   CHECK(std::abs(min_J_sound - 0.05) < 1e-12,
         "the table's min J is the nodal minimum 0.05 (got " << min_J_sound << ")");
 
   // An inverted cell: J = -0.05 at the top vertices.
-  set_shear(problem, c_inverted);
-  const double min_J_inverted = problem.compute_functionals(problem.solution).min_J_fluid;
+  state = shear(problem, c_inverted);
+  const double min_J_inverted = problem.compute_functionals(state).min_J_fluid;
   CHECK(std::abs(min_J_inverted - (1. - c_inverted)) < 1e-12,
         "the table's min J is -0.05 (got " << min_J_inverted << ")");
   std::string message;
   try
     {
-      problem.assemble_residual(problem.solution, residual);
+      problem.assemble_residual(state, residual);
     }
   catch (const aortic::MeshInversion &e)
     {

@@ -76,9 +76,9 @@ main(int argc, char **argv)
       aortic::FSIProblem<2> problem(parameters_from(parameters_text(chi, quadrature)));
       // Colorized: boundaries left 0, right 1, bottom 2, top 3 (and material ids by position,
       // reset to the one fluid id).
-      GridGenerator::subdivided_hyper_rectangle(problem.triangulation, {{0.1}, heights},
+      GridGenerator::subdivided_hyper_rectangle(problem.get_triangulation(), {{0.1}, heights},
                                                 Point<2>(0., 0.), Point<2>(0.1, 0.7), true);
-      for (const auto &cell : problem.triangulation.active_cell_iterators())
+      for (const auto &cell : problem.get_triangulation().active_cell_iterators())
         cell->set_material_id(0);
       problem.setup();
       problem.solve_steady();
@@ -88,7 +88,7 @@ main(int argc, char **argv)
         for (const double x : {0., 0.05, 0.1})
           {
             Vector<double> value(5);
-            VectorTools::point_value(problem.mapping, problem.dof_handler, problem.solution,
+            VectorTools::point_value(problem.get_mapping(), problem.get_dof_handler(), problem.get_solution(),
                                      Point<2>(x, y), value);
             max_error = std::max({max_error, std::abs(value[3] - exact_u_y(y, chi)),
                                   std::abs(value[2]), std::abs(value[0]), std::abs(value[1])});

@@ -124,11 +124,45 @@ subsection Boundary conditions
       text += std::string("  set Velocity = inlet: 0, 0; channel_wall: 0, 0\n") +
               "  set Displacement = inlet: " + solid_u + "; channel_wall: " + solid_u + "\nend\n";
 
-    aortic::FSIProblem<2> problem(parameters_from(text));
-    GridGenerator::hyper_cube(problem.triangulation, 0, 1, true);
-    problem.triangulation.refine_global(refinements);
+    const aortic::parameters::All prm = parameters_from(text);
+    static FluidExact fluid_exact;
+    static SolidExact solid_exact;
+    const mms::ExactSolution &ex = fluid ? static_cast<const mms::ExactSolution &>(fluid_exact) :
+                                           static_cast<const mms::ExactSolution &>(solid_exact);
+    const mms::FluidData fd{1., 0.1, 1.};
+    aortic::ExtraSources<2> sources;
+    const mms::SolidData sd{1., prm.solid.mu(), prm.solid.lambda()};
+    if (fluid)
+      {
+        sources.momentum = [&](const Point<2> &X, double t) {
+          return mms::fluid_momentum_source(ex, fd, X, t);
+        };
+        sources.mass = [&](const Point<2> &X, double t) {
+          return mms::fluid_mass_source(ex, X, t);
+        };
+        sources.displacement = [&](const Point<2> &X, double t, bool) {
+          return mms::mesh_source(ex, fd, X, t);
+        };
+        sources.traction = [&, do_nothing](const Point<2> &X, double t,
+                                                   const Tensor<1, 2> &N) {
+          return mms::fluid_outflow_traction(ex, fd, X, t, N, do_nothing);
+        };
+      }
+    else
+      {
+        sources.momentum = [&](const Point<2> &X, double t) {
+          return mms::solid_momentum_source(ex, sd, X, t);
+        };
+        sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
+          return mms::solid_traction(ex, sd, X, t, N);
+        };
+      }
+    sources.traction_boundaries = {aortic::tags::boundary::outlet};
+    aortic::FSIProblem<2> problem(prm, sources);
+    GridGenerator::hyper_cube(problem.get_triangulation(), 0, 1, true);
+    problem.get_triangulation().refine_global(refinements);
     // hyper_cube colorize: 0 left, 1 right, 2 bottom, 3 top.
-    for (const auto &cell : problem.triangulation.active_cell_iterators())
+    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
       {
         cell->set_material_id(fluid ? aortic::tags::material::fluid : aortic::tags::material::bar);
         for (const auto &face : cell->face_iterators())
@@ -141,38 +175,6 @@ subsection Boundary conditions
             }
       }
 
-    static FluidExact fluid_exact;
-    static SolidExact solid_exact;
-    const mms::ExactSolution &ex = fluid ? static_cast<const mms::ExactSolution &>(fluid_exact) :
-                                           static_cast<const mms::ExactSolution &>(solid_exact);
-    const mms::FluidData fd{1., 0.1, 1.};
-    const mms::SolidData sd{1., problem.prm.solid.mu(), problem.prm.solid.lambda()};
-    if (fluid)
-      {
-        problem.sources.momentum = [&](const Point<2> &X, double t) {
-          return mms::fluid_momentum_source(ex, fd, X, t);
-        };
-        problem.sources.mass = [&](const Point<2> &X, double t) {
-          return mms::fluid_mass_source(ex, X, t);
-        };
-        problem.sources.displacement = [&](const Point<2> &X, double t, bool) {
-          return mms::mesh_source(ex, fd, X, t);
-        };
-        problem.sources.traction = [&, do_nothing](const Point<2> &X, double t,
-                                                   const Tensor<1, 2> &N) {
-          return mms::fluid_outflow_traction(ex, fd, X, t, N, do_nothing);
-        };
-      }
-    else
-      {
-        problem.sources.momentum = [&](const Point<2> &X, double t) {
-          return mms::solid_momentum_source(ex, sd, X, t);
-        };
-        problem.sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
-          return mms::solid_traction(ex, sd, X, t, N);
-        };
-      }
-    problem.sources.traction_boundaries = {aortic::tags::boundary::outlet};
 
     problem.setup();
     // Start Newton from the interpolated exact solution with a smooth 30% perturbation that
@@ -185,15 +187,15 @@ subsection Boundary conditions
     });
     const aortic::NewtonInfo info = problem.solve_steady();
 
-    Vector<float>   diff(problem.triangulation.n_active_cells());
-    const QGauss<2> quad(problem.fe.degree + 2);
+    Vector<float>   diff(problem.get_triangulation().n_active_cells());
+    const QGauss<2> quad(problem.get_fe().degree + 2);
     auto            l2  = [&](const unsigned int first, const unsigned int n) {
       const ComponentSelectFunction<2> mask(std::make_pair(first, first + n), 2 * 2 + 1);
-      VectorTools::integrate_difference(problem.mapping, problem.dof_handler, problem.solution,
+      VectorTools::integrate_difference(problem.get_mapping(), problem.get_dof_handler(), problem.get_solution(),
                                         exact, diff, quad, VectorTools::L2_norm, &mask);
-      return VectorTools::compute_global_error(problem.triangulation, diff, VectorTools::L2_norm);
+      return VectorTools::compute_global_error(problem.get_triangulation(), diff, VectorTools::L2_norm);
     };
-    return {problem.triangulation.n_active_cells(), problem.n_dofs(), info.iterations, l2(0, 2),
+    return {problem.get_triangulation().n_active_cells(), problem.n_dofs(), info.iterations, l2(0, 2),
             l2(2, 2), l2(4, 1)};
   }
 

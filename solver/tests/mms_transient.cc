@@ -169,17 +169,7 @@ subsection Boundary conditions
               "\n  set Displacement = inlet: " + solid_u + "; channel_wall: " + solid_u +
               "\nend\n";
 
-    aortic::FSIProblem<2> problem(parameters_from(text));
-    GridGenerator::subdivided_hyper_cube(problem.triangulation, 4, 0, 1, true);
-    for (const auto &cell : problem.triangulation.active_cell_iterators())
-      {
-        cell->set_material_id(fluid ? aortic::tags::material::fluid : aortic::tags::material::bar);
-        for (const auto &face : cell->face_iterators())
-          if (face->at_boundary())
-            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
-                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
-                                                             aortic::tags::boundary::channel_wall);
-      }
+    const aortic::parameters::All prm = parameters_from(text);
     static SolidExact         solid_exact;
     static FluidExact         fluid_exact;
     static MovingFluidExact   moving_exact;
@@ -188,35 +178,47 @@ subsection Boundary conditions
       fluid  ? static_cast<const mms::ExactSolution &>(fluid_exact) :
                static_cast<const mms::ExactSolution &>(solid_exact);
     const mms::FluidData fd{1., 0.1, 1.};
-    const mms::SolidData sd{1., problem.prm.solid.mu(), problem.prm.solid.lambda()};
+    aortic::ExtraSources<2> sources;
+    const mms::SolidData sd{1., prm.solid.mu(), prm.solid.lambda()};
     if (fluid)
       {
-        problem.sources.momentum = [&](const Point<2> &X, double t) {
+        sources.momentum = [&](const Point<2> &X, double t) {
           return mms::fluid_momentum_source(ex, fd, X, t);
         };
-        problem.sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
+        sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
           return mms::fluid_outflow_traction(ex, fd, X, t, N, false);
         };
         if (moving)
           {
-            problem.sources.mass = [&](const Point<2> &X, double t) {
+            sources.mass = [&](const Point<2> &X, double t) {
               return mms::fluid_mass_source(ex, X, t);
             };
-            problem.sources.displacement = [&](const Point<2> &X, double t, bool) {
+            sources.displacement = [&](const Point<2> &X, double t, bool) {
               return mms::mesh_source(ex, fd, X, t);
             };
           }
       }
     else
       {
-        problem.sources.momentum = [&](const Point<2> &X, double t) {
+        sources.momentum = [&](const Point<2> &X, double t) {
           return mms::solid_momentum_source(ex, sd, X, t);
         };
-        problem.sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
+        sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
           return mms::solid_traction(ex, sd, X, t, N);
         };
       }
-    problem.sources.traction_boundaries = {aortic::tags::boundary::outlet};
+    sources.traction_boundaries = {aortic::tags::boundary::outlet};
+    aortic::FSIProblem<2> problem(prm, sources);
+    GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);
+    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
+      {
+        cell->set_material_id(fluid ? aortic::tags::material::fluid : aortic::tags::material::bar);
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary())
+            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
+                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
+                                                             aortic::tags::boundary::channel_wall);
+      }
     problem.setup();
 
     // Initial state: the exact v and u at t = 0 at the Q2 nodes (the pressure is an
@@ -224,14 +226,14 @@ subsection Boundary conditions
     mms::AsFunction exact(ex);
     exact.set_time(0.);
     set_nodal_velocity_displacement(problem, exact, [](const Point<2> &) { return 1.; });
-    const double theta = problem.prm.time.theta_for(dt);
-    Vector<float>   diff(problem.triangulation.n_active_cells());
+    const double theta = problem.get_parameters().time.theta_for(dt);
+    Vector<float>   diff(problem.get_triangulation().n_active_cells());
     const QGauss<2> quad(4);
     auto            l2 = [&](const unsigned int first) {
       const ComponentSelectFunction<2> mask(std::make_pair(first, first + 2), 5);
-      VectorTools::integrate_difference(problem.mapping, problem.dof_handler, problem.solution,
+      VectorTools::integrate_difference(problem.get_mapping(), problem.get_dof_handler(), problem.get_solution(),
                                         exact, diff, quad, VectorTools::L2_norm, &mask);
-      return VectorTools::compute_global_error(problem.triangulation, diff, VectorTools::L2_norm);
+      return VectorTools::compute_global_error(problem.get_triangulation(), diff, VectorTools::L2_norm);
     };
     // max over the time steps of the L2 errors (a single time can hide the order where the
     // error's leading coefficient happens to cross zero).

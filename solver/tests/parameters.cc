@@ -85,8 +85,8 @@ main(int argc, char **argv)
   // Ids the mesh does not have are caught by setup(), before any assembly.
   {
     aortic::FSIProblem<2> problem(parameters_from(with("Output", "set Force boundaries = cylinder")));
-    GridGenerator::hyper_cube(problem.triangulation, 0, 1, true);
-    for (const auto &cell : problem.triangulation.active_cell_iterators())
+    GridGenerator::hyper_cube(problem.get_triangulation(), 0, 1, true);
+    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
       {
         cell->set_material_id(aortic::tags::material::fluid);
         for (const auto &face : cell->face_iterators())
@@ -109,8 +109,8 @@ main(int argc, char **argv)
   }
   {
     aortic::FSIProblem<2> problem(parameters_from(good));
-    GridGenerator::hyper_cube(problem.triangulation, 0, 1, false);
-    for (const auto &cell : problem.triangulation.active_cell_iterators())
+    GridGenerator::hyper_cube(problem.get_triangulation(), 0, 1, false);
+    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
       cell->set_material_id(aortic::tags::material::outer_wall);
     bool caught = false;
     try

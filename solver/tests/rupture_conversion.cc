@@ -81,7 +81,7 @@ subsection Rupture
         aortic::FSIProblem<2> problem(parameters_from(text));
         if (at_setup)
           {
-            make_mesh(problem.triangulation);
+            make_mesh(problem.get_triangulation());
             problem.setup();
           }
       }
@@ -105,37 +105,41 @@ main(int argc, char **argv)
 
   // ---------------------------------------------------------------- conversion
   aortic::FSIProblem<2> problem(parameters_from(parameters_text(zones)));
-  make_mesh(problem.triangulation);
+  make_mesh(problem.get_triangulation());
   problem.setup();
-  const unsigned int n_cells = problem.triangulation.n_active_cells();
-  CHECK(n_cells == 32 && problem.cell_states.size() == n_cells, "32 cells, one state each");
+  const unsigned int n_cells = problem.get_triangulation().n_active_cells();
+  CHECK(n_cells == 32 && problem.get_cell_states().size() == n_cells, "32 cells, one state each");
 
   // Pressure p0 = 7.5 Pa in the fluid: the first FE_DGP shape function is the constant 1
   // (Legendre basis), which the loop over quadrature points below verifies.
   const double                         p0 = 7.5; // Pa
-  const FiniteElement<2>              &fe = problem.fe;
+  const FiniteElement<2>              &fe = problem.get_fe();
   std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-  for (const auto &cell : problem.dof_handler.active_cell_iterators())
-    if (cell->material_id() == material::fluid)
-      {
-        cell->get_dof_indices(dofs);
-        for (unsigned int i = 0; i < dofs.size(); ++i)
-          if (fe.system_to_component_index(i) == std::make_pair(4u, 0u))
-            problem.solution[dofs[i]] = p0;
-      }
+  {
+    Vector<double> state(problem.n_dofs());
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+      if (cell->material_id() == material::fluid)
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            if (fe.system_to_component_index(i) == std::make_pair(4u, 0u))
+              state[dofs[i]] = p0;
+        }
+    problem.set_state(state, problem.get_old_solution());
+  }
   const QGauss<2> quad(3);
-  FEValues<2>     fev(problem.mapping, fe, quad, update_values);
+  FEValues<2>     fev(problem.get_mapping(), fe, quad, update_values);
   auto pressure_deviation = [&](const DoFHandler<2>::active_cell_iterator &cell) {
     fev.reinit(cell);
     std::vector<Vector<double>> values(quad.size(), Vector<double>(5));
-    fev.get_function_values(problem.solution, values);
+    fev.get_function_values(problem.get_solution(), values);
     double dev = 0;
     for (const auto &v : values)
       dev = std::max(dev, std::abs(v[4] - p0));
     return dev;
   };
   double fluid_dev = 0;
-  for (const auto &cell : problem.dof_handler.active_cell_iterators())
+  for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
     if (cell->material_id() == material::fluid)
       fluid_dev = std::max(fluid_dev, pressure_deviation(cell));
   CHECK(fluid_dev < 1e-12 * p0, "the fluid holds p = 7.5 Pa at every quadrature point");
@@ -149,7 +153,7 @@ main(int argc, char **argv)
       const double       t         = k / 8.;
       const unsigned int converted = problem.convert_failed_cells(t);
       unsigned int       expected_new = 0;
-      for (const auto &cell : problem.triangulation.active_cell_iterators())
+      for (const auto &cell : problem.get_triangulation().active_cell_iterators())
         {
           const unsigned int i   = cell->active_cell_index();
           const double       phi = phi_reference(cell->material_id(), cell->center(), t);
@@ -162,23 +166,23 @@ main(int argc, char **argv)
             }
           // A state-based rule (phi <= 0 now) would turn these back: monotonicity keeps them.
           reverting += (ever_converted[i] && phi > 0.);
-          const auto state = problem.cell_states.state(i);
+          const auto state = problem.get_cell_states().state(i);
           const auto expected =
             ever_converted[i] ? aortic::CellState::converted :
             cell->material_id() == material::fluid ? aortic::CellState::fluid :
                                                      aortic::CellState::solid;
-          if (state != expected || problem.cell_states.conversion_time(i) != first_time[i])
+          if (state != expected || problem.get_cell_states().conversion_time(i) != first_time[i])
             {
               std::cerr << "cell at " << cell->center() << " (material "
                         << int(cell->material_id()) << ") at t = " << t << ": state "
                         << int(state) << ", expected " << int(expected) << "; conversion time "
-                        << problem.cell_states.conversion_time(i) << ", expected "
+                        << problem.get_cell_states().conversion_time(i) << ", expected "
                         << first_time[i] << std::endl;
               CHECK(false, "every cell has the reference state and conversion time");
             }
         }
       total_expected += expected_new;
-      CHECK(converted == expected_new && problem.cell_states.n_converted() == total_expected,
+      CHECK(converted == expected_new && problem.get_cell_states().n_converted() == total_expected,
             "t = " + std::to_string(t) + " s: " + std::to_string(converted) +
               " cells converted now, " + std::to_string(total_expected) + " so far, as expected");
       if (k == 0)
@@ -186,8 +190,8 @@ main(int argc, char **argv)
           // Every cell converted at t = 0 connects to the fluid row through converted cells,
           // so all take the fluid's pressure.
           double dev = 0;
-          for (const auto &cell : problem.dof_handler.active_cell_iterators())
-            if (problem.cell_states.state(cell->active_cell_index()) ==
+          for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+            if (problem.get_cell_states().state(cell->active_cell_index()) ==
                 aortic::CellState::converted)
               dev = std::max(dev, pressure_deviation(cell));
           CHECK(dev < 1e-12 * p0, "converted cells start with the neighbouring fluid pressure");
@@ -196,9 +200,9 @@ main(int argc, char **argv)
   CHECK(ties == 3, "the run met the three exact ties phi = 0 (they converted: checked above)");
   CHECK(reverting > 0, "phi > 0 again at converted flap cells (they did not revert)");
   unsigned int outside = 0;
-  for (const auto &cell : problem.triangulation.active_cell_iterators())
+  for (const auto &cell : problem.get_triangulation().active_cell_iterators())
     if (cell->material_id() == material::fluid || cell->material_id() == material::outer_wall)
-      outside += problem.cell_states.state(cell->active_cell_index()) ==
+      outside += problem.get_cell_states().state(cell->active_cell_index()) ==
                  (cell->material_id() == material::fluid ? aortic::CellState::fluid :
                                                            aortic::CellState::solid);
   CHECK(outside == 16, "the 16 cells outside every zone kept their state");
@@ -211,10 +215,11 @@ main(int argc, char **argv)
   // to round-off: 1e-10 relative.
   {
     aortic::FSIProblem<2> closed(parameters_from(parameters_text("outer_wall: -1")));
-    make_mesh(closed.triangulation);
+    make_mesh(closed.get_triangulation());
     closed.setup();
-    const double eps = 0.01; // 1
-    for (const auto &cell : closed.dof_handler.active_cell_iterators())
+    const double   eps = 0.01; // 1
+    Vector<double> stretched(closed.n_dofs());
+    for (const auto &cell : closed.get_dof_handler().active_cell_iterators())
       {
         cell->get_dof_indices(dofs);
         for (unsigned int i = 0; i < dofs.size(); ++i)
@@ -223,23 +228,24 @@ main(int argc, char **argv)
               const auto base = fe.system_to_base_index(i);
               const Point<2> unit =
                 fe.base_element(base.first.first).get_unit_support_points()[base.second];
-              closed.solution[dofs[i]] =
-                eps * closed.mapping.transform_unit_to_real_cell(cell, unit)[0];
+              stretched[dofs[i]] =
+                eps * closed.get_mapping().transform_unit_to_real_cell(cell, unit)[0];
             }
       }
+    closed.set_state(stretched, closed.get_old_solution());
     CHECK(closed.convert_failed_cells(0.) == 8, "the 8 outer-wall cells convert");
-    const double mu = closed.prm.solid.mu(), lambda = closed.prm.solid.lambda(); // Pa
+    const double mu = closed.get_parameters().solid.mu(), lambda = closed.get_parameters().solid.lambda(); // Pa
     const double e  = eps + eps * eps / 2;
     const double p_expected =
       -0.5 * ((1 + eps) * (2 * mu + lambda) * e + lambda * e / (1 + eps)); // Pa
-    FEValues<2> fev_c(closed.mapping, fe, quad, update_values);
+    FEValues<2> fev_c(closed.get_mapping(), fe, quad, update_values);
     double      dev = 0;
-    for (const auto &cell : closed.dof_handler.active_cell_iterators())
+    for (const auto &cell : closed.get_dof_handler().active_cell_iterators())
       if (cell->material_id() == material::outer_wall)
         {
           fev_c.reinit(cell);
           std::vector<Vector<double>> values(quad.size(), Vector<double>(5));
-          fev_c.get_function_values(closed.solution, values);
+          fev_c.get_function_values(closed.get_solution(), values);
           for (const auto &v : values)
             dev = std::max(dev, std::abs(v[4] - p_expected));
         }
@@ -252,10 +258,10 @@ main(int argc, char **argv)
   // Scenes without failure zones: no conversion at all.
   {
     aortic::FSIProblem<2> plain(parameters_from(parameters_text("")));
-    make_mesh(plain.triangulation);
+    make_mesh(plain.get_triangulation());
     plain.setup();
-    CHECK(!plain.cell_states.has_failure_zones() && plain.convert_failed_cells(1e9) == 0 &&
-            plain.cell_states.n_converted() == 0,
+    CHECK(!plain.get_cell_states().has_failure_zones() && plain.convert_failed_cells(1e9) == 0 &&
+            plain.get_cell_states().n_converted() == 0,
           "no failure zones: nothing converts");
   }
 

@@ -42,7 +42,7 @@ namespace
     auto prm              = parameters_from(text);
     prm.output.directory  = dir;
     auto problem          = std::make_unique<aortic::FSIProblem<2>>(prm);
-    layered_channel::make_mesh(problem->triangulation, entry_tear);
+    layered_channel::make_mesh(problem->get_triangulation(), entry_tear);
     problem->setup();
     return problem;
   }
@@ -72,15 +72,15 @@ namespace
     converted->run();
     fluid->run();
     partial->run();
-    CHECK(converted->cell_states.n_converted() == 25 * 4, "all 100 wall cells converted");
-    Vector<double> diff = converted->solution;
-    diff -= fluid->solution;
-    const double rel = diff.l2_norm() / fluid->solution.l2_norm();
+    CHECK(converted->get_cell_states().n_converted() == 25 * 4, "all 100 wall cells converted");
+    Vector<double> diff = converted->get_solution();
+    diff -= fluid->get_solution();
+    const double rel = diff.l2_norm() / fluid->get_solution().l2_norm();
     std::cout << "  |x_converted - x_fluid| / |x_fluid| = " << rel << std::endl;
     CHECK(rel < 1e-8, "the converted run equals the pure-fluid run to solver tolerance");
-    diff = partial->solution;
-    diff -= fluid->solution;
-    const double rel_partial = diff.l2_norm() / fluid->solution.l2_norm();
+    diff = partial->get_solution();
+    diff -= fluid->get_solution();
+    const double rel_partial = diff.l2_norm() / fluid->get_solution().l2_norm();
     std::cout << "  |x_partial - x_fluid| / |x_fluid| = " << rel_partial << std::endl;
     CHECK(rel_partial > 1e-3, "a run with only the outer wall converted differs (sensitivity)");
     // The tables agree too, and the converted run reports its false lumen: all wall cells,
@@ -111,25 +111,25 @@ namespace
   {
     Fluxes          out;
     const QGauss<1> face_quad(4); // the integrands are polynomials of degree <= 3 along a face
-    FEFaceValues<2> fv(p.mapping, p.fe, face_quad,
+    FEFaceValues<2> fv(p.get_mapping(), p.get_fe(), face_quad,
                        update_values | update_gradients | update_JxW_values |
                          update_normal_vectors);
     std::vector<Vector<double>>            v(face_quad.size(), Vector<double>(5)), v_old = v;
     std::vector<std::vector<Tensor<1, 2>>> g(face_quad.size(), std::vector<Tensor<1, 2>>(5));
-    for (const auto &cell : p.dof_handler.active_cell_iterators())
+    for (const auto &cell : p.get_dof_handler().active_cell_iterators())
       {
-        if (p.cell_states.state(cell->active_cell_index()) != aortic::CellState::converted)
+        if (p.get_cell_states().state(cell->active_cell_index()) != aortic::CellState::converted)
           continue;
         for (const unsigned int f : cell->face_indices())
           {
             if (!cell->at_boundary(f) &&
-                p.cell_states.state(cell->neighbor(f)->active_cell_index()) ==
+                p.get_cell_states().state(cell->neighbor(f)->active_cell_index()) ==
                   aortic::CellState::converted)
               continue; // interior face of L
             fv.reinit(cell, f);
-            fv.get_function_values(p.solution, v);
-            fv.get_function_values(p.old_solution, v_old);
-            fv.get_function_gradients(p.solution, g);
+            fv.get_function_values(p.get_solution(), v);
+            fv.get_function_values(p.get_old_solution(), v_old);
+            fv.get_function_gradients(p.get_solution(), g);
             for (unsigned int q = 0; q < face_quad.size(); ++q)
               {
                 Tensor<2, 2> F;
@@ -178,13 +178,16 @@ namespace
     auto problem = make_problem(layered_channel::parameters(walls, "fluid", zone, end, tight, 0.1),
                                 false, "rupture_closed");
     auto &p = *problem;
-    const double dt = p.prm.time.time_step;
-    p.solution      = 0;
-    p.apply_dirichlet(p.solution, 0.);
-    p.convert_failed_cells(0.);
-    p.old_solution = p.solution;
+    const double dt = p.get_parameters().time.time_step;
+    {
+      Vector<double> rest(p.n_dofs()); // at rest, with the Dirichlet data of t = 0
+      p.apply_dirichlet(rest, 0.);
+      p.set_state(rest, rest);
+      p.convert_failed_cells(0.); // starts the converted cells' pressure unknowns
+      p.set_state(p.get_solution(), p.get_solution());
+    }
     const auto r0 =
-      aortic::compute_rupture_functionals(p.mapping, p.dof_handler, p.cell_states, p.solution);
+      aortic::compute_rupture_functionals(p.get_mapping(), p.get_dof_handler(), p.get_cell_states(), p.get_solution());
     CHECK(r0.converted_cells == 13 && std::abs(r0.area_reference - 13 * 0.002 * 1e-4) < 1e-15,
           "13 layer cells converted, reference area 2.6e-6 m^2");
     double         swept = 0, drift = 0, worst_flux = 0, max_uy = 0;
@@ -194,12 +197,12 @@ namespace
       {
         const double t = k * dt;
         p.convert_failed_cells(t);
-        p.do_time_step(t - dt, t, p.prm.time.theta_for(dt));
-        const double R     = p.assemble_residual(p.solution, residual);
+        p.do_time_step(t - dt, t, p.get_parameters().time.theta_for(dt));
+        const double R     = p.assemble_residual(p.get_solution(), residual);
         const Fluxes fl    = boundary_fluxes(p);
         const auto   r     =
-          aortic::compute_rupture_functionals(p.mapping, p.dof_handler, p.cell_states, p.solution);
-        VectorTools::point_value(p.mapping, p.dof_handler, p.solution, Point<2>(0.025, 0.02855),
+          aortic::compute_rupture_functionals(p.get_mapping(), p.get_dof_handler(), p.get_cell_states(), p.get_solution());
+        VectorTools::point_value(p.get_mapping(), p.get_dof_handler(), p.get_solution(), Point<2>(0.025, 0.02855),
                                  probe);
         swept += fl.swept;
         drift      = std::max(drift, std::abs(r.area_current - r0.area_current));
@@ -243,35 +246,38 @@ namespace
       make_problem(layered_channel::parameters(walls + ", entry_tear", "fluid", zone, end), true,
                    "rupture_tear");
     auto &p = *problem;
-    const double dt = p.prm.time.time_step;
-    p.solution      = 0;
-    p.apply_dirichlet(p.solution, 0.);
-    p.convert_failed_cells(0.);
-    p.old_solution = p.solution;
-    CHECK(p.cell_states.n_converted() == 14, "13 layer cells and the tear cell convert at t = 0");
+    const double dt = p.get_parameters().time.time_step;
+    {
+      Vector<double> rest(p.n_dofs()); // at rest, with the Dirichlet data of t = 0
+      p.apply_dirichlet(rest, 0.);
+      p.set_state(rest, rest);
+      p.convert_failed_cells(0.); // starts the converted cells' pressure unknowns
+      p.set_state(p.get_solution(), p.get_solution());
+    }
+    CHECK(p.get_cell_states().n_converted() == 14, "13 layer cells and the tear cell convert at t = 0");
 
     // The tear cell and its face to the layer (face 3: y = top).
     DoFHandler<2>::active_cell_iterator tear_cell;
-    for (const auto &cell : p.dof_handler.active_cell_iterators())
+    for (const auto &cell : p.get_dof_handler().active_cell_iterators())
       if (cell->material_id() == material::entry_tear)
         tear_cell = cell;
-    std::vector<types::global_dof_index> tear_dofs(p.fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> tear_dofs(p.get_fe().n_dofs_per_cell());
     tear_cell->get_dof_indices(tear_dofs);
     const QGauss<1>   face_quad(4);
-    FEFaceValues<2>   fv(p.mapping, p.fe, face_quad,
+    FEFaceValues<2>   fv(p.get_mapping(), p.get_fe(), face_quad,
                        update_values | update_gradients | update_JxW_values | update_normal_vectors);
     auto              layer_area = [&]() {
-      return aortic::compute_rupture_functionals(p.mapping, p.dof_handler, p.cell_states,
-                                                 p.solution)
+      return aortic::compute_rupture_functionals(p.get_mapping(), p.get_dof_handler(), p.get_cell_states(),
+                                                 p.get_solution())
                .area_current -
              // the tear cell's own measure is not part of the false lumen (layer) here
              [&]() {
                const QGauss<2> quad(3);
-               FEValues<2> fev(p.mapping, p.fe, quad, update_gradients | update_JxW_values);
+               FEValues<2> fev(p.get_mapping(), p.get_fe(), quad, update_gradients | update_JxW_values);
                fev.reinit(tear_cell);
                double a = 0;
                for (unsigned int q = 0; q < quad.size(); ++q)
-                 a += determinant(aortic::deformation_gradient_at(p.fe, fev, q, p.solution,
+                 a += determinant(aortic::deformation_gradient_at(p.get_fe(), fev, q, p.get_solution(),
                                                                   tear_dofs)) *
                       fev.JxW(q);
                return a;
@@ -285,14 +291,14 @@ namespace
       {
         const double t = k * dt;
         p.convert_failed_cells(t);
-        p.do_time_step(t - dt, t, p.prm.time.theta_for(dt));
+        p.do_time_step(t - dt, t, p.get_parameters().time.theta_for(dt));
         fv.reinit(tear_cell, 3);
-        fv.get_function_values(p.solution, v);
-        fv.get_function_values(p.old_solution, v_old);
+        fv.get_function_values(p.get_solution(), v);
+        fv.get_function_values(p.get_old_solution(), v_old);
         double Q = 0;
         for (unsigned int q = 0; q < face_quad.size(); ++q)
           {
-            const Tensor<2, 2> F = aortic::deformation_gradient_at(p.fe, fv, q, p.solution, tear_dofs);
+            const Tensor<2, 2> F = aortic::deformation_gradient_at(p.get_fe(), fv, q, p.get_solution(), tear_dofs);
             const Tensor<2, 2> cof = determinant(F) * transpose(invert(F));
             Tensor<1, 2>       rel;
             for (unsigned int d = 0; d < 2; ++d)
@@ -342,9 +348,9 @@ namespace
     for (const double c : small_cuts)
       total += c;
     CHECK(total == 0, "the run with dt = " + std::to_string(h) + " s needs no cut");
-    Vector<double> diff = cut->solution;
-    diff -= small->solution;
-    const double rel = diff.l2_norm() / small->solution.l2_norm();
+    Vector<double> diff = cut->get_solution();
+    diff -= small->get_solution();
+    const double rel = diff.l2_norm() / small->get_solution().l2_norm();
     std::cout << "  |x_cut - x_small| / |x_small| = " << rel << std::endl;
     CHECK(rel < 1e-8, "the cut step equals the run with the cut time step");
 

@@ -58,28 +58,28 @@ namespace
   fluid_flux(const aortic::FSIProblem<2> &problem, const types::boundary_id boundary_id,
              const bool interfaces)
   {
-    const QGauss<1>          quad(problem.fe.degree + 1);
-    FEFaceValues<2>          fv(problem.mapping, problem.fe, quad,
+    const QGauss<1>          quad(problem.get_fe().degree + 1);
+    FEFaceValues<2>          fv(problem.get_mapping(), problem.get_fe(), quad,
                        update_values | update_gradients | update_normal_vectors |
                          update_JxW_values);
     const FEValuesExtractors::Vector v(0), u(2);
     std::vector<Tensor<1, 2>>        vq(quad.size());
     std::vector<Tensor<2, 2>>        grad_u(quad.size());
     double                           flux = 0.;
-    for (const auto &cell : problem.dof_handler.active_cell_iterators())
-      if (problem.is_fluid_cell(cell))
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+      if (problem.get_cell_states().is_fluid(cell->active_cell_index()))
         for (const unsigned int f : cell->face_indices())
           {
             const bool boundary = cell->at_boundary(f);
             const bool wanted =
               boundary ? (boundary_id == numbers::invalid_boundary_id ||
                           cell->face(f)->boundary_id() == boundary_id) :
-                         interfaces && !problem.is_fluid_cell(cell->neighbor(f));
+                         interfaces && !problem.get_cell_states().is_fluid(cell->neighbor(f)->active_cell_index());
             if (!wanted)
               continue;
             fv.reinit(cell, f);
-            fv[v].get_function_values(problem.solution, vq);
-            fv[u].get_function_gradients(problem.solution, grad_u);
+            fv[v].get_function_values(problem.get_solution(), vq);
+            fv[u].get_function_gradients(problem.get_solution(), grad_u);
             for (unsigned int q = 0; q < quad.size(); ++q)
               {
                 const Tensor<2, 2> F = Physics::Elasticity::Kinematics::F(grad_u[q]);
@@ -96,7 +96,7 @@ namespace
   {
     const double dt = prm.time.time_step;
     problem.run();
-    const auto f = problem.compute_functionals(problem.solution);
+    const auto f = problem.compute_functionals(problem.get_solution());
     std::cout << name << ": one step of " << dt << " s, " << problem.n_dofs() << " DoFs\n";
     if (name == "CSM3")
       {
@@ -155,7 +155,7 @@ main(int argc, char **argv)
   if (one_step)
     return first_step(name, prm, problem);
   const auto info = problem.solve_steady();
-  const auto f    = problem.compute_functionals(problem.solution);
+  const auto f    = problem.compute_functionals(problem.get_solution());
   const double wall =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << name << ": " << problem.n_dofs() << " DoFs, " << info.load_steps

@@ -42,20 +42,10 @@ def _percent(text):
     return "" if math.isnan(x) else f"{100 * x:+.2f} %"
 
 
-def verdict_text(row):
-    """The printed verdict, e.g. "met (5 % of the amplitude, refined)"."""
-    state = row["verdict"]
-    if state in ("", "failed") or state.startswith("below level"):
-        return {"": "", "failed": "run failed"}.get(state, f"not judged {state}")
-    of = " of the amplitude" if row["judged_relative_to"] == "amplitude" else ""
-    against = ", refined" if row["judged_against"] == "refined" else ""
-    return f"{state} ({100 * float(row['target']):g} %{of}{against})"
-
-
 def printed_table(rows):
     """The table as text: one line per row, columns aligned."""
     cells = [[r[c] for c in PRINTED[:9]] + [_percent(r["rel_error"]), r["refined"].replace("nan", ""),
-              _percent(r["rel_error_refined"]), verdict_text(r)] for r in rows]
+              _percent(r["rel_error_refined"]), r["verdict_text"]] for r in rows]
     widths = [max(len(PRINTED[i]), *(len(c[i]) for c in cells)) for i in range(len(PRINTED))]
     lines = ["  ".join(h.ljust(w) for h, w in zip(PRINTED, widths)).rstrip()]
     lines += ["  ".join(v.ljust(w) for v, w in zip(c, widths)).rstrip() for c in cells]

@@ -192,12 +192,15 @@ namespace aortic::benchmark
     return v;
   }
 
-  /** What the printed table says of a verdict, e.g. "met (5 % of the amplitude, refined)". */
+  /** What the printed tables (the bench's and the workflow's) say of a verdict, e.g.
+   *  "met (5 % of the amplitude, refined)"; the CSV's verdict_text column. */
   inline std::string
   describe(const Verdict &v)
   {
     if (v.state.empty() || v.state == "failed")
       return v.state == "failed" ? "run failed" : "";
+    if (v.state.rfind("below level", 0) == 0)
+      return "not judged " + v.state;
     std::ostringstream s;
     s << v.state << " (" << 100 * v.target << " %" << (v.of_amplitude ? " of the amplitude" : "")
       << (v.against == "refined" ? ", refined" : "") << ")";

@@ -97,18 +97,30 @@ namespace aortic
   namespace internal
   {
     struct CellCoefficients; // fsi_internal.h
-  }
+    template <int dim, typename Number>
+    struct PointResidual;
+  } // namespace internal
 
   template <int dim>
   class FSIProblem
   {
   public:
-    explicit FSIProblem(const parameters::All &prm);
+    /** The problem of @p prm; @p sources adds known forcing to the weak form (manufactured
+     *  solutions), none by default. */
+    explicit FSIProblem(const parameters::All &prm, ExtraSources<dim> sources = {});
     ~FSIProblem();
 
     /** Read the mesh named in the parameters, refine, attach manifolds. */
     void
     read_mesh();
+
+    /** The reference mesh: read by read_mesh(), or filled here by the caller before setup()
+     *  (material and boundary ids from aortic/tags.h). */
+    dealii::Triangulation<dim> &
+    get_triangulation()
+    {
+      return triangulation;
+    }
 
     /**
      * Check the parameters against the mesh (every material classified, every boundary in the
@@ -146,13 +158,10 @@ namespace aortic
     void
     assemble_jacobian(const dealii::Vector<double> &state);
 
-    /** Unconstrained cell-by-cell residual (for the finite-difference Jacobian test). */
+    /** dst = J src with the Jacobian of the last assemble_jacobian() (constrained rows and
+     *  columns zero but for the diagonal), as a Krylov solver or a check applies it. */
     void
-    assemble_raw_residual(const dealii::Vector<double> &state, dealii::Vector<double> &residual);
-    /** Unconstrained Jacobian as a dense-checkable sparse matrix (for the same test). */
-    void
-    assemble_raw_jacobian(const dealii::Vector<double> &state, dealii::SparseMatrix<double> &matrix,
-                          dealii::SparsityPattern &sparsity);
+    jacobian_vmult(const dealii::Vector<double> &src, dealii::Vector<double> &dst) const;
 
     Functionals<dim>
     compute_functionals(const dealii::Vector<double> &state) const;
@@ -187,17 +196,76 @@ namespace aortic
       return dof_handler.n_dofs();
     }
 
-    // Public state, so that tests and applications can inspect it.
+    /** The state at t (current iterate during Newton) and at t_old. */
+    const dealii::Vector<double> &
+    get_solution() const
+    {
+      return solution;
+    }
+    const dealii::Vector<double> &
+    get_old_solution() const
+    {
+      return old_solution;
+    }
+    /** Replace both time levels (a prescribed initial state); the Jacobian is invalidated. */
+    void
+    set_state(const dealii::Vector<double> &new_solution, const dealii::Vector<double> &new_old);
+
+    const parameters::All &
+    get_parameters() const
+    {
+      return prm;
+    }
+    const dealii::FESystem<dim> &
+    get_fe() const
+    {
+      return fe;
+    }
+    const dealii::MappingQ<dim> &
+    get_mapping() const
+    {
+      return mapping;
+    }
+    const dealii::DoFHandler<dim> &
+    get_dof_handler() const
+    {
+      return dof_handler;
+    }
+    /** Wall time per part (assembly, factorisation, ...) so far. */
+    const dealii::TimerOutput &
+    get_timer() const
+    {
+      return timer;
+    }
+
+    /** Fluid, solid or converted, per active cell (set in setup()); assembly reads this. */
+    const CellStates<dim> &
+    get_cell_states() const
+    {
+      return cell_states;
+    }
+
+    /**
+     * Rupture by cell conversion at time t [s]: convert the failed solid cells of the failure zones, give their
+     * pressure unknowns in @p solution start values (v and u are kept) and invalidate the
+     * Jacobian. Returns the number of cells converted by this call.
+     */
+    unsigned int
+    convert_failed_cells(double t);
+
+  private:
     parameters::All                      prm;
+    const ExtraSources<dim>              sources;
     dealii::Triangulation<dim>           triangulation;
     dealii::FESystem<dim>                fe;
     dealii::MappingQ<dim>                mapping;
     dealii::DoFHandler<dim>              dof_handler;
     dealii::Vector<double>               solution;     // current iterate / state at t
     dealii::Vector<double>               old_solution; // state at t_old
-    ExtraSources<dim>                    sources;
     dealii::TimerOutput                  timer;
     std::set<dealii::types::material_id> fluid_materials, solid_materials, inactive_materials;
+    /** Fluid, solid or converted, per active cell. */
+    CellStates<dim>                      cell_states;
 
     bool
     is_active(const dealii::types::material_id m) const
@@ -211,10 +279,6 @@ namespace aortic
       return fluid_materials.count(m) > 0;
     }
 
-    // --- rupture branch ---
-    /** Fluid, solid or converted, per active cell (set in setup()); assembly reads this. */
-    CellStates<dim> cell_states;
-
     /** Whether a cell obeys the fluid equations now: fluid material, or converted. */
     template <typename CellIterator>
     bool
@@ -223,16 +287,6 @@ namespace aortic
       return cell_states.is_fluid(cell->active_cell_index());
     }
 
-    /**
-     * Rupture by cell conversion at time t [s]: convert the failed solid cells of the failure zones, give their
-     * pressure unknowns in @p solution start values (v and u are kept) and invalidate the
-     * Jacobian. Returns the number of cells converted by this call.
-     */
-    unsigned int
-    convert_failed_cells(double t);
-    // --- end rupture branch ---
-
-  private:
     struct ScratchData;
     struct CopyData;
 
@@ -246,6 +300,11 @@ namespace aortic
     mesh_motion_at_lobatto_points(ScratchData &scratch, const std::vector<Number> &local,
                                   std::vector<Number> &residual,
                                   const internal::CellCoefficients &c, double u_row_scale) const;
+    /** cell_residual's manufactured sources at the reference point X [m]. */
+    template <typename Number>
+    void
+    add_sources(const dealii::Point<dim> &X, bool fluid, const internal::CellCoefficients &c,
+                internal::PointResidual<dim, Number> &r) const;
     /** cell_residual's boundary terms: the do-nothing correction, prescribed tractions. */
     template <typename Number>
     void

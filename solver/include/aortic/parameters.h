@@ -139,6 +139,9 @@ namespace aortic
 
       /** The implicitness theta of the one-step scheme for time step dt. */
       double theta_for(double dt) const;
+      /** The steps of a transient run: ceil(End time / Time step), the last ending on or just
+       *  after End time. */
+      unsigned int n_steps() const;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
