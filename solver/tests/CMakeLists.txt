@@ -7,6 +7,7 @@ set(AORTIC_CXX_TESTS
   mesh_motion_stiffening
   mms_steady
   mms_transient
+  newton
   parameters
   periodic
   rupture_conversion
@@ -18,7 +19,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient parameters periodic rupture_conversion)
+foreach(t jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()
