@@ -1,5 +1,5 @@
 // Mesh inversion is found where it happens first: at the cell's nodes, not only at the
-// Gauss points (issue 3, failure behaviour).
+// Gauss points: a mesh inversion is reported, not computed on.
 //
 // One fluid cell [0, 1]^2 m with the displacement u = (-c x y, 0), which Q2 represents
 // exactly. Then F = [[1 - c y, -c x], [0, 1]] and J = 1 - c y [1], smallest on the top edge

@@ -1,4 +1,4 @@
-// Rupture, unit level (issue 4): on a tiny 8 x 4 mesh with known indicators, a cell converts
+// Rupture by cell conversion, unit level: on a tiny 8 x 4 mesh with known indicators, a cell converts
 // exactly when phi at its centre is <= 0 (ties included), never reverts, and cells outside
 // every zone never convert; converted cells take the pressure of the fluid they connect to;
 // bad failure zones are rejected naming the entry.

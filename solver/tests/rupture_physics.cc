@@ -1,4 +1,4 @@
-// Rupture, physics checks of issue 4 on the paper's layered channel (coarse deal.II mesh of
+// Rupture by cell conversion, physics checks on the paper's layered channel (coarse deal.II mesh of
 // layered_channel.h, the paper's physics, inflow and time step):
 //
 //   test_rupture_physics whole    whole solid converted at t = 0 == a pure fluid run
