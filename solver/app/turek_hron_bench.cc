@@ -403,6 +403,9 @@ namespace
             problem.run();
             transient_rows(problem, name, level, out, refs, source, rows);
           }
+        // Where the run's time went: assembly of residual and Jacobian, factorizations,
+        // back-substitutions (each with its iterative refinement), output.
+        problem.get_timer().print_summary();
       }
     catch (const std::exception &e)
       {

@@ -40,52 +40,59 @@ namespace aortic
         y.reinit(all, MPI_COMM_WORLD);
         Ay.reinit(all, MPI_COMM_WORLD);
       }
-    // x = A^-1 r with the factorization at hand.
+    // x = A^-1 r with the factorization at hand. The vectors are copied whole: on one
+    // process the Trilinos vector's local values are the global ones, in order (element-wise
+    // access would look every index up in its map).
     auto apply_inverse = [&](const Vector<double> &r, Vector<double> &out) {
       if (use_umfpack)
         umfpack.vmult(out, r);
       else
         {
-          for (unsigned int i = 0; i < n; ++i)
-            b[i] = r[i];
-          b.compress(VectorOperation::insert);
+          std::copy(r.begin(), r.end(), b.begin());
           trilinos_direct->solve(y, b);
-          for (unsigned int i = 0; i < n; ++i)
-            out[i] = y[i];
+          std::copy(y.begin(), y.end(), out.begin());
         }
     };
-    auto apply_matrix = [&](const Vector<double> &in, Vector<double> &out) {
+    auto residual_norm = [&](const Vector<double> &x_now, Vector<double> &r) {
       if (use_umfpack)
-        umfpack_matrix.vmult(out, in);
+        umfpack_matrix.vmult(r, x_now);
       else
         {
-          for (unsigned int i = 0; i < n; ++i)
-            y[i] = in[i];
-          y.compress(VectorOperation::insert);
+          std::copy(x_now.begin(), x_now.end(), y.begin());
           trilinos_matrix.vmult(Ay, y);
-          for (unsigned int i = 0; i < n; ++i)
-            out[i] = Ay[i];
+          std::copy(Ay.begin(), Ay.end(), r.begin());
         }
+      r.sadd(-1., 1., rhs);
+      return r.l2_norm();
     };
     apply_inverse(rhs, x);
     // Iterative refinement: the monolithic matrix mixes scales from alpha_u ~ 1e-8 (mesh
     // motion) to E_s ~ 1e6 Pa (solid), where one direct solve alone can lose many digits.
-    // With the matrix still current, a few back-substitutions recover them cheaply.
+    // With the matrix still current, a few back-substitutions recover them cheaply; once a
+    // correction no longer halves |b - A x| the solve has reached its round-off floor
+    // (about 1e-12 |b| on the Turek-Hron meshes), and further ones would only cost.
     if (jacobian_is_current)
       {
-        Vector<double> r(n), correction(n);
+        Vector<double> r(n), correction(n), x_trial(n), r_trial(n);
         const double   b_norm = rhs.l2_norm();
-        for (unsigned int k = 0; k < 4 && b_norm > 0; ++k)
+        double         r_norm = residual_norm(x, r);
+        for (unsigned int k = 0; k < 4 && r_norm > 1e-12 * b_norm; ++k)
           {
-            apply_matrix(x, r);
-            r.sadd(-1., 1., rhs);
-            if (getenv("AORTIC_DEBUG"))
-              std::cout << "      refinement " << k << ": |b - A x|/|b| = " << r.l2_norm() / b_norm
-                        << std::endl;
-            if (r.l2_norm() <= 1e-12 * b_norm)
-              break;
             apply_inverse(r, correction);
-            x += correction;
+            x_trial = x;
+            x_trial += correction;
+            const double trial_norm = residual_norm(x_trial, r_trial);
+            if (getenv("AORTIC_DEBUG"))
+              std::cout << "      refinement " << k << ": |b - A x|/|b| = " << r_norm / b_norm
+                        << " -> " << trial_norm / b_norm << std::endl;
+            if (trial_norm < r_norm)
+              {
+                x.swap(x_trial);
+                r.swap(r_trial);
+              }
+            if (!(trial_norm < 0.5 * r_norm))
+              break;
+            r_norm = trial_norm;
           }
       }
     zero_constraints.distribute(x);
@@ -102,12 +109,9 @@ namespace aortic
       {
         const IndexSet                all = complete_index_set(src.size());
         TrilinosWrappers::MPI::Vector in(all, MPI_COMM_WORLD), out(all, MPI_COMM_WORLD);
-        for (unsigned int i = 0; i < src.size(); ++i)
-          in[i] = src[i];
-        in.compress(VectorOperation::insert);
+        std::copy(src.begin(), src.end(), in.begin());
         trilinos_matrix.vmult(out, in);
-        for (unsigned int i = 0; i < src.size(); ++i)
-          dst[i] = out[i];
+        std::copy(out.begin(), out.end(), dst.begin());
       }
   }
 
