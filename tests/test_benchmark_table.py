@@ -110,3 +110,21 @@ def test_a_target_tightened_below_what_the_code_reaches_fails_naming_it(csm3, tm
     good = subprocess.run([sys.executable, str(TABLE_SCRIPT), "check", str(tmp / "csm3.csv")],
                           capture_output=True, text=True, cwd=ROOT)
     assert good.returncode == 0 and "every benchmark target met" in good.stdout, good.stderr
+
+
+@pytest.mark.parametrize("options, names", [
+    (["--cases", "CSM9"], "--cases: CSM9 is not a Turek-Hron case"),
+    (["--cases", "CSM1", "--levels", "0,x"], "mesh levels 0..9, got x"),
+    (["--cases", "CSM3", "--transient-level", "-1"], "mesh levels 0..9, got -1"),
+    (["--cases", "CSM1", "--refine", "7"], "--refine 7"),
+])
+def test_bad_bench_options_are_refused_before_any_case_runs(tmp_path, options, names):
+    """A wrong case name or mesh level stops the bench at once with exit 1, naming the
+    option, and writes no table (there are no meshes here: any case started would fail)."""
+    run = subprocess.run([str(BENCH), *options, "--mesh-dir", str(tmp_path), "--work-dir",
+                          str(tmp_path / "runs"), "--case-dir", str(TUREK_HRON_CASES),
+                          "--output", str(tmp_path / "t.csv")],
+                         capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 1, run.stdout + run.stderr
+    assert names in run.stderr and "==" not in run.stdout
+    assert not (tmp_path / "t.csv").exists()

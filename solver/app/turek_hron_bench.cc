@@ -163,6 +163,10 @@ namespace
         if (n < 0 || n > 4)
           throw std::out_of_range("outside 0..4");
         o.refine       = static_cast<unsigned int>(n);
+        for (const auto &level : split(o.opt["--levels"] + "," + o.opt["--transient-level"], ','))
+          if (level.find_first_not_of("0123456789") != std::string::npos || level.size() > 1)
+            throw std::out_of_range("--levels and --transient-level are mesh levels 0..9, got " +
+                                    level);
         o.continue_for = std::stod(o.opt["--continue-for"]);
         if (!o.opt["--continue-from"].empty() && !(o.continue_for > 0.))
           throw std::out_of_range("--continue-from needs a positive --continue-for [s]");
@@ -175,7 +179,8 @@ namespace
     catch (const std::exception &e)
       {
         throw UsageError("--refine " + o.opt["--refine"] + " / --continue-for " +
-                         o.opt["--continue-for"] + ": " + e.what());
+                         o.opt["--continue-for"] + " / --levels " + o.opt["--levels"] + ": " +
+                         e.what());
       }
     return o;
   }

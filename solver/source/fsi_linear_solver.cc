@@ -33,12 +33,12 @@ namespace aortic
     x.reinit(n);
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
     const IndexSet all = complete_index_set(n);
-    TrilinosWrappers::MPI::Vector b, y, Ay;
+    TrilinosWrappers::MPI::Vector b, y, Ay; // on this process alone, like the matrix
     if (!use_umfpack)
       {
-        b.reinit(all, MPI_COMM_WORLD);
-        y.reinit(all, MPI_COMM_WORLD);
-        Ay.reinit(all, MPI_COMM_WORLD);
+        b.reinit(all, MPI_COMM_SELF);
+        y.reinit(all, MPI_COMM_SELF);
+        Ay.reinit(all, MPI_COMM_SELF);
       }
     // x = A^-1 r with the factorization at hand. The vectors are copied whole: on one
     // process the Trilinos vector's local values are the global ones, in order (element-wise
@@ -102,13 +102,14 @@ namespace aortic
   void
   FSIProblem<dim>::jacobian_vmult(const Vector<double> &src, Vector<double> &dst) const
   {
+    Assert(&src != &dst, ExcMessage("jacobian_vmult: src and dst must differ"));
     dst.reinit(src.size());
     if (prm.linear_solver.solver == "UMFPACK")
       umfpack_matrix.vmult(dst, src);
     else
       {
         const IndexSet                all = complete_index_set(src.size());
-        TrilinosWrappers::MPI::Vector in(all, MPI_COMM_WORLD), out(all, MPI_COMM_WORLD);
+        TrilinosWrappers::MPI::Vector in(all, MPI_COMM_SELF), out(all, MPI_COMM_SELF);
         std::copy(src.begin(), src.end(), in.begin());
         trilinos_matrix.vmult(out, in);
         std::copy(out.begin(), out.end(), dst.begin());

@@ -60,6 +60,12 @@ namespace aortic
   FSIProblem<dim>::setup()
   {
     TimerOutput::Scope t(timer, "setup");
+    // Every process would solve the whole problem on its own: refuse instead of running it
+    // N times (or, with the vectors of the linear solves, wrongly).
+    if (const unsigned int n = Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD); n > 1)
+      throw std::runtime_error("the solver runs on one MPI process, not " + std::to_string(n) +
+                               ": use threads (Output/Threads) instead of mpirun -np " +
+                               std::to_string(n));
     // --- the parameters must describe this mesh ---
     const MeshCensus census = take_census(triangulation);
     for (const auto &[m, n] : census.cells_per_material)

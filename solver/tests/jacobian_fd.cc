@@ -126,6 +126,9 @@ end
         if (col_max > 0)
           worst = std::max(worst, col_diff / col_max);
       }
+    // Constrained: v and u at the inlet's 5 Q2 nodes (Dirichlet), 20 DoFs; a row that is
+    // zero for another reason would be a term lost, and is caught here.
+    CHECK(n - n_free == 20, "the 20 Dirichlet DoFs of the inlet are the only zero rows");
     std::cout << (steady ? "steady" : "transient") << ": " << n << " DoFs, " << n_free
               << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
     return worst;

@@ -31,7 +31,9 @@ def read_runs(paths):
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
             if reader.fieldnames != COLUMNS:
-                sys.exit(f"{path}: columns {reader.fieldnames} differ from {COLUMNS}")
+                sys.exit(f"{path}: columns {reader.fieldnames} differ from {COLUMNS} (written by"
+                         f" another version of aortic_turek_hron_bench? remove it and run the"
+                         f" benchmarks again)")
             rows += list(reader)
     rows.sort(key=lambda r: (r["case"], int(r["level"]), r["quantity"]))
     return rows

@@ -125,7 +125,8 @@ namespace aortic
     /**
      * Check the parameters against the mesh (every material classified, every boundary in the
      * parameters present), attach manifolds, distribute DoFs, build sparsity and the
-     * constraints. Call after read_mesh() or after filling @p triangulation directly.
+     * constraints. Call after read_mesh() or after filling get_triangulation(). The problem
+     * runs on one MPI process (threads: Output/Threads); more are refused here.
      */
     void
     setup();
