@@ -47,6 +47,18 @@ namespace
     return problem;
   }
 
+  /** Both time levels at rest with the Dirichlet data of t = 0 and the cells that fail at
+   *  t = 0 converted, their pressure unknowns started (as a run from rest begins). */
+  void
+  start_at_rest(aortic::FSIProblem<2> &p)
+  {
+    Vector<double> rest(p.n_dofs());
+    p.apply_dirichlet(rest, 0.);
+    p.set_state(rest, rest);
+    p.convert_failed_cells(0.);
+    p.set_state(p.get_solution(), p.get_solution());
+  }
+
   // --------------------------------------------------------------------------------------
   // (b) Every solid cell converted at t = 0 turns the problem into the pure-fluid problem on
   // the same mesh: the same equations in every cell, the same start (zero pressure: the
@@ -179,13 +191,7 @@ namespace
                                 false, "rupture_closed");
     auto &p = *problem;
     const double dt = p.get_parameters().time.time_step;
-    {
-      Vector<double> rest(p.n_dofs()); // at rest, with the Dirichlet data of t = 0
-      p.apply_dirichlet(rest, 0.);
-      p.set_state(rest, rest);
-      p.convert_failed_cells(0.); // starts the converted cells' pressure unknowns
-      p.set_state(p.get_solution(), p.get_solution());
-    }
+    start_at_rest(p);
     const auto r0 =
       aortic::compute_rupture_functionals(p.get_mapping(), p.get_dof_handler(), p.get_cell_states(), p.get_solution());
     CHECK(r0.converted_cells == 13 && std::abs(r0.area_reference - 13 * 0.002 * 1e-4) < 1e-15,
@@ -247,13 +253,7 @@ namespace
                    "rupture_tear");
     auto &p = *problem;
     const double dt = p.get_parameters().time.time_step;
-    {
-      Vector<double> rest(p.n_dofs()); // at rest, with the Dirichlet data of t = 0
-      p.apply_dirichlet(rest, 0.);
-      p.set_state(rest, rest);
-      p.convert_failed_cells(0.); // starts the converted cells' pressure unknowns
-      p.set_state(p.get_solution(), p.get_solution());
-    }
+    start_at_rest(p);
     CHECK(p.get_cell_states().n_converted() == 14, "13 layer cells and the tear cell convert at t = 0");
 
     // The tear cell and its face to the layer (face 3: y = top).
