@@ -25,7 +25,7 @@ DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    libxft2 libxinerama1 libudunits2-0
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: help setup run test test-slurm bench solver clean
+.PHONY: stress help setup run test test-slurm bench solver clean
 
 help:
 	@echo "make run    set up, then run the main job on the default scene (results/)"
@@ -84,6 +84,12 @@ test: setup
 # figure. Long (the transient Turek-Hron cases), so not part of `make test`.
 bench: setup
 	$(WITH_VENV) snakemake benchmarks
+
+# The stability map (config/config.yaml's stress): stressed variants of the paper's case,
+# each with a wall-time limit, classified by how they ended, in results/stress/. Long
+# (about 33 runs), so not part of `make test`.
+stress: setup
+	$(WITH_VENV) snakemake stress
 
 # The workflow's SLURM profile, tested for real: a one-node cluster on localhost (Debian's
 # slurm-wlm and munge, started by the test and stopped after) runs jobs submitted through

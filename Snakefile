@@ -7,6 +7,7 @@
 #   snakemake --cores all sweep                           the default sweep
 #   snakemake --cores all paper                           the paper's figures
 #   snakemake --cores all benchmarks                      the solver's verification
+#   snakemake --cores all stress                          the stability map
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.
@@ -50,6 +51,13 @@ rule benchmarks:
     shell:
         # Snakemake's bash has pipefail: the check's exit status (4: a target missed) stands
         "python {input.script} check {input.table} 2>&1 | tee {log}"
+
+
+rule stress:
+    """The stability map (config/config.yaml's stress): stressed variants of a case, each
+    point with a wall-time limit, classified by how it ended, in results/stress/."""
+    input:
+        stress_outputs() if STRESS is not None else [],
 
 
 rule sweep:

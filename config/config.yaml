@@ -26,6 +26,34 @@ sweeps:
       rupture.failure_speed: [0.0045, 0.02]             # m/s
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
 
+# The stability map (target `stress`), results in results/stress/: the paper's case
+# stressed one pair of entries at a time over the ranges where users take it, through the
+# ramp and the start-up (0.15 s). Each map is a sweep (results/sweeps/stress_<map>/); every
+# point ends as finished, newton failed (at the smallest step), non-finite, mesh inverted
+# (where) or time limit, and stress.nc and figures/<map>.png show which.
+stress:
+  base: dissection
+  set:
+    time.end: 0.15
+    output.times: [0.15]   # s: the base case's 0.7 and 0.9 s lie past this end
+  time_limit: 1800         # s of wall time per point
+  maps:
+    stiffness_speed:
+      vary:
+        physics.solid.youngs_modulus: [1.0e+4, 1.0e+5, 1.0e+6, 1.0e+7]  # Pa
+        rupture.failure_speed: [0.0, 0.01, 0.1, 1.0]                   # m/s
+    step_inflow:
+      vary:
+        time.step: [1.0e-4, 1.0e-3, 1.0e-2]                            # s
+        inflow.scale: [0.1, 1.0, 3.0]                                  # 1
+    flap_start:
+      set:
+        mesh.cells.lower_wall: 6   # the thinnest flap grades the walls from 0.05 mm
+        mesh.cells.outer_wall: 6
+      vary:
+        mesh.flap_thickness: [5.0e-5, 1.0e-4, 2.0e-4, 5.0e-4]          # m
+        inflow.ramp_time: [0.0, 0.1]                                   # s; 0: impulsive
+
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
 # Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one
 # coarse level, against the published values (solver/cases/turek_hron/: turek_hron_2006.json,

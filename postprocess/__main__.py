@@ -11,6 +11,7 @@ import yaml
 from .benchmarks import work_precision_figure
 from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
+from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
 import xarray as xr
 
@@ -46,6 +47,11 @@ def main(argv: list[str] | None = None) -> int:
     sweep = sub.add_parser("sweep", help="a sweep's dataset (netCDF) from a manifest")
     sweep.add_argument("manifest", type=Path)
     sweep.add_argument("-o", "--output", type=Path, required=True)
+    stress = sub.add_parser("stress", help="the stability map (netCDF, figures, summary) "
+                                           "from its maps' sweep datasets")
+    stress.add_argument("maps", nargs="+", metavar="NAME=SWEEP_NC",
+                        help="each map's name and its sweep.nc")
+    stress.add_argument("-o", "--output", type=Path, required=True, help="the folder")
     summary = sub.add_parser("summary", help="how a run went, from its time series (text)")
     summary.add_argument("dataset", type=Path, help="a case's timeseries.nc")
     fig = sub.add_parser("figures", help="figures")
@@ -81,6 +87,13 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "sweep":
             parameters, cases, title = _read_manifest(args.manifest)
             print(write_sweep(parameters, cases, args.output, title))
+        elif args.command == "stress":
+            pairs = [m.partition("=") for m in args.maps]
+            bad = [m for m, (name, eq, path) in zip(args.maps, pairs) if not (name and eq and path)]
+            if bad:
+                raise SolverOutputError(f"maps must be given as NAME=SWEEP_NC, got {bad}")
+            for path in write_stress({name: path for name, _, path in pairs}, args.output):
+                print(path)
         elif args.kind == "paper":
             clims = {name: tuple(r) for name, r in (("pressure", args.pressure_range),
                                                     ("velocity_magnitude", args.velocity_range))

@@ -17,6 +17,10 @@ from .solver_output import SolverOutputError
 from .timeseries import CONVENTIONS, case_dataset, write_dataset
 
 FINISHED, ENDED_EARLY, NO_OUTPUT = "finished", "ended early", "no output"
+# How a run ended, as the workflow's solve step records it in status.txt beside the table
+# (workflow/scripts/run_solver.sh): finished, or the kind of failure, then the solver's words.
+OUTCOMES = (FINISHED, "newton failed", "non-finite", "mesh inverted", "time limit")
+STATUS_FILE = "status.txt"
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,17 @@ def case_status(ds: xr.Dataset) -> tuple[str, float]:
     if target is not None and end >= float(target) - 0.5 * float(dt):
         return FINISHED, end
     return ENDED_EARLY, end
+
+
+def case_outcome(folder: Path, status: str) -> tuple[str, str]:
+    """(outcome, the solver's words) of a case: from the status.txt its solve step wrote, or,
+    without one (a folder not run by the workflow), the status its table shows."""
+    path = Path(folder) / STATUS_FILE
+    if path.is_file():
+        kind, _, detail = path.read_text().strip().partition(": ")
+        if kind in OUTCOMES:
+            return kind, detail
+    return status, ""
 
 
 def sweep_dataset(parameters: list[SweptParameter], cases: list[SweepCase],
@@ -81,6 +96,8 @@ def sweep_dataset(parameters: list[SweptParameter], cases: list[SweepCase],
             coords[name] = (coord.dims, coord.values, dict(coord.attrs))
 
     status = np.full(shape, NO_OUTPUT, dtype=object)
+    outcome = np.full(shape, NO_OUTPUT, dtype=object)
+    detail = np.full(shape, "", dtype=object)
     end_time = np.full(shape, np.nan)
     arrays = {}
     for var, da in template.data_vars.items():
@@ -91,6 +108,9 @@ def sweep_dataset(parameters: list[SweptParameter], cases: list[SweepCase],
             dict(da.attrs))
     for key, ds in datasets.items():
         index = tuple(int(np.searchsorted(axes[n], v)) for n, v in zip(names, key))
+        folder = next(c.folder for c in cases if tuple(c.values[n] for n in names) == key)
+        outcome[index], detail[index] = case_outcome(folder, NO_OUTPUT if ds is None else
+                                                     case_status(ds)[0])
         if ds is None:
             continue
         status[index], end_time[index] = case_status(ds)
@@ -105,6 +125,11 @@ def sweep_dataset(parameters: list[SweptParameter], cases: list[SweepCase],
     out["status"] = (tuple(names), status.astype(str), {
         "long_name": "how the case ended: finished, ended early (stopped before its end "
                      "time; values after end_time are NaN) or no output (NaN throughout)"})
+    out["outcome"] = (tuple(names), outcome.astype(str), {
+        "long_name": "how the run ended: " + ", ".join(OUTCOMES) + " (from the workflow's "
+                     "status.txt), or the status where the run has none"})
+    out["outcome_detail"] = (tuple(names), detail.astype(str), {
+        "long_name": "the solver's message on why the run stopped (empty: finished)"})
     out["end_time"] = (tuple(names), end_time, {
         "units": "s", "long_name": "simulated time of the case's last step"})
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()

@@ -403,3 +403,66 @@ def test_benchmarks_of_cfd1_on_two_meshes(workdir, turek_hron_reference):
     assert " ".join(printed[1][-3:]) == "met (0.1 %)", printed
     assert "every benchmark target met" in run.output
     assert (bench / "figures" / "work_precision.png").stat().st_size > 10_000
+
+
+TINY_STRESS = """
+stress:
+  base: tiny
+  time_limit: 30                  # s of wall time per point, 6 times what the slowest needs
+  maps:
+    wall:
+      vary:
+        physics.solid.youngs_modulus: [4.0e+5, 1.0]   # Pa; the 1 Pa wall folds
+        physics.fluid.kinematic_viscosity: [3.5e-6]
+    length:
+      vary:
+        time.end: [0.003, 50.0]   # s; 50,000 steps do not fit into 30 s
+        inflow.scale: [0.01]      # 1; a gentle flow, which the tiny mesh carries that long
+"""
+
+
+def test_tiny_stress_map_classifies_every_point(workdir):
+    """The stability map on the tiny case: each point ends as finished, mesh inverted
+    (where, from the solver's message) or time limit (stopped after 30 s of wall time, its
+    table kept up to its last step), in stress.nc, the summary and a figure per map."""
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + TINY_STRESS)
+    run = snakemake(workdir, "--cores", "2", "stress")
+    assert run.returncode == 0, run.output
+    ds = xr.open_dataset(workdir / "results" / "stress" / "stress.nc")
+    meanings = ds.wall_outcome.attrs["flag_meanings"].split()
+    outcome = {m: meanings[int(ds[f"{m}_outcome"].sel(**{f"{m}_{k}": v}).squeeze())]
+               for m, k, v in (("wall", "youngs_modulus", 4e5), ("length", "end", 0.003))}
+    assert outcome == {"wall": "finished", "length": "finished"}
+    soft = ds.wall_outcome.sel(wall_youngs_modulus=1.0).squeeze()
+    assert meanings[int(soft)] == "mesh_inverted"
+    detail = str(ds.wall_outcome_detail.sel(wall_youngs_modulus=1.0).squeeze().values)
+    assert "det F" in detail and "reference point" in detail
+    long = ds.length_outcome.sel(length_end=50.0).squeeze()
+    assert meanings[int(long)] == "time_limit"
+    reached = float(ds.length_end_time.sel(length_end=50.0).squeeze())
+    assert 0.003 < reached < 50.0  # it ran, and was stopped long before its end
+    assert ds.wall_youngs_modulus.attrs["units"] == "Pa"
+    # the stopped run's table is complete rows up to where it was stopped
+    point = workdir / "results" / "sweeps" / "stress_length" / "end=50_scale=0.01"
+    _, table = read_table(point / "solver" / "statistics.txt")
+    assert table[-1, 0] == pytest.approx(reached)
+    assert (point / "solver" / "status.txt").read_text().startswith("time limit: 30 s")
+    for name in ("wall", "length"):
+        assert (workdir / "results" / "stress" / "figures" / f"{name}.png").is_file()
+    assert "map wall: 1 finished, 1 mesh inverted" in run.output
+    assert "map length: 1 finished, 1 time limit" in run.output
+
+
+@pytest.mark.parametrize("stress, names", [
+    (TINY_STRESS.replace("time_limit: 30 ", "time_limit: -30 "), "stress.time_limit"),
+    (TINY_STRESS.replace("        physics.fluid.kinematic_viscosity: [3.5e-6]\n    length",
+                         "        physics.fluid.kinematic_viscosity: [3.5e-6]\n"
+                         "        time.step: [1.0e-3]\n    length"), "stress.maps.wall.vary"),
+    (TINY_STRESS.replace("time.end: [0.003, 50.0]", "time.ends: [0.003, 50.0]"), "time.ends"),
+])
+def test_a_bad_stress_map_is_refused_naming_the_entry(workdir, stress, names):
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + stress)
+    run = snakemake(workdir, "-n", "stress")
+    assert run.returncode != 0 and names in run.output, run.output

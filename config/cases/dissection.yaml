@@ -47,6 +47,7 @@ physics:
 inflow:
   profile: "-11072.66*y^2 + 348.79*y - 0.95"  # v1 [m/s] as a function of y [m]
   ramp_time: 0.1                 # s: smooth start (1 - cos(pi t / 0.1 s)) / 2; 0: impulsive
+  scale: 1.0                     # 1: the profile times this (the stability map varies it)
 rupture:                         # phi = x - front_start - failure_speed*t <= 0: failed
   materials: [rupturable_layer]
   front_start: 0.025             # m

@@ -3,6 +3,7 @@
 # (rupture.failure_speed, output.times[1], sweeps.<name>.vary.<entry>) and where it is.
 
 import copy
+import dataclasses
 import itertools
 import math
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 import jsonschema
 import yaml
 
-from meshing import EntryError, MeshConfigError, load_params, require_finite
+from meshing import GEOMETRIES, EntryError, MeshConfigError, load_params, require_finite
 
 SCHEMAS = Path(workflow.basedir) / "workflow" / "schemas"
 CONFIG_SCHEMA = yaml.safe_load((SCHEMAS / "config.schema.yaml").read_text())
@@ -184,8 +185,21 @@ if config["default_case"] not in CASES:
 # ---- sweeps: a base case, entries set for every point, entries varied over a product
 
 
-def entry_schema(dotted):
-    """The case schema of a dotted entry such as physics.solid.youngs_modulus, or None."""
+def entry_schema(dotted, geometry=None):
+    """The case schema of a dotted entry such as physics.solid.youngs_modulus, or None. The
+    mesh section is meshing/'s: a number of its geometry's parameters (mesh.flap_thickness)
+    is described by the unit and meaning that meshing/ gives it."""
+    parts = dotted.split(".")
+    if parts[0] == "mesh" and len(parts) == 2 and geometry in GEOMETRIES:
+        field = {
+            f.name: f for f in dataclasses.fields(GEOMETRIES[geometry].Params)
+        }.get(parts[1])
+        if field is None or field.type not in (float, "float"):
+            return None
+        return {
+            "type": "number",
+            "description": f"{field.metadata['unit']}; {field.metadata['doc']}",
+        }
     node = CASE_SCHEMA
     for key in dotted.split("."):
         node = node.get("properties", {}).get(key)
@@ -246,12 +260,13 @@ def check_point_names(vary, where):
             seen[label] = value
 
 
-def sweep_points(name, sweep):
-    """{case id: (case data, {dotted entry: value})} of every point of a sweep."""
-    where = f"sweeps.{name}"
+def sweep_points(name, sweep, where=None):
+    """{case id: (case data, {dotted entry: value})} of every point of a sweep; ``where``
+    names the sweep's place in the configuration in messages."""
+    where = where or f"sweeps.{name}"
     base = derived_case(sweep["base"], sweep.get("set", {}), where)
     for dotted in sweep["vary"]:
-        schema = entry_schema(dotted)
+        schema = entry_schema(dotted, base.get("geometry"))
         if (
             schema is None
             or schema.get("type", "number") != "number"
@@ -281,8 +296,36 @@ def sweep_points(name, sweep):
     return points
 
 
+# Every sweep's definition: config's sweeps, and the stability map's maps, each a sweep named
+# stress_<map> whose points run with a wall-time limit (rule solve).
+SWEEP_DEFINITIONS = dict(config.get("sweeps", {}))
+STRESS = config.get("stress")
+STRESS_MAPS = {}  # map name -> its sweep's name
+if STRESS is not None:
+    for name, stress_map in STRESS["maps"].items():
+        sweep_name = f"stress_{name}"
+        if sweep_name in SWEEP_DEFINITIONS:
+            raise ValueError(
+                f"sweeps.{sweep_name}: the name is taken by the stability map's "
+                f"stress.maps.{name}"
+            )
+        SWEEP_DEFINITIONS[sweep_name] = {
+            "base": STRESS["base"],
+            "set": {**STRESS.get("set", {}), **stress_map.get("set", {})},
+            "vary": stress_map["vary"],
+        }
+        STRESS_MAPS[name] = sweep_name
 SWEEPS = {
-    name: sweep_points(name, sweep) for name, sweep in config.get("sweeps", {}).items()
+    name: sweep_points(
+        name,
+        sweep,
+        (
+            f"stress.maps.{name[len('stress_'):]}"
+            if name in STRESS_MAPS.values()
+            else None
+        ),
+    )
+    for name, sweep in SWEEP_DEFINITIONS.items()
 }
 for name, points in SWEEPS.items():
     CASES.update({case_id: data for case_id, (data, _) in points.items()})
@@ -290,12 +333,29 @@ if config.get("default_sweep") is not None and config["default_sweep"] not in SW
     raise ValueError(f"default_sweep: no sweep {config['default_sweep']!r} in sweeps")
 
 
+def point_time_limit(case):
+    """Wall-time limit [s] of a case's solve: stress.time_limit for a point of the stability
+    map, 0 (none) for any other case."""
+    parts = case.split("/")
+    if len(parts) == 3 and parts[0] == "sweeps" and parts[1] in STRESS_MAPS.values():
+        return f"{STRESS['time_limit']:g}"
+    return "0"
+
+
+def stress_outputs():
+    """The stability map: stress.nc and one outcome map per pair of entries."""
+    return ["results/stress/stress.nc"] + [
+        f"results/stress/figures/{name}.png" for name in STRESS_MAPS
+    ]
+
+
 def swept_parameters(name):
     """Name, units and long name of each varied entry of a sweep (units from the case
     schema's description of the entry)."""
     result = []
-    for dotted in config["sweeps"][name]["vary"]:
-        description = entry_schema(dotted).get("description", "1")
+    for dotted in SWEEP_DEFINITIONS[name]["vary"]:
+        geometry = CASES[SWEEP_DEFINITIONS[name]["base"]].get("geometry")
+        description = entry_schema(dotted, geometry).get("description", "1")
         result.append(
             {
                 "name": dotted.split(".")[-1],
@@ -432,7 +492,7 @@ def sweep_outputs(name):
     """sweep.nc, and its heat maps, which have an axis for each of two varied entries:
     a sweep over one entry, or three, has its dataset only."""
     outputs = [f"results/sweeps/{name}/sweep.nc"]
-    if len(config["sweeps"][name]["vary"]) == 2:
+    if len(SWEEP_DEFINITIONS[name]["vary"]) == 2:
         outputs += [
             f"results/sweeps/{name}/figures/{quantity}.png"
             for quantity in SWEEP_FIGURES

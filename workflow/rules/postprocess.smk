@@ -101,3 +101,26 @@ rule sweep_figure:
         "python -m postprocess figures sweep {input} --quantity {wildcards.quantity}"
         " --reduce {params.reduce}"
         " -o results/sweeps/{wildcards.sweep}/figures/{wildcards.quantity} > {log} 2>&1"
+
+
+rule stress_map:
+    """The stability map (config's stress): every map's points by how they ended
+    (finished, newton failed, non-finite, mesh inverted, time limit), in one dataset and
+    one figure per map."""
+    input:
+        lambda wildcards: [
+            f"results/sweeps/{sweep}/sweep.nc" for sweep in STRESS_MAPS.values()
+        ],
+    output:
+        nc="results/stress/stress.nc",
+        figures=[f"results/stress/figures/{name}.png" for name in STRESS_MAPS],
+    log:
+        "results/stress/logs/stress.log",
+    params:
+        maps=lambda wildcards: " ".join(
+            f"{name}=results/sweeps/{sweep}/sweep.nc"
+            for name, sweep in STRESS_MAPS.items()
+        ),
+    shell:
+        "python -m postprocess stress {params.maps} -o results/stress > {log} 2>&1"
+        " && cat {log}"

@@ -22,8 +22,10 @@ rule parameters:
 rule solve:
     """A run that fails stops its job (the log says why), except in a sweep: there a run
     that diverges or inverts the mesh (solver exit 2 or 3) is a result, kept with what
-    it wrote up to its last good step and marked 'ended early' in status.txt. A job that
-    was interrupted goes on from the solver's last checkpoint when run again."""
+    it wrote up to its last good step, and status.txt says how it ended (newton failed,
+    non-finite, mesh inverted, with the solver's message); a point of the stability map
+    that runs past stress.time_limit is stopped and ends as 'time limit'. A job that was
+    interrupted goes on from the solver's last checkpoint when run again."""
     input:
         prm="results/{case}/case.prm",
         mesh="results/{case}/mesh.msh",
@@ -42,7 +44,8 @@ rule solve:
         tolerate=lambda wildcards: (
             "yes" if wildcards.case.startswith("sweeps/") else "no"
         ),
+        time_limit=lambda wildcards: point_time_limit(wildcards.case),
         script=SCRIPTS / "run_solver.sh",
     shell:
         "bash {params.script} {input.exe} {input.prm} {input.mesh} {threads} {log}"
-        " {output.status} {params.tolerate}"
+        " {output.status} {params.tolerate} {params.time_limit}"

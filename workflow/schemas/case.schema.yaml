@@ -47,6 +47,7 @@ properties:
     properties:
       profile: {type: string, minLength: 1, description: "v1 [m/s], muparser expression of y [m]"}
       ramp_time: {type: number, minimum: 0, description: "s; 0 for an impulsive start"}
+      scale: {$ref: "#/$defs/positive", description: "1; the profile times this (default 1)"}
   time:
     type: object
     additionalProperties: false

@@ -33,6 +33,44 @@ properties:
             type: array
             minItems: 1
             items: {type: number}
+  stress:
+    type: object
+    additionalProperties: false
+    required: [base, time_limit, maps]
+    description: the stability map (target `stress`), stressed variants of a case, each map a sweep over two entries
+    properties:
+      base:
+        type: string
+        description: the case of config/cases/ every map starts from
+      set:
+        type: object
+        description: "dotted entries of the case set for every point, e.g. time.end: 0.1"
+      time_limit:
+        type: number
+        exclusiveMinimum: 0
+        description: "s of wall time per point; a point still running then ends as 'time limit'"
+      maps:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        description: "maps by name, each a sweep over two entries of the case"
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [vary]
+          properties:
+            set:
+              type: object
+              description: "dotted entries set for this map's points (after stress.set)"
+            vary:
+              type: object
+              minProperties: 2
+              maxProperties: 2
+              description: "two dotted numeric entries of the case and their values"
+              additionalProperties:
+                type: array
+                minItems: 1
+                items: {type: number}
   paper:
     type: object
     additionalProperties: false

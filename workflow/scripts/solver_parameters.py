@@ -4,7 +4,8 @@ The case file says the physics (fluid, solid, mesh motion), the inflow profile, 
 stepping and the outputs; the boundary conditions follow from the mesh family and its
 tags (meshing/tags.json). For the layered channel (the paper's case):
 
-- inlet: the inflow profile v = (v1(y), 0) [m/s], times the smooth ramp
+- inlet: the inflow profile v = (v1(y), 0) [m/s] times ``scale`` [1] (1 by default), times
+  the smooth ramp
   (1 - cos(pi t / ramp_time)) / 2 up to ``ramp_time`` [s], 1 after it (none when 0: the
   paper's impulsive start);
 - the wall ends at inlet and outlet, each layer separately: fixed, v = u = 0;
@@ -44,6 +45,8 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     if case["mesh"].get("entry_tear"):
         solids.append("entry_tear")
     profile = f"({inflow['profile']})"
+    if float(inflow.get("scale", 1.0)) != 1.0:
+        profile += f"*{float(inflow['scale']):.12g}"
     ramp = float(inflow.get("ramp_time", 0.0))
     if ramp > 0:
         # Zero acceleration at both ends of the ramp: no jump in the inflow's rate of change
