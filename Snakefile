@@ -8,6 +8,7 @@
 #   snakemake --cores all paper                           the paper's figures
 #   snakemake --cores all benchmarks                      the solver's verification
 #   snakemake --cores all stress                          the stability map
+#   snakemake --cores all convergence                     the convergence study
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.

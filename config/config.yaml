@@ -26,6 +26,20 @@ sweeps:
       rupture.failure_speed: [0.0045, 0.02]             # m/s
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
 
+# The convergence study (target `convergence`), results in results/convergence/: the paper's
+# case on three mesh levels and three time steps (9 runs, the finest about an hour and a
+# half on 2 cores; every run resumes from its checkpoints), each with two probes more: under
+# the flap in the true lumen and above it in the false lumen (the converted layer). Observed
+# orders, Richardson estimates and the work-precision figure per quantity.
+convergence:
+  base: dissection
+  set:
+    output.probes: [[0.025, 0.02855], [0.01, 0.01575], [0.02, 0.028], [0.02, 0.02865]]  # m
+  refinements: [0, 1, 2]
+  time_steps: [2.0e-3, 1.0e-3, 5.0e-4]   # s
+  times: [0.7, 0.9]                      # s
+  probes: {flap: 0, true_lumen: 2, false_lumen: 3}
+
 # The stability map (target `stress`), results in results/stress/: the paper's case
 # stressed one pair of entries at a time over the ranges where users take it, through the
 # ramp and the start-up (0.15 s). Each map is a sweep (results/sweeps/stress_<map>/); every

@@ -11,6 +11,7 @@ import yaml
 from .benchmarks import work_precision_figure
 from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
+from .convergence import write_convergence
 from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
 import xarray as xr
@@ -52,6 +53,14 @@ def main(argv: list[str] | None = None) -> int:
     stress.add_argument("maps", nargs="+", metavar="NAME=SWEEP_NC",
                         help="each map's name and its sweep.nc")
     stress.add_argument("-o", "--output", type=Path, required=True, help="the folder")
+    conv = sub.add_parser("convergence", help="orders, error estimates (CSV) and the "
+                                              "work-precision figure of a convergence sweep")
+    conv.add_argument("sweep", type=Path, help="the sweep.nc over refinement and step")
+    conv.add_argument("--times", type=float, nargs="+", required=True, help="s")
+    conv.add_argument("--flap-probe", type=int, default=0)
+    conv.add_argument("--true-lumen-probe", type=int)
+    conv.add_argument("--false-lumen-probe", type=int)
+    conv.add_argument("-o", "--output", type=Path, required=True, help="the folder")
     summary = sub.add_parser("summary", help="how a run went, from its time series (text)")
     summary.add_argument("dataset", type=Path, help="a case's timeseries.nc")
     fig = sub.add_parser("figures", help="figures")
@@ -87,6 +96,12 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "sweep":
             parameters, cases, title = _read_manifest(args.manifest)
             print(write_sweep(parameters, cases, args.output, title))
+        elif args.command == "convergence":
+            for path in write_convergence(args.sweep, args.times, args.output,
+                                          flap_probe=args.flap_probe,
+                                          true_lumen_probe=args.true_lumen_probe,
+                                          false_lumen_probe=args.false_lumen_probe):
+                print(path)
         elif args.command == "stress":
             pairs = [m.partition("=") for m in args.maps]
             bad = [m for m, (name, eq, path) in zip(args.maps, pairs) if not (name and eq and path)]

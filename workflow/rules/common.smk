@@ -194,7 +194,7 @@ def entry_schema(dotted, geometry=None):
         field = {
             f.name: f for f in dataclasses.fields(GEOMETRIES[geometry].Params)
         }.get(parts[1])
-        if field is None or field.type not in (float, "float"):
+        if field is None or field.type not in (float, "float", int, "int"):
             return None
         return {
             "type": "number",
@@ -296,9 +296,26 @@ def sweep_points(name, sweep, where=None):
     return points
 
 
-# Every sweep's definition: config's sweeps, and the stability map's maps, each a sweep named
-# stress_<map> whose points run with a wall-time limit (rule solve).
+# Every sweep's definition: config's sweeps, the convergence study (a sweep named
+# convergence over mesh.refinement and time.step), and the stability map's maps, each a
+# sweep named stress_<map> whose points run with a wall-time limit (rule solve).
 SWEEP_DEFINITIONS = dict(config.get("sweeps", {}))
+SWEEP_PLACES = {}  # where a sweep that is not under sweeps: is configured, for messages
+CONVERGENCE = config.get("convergence")
+if CONVERGENCE is not None:
+    if "convergence" in SWEEP_DEFINITIONS:
+        raise ValueError(
+            "sweeps.convergence: the name is taken by the convergence study (convergence)"
+        )
+    SWEEP_DEFINITIONS["convergence"] = {
+        "base": CONVERGENCE["base"],
+        "set": CONVERGENCE.get("set", {}),
+        "vary": {
+            "mesh.refinement": CONVERGENCE["refinements"],
+            "time.step": CONVERGENCE["time_steps"],
+        },
+    }
+    SWEEP_PLACES["convergence"] = "convergence"
 STRESS = config.get("stress")
 STRESS_MAPS = {}  # map name -> its sweep's name
 if STRESS is not None:
@@ -314,17 +331,10 @@ if STRESS is not None:
             "set": {**STRESS.get("set", {}), **stress_map.get("set", {})},
             "vary": stress_map["vary"],
         }
+        SWEEP_PLACES[sweep_name] = f"stress.maps.{name}"
         STRESS_MAPS[name] = sweep_name
 SWEEPS = {
-    name: sweep_points(
-        name,
-        sweep,
-        (
-            f"stress.maps.{name[len('stress_'):]}"
-            if name in STRESS_MAPS.values()
-            else None
-        ),
-    )
+    name: sweep_points(name, sweep, SWEEP_PLACES.get(name))
     for name, sweep in SWEEP_DEFINITIONS.items()
 }
 for name, points in SWEEPS.items():

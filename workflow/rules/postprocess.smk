@@ -124,3 +124,25 @@ rule stress_map:
     shell:
         "python -m postprocess stress {params.maps} -o results/stress > {log} 2>&1"
         " && cat {log}"
+
+
+rule convergence:
+    """The convergence study (config's convergence): every quantity's observed orders in
+    space and time, Richardson estimates of each run's error, the work-precision figure.
+    """
+    input:
+        "results/sweeps/convergence/sweep.nc",
+    output:
+        table="results/convergence/convergence.csv",
+        figure="results/convergence/work_precision.png",
+    log:
+        "results/convergence/logs/convergence.log",
+    params:
+        times=lambda wildcards: " ".join(f"{t:g}" for t in CONVERGENCE["times"]),
+        probes=lambda wildcards: " ".join(
+            f"--{k.replace('_', '-')}-probe {v}"
+            for k, v in CONVERGENCE["probes"].items()
+        ),
+    shell:
+        "python -m postprocess convergence {input} --times {params.times} {params.probes}"
+        " -o results/convergence > {log} 2>&1 && cat {log}"

@@ -33,6 +33,41 @@ properties:
             type: array
             minItems: 1
             items: {type: number}
+  convergence:
+    type: object
+    additionalProperties: false
+    required: [base, refinements, time_steps, times, probes]
+    description: the convergence study (target `convergence`), a sweep over mesh level and time step
+    properties:
+      base:
+        type: string
+        description: the case of config/cases/ it refines
+      set:
+        type: object
+        description: "dotted entries of the case set for every run, e.g. output.probes"
+      refinements:
+        type: array
+        minItems: 3
+        items: {type: integer, minimum: 0}
+        description: "mesh levels (each doubles every cell count), coarse to fine"
+      time_steps:
+        type: array
+        minItems: 3
+        items: {type: number, exclusiveMinimum: 0}
+        description: "s, each half the one before"
+      times:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        description: "s, the output times whose values are compared"
+      probes:
+        type: object
+        additionalProperties: false
+        required: [flap]
+        description: "indices into the runs' output.probes"
+        properties:
+          flap: {type: integer, minimum: 0}
+          true_lumen: {type: integer, minimum: 0}
+          false_lumen: {type: integer, minimum: 0}
   stress:
     type: object
     additionalProperties: false
