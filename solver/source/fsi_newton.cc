@@ -66,6 +66,18 @@ namespace aortic
                                          "non-finite residual" +
                                          (ls.inversion.empty() ? "" : " (" + ls.inversion + ")")),
                                   ls.inversion);
+            // The exact Newton direction descends unless round-off dominates: far below
+            // the initial residual, a step that does not decrease it means the iterate is
+            // at the floor of what the residual resolves (a first step from rest whose
+            // load is tiny, for instance), converged as far as it can be.
+            if (norm <= np.round_off_floor * info.initial_residual)
+              {
+                if (prm.output.verbose)
+                  std::cout << "    Newton: at the residual's round-off floor, |R| = "
+                            << std::scientific << std::setprecision(3) << norm
+                            << std::defaultfloat << std::endl;
+                break;
+              }
           }
         // Stagnation: three iterations in a row that needed the plain-Newton fallback or a
         // step below 1/32 mean this Newton solve is lost; stop early so that a caller (load

@@ -674,6 +674,12 @@ namespace aortic
       prm.declare_entry("Update tolerance", "1e-10", Patterns::Double(0),
                         "... or when the Newton update changes no unknown by more than this "
                         "times the largest unknown (max norms) [1].");
+      prm.declare_entry("Round-off floor", "1e-4", Patterns::Double(0, 1),
+                        "... or when a Newton step with a fresh Jacobian no longer decreases "
+                        "a residual that has already fallen below this times the initial "
+                        "residual norm [1]: with the exact Jacobian the Newton direction "
+                        "descends unless round-off dominates, so the iterate is at the floor "
+                        "of what the residual can resolve (0: never).");
       prm.declare_entry("Max line search steps", "8", Patterns::Integer(0),
                         "Backtracking halvings of the Newton step while the residual does not "
                         "decrease [1].");
@@ -700,6 +706,7 @@ namespace aortic
       absolute_tolerance    = prm.get_double("Absolute tolerance");
       relative_tolerance    = prm.get_double("Relative tolerance");
       update_tolerance      = prm.get_double("Update tolerance");
+      round_off_floor       = prm.get_double("Round-off floor");
       max_line_search_steps = prm.get_integer("Max line search steps");
       natural_monotonicity  = prm.get_bool("Natural monotonicity test");
       reuse_jacobian        = prm.get_bool("Reuse Jacobian");

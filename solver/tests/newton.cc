@@ -13,6 +13,10 @@
 // - Load continuation: with the full load in one step Newton's line search cannot reach
 //   the solution from rest within 4 iterations, and the steady solve then halves the load and
 //   continues; the continued solve reaches the same solution.
+// - The round-off floor: with every tolerance at 0 Newton can only stop where a step with a
+//   fresh Jacobian no longer decreases the residual. With Newton/Round-off floor (1e-4 of the
+//   initial residual) that is converged, at the same solution; with the floor at 0 the same
+//   solve fails, as it did before the floor was recognised.
 #include "common.h"
 
 #include <aortic/tags.h>
@@ -25,7 +29,7 @@ using namespace dealii;
 namespace
 {
   std::string
-  block(const bool reuse, const unsigned int max_iterations)
+  block(const bool reuse, const unsigned int max_iterations, const std::string &extra = "")
   {
     return R"(
 subsection Fluid
@@ -53,6 +57,7 @@ subsection Newton
   set Reuse Jacobian = )" +
            (reuse ? "true" : "false") + R"(
   set Reuse contraction = 0.5
+)" + extra + R"(
 end
 subsection Boundary conditions
   set Velocity = inlet: 0, 0
@@ -146,5 +151,26 @@ main(int argc, char **argv)
   const double rel_c = diff.l2_norm() / exact.state.l2_norm();
   std::cout << "  |x_continued - x_exact| / |x_exact| = " << rel_c << std::endl;
   CHECK(rel_c < 1e-8, "the continued solve reaches the same solution");
+
+  const std::string no_tolerance = "  set Absolute tolerance = 0\n  set Relative tolerance = 0\n"
+                                   "  set Update tolerance = 0\n";
+  const Result floor = solve(block(false, 30, no_tolerance));
+  print("no tolerance, round-off floor 1e-4", floor);
+  CHECK(floor.info.final_residual <= 1e-4 * floor.info.initial_residual,
+        "stopped at the floor, far below the initial residual");
+  diff = floor.state;
+  diff -= exact.state;
+  CHECK(diff.l2_norm() / exact.state.l2_norm() < 1e-8, "the floor's solution is the solution");
+  bool failed = false;
+  try
+    {
+      solve(block(false, 30, no_tolerance + "  set Round-off floor = 0\n"));
+    }
+  catch (const aortic::NewtonFailure &e)
+    {
+      failed = true;
+      std::cout << "  without the floor: " << std::string(e.what()).substr(0, 120) << std::endl;
+    }
+  CHECK(failed, "without the floor the same solve fails");
   return 0;
 }

@@ -153,6 +153,7 @@ namespace aortic
       double       absolute_tolerance; // residual l2 norm, in the units of the residual
       double       relative_tolerance; // 1
       double       update_tolerance;   // 1
+      double       round_off_floor;    // 1, of the initial residual
       unsigned int max_line_search_steps;
       bool         natural_monotonicity; // line search: also accept by |J^-1 R| (Deuflhard)
       bool         reuse_jacobian;
