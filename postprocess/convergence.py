@@ -170,16 +170,20 @@ def write_table(rows: list[dict], path: str | Path) -> Path:
 
 def work_precision(rows: list[dict], output: str | Path) -> list[Path]:
     """Estimated relative error against wall time, one curve per quantity and mesh level
-    (points along a curve: the time steps)."""
+    (points along a curve: the time steps). A run whose estimate is 0 (the finest, where the
+    study is not in the asymptotic range and errors are measured against it) is left out."""
     with plt.rc_context(PLOT_STYLE):
         fig, ax = plt.subplots(constrained_layout=True)
         names = sorted({r["quantity"] for r in rows})
         for k, name in enumerate(names):
             for h in sorted({r["refinement"] for r in rows}):
                 pts = sorted(((r["wall_time"], r["relative_error"]) for r in rows
-                              if r["quantity"] == name and r["refinement"] == h), reverse=True)
+                              if r["quantity"] == name and r["refinement"] == h
+                              and r["relative_error"] > 0), reverse=True)
+                if not pts:
+                    continue
                 x, y = zip(*pts)
-                ax.loglog(x, np.maximum(y, 1e-16), marker="os^v<>"[h % 6],
+                ax.loglog(x, y, marker="os^v<>"[h % 6],
                           color=plt.cm.tab20(k % 20), label=f"{name}" if h == 0 else None)
         ax.set_xlabel("wall time of the run [s]")
         ax.set_ylabel("estimated relative error [1]")
