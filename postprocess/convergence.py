@@ -43,10 +43,15 @@ class Quantity:
 
 
 def _at(ds: xr.Dataset, var: str, time: float, **sel) -> xr.DataArray:
-    """var at a snapshot time (or the nearest step) [its units]."""
+    """var at a snapshot time or step time [its units]; a time the runs do not have is an
+    error, not the nearest one."""
     da = ds[var].sel(**sel) if sel else ds[var]
     dim = "snapshot_time" if "snapshot_time" in da.dims else "time"
-    return da.sel({dim: time}, method="nearest")
+    try:
+        return da.sel({dim: time}, method="nearest", tolerance=1e-9)
+    except KeyError:
+        raise SolverOutputError(f"{var}: no value at t = {time:g} s (the runs' {dim}s: "
+                                f"{ds[dim].values.min():g} to {ds[dim].values.max():g} s)") from None
 
 
 def quantities(ds: xr.Dataset, times: list[float], flap_probe: int = 0,

@@ -69,10 +69,12 @@ def sweep_dataset(parameters: list[SweptParameter], cases: list[SweepCase],
                              f"the sweep's parameters {names}")
     axes = {n: np.unique([c.values[n] for c in cases]) for n in names}
     datasets: dict[tuple, xr.Dataset | None] = {}
+    folders: dict[tuple, Path] = {}
     for case in cases:
         key = tuple(case.values[n] for n in names)
         if key in datasets:
             raise ValueError(f"two cases at {dict(zip(names, key))}")
+        folders[key] = case.folder
         try:
             datasets[key] = case_dataset(case.folder)
         except SolverOutputError:
@@ -108,8 +110,7 @@ def sweep_dataset(parameters: list[SweptParameter], cases: list[SweepCase],
             dict(da.attrs))
     for key, ds in datasets.items():
         index = tuple(int(np.searchsorted(axes[n], v)) for n, v in zip(names, key))
-        folder = next(c.folder for c in cases if tuple(c.values[n] for n in names) == key)
-        outcome[index], detail[index] = case_outcome(folder, NO_OUTPUT if ds is None else
+        outcome[index], detail[index] = case_outcome(folders[key], NO_OUTPUT if ds is None else
                                                      case_status(ds)[0])
         if ds is None:
             continue
