@@ -27,16 +27,17 @@ sweeps:
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
 
 # The convergence study (target `convergence`), results in results/convergence/: the paper's
-# case on three mesh levels and three time steps (9 runs, the finest about an hour and a
-# half on 2 cores; every run resumes from its checkpoints), each with two probes more: under
-# the flap in the true lumen and above it in the false lumen (the converted layer). Observed
-# orders, Richardson estimates and the work-precision figure per quantity.
+# case on three mesh levels at the default time step, and with three time steps on the
+# paper's mesh level (5 runs, the one on level 2 about 45 min on 2 cores; every run resumes
+# from its checkpoints), each with two probes more: under the flap in the true lumen and
+# above it in the false lumen (the converted layer). Observed orders, Richardson estimates
+# and the work-precision figure per quantity.
 convergence:
   base: dissection
   set:
     output.probes: [[0.025, 0.02855], [0.01, 0.01575], [0.02, 0.028], [0.02, 0.02865]]  # m
-  refinements: [0, 1, 2]
-  time_steps: [2.0e-3, 1.0e-3, 5.0e-4]   # s
+  space: {refinements: [0, 1, 2], time_step: 1.0e-3}        # time_step in s
+  time: {time_steps: [2.0e-3, 1.0e-3, 5.0e-4], refinement: 1}  # s
   times: [0.7, 0.9]                      # s
   probes: {flap: 0, true_lumen: 2, false_lumen: 3}
 

@@ -57,6 +57,10 @@ def main(argv: list[str] | None = None) -> int:
                                               "work-precision figure of a convergence sweep")
     conv.add_argument("sweep", type=Path, help="the sweep.nc over refinement and step")
     conv.add_argument("--times", type=float, nargs="+", required=True, help="s")
+    conv.add_argument("--space-time-step", type=float, help="s, the time step of the runs "
+                      "over mesh levels (default: the smallest)")
+    conv.add_argument("--time-refinement", type=int, help="the mesh level of the runs over "
+                      "time steps (default: the finest)")
     conv.add_argument("--flap-probe", type=int, default=0)
     conv.add_argument("--true-lumen-probe", type=int)
     conv.add_argument("--false-lumen-probe", type=int)
@@ -98,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
             print(write_sweep(parameters, cases, args.output, title))
         elif args.command == "convergence":
             for path in write_convergence(args.sweep, args.times, args.output,
+                                          args.space_time_step, args.time_refinement,
                                           flap_probe=args.flap_probe,
                                           true_lumen_probe=args.true_lumen_probe,
                                           false_lumen_probe=args.false_lumen_probe):

@@ -3,14 +3,18 @@ resolution costs: from a sweep over mesh.refinement and time.step (sweep.nc), th
 quantities a user reads, their observed orders, Richardson error estimates, a table and a
 work-precision figure.
 
-For a quantity q computed with mesh levels l = 0, 1, 2 (cell size halved per level) at the
-smallest time step, and with time steps dt, dt/2, dt/4 on the finest mesh, the observed
-order in space is p = log2(|q_0 - q_1| / |q_1 - q_2|) (the same in time), and the Richardson
-extrapolation q_2 + (q_2 - q_1) / (2^p - 1) estimates the converged value; the estimated
-error of every run is its distance from the value extrapolated in both space and time.
-Where the differences do not shrink (p undefined or p <= 0.5: not in the asymptotic
-range), the estimate falls back to the distance from the finest run, a lower bound, and
-the table says so."""
+The study is two series that share one run: mesh levels l = 0, 1, 2 (cell size halved per
+level) at one time step, and time steps dt, dt/2, dt/4 on one mesh level. A quantity's
+error is taken as the sum of a part in space and a part in time, q(h, dt) = q* + e_h(h) +
+e_t(dt), so each series measures its own part. Per series the observed order is
+p = log2(|q_0 - q_1| / |q_1 - q_2|) and the Richardson extrapolation q_2 + (q_2 - q_1) /
+(2^p - 1) removes that part; the converged value is the space series' extrapolation plus
+the time series' minus the shared run, q* = X_h + X_t - q(shared), and a run's estimated
+error is its distance from q*. Where the differences do not shrink (p undefined or p <=
+0.5: not in the asymptotic range), the estimate falls back to the distance from the
+finest in both, q(finest mesh) + q(finest step) - q(shared), a lower bound, and the table
+says so. A full grid over both (the product) is the special case whose series run at the
+finest step and on the finest mesh."""
 
 from __future__ import annotations
 
@@ -56,11 +60,14 @@ def _at(ds: xr.Dataset, var: str, time: float, **sel) -> xr.DataArray:
 
 def quantities(ds: xr.Dataset, times: list[float], flap_probe: int = 0,
                true_lumen_probe: int | None = None,
-               false_lumen_probe: int | None = None) -> dict[Quantity, xr.DataArray]:
-    """Each user-facing quantity over (refinement, step)."""
+               false_lumen_probe: int | None = None,
+               runs: xr.DataArray | None = None) -> dict[Quantity, xr.DataArray]:
+    """Each user-facing quantity over (refinement, step); ``runs`` marks the grid's points
+    that are runs (by default all)."""
     out: dict[Quantity, xr.DataArray] = {}
     uy = ds.probe_uy.sel(probe=flap_probe)  # (refinement, step, time)
-    shared = uy.notnull().all([d for d in uy.dims if d != "time"])
+    shared = (uy.notnull() if runs is None else uy.notnull() | ~runs).all(
+        [d for d in uy.dims if d != "time"])
     uy = uy.isel(time=np.nonzero(shared.values)[0])
     # The flap's displacement over the whole run, as an RMS over the times every run has.
     out[Quantity("flap_uy_rms", "m", "RMS over time of the flap probe's uy")] = np.sqrt(
@@ -108,55 +115,84 @@ def asymptotic(order: float) -> bool:
     return np.isfinite(order) and order > 0.5
 
 
-def convergence_rows(values: xr.DataArray, wall: xr.DataArray, quantity: Quantity) -> list[dict]:
-    """The table's rows of one quantity: every run with its estimated error."""
+def convergence_rows(values: xr.DataArray, wall: xr.DataArray, quantity: Quantity,
+                     space_step: float | None = None,
+                     time_level: int | None = None) -> list[dict]:
+    """The table's rows of one quantity: every run of the two series (the mesh levels at
+    ``space_step`` [s], the time steps on ``time_level``; by default the finest of each)
+    with its estimated error."""
     levels = sorted(values[SPACE].values)
     steps = sorted(values[TIME].values, reverse=True)  # coarse to fine
-    fine_h, fine_t = levels[-1], steps[-1]
-    finest = float(values.sel({SPACE: fine_h, TIME: fine_t}))
-    shift, orders = 0.0, {}
-    good = True
-    for dim, axis, other in ((SPACE, levels, {TIME: fine_t}), (TIME, steps, {SPACE: fine_h})):
-        series = [float(values.sel({dim: v, **other})) for v in axis]
-        order = observed_order(*series[-3:]) if len(series) >= 3 else math.nan
-        orders[dim] = order
-        if asymptotic(order):
-            shift += richardson(series[-2], series[-1], order) - series[-1]
-        else:
-            good = False
-    extrapolated = finest + shift
+    space_step = steps[-1] if space_step is None else space_step
+    time_level = levels[-1] if time_level is None else time_level
+    series = {SPACE: [(h, space_step) for h in levels], TIME: [(time_level, t) for t in steps]}
+
+    def at(run):
+        return float(values.sel({SPACE: run[0], TIME: run[1]}, method="nearest"))
+
+    shared = at((time_level, space_step))
+    orders, extrapolated, finest = {}, shared, shared
+    for dim, runs in series.items():
+        q = [at(run) for run in runs]
+        orders[dim] = observed_order(*q[-3:]) if len(q) >= 3 else math.nan
+        finest += q[-1] - shared
+        extrapolated += (richardson(q[-2], q[-1], orders[dim]) if asymptotic(orders[dim])
+                         else math.nan) - shared
+    good = np.isfinite(extrapolated)
+    reference = extrapolated if good else finest
     rows = []
-    for h in levels:
-        for t in steps:
-            v = float(values.sel({SPACE: h, TIME: t}))
-            error = abs(v - extrapolated) if good else abs(v - finest)
-            rows.append({
-                "quantity": quantity.name, "units": quantity.units, "refinement": int(h),
-                "time_step": float(t), "value": v,
-                "wall_time": float(wall.sel({SPACE: h, TIME: t})),
-                "order_space": orders[SPACE], "order_time": orders[TIME],
-                "extrapolated": extrapolated if good else math.nan,
-                "estimated_error": error,
-                "relative_error": error / abs(extrapolated if good else finest)
-                if (extrapolated if good else finest) != 0 else math.nan,
-                "asymptotic": "yes" if good else "no (error vs the finest run, a lower bound)"})
+    for h, t in dict.fromkeys(series[SPACE] + series[TIME]):
+        v = at((h, t))
+        error = abs(v - reference)
+        rows.append({
+            "quantity": quantity.name, "units": quantity.units, "refinement": int(h),
+            "time_step": float(t), "value": v,
+            "wall_time": float(wall.sel({SPACE: h, TIME: t}, method="nearest")),
+            "order_space": orders[SPACE], "order_time": orders[TIME],
+            "extrapolated": extrapolated if good else math.nan,
+            "estimated_error": error,
+            "relative_error": error / abs(reference) if reference != 0 else math.nan,
+            "asymptotic": "yes" if good else "no (error vs the finest in space and time, "
+                                             "a lower bound)"})
     return rows
 
 
-def convergence_table(ds: xr.Dataset, times: list[float], **probes) -> list[dict]:
+def study_runs(ds: xr.Dataset, space_step: float | None,
+               time_level: int | None) -> xr.DataArray:
+    """Which (refinement, step) of the sweep's grid are runs of the study."""
+    steps = ds[TIME].values
+    space_step = steps.min() if space_step is None else space_step
+    time_level = ds[SPACE].values.max() if time_level is None else time_level
+    if not np.isclose(steps, space_step, rtol=1e-9, atol=0).any():
+        raise SolverOutputError(f"the sweep has no runs at the space series' time step "
+                                f"{space_step:g} s (its steps: {sorted(steps)})")
+    if time_level not in ds[SPACE].values:
+        raise SolverOutputError(f"the sweep has no runs on the time series' mesh level "
+                                f"{time_level} (its levels: {sorted(ds[SPACE].values)})")
+    on_step = xr.DataArray(np.isclose(steps, space_step, rtol=1e-9, atol=0),
+                           dims=TIME, coords={TIME: steps})
+    on_level = ds[SPACE] == time_level
+    return on_step | on_level
+
+
+def convergence_table(ds: xr.Dataset, times: list[float], space_step: float | None = None,
+                      time_level: int | None = None, **probes) -> list[dict]:
     if set(ds[SPACE].dims) != {SPACE} or set(ds[TIME].dims) != {TIME}:
         raise SolverOutputError("the sweep must vary mesh.refinement and time.step")
+    runs = study_runs(ds, space_step, time_level)
     outcome = ds.outcome if "outcome" in ds else ds.status
     unfinished = [f"refinement {int(h)}, dt {float(t):g} s" for h in ds[SPACE].values
                   for t in ds[TIME].values
-                  if str(outcome.sel({SPACE: h, TIME: t}).values) != "finished"]
+                  if runs.sel({SPACE: h, TIME: t})
+                  and str(outcome.sel({SPACE: h, TIME: t}).values) != "finished"]
     if unfinished:
         raise SolverOutputError("every run of the convergence study must have finished, not: "
                          + "; ".join(unfinished))
-    wall = ds.wall_time.sum("time")
+    study = ds.where(runs)  # the grid's other points are NaN: no run
+    wall = study.wall_time.sum("time")
     rows = []
-    for q, values in quantities(ds, times, **probes).items():
-        rows += convergence_rows(values, wall, q)
+    for q, values in quantities(study, times, runs=runs, **probes).items():
+        rows += convergence_rows(values, wall, q, space_step, time_level)
     return rows
 
 
@@ -212,11 +248,12 @@ def summary(rows: list[dict]) -> str:
 
 
 def write_convergence(sweep: str | Path, times: list[float], folder: str | Path,
+                      space_step: float | None = None, time_level: int | None = None,
                       **probes) -> list[Path]:
     """convergence.csv and work_precision.png/.pdf in ``folder``; prints the summary."""
     folder = Path(folder)
     with xr.open_dataset(sweep) as ds:
-        rows = convergence_table(ds.load(), times, **probes)
+        rows = convergence_table(ds.load(), times, space_step, time_level, **probes)
     paths = [write_table(rows, folder / "convergence.csv")]
     paths += work_precision(rows, folder / "work_precision")
     print(summary(rows), end="")

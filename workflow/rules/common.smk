@@ -283,7 +283,14 @@ def sweep_points(name, sweep, where=None):
     check_point_names(sweep["vary"], where)
     points = {}
     keys = list(sweep["vary"])
-    for combo in itertools.product(*(sweep["vary"][k] for k in keys)):
+    # A sweep is every combination of its values; one with grids (the convergence study)
+    # is the union of the grids' combinations, a point in two grids run once.
+    combos = dict.fromkeys(
+        combo
+        for grid in sweep.get("grids", [sweep["vary"]])
+        for combo in itertools.product(*(grid[k] for k in keys))
+    )
+    for combo in combos:
         values = dict(zip(keys, combo))
         data = copy.deepcopy(base)
         for dotted, value in values.items():
@@ -307,13 +314,38 @@ if CONVERGENCE is not None:
         raise ValueError(
             "sweeps.convergence: the name is taken by the convergence study (convergence)"
         )
+    SPACE_SERIES, TIME_SERIES = CONVERGENCE["space"], CONVERGENCE["time"]
+    if SPACE_SERIES["time_step"] not in TIME_SERIES["time_steps"]:
+        raise ValueError(
+            f"convergence.space.time_step: {SPACE_SERIES['time_step']} s is not one of "
+            f"convergence.time.time_steps {TIME_SERIES['time_steps']}: the two series "
+            f"must share a run"
+        )
+    if TIME_SERIES["refinement"] not in SPACE_SERIES["refinements"]:
+        raise ValueError(
+            f"convergence.time.refinement: {TIME_SERIES['refinement']} is not one of "
+            f"convergence.space.refinements {SPACE_SERIES['refinements']}: the two series "
+            f"must share a run"
+        )
+    # Two series, not their product: the mesh levels at one time step and the time steps
+    # on one mesh level (errors in space and time add, so each series measures its own).
     SWEEP_DEFINITIONS["convergence"] = {
         "base": CONVERGENCE["base"],
         "set": CONVERGENCE.get("set", {}),
         "vary": {
-            "mesh.refinement": CONVERGENCE["refinements"],
-            "time.step": CONVERGENCE["time_steps"],
+            "mesh.refinement": SPACE_SERIES["refinements"],
+            "time.step": TIME_SERIES["time_steps"],
         },
+        "grids": [
+            {
+                "mesh.refinement": SPACE_SERIES["refinements"],
+                "time.step": [SPACE_SERIES["time_step"]],
+            },
+            {
+                "mesh.refinement": [TIME_SERIES["refinement"]],
+                "time.step": TIME_SERIES["time_steps"],
+            },
+        ],
     }
     SWEEP_PLACES["convergence"] = "convergence"
 STRESS = config.get("stress")

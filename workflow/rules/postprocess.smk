@@ -139,10 +139,13 @@ rule convergence:
         "results/convergence/logs/convergence.log",
     params:
         times=lambda wildcards: " ".join(f"{t:g}" for t in CONVERGENCE["times"]),
+        space_step=lambda wildcards: repr(CONVERGENCE["space"]["time_step"]),
+        time_level=lambda wildcards: CONVERGENCE["time"]["refinement"],
         probes=lambda wildcards: " ".join(
             f"--{k.replace('_', '-')}-probe {v}"
             for k, v in CONVERGENCE["probes"].items()
         ),
     shell:
         "python -m postprocess convergence {input} --times {params.times} {params.probes}"
+        " --space-time-step {params.space_step} --time-refinement {params.time_level}"
         " -o results/convergence > {log} 2>&1 && cat {log}"

@@ -36,8 +36,8 @@ properties:
   convergence:
     type: object
     additionalProperties: false
-    required: [base, refinements, time_steps, times, probes]
-    description: the convergence study (target `convergence`), a sweep over mesh level and time step
+    required: [base, space, time, times, probes]
+    description: "the convergence study (target `convergence`): mesh levels at one time step and time steps on one mesh level, sharing one run"
     properties:
       base:
         type: string
@@ -45,16 +45,36 @@ properties:
       set:
         type: object
         description: "dotted entries of the case set for every run, e.g. output.probes"
-      refinements:
-        type: array
-        minItems: 3
-        items: {type: integer, minimum: 0}
-        description: "mesh levels (each doubles every cell count), coarse to fine"
-      time_steps:
-        type: array
-        minItems: 3
-        items: {type: number, exclusiveMinimum: 0}
-        description: "s, each half the one before"
+      space:
+        type: object
+        additionalProperties: false
+        required: [refinements, time_step]
+        description: the series in space
+        properties:
+          refinements:
+            type: array
+            minItems: 3
+            items: {type: integer, minimum: 0}
+            description: "mesh levels (each doubles every cell count), coarse to fine"
+          time_step:
+            type: number
+            exclusiveMinimum: 0
+            description: "s, the time step of every run of the series; one of time.time_steps"
+      time:
+        type: object
+        additionalProperties: false
+        required: [time_steps, refinement]
+        description: the series in time
+        properties:
+          time_steps:
+            type: array
+            minItems: 3
+            items: {type: number, exclusiveMinimum: 0}
+            description: "s, each half the one before"
+          refinement:
+            type: integer
+            minimum: 0
+            description: "the mesh level of every run of the series; one of space.refinements"
       times:
         type: array
         items: {type: number, exclusiveMinimum: 0}
