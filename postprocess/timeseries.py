@@ -42,6 +42,9 @@ LONG_NAMES = {
     "false_lumen_area_cur": "false-lumen area (3D: volume), current configuration",
     "time_step_cuts": "time-step cuts needed for the step",
     "time_step": "time step size",
+    "error_estimate": "estimated local error of the step over its tolerance (Time/Adaptive; "
+                      "at most 1 but at Time/Minimum time step, 0: the first step, not judged)",
+    "rejected_steps": "step sizes the error control rejected before this step",
 }
 
 SNAPSHOT_VARIABLES = {
@@ -254,6 +257,10 @@ def run_summary(ds: xr.Dataset) -> str:
         jac = f", {ds['jacobian_builds'].values.mean():.2g} Jacobians" if "jacobian_builds" in ds else ""
         lines.append(f"Newton           {its.mean():.2g} iterations per step{jac} "
                      f"(most: {at('newton_iterations', np.argmax)})")
+    if "error_estimate" in ds:
+        lines.append(f"adaptive steps   dt {dt.min():.3g} to {dt.max():.3g} s, "
+                     f"{int(ds['rejected_steps'].values.sum())} rejected, largest error "
+                     f"estimate {np.nanmax(ds['error_estimate'].values):.3g} of the tolerance")
     if "time_step_cuts" in ds:
         cuts = ds["time_step_cuts"].values
         lines.append(f"time-step cuts   {int(cuts.sum())} in {int((cuts > 0).sum())} steps")

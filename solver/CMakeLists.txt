@@ -32,6 +32,7 @@ add_library(aortic STATIC
   source/fsi_outputs.cc
   source/fsi_checkpoint.cc
   source/fsi_run.cc
+  source/fsi_adaptive.cc
   source/rupture.cc)
 target_include_directories(aortic PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -279,7 +279,39 @@ BAD_CASES = [
      "physics.mesh_motion.alpha_u: 0 is less than or equal to the minimum of 0"),
     ("unknown entry", lambda c: c["time"].update(ende=1.0),
      "time: Additional properties are not allowed ('ende' was unexpected)"),
+    ("adaptive without tolerances", lambda c: c["time"].update(adaptive={}),
+     "time.adaptive: 'velocity_tolerance' is a required property"),
+    ("zero velocity tolerance", lambda c: c["time"].update(
+        adaptive={"velocity_tolerance": 0.0, "displacement_tolerance": 1e-6}),
+     "time.adaptive.velocity_tolerance: 0.0 is less than or equal to the minimum of 0"),
+    ("largest adaptive step below the smallest", lambda c: c["time"].update(
+        adaptive={"velocity_tolerance": 1e-2, "displacement_tolerance": 1e-6,
+                  "maximum_step": 1e-6}),
+     "time.adaptive.maximum_step: 1e-06 s is below the smallest step, time.minimum_step = "
+     "1e-05 s"),
+    ("safety factor of 1", lambda c: c["time"].update(
+        adaptive={"velocity_tolerance": 1e-2, "displacement_tolerance": 1e-6,
+                  "safety_factor": 1.0}),
+     "time.adaptive.safety_factor: 1.0 is greater than or equal to the maximum of 1"),
 ]
+
+
+def test_adaptive_steps_reach_the_solver_and_need_no_whole_number_of_steps(workdir):
+    """time.adaptive becomes the solver's Time entries; an end between two steps and two
+    output times within one step are fine, since adaptive steps land on both."""
+    edit_case(workdir, lambda c: (c["time"].update(
+        end=0.0035, adaptive={"velocity_tolerance": 1e-2, "displacement_tolerance": 1e-6,
+                              "maximum_step": 2e-3}), c["output"].update(times=[0.002, 0.0021])))
+    names = validate(workdir)
+    assert "tiny" in names["CASES"]
+    case = names["CASES"]["tiny"]
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    prm = solver_parameters.channel_prm(case, "mesh.msh", "out")
+    for line in ("set Adaptive = true", "set Velocity tolerance = 0.01",
+                 "set Displacement tolerance = 1e-06", "set Maximum time step = 0.002"):
+        assert line in prm
+
 
 
 @pytest.mark.parametrize("edit,message", [c[1:] for c in BAD_CASES], ids=[c[0] for c in BAD_CASES])

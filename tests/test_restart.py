@@ -153,3 +153,38 @@ def test_a_restart_past_the_end_time_is_refused(tmp_path):
                         **{**CASE, "end_time": 0.007})
     assert again.returncode == 1
     assert "Time/End time" in again.stderr and "0.01 s" in again.stderr, again.stderr
+
+
+ADAPTIVE = ("--set", "Time/Adaptive=true", "--set", "Time/Velocity tolerance=1e-3",
+            "--set", "Time/Displacement tolerance=1e-7", "--set", "Time/Time step=2e-4",
+            "--set", "Output/Checkpoint interval=1")
+
+
+def test_an_adaptive_run_restarts_exactly_and_lands_on_its_events(tmp_path):
+    """Error-controlled steps: the restarted run takes the same steps as the uninterrupted
+    one (the control's history and next step size are in the checkpoint), and steps end on
+    the output times, on End time and at the front's arrival at the layer cell centre
+    x = 0.02625 m, t = (0.02625 - 0.025) / 0.2 = 6.25 ms, where that cell converts."""
+    whole = run_channel(tmp_path / "whole", solver_args=ADAPTIVE, **CASE)
+    assert whole.returncode == 0, whole.stderr
+    # Interrupted at the output time 4 ms, an event of both runs, so the steps before it
+    # are the same; every step writes a checkpoint.
+    cut = tmp_path / "interrupted"
+    first = run_channel(cut, solver_args=ADAPTIVE, **{**CASE, "end_time": 0.004})
+    assert first.returncode == 0, first.stderr
+    again = run_channel(cut, solver_args=("--restart", *ADAPTIVE), **CASE)
+    assert again.returncode == 0, again.stderr
+    assert "continuing from" in again.stdout
+
+    header, expected = _rows(tmp_path / "whole")
+    _, got = _rows(cut)
+    assert got == expected  # every value, to the last digit printed (10 significant)
+    column = {name: np.array([float(row[k]) for row in got]) for k, name in enumerate(header)}
+    t, steps = column["time[s]"], column["time_step[s]"]
+    assert len(t) > 12 and np.ptp(steps[2:]) > 0, "the steps differ from fixed ones"
+    assert np.all(column["error_estimate[1]"] <= 1.0)
+    for event in (0.004, 0.00625, 0.012):
+        assert np.isclose(t, event, rtol=0, atol=1e-12).any(), f"no step ends at {event} s"
+    k = int(np.flatnonzero(np.isclose(t, 0.00625, rtol=0, atol=1e-12))[0])
+    converted = column["converted_cells[1]"]
+    assert converted[k] == converted[k - 1] + 1, "the cell converts in the step ending there"

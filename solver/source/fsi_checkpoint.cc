@@ -1,5 +1,6 @@
 // Checkpoints: the state of a transient run at the end of a step (the problem's solution,
-// old level, cell states, last step size and snapshot records, and the loop's RunState),
+// old level, cell states, last step size, snapshot records and the error control's two
+// earlier levels, and the loop's RunState),
 // written to a temporary name and renamed; read back on a restart, or by another run as its
 // Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
 #include "fsi_internal.h"
@@ -16,7 +17,7 @@ namespace aortic
     const fs::path tmp = checkpoint_path.string() + ".tmp";
     {
       std::ofstream out(tmp, std::ios::binary);
-      put_checkpoint_header(out, {parameter_fingerprint, state.step,
+      put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
                                   state.largest_step_residual, last_step_size});
       put_vector(out, solution);
       put_vector(out, old_solution);
@@ -33,6 +34,12 @@ namespace aortic
           put_string(out, file);
         }
       put_string(out, state.table_rows);
+      // the error control (Time/Adaptive): its history and next step size
+      for (const double h : {previous_step, step_before, state.next_step})
+        out.write(reinterpret_cast<const char *>(&h), sizeof h);
+      put_vector(out, previous_level);
+      put_vector(out, level_before);
+      out.write(reinterpret_cast<const char *>(&state.implicit_steps), sizeof state.implicit_steps);
       if (!out)
         throw std::runtime_error("cannot write " + tmp.string());
     }
@@ -81,9 +88,15 @@ namespace aortic
         pvd_records.emplace_back(t, get_string(in));
       }
     state.table_rows = get_string(in);
+    for (double *h : {&previous_step, &step_before, &state.next_step})
+      in.read(reinterpret_cast<char *>(h), sizeof *h);
+    get_vector(in, previous_level);
+    get_vector(in, level_before);
+    in.read(reinterpret_cast<char *>(&state.implicit_steps), sizeof state.implicit_steps);
     if (!in)
       throw std::runtime_error("the checkpoint is truncated");
     state.step = static_cast<unsigned int>(step);
+    state.t    = header.time;
   }
 
   template <int dim>
@@ -159,7 +172,7 @@ namespace aortic
     converted_since_step = false;
     if (!in)
       throw std::runtime_error("the checkpoint is truncated");
-    return static_cast<double>(header.step) * source_dt;
+    return header.time;
   }
 
   double
@@ -168,11 +181,7 @@ namespace aortic
     std::ifstream in(file, std::ios::binary);
     if (!in)
       throw std::runtime_error("cannot read " + file);
-    const CheckpointHeader header  = get_checkpoint_header(in);
-    const auto             entries = fingerprint_entries(header.fingerprint);
-    if (entries.count("Time/Time step") == 0)
-      throw std::runtime_error(file + " does not say its Time/Time step");
-    return static_cast<double>(header.step) * std::stod(entries.at("Time/Time step"));
+    return get_checkpoint_header(in).time;
   }
 
 

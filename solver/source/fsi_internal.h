@@ -203,7 +203,7 @@ namespace aortic
     }
 
     // What a checkpoint file begins with; a new layout gets a new number.
-    inline const std::string checkpoint_magic = "aortic_solver checkpoint 2";
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 3";
 
     // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
     // the parameters it was written with (restart_fingerprint), the step it was written
@@ -212,6 +212,7 @@ namespace aortic
     {
       std::string   fingerprint;
       std::uint64_t step                  = 0;
+      double        time                  = 0.; // s, of the state
       double        largest_step_residual = 0.;
       double        last_step_size        = 0.;
     };
@@ -221,6 +222,7 @@ namespace aortic
       put_string(out, checkpoint_magic);
       put_string(out, h.fingerprint);
       out.write(reinterpret_cast<const char *>(&h.step), sizeof h.step);
+      out.write(reinterpret_cast<const char *>(&h.time), sizeof(double));
       out.write(reinterpret_cast<const char *>(&h.largest_step_residual), sizeof(double));
       out.write(reinterpret_cast<const char *>(&h.last_step_size), sizeof(double));
     }
@@ -232,6 +234,7 @@ namespace aortic
       CheckpointHeader h;
       h.fingerprint = get_string(in);
       in.read(reinterpret_cast<char *>(&h.step), sizeof h.step);
+      in.read(reinterpret_cast<char *>(&h.time), sizeof(double));
       in.read(reinterpret_cast<char *>(&h.largest_step_residual), sizeof(double));
       in.read(reinterpret_cast<char *>(&h.last_step_size), sizeof(double));
       if (!in)

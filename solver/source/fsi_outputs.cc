@@ -223,9 +223,12 @@ namespace aortic
         header << " probe" << k << "_u" << "xyz"[d] << "[m]";
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
       header << " drag[" << force_unit << "] lift[" << force_unit << "]";
-    // time-step cuts always, rupture quantities with failure zones only
+    // time-step cuts always, the error control's with adaptive steps only, rupture
+    // quantities with failure zones only
     const std::string size_unit = dim == 2 ? "m^2" : "m^3";
     header << " time_step_cuts[1]";
+    if (prm.time.adaptive)
+      header << " time_step[s] error_estimate[1] rejected_steps[1]";
     if (cell_states.has_failure_zones())
       header << " converted_cells[1] false_lumen_area_ref[" << size_unit
             << "] false_lumen_area_cur[" << size_unit << "] min_J_converted[1]";
@@ -236,7 +239,7 @@ namespace aortic
   template <int dim>
   std::string
   FSIProblem<dim>::table_row(const double t, const NewtonInfo &info, const Functionals<dim> &f,
-                             const double step_wall, const unsigned int cuts) const
+                             const double step_wall, const StepRecord &record) const
   {
     std::ostringstream row;
     row << std::setprecision(10) << t << " " << info.iterations << " " << info.jacobian_builds
@@ -247,7 +250,9 @@ namespace aortic
         row << " " << u[d];
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
       row << " " << f.force[0] << " " << f.force[1];
-    row << " " << cuts;
+    row << " " << record.cuts;
+    if (prm.time.adaptive)
+      row << " " << record.size << " " << record.error << " " << record.rejected;
     if (cell_states.has_failure_zones())
       {
         const RuptureFunctionals r =
@@ -266,6 +271,6 @@ namespace aortic
   template void FSIProblem<3>::write_snapshot(const Vector<double> &, double, const std::string &);
   template std::string FSIProblem<2>::table_header() const;
   template std::string FSIProblem<3>::table_header() const;
-  template std::string FSIProblem<2>::table_row(double, const NewtonInfo &, const Functionals<2> &, double, unsigned int) const;
-  template std::string FSIProblem<3>::table_row(double, const NewtonInfo &, const Functionals<3> &, double, unsigned int) const;
+  template std::string FSIProblem<2>::table_row(double, const NewtonInfo &, const Functionals<2> &, double, const StepRecord &) const;
+  template std::string FSIProblem<3>::table_row(double, const NewtonInfo &, const Functionals<3> &, double, const StepRecord &) const;
 } // namespace aortic

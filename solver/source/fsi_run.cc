@@ -83,7 +83,7 @@ namespace aortic
         const double     t0   = wall();
         const NewtonInfo info = solve_steady();
         const auto       f    = compute_functionals(solution);
-        append_row(table, state.table_rows, table_row(time, info, f, wall() - t0, 0));
+        append_row(table, state.table_rows, table_row(time, info, f, wall() - t0, {}));
         finish_table(table, prm.output.directory);
         if (prm.output.write_snapshots)
           write_snapshot(solution, time, "solution-steady");
@@ -97,14 +97,26 @@ namespace aortic
     const unsigned int n_steps = prm.time.n_steps();
     const unsigned int first   = start_transient(state, table);
     jacobian_is_current        = false;
-    for (unsigned int step = first; step <= n_steps; ++step)
+    if (prm.time.adaptive && state.next_step <= 0.)
+      state.next_step = dt; // Time step is the first step
+    // Fixed steps end at step * dt; adaptive ones at End time.
+    auto done = [&](const unsigned int step) {
+      return prm.time.adaptive ? state.t >= prm.time.end_time * (1. - 1e-12) : step > n_steps;
+    };
+    for (unsigned int step = first; !done(step); ++step)
       {
-        const double t_end = step * dt, t0 = wall();
-        unsigned int cuts  = 0;
+        const double t0 = wall();
+        StepRecord   record;
         NewtonInfo   info;
         try
           {
-            info = advance((step - 1) * dt, t_end, state, cuts);
+            if (prm.time.adaptive)
+              info = advance_adaptive(state, record);
+            else
+              {
+                info    = advance((step - 1) * dt, step * dt, state, record.cuts);
+                state.t = step * dt;
+              }
           }
         catch (const std::exception &)
           {
@@ -113,11 +125,13 @@ namespace aortic
             write_snapshot(solution, state.t_good, "last_good");
             throw;
           }
-        const auto f = compute_functionals(solution);
-        append_row(table, state.table_rows, table_row(t_end, info, f, wall() - t0, cuts));
+        const double t_end = state.t;
+        const auto   f     = compute_functionals(solution);
+        append_row(table, state.table_rows, table_row(t_end, info, f, wall() - t0, record));
         if (prm.output.verbose)
           std::cout << "  step " << step << " t = " << t_end << " s: " << info.iterations
-                    << " Newton iterations" << (cuts ? ", " + std::to_string(cuts) + " cut(s)" : "")
+                    << " Newton iterations"
+                    << (record.cuts ? ", " + std::to_string(record.cuts) + " cut(s)" : "")
                     << std::endl;
         write_due_snapshot(t_end, step, state);
         state.step = step;
@@ -146,11 +160,12 @@ namespace aortic
         try
           {
             read_checkpoint(state);
-            if (n_steps < state.step)
+            if (prm.time.adaptive ? prm.time.end_time < state.t - snapshot_tolerance() :
+                                    n_steps < state.step)
               {
                 std::ostringstream msg;
                 msg << "lies before the time of the checkpoint to continue, "
-                    << std::setprecision(10) << state.step * dt << " s";
+                    << std::setprecision(10) << state.t << " s";
                 throw ParameterError("Time/End time", msg.str());
               }
             table.close();
@@ -158,7 +173,7 @@ namespace aortic
             table << table_header() << state.table_rows;
             table.flush();
             std::cout << "Restart: continuing from " << checkpoint_path.string() << " after step "
-                      << state.step << " (t = " << state.step * dt << " s)" << std::endl;
+                      << state.step << " (t = " << state.t << " s)" << std::endl;
           }
         catch (const ParameterError &)
           {
@@ -186,16 +201,19 @@ namespace aortic
             throw ParameterError("Time/Initial state",
                                  "cannot start from " + file + ": " + e.what());
           }
+        // Fixed steps go on counting from the initial state's step; adaptive ones from it.
         const double steps = t_start / dt;
-        if (std::abs(steps - std::round(steps)) > 1e-6)
+        if (!prm.time.adaptive && std::abs(steps - std::round(steps)) > 1e-6)
           {
             std::ostringstream msg;
             msg << "the initial state's time, " << std::setprecision(10) << t_start
                 << " s, is not a whole number of steps of " << dt << " s";
             throw ParameterError("Time/Time step", msg.str());
           }
-        state.step = static_cast<unsigned int>(std::llround(steps));
-        if (n_steps < state.step)
+        state.step = prm.time.adaptive ? 0 : static_cast<unsigned int>(std::llround(steps));
+        state.t    = t_start;
+        if (prm.time.adaptive ? prm.time.end_time < t_start - snapshot_tolerance() :
+                                n_steps < state.step)
           {
             std::ostringstream msg;
             msg << "lies before the initial state's time, " << std::setprecision(10) << t_start
@@ -203,13 +221,14 @@ namespace aortic
             throw ParameterError("Time/End time", msg.str());
           }
         for (unsigned int k = 0; k < state.written.size(); ++k)
-          state.written[k] = prm.output.output_times[k] <= t_start + 0.5 * dt + 1e-12;
+          state.written[k] = prm.output.output_times[k] <= t_start + snapshot_tolerance();
+        // The error control has no history here: its first two steps are not judged.
         // The first row is the state the run starts from; its forces' time derivative is
         // that of the source's last step, as in the source's own row.
         const double h = last_step_size > 0. ? last_step_size : dt;
         set_time(t_start, t_start - h, prm.time.theta_for(h));
         append_row(table, state.table_rows,
-                   table_row(t_start, NewtonInfo(), compute_functionals(solution), 0., 0));
+                   table_row(t_start, NewtonInfo(), compute_functionals(solution), 0., {}));
         std::cout << "Initial state: " << file << " at t = " << t_start << " s" << std::endl;
         return state.step + 1;
       }
@@ -296,9 +315,8 @@ namespace aortic
   {
     if (!prm.output.write_snapshots)
       return;
-    const double dt = prm.time.time_step;
     for (unsigned int k = 0; k < prm.output.output_times.size(); ++k)
-      if (!state.written[k] && std::abs(prm.output.output_times[k] - t) <= 0.5 * dt + 1e-12)
+      if (!state.written[k] && std::abs(prm.output.output_times[k] - t) <= snapshot_tolerance())
         {
           state.written[k] = true;
           write_snapshot(solution, t, "solution-" + Utilities::int_to_string(step, 6));

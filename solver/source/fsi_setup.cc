@@ -150,6 +150,7 @@ namespace aortic
     dof_handler.distribute_dofs(fe);
     solution.reinit(dof_handler.n_dofs());
     old_solution.reinit(dof_handler.n_dofs());
+    init_error_control();
     make_constraints();
 
     DynamicSparsityPattern dsp(dof_handler.n_dofs());

@@ -599,6 +599,25 @@ namespace aortic
                         "Floor of the cut time step [s], positive: when a cut would go below "
                         "it, the run stops (Newton failure). A floor >= Time step disables "
                         "the cuts.");
+      prm.declare_entry("Adaptive", "false", Patterns::Bool(),
+                        "true: the step size follows an estimate of the local error of each "
+                        "step (the theta step against the quadratic extrapolation of the three "
+                        "levels before it), Time step being the first; steps land on "
+                        "the output times, End time and the times the failure front reaches a "
+                        "cell centre. false: fixed steps of Time step.");
+      prm.declare_entry("Velocity tolerance", "1e-3", Patterns::Double(),
+                        "Adaptive: the local error a step may make in any velocity DoF [m/s], "
+                        "positive.");
+      prm.declare_entry("Displacement tolerance", "1e-6", Patterns::Double(),
+                        "Adaptive: the local error a step may make in any displacement DoF "
+                        "[m], positive.");
+      prm.declare_entry("Maximum time step", "1e-2", Patterns::Double(),
+                        "Adaptive: the largest step [s], at least Minimum time step.");
+      prm.declare_entry("Safety factor", "0.9", Patterns::Double(),
+                        "Adaptive: the next step is this times the size that would make the "
+                        "error estimate equal to the tolerance, in (0, 1) [1].");
+      prm.declare_entry("Maximum step growth", "2", Patterns::Double(),
+                        "Adaptive: the next step is at most this times the last, > 1 [1].");
       prm.declare_entry("Initial state", "", Patterns::Anything(),
                         "Empty: the run starts at rest at t = 0. Otherwise the checkpoint.bin of "
                         "another run of the same case to start from, at the time it was written "
@@ -623,7 +642,27 @@ namespace aortic
       step_cut_factor   = prm.get_double("Step cut factor");   // rupture branch
       minimum_time_step = prm.get_double("Minimum time step"); // rupture branch
       initial_state     = Utilities::trim(prm.get("Initial state"));
+      adaptive               = prm.get_bool("Adaptive");
+      velocity_tolerance     = prm.get_double("Velocity tolerance");
+      displacement_tolerance = prm.get_double("Displacement tolerance");
+      maximum_time_step      = prm.get_double("Maximum time step");
+      safety_factor          = prm.get_double("Safety factor");
+      maximum_step_growth    = prm.get_double("Maximum step growth");
       prm.leave_subsection();
+      if (adaptive)
+        {
+          if (steady)
+            throw ParameterError("Time/Adaptive", "only a transient run (Steady = false) has "
+                                                  "time steps to adapt");
+          require_positive(velocity_tolerance, "Time/Velocity tolerance");
+          require_positive(displacement_tolerance, "Time/Displacement tolerance");
+          if (!(safety_factor > 0 && safety_factor < 1))
+            throw ParameterError("Time/Safety factor",
+                                 "must lie in (0, 1), got " + std::to_string(safety_factor));
+          if (!(maximum_step_growth > 1))
+            throw ParameterError("Time/Maximum step growth",
+                                 "must be > 1, got " + std::to_string(maximum_step_growth));
+        }
       if (!initial_state.empty())
         {
           if (steady)
@@ -639,6 +678,11 @@ namespace aortic
         throw ParameterError("Time/Step cut factor",
                              "must lie in (0, 1), got " + std::to_string(step_cut_factor));
       require_positive(minimum_time_step, "Time/Minimum time step");
+      if (adaptive && !(maximum_time_step >= minimum_time_step))
+        throw ParameterError("Time/Maximum time step",
+                             "must be at least Time/Minimum time step = " +
+                               std::to_string(minimum_time_step) + " s, got " +
+                               std::to_string(maximum_time_step));
     }
 
     double

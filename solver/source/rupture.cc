@@ -236,6 +236,46 @@ namespace aortic
     return converted;
   }
 
+  template <int dim>
+  double
+  CellStates<dim>::first_conversion_time(const Triangulation<dim> &tria, const double t_begin,
+                                         const double t_end) const
+  {
+    if (zones.empty())
+      return t_end;
+    // phi of the zone of a cell's material at its centre and time t, +inf without a zone
+    auto phi = [&](const auto &cell, const Point<dim> &centre, const double t) {
+      double value = std::numeric_limits<double>::infinity();
+      for (const auto &z : zones)
+        if (std::find(z.material_ids.begin(), z.material_ids.end(), cell->material_id()) !=
+            z.material_ids.end())
+          {
+            z.phi->set_time(t);
+            value = std::min(value, z.phi->value(centre));
+          }
+      return value;
+    };
+    double first = t_end;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        if (states[cell->active_cell_index()] != CellState::solid)
+          continue;
+        const Point<dim> centre = cell->center(/*respect_manifold=*/true);
+        if (!(phi(cell, centre, first) <= 0.) || phi(cell, centre, t_begin) <= 0.)
+          continue; // intact until the earliest found so far, or failed already
+        double lo = t_begin, hi = first; // phi(lo) > 0 >= phi(hi)
+        while (hi - lo > 1e-9 * (t_end - t_begin))
+          {
+            const double mid = 0.5 * (lo + hi);
+            (phi(cell, centre, mid) <= 0. ? hi : lo) = mid;
+          }
+        first = hi;
+      }
+    for (auto &z : zones)
+      z.phi->set_time(t_end);
+    return first;
+  }
+
   // ------------------------------------------------------------------ start pressure
 
   namespace

@@ -1,6 +1,7 @@
 # C++ tests, run by ctest (make test runs them together with pytest).
 # Each test is a program that exits non-zero with a message when a check fails.
 set(AORTIC_CXX_TESTS
+  adaptive_steps
   benchmark_verdict
   jacobian_fd
   mesh_inversion
@@ -19,7 +20,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion)
+foreach(t adaptive_steps jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -81,6 +81,20 @@ main(int argc, char **argv)
                "an undefined variable in the body force");
   expect_error(with("Time", "set Scheme = leapfrog"), "Scheme", "an unknown time scheme");
   expect_error(with("Mesh motion", "set Alpha_u = 0"), "Mesh motion/Alpha_u", "alpha_u = 0");
+  // error-controlled steps
+  const std::string adaptive = "set Steady = false\n  set Adaptive = true\n  ";
+  expect_error(with("Time", "set Steady = true\n  set Adaptive = true"), "Time/Adaptive",
+               "adaptive steps in a steady run");
+  expect_error(with("Time", adaptive + "set Velocity tolerance = 0"), "Time/Velocity tolerance",
+               "a zero velocity tolerance");
+  expect_error(with("Time", adaptive + "set Displacement tolerance = -1e-6"),
+               "Time/Displacement tolerance", "a negative displacement tolerance");
+  expect_error(with("Time", adaptive + "set Safety factor = 1"), "Time/Safety factor",
+               "a safety factor of 1");
+  expect_error(with("Time", adaptive + "set Maximum step growth = 1"),
+               "Time/Maximum step growth", "a step growth of 1");
+  expect_error(with("Time", adaptive + "set Maximum time step = 1e-6"), "Time/Maximum time step",
+               "a largest step below the smallest");
 
   // Ids the mesh does not have are caught by setup(), before any assembly.
   {

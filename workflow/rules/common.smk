@@ -78,9 +78,19 @@ def check_run(case, mesh):
             raise EntryError(
                 "time.step", f"{step:g} s is longer than the run, time.end = {end:g} s"
             )
+        adaptive = time.get("adaptive")
+        if adaptive is not None:
+            smallest = time.get("minimum_step", 1e-5)  # s, the solver's default
+            if adaptive.get("maximum_step", 1e-2) < smallest:
+                raise EntryError(
+                    "time.adaptive.maximum_step",
+                    f"{adaptive.get('maximum_step', 1e-2):g} s is below the smallest step, "
+                    f"time.minimum_step = {smallest:g} s",
+                )
         # The solver takes ceil(end / step) whole steps: a remainder would run past end.
+        # (Adaptive steps land on end and on the output times, whatever their sizes.)
         n_steps = math.ceil(end / step - 1e-9)
-        if n_steps * step - end > 1e-6 * step:
+        if adaptive is None and n_steps * step - end > 1e-6 * step:
             raise EntryError(
                 "time.end",
                 f"{end:g} s is not a whole number of time steps (time.step = {step:g} s):"
@@ -97,13 +107,14 @@ def check_run(case, mesh):
                     f"{t:g} s lies outside the run, [0, {end:g}] s (time.end = {end:g} s):"
                     f" the solver would write no snapshot for it",
                 )
-            k = snapshot_step(t, step)
+            k = snapshot_step(t, step) if adaptive is None else t
             if k in steps:
                 j = steps[k]
                 raise EntryError(
                     f"output.times[{i}]",
                     f"{t:g} s falls on the same time step as output.times[{j}] = "
-                    f"{times[j]:g} s (t = {k * step:g} s, time.step = {step:g} s): the "
+                    f"{times[j]:g} s (t = {k * step if adaptive is None else t:g} s, "
+                    f"time.step = {step:g} s): the "
                     f"solver writes one snapshot per step, so one of them would be missing",
                 )
             steps[k] = i

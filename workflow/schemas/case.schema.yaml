@@ -62,6 +62,28 @@ properties:
         exclusiveMaximum: 1
         description: "1; a step whose Newton solve fails is retried with the step times this"
       minimum_step: {$ref: "#/$defs/positive", description: "s; no step is cut below this"}
+      adaptive:
+        type: object
+        additionalProperties: false
+        required: [velocity_tolerance, displacement_tolerance]
+        description: >
+          Error-controlled steps, step being the first: each step's local error (estimated
+          against the quadratic extrapolation of the three levels before it) within the tolerances in every velocity
+          and displacement unknown; steps land on the output times, the end and the times
+          the failure front reaches a cell centre
+        properties:
+          velocity_tolerance: {$ref: "#/$defs/positive", description: "m/s"}
+          displacement_tolerance: {$ref: "#/$defs/positive", description: "m"}
+          maximum_step: {$ref: "#/$defs/positive", description: "s; at least minimum_step"}
+          safety_factor:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            description: "1; the next step is this times the size at the tolerance"
+          maximum_growth:
+            type: number
+            exclusiveMinimum: 1
+            description: "1; the next step is at most this times the last"
   rupture:
     type: object
     additionalProperties: false

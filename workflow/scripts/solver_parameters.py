@@ -61,9 +61,17 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
         constants = (f"front_start={rupture['front_start']:.12g}, "
                      f"failure_speed={rupture['failure_speed']:.12g}")
         zones = f"{', '.join(rupture['materials'])}: x - front_start - failure_speed*t"
-    cuts = "".join(f"  set {name} = {time[key]:.12g}\n" for key, name in (
+    step_control = "".join(f"  set {name} = {time[key]:.12g}\n" for key, name in (
         ("step_cut_factor", "Step cut factor"), ("minimum_step", "Minimum time step"))
         if key in time)
+    adaptive = time.get("adaptive")
+    if adaptive is not None:
+        step_control += "  set Adaptive = true\n" + "".join(
+            f"  set {name} = {adaptive[key]:.12g}\n" for key, name in (
+                ("velocity_tolerance", "Velocity tolerance"),
+                ("displacement_tolerance", "Displacement tolerance"),
+                ("maximum_step", "Maximum time step"), ("safety_factor", "Safety factor"),
+                ("maximum_growth", "Maximum step growth")) if key in adaptive)
     newton = case.get("newton", {})
     newton_lines = "".join(f"  set {name} = {newton[key]}\n" for key, name in (
         ("max_iterations", "Max iterations"), ("absolute_tolerance", "Absolute tolerance"),
@@ -97,7 +105,7 @@ subsection Time
   set End time = {time['end']:.12g}
   set Time step = {time['step']:.12g}
   set Scheme = {time.get('scheme', 'shifted Crank-Nicolson')}
-{cuts}end
+{step_control}end
 subsection Rupture
   set Failure zones = {zones}
 end

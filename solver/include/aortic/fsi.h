@@ -363,6 +363,11 @@ namespace aortic
     // solution (0: no such step yet, or it failed), and whether cells converted since then.
     double                                 last_step_size        = 0.;
     bool                                   converted_since_step  = false;
+    // The error control of adaptive steps (Time/Adaptive): the two levels before the old
+    // one and the sizes [s] of the steps from them (0: no such step yet), and per DoF
+    // 1 / its tolerance (velocity [s/m], displacement [1/m]; 0 for pressure).
+    dealii::Vector<double>                 previous_level, level_before, error_weight;
+    double                                 previous_step = 0., step_before = 0.;
 
     std::vector<std::pair<double, std::string>> pvd_records;
 
@@ -374,10 +379,24 @@ namespace aortic
     struct RunState
     {
       unsigned int      step = 0;                  // the last step done
+      double            t    = 0;                  // [s] the time of the last step done
       double            largest_step_residual = 0; // the largest initial residual of a step
       std::vector<bool> written;                   // per output time: its snapshot is written
       std::string       table_rows;                // the per-step table's rows so far
       double            t_good = 0;                // [s] the last converged state's time
+      // Adaptive steps: the size of the next step [s] as the error control chose it, and
+      // how many backward Euler steps are still to come after a conversion.
+      double            next_step = 0;
+      std::uint64_t     implicit_steps = 0;
+    };
+    /** How one step of the table went: Newton's step cuts, and with adaptive steps its size
+     *  [s], its error estimate (1: at the tolerance) and the sizes the control rejected. */
+    struct StepRecord
+    {
+      unsigned int cuts     = 0;
+      double       size     = 0;
+      double       error    = 0;
+      unsigned int rejected = 0;
     };
 
     // --- the per-step table (fsi_outputs.cc): its header and one row, units in the header ---
@@ -385,7 +404,7 @@ namespace aortic
     table_header() const;
     std::string
     table_row(double t, const NewtonInfo &info, const Functionals<dim> &f, double step_wall,
-              unsigned int cuts) const;
+              const StepRecord &record) const;
 
     // --- checkpoints (fsi_checkpoint.cc) ---
     /** checkpoint.bin in the output directory, atomically; the Jacobian is then rebuilt,
@@ -410,15 +429,44 @@ namespace aortic
      *  last converged one, at state.t_good. */
     NewtonInfo
     advance(double t_begin, double t_end, RunState &state, unsigned int &cuts);
+    /** One step of the error-controlled size from state.t (Time/Adaptive): rejected and
+     *  retried smaller while its error estimate exceeds the tolerance, cut where Newton
+     *  fails; it ends on the next output time, End time or conversion time when it reaches
+     *  them. Sets state.t and state.next_step. On failure the state is the last converged
+     *  one, at state.t_good. */
+    NewtonInfo
+    advance_adaptive(RunState &state, StepRecord &record);
+    /** Where an adaptive step of size h [s] from t [s] ends: the next output time or End time
+     *  when it would reach them (half way when it would stop just short), and the first
+     *  time a failure-zone cell converts before that. */
+    double
+    adaptive_step_end(double t, double h, const RunState &state) const;
+    /** The estimated local error of the step of size h [s] just done (1: at the tolerance;
+     *  0 while fewer than two steps come before it). */
+    double
+    local_error(double h) const;
+    /** An accepted step of size h [s]: the old level joins the error control's history. */
+    void
+    remember_level(double h);
+    /** The error control's vectors sized to the DoFs, at rest, and its weights (setup()). */
+    void
+    init_error_control();
     /** The snapshot of an output time that t [s] is the nearest step to. */
     void
     write_due_snapshot(double t, unsigned int step, RunState &state);
+    /** How near [s] a step's time must be to an output time to write its snapshot: half a
+     *  fixed step, or round-off where adaptive steps land on the output times. */
+    double
+    snapshot_tolerance() const
+    {
+      return prm.time.adaptive ? 1e-9 * prm.time.end_time : 0.5 * prm.time.time_step + 1e-12;
+    }
 
     // Body force expressions f_f, f_s [m/s^2]: [fluid, solid][at time, at time_old].
     std::unique_ptr<dealii::Function<dim>> body_force[2][2];
   };
 
-  /** The time [s] a checkpoint.bin was written at: its step times its run's Time/Time step.
+  /** The time [s] of the state a checkpoint.bin holds.
    * Throws std::runtime_error for a file that is not a checkpoint of this solver. */
   double
   checkpoint_time(const std::string &file);

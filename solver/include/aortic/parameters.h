@@ -135,6 +135,13 @@ namespace aortic
       double      step_cut_factor;   // 1, in (0, 1): a failed step is retried with dt * factor
       double      minimum_time_step; // s, the floor below which the run stops
       // --- end rupture branch ---
+      // --- error-controlled step size (Adaptive = true); Time step is then the first step ---
+      bool   adaptive;
+      double velocity_tolerance;     // m/s, the local error allowed per step in any velocity DoF
+      double displacement_tolerance; // m, the same for any displacement DoF
+      double maximum_time_step;      // s
+      double safety_factor;          // 1, in (0, 1)
+      double maximum_step_growth;    // 1, > 1
       std::string initial_state; // path of another run's checkpoint to start from; "": at rest, t = 0
 
       /** The implicitness theta of the one-step scheme for time step dt. */

@@ -85,6 +85,16 @@ namespace aortic
     std::vector<unsigned int>
     convert(const dealii::Triangulation<dim> &tria, double t);
 
+    /**
+     * The earliest time in (t_begin, t_end] [s] at which a solid cell of a zone would
+     * convert (phi(X_c, t) <= 0 there, phi > 0 at t_begin), to a bisection tolerance of
+     * 1e-9 (t_end - t_begin); t_end when none would. Changes no state: an adaptive step ends
+     * there, so that a cell converts at the time the front reaches its centre.
+     */
+    double
+    first_conversion_time(const dealii::Triangulation<dim> &tria, double t_begin,
+                          double t_end) const;
+
     bool
     is_fluid(const unsigned int active_cell_index) const
     {

@@ -1,0 +1,208 @@
+// Error-controlled time steps (Time/Adaptive): the local error of a theta step estimated
+// against the quadratic extrapolation of the three levels before it (a Milne device: both
+// are O(h^3) off, with known constants), the next step size from it, and where a step ends
+// (output times, End time, the time the failure front reaches a cell centre).
+#include "fsi_internal.h"
+
+namespace aortic
+{
+  template <int dim>
+  void
+  FSIProblem<dim>::init_error_control()
+  {
+    const unsigned int n = dof_handler.n_dofs();
+    previous_level.reinit(n);
+    level_before.reinit(n);
+    previous_step = step_before = 0.; // no steps yet
+    error_weight.reinit(n);
+    if (!prm.time.adaptive)
+      return;
+    const FEValuesExtractors::Vector velocity(0), displacement(dim);
+    for (const auto &[extractor, tolerance] :
+         {std::make_pair(velocity, prm.time.velocity_tolerance),
+          std::make_pair(displacement, prm.time.displacement_tolerance)})
+      {
+        const IndexSet dofs = DoFTools::extract_dofs(dof_handler, fe.component_mask(extractor));
+        for (const auto i : dofs)
+          error_weight[i] = 1. / tolerance;
+      }
+  }
+
+  template <int dim>
+  double
+  FSIProblem<dim>::local_error(const double h) const
+  {
+    if (step_before <= 0.)
+      return 0.; // fewer than three levels before the new one: not judged
+    // The quadratic through the levels at t_n - h1 - h2, t_n - h1 and t_n (old_solution),
+    // evaluated at t_n + h, is off the exact x by -x''' h (h + h1) (h + h1 + h2) / 6, the
+    // trapezoidal step (theta = 1/2) by x''' h^3 / 12. So the step's local error is its
+    // distance from the extrapolation times h^2 / (h^2 + 2 (h + h1) (h + h1 + h2)) (1/13
+    // at constant steps). The shifted scheme's theta = 1/2 + h/s adds a local error of the
+    // same order, (theta - 1/2) h^2 x'', which the estimate leaves out.
+    const double h1 = previous_step, h2 = step_before;
+    const double l0 = h * (h + h1) / (h2 * (h1 + h2)); // the weights of the quadratic
+    const double l1 = -h * (h + h1 + h2) / (h1 * h2);
+    const double l2 = (h + h1 + h2) * (h + h1) / ((h1 + h2) * h1);
+    const double share = h * h / (h * h + 2. * (h + h1) * (h + h1 + h2));
+    double       error = 0.;
+    for (unsigned int i = 0; i < solution.size(); ++i)
+      if (error_weight[i] != 0.)
+        {
+          const double extrapolated =
+            l2 * old_solution[i] + l1 * previous_level[i] + l0 * level_before[i];
+          error = std::max(error, error_weight[i] * share * std::abs(solution[i] - extrapolated));
+        }
+    return error;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::remember_level(const double h)
+  {
+    level_before.swap(previous_level);
+    previous_level = old_solution;
+    step_before    = previous_step;
+    previous_step  = h;
+  }
+
+  template <int dim>
+  double
+  FSIProblem<dim>::adaptive_step_end(const double t, const double step, const RunState &state) const
+  {
+    const auto  &tp = prm.time;
+    const double h  = std::clamp(step, tp.minimum_time_step, tp.maximum_time_step);
+    // The next time a step must end on: End time, or an output time whose snapshot is due.
+    double event = tp.end_time;
+    for (unsigned int k = 0; k < prm.output.output_times.size(); ++k)
+      if (prm.output.write_snapshots && !state.written[k] &&
+          prm.output.output_times[k] > t + snapshot_tolerance())
+        event = std::min(event, prm.output.output_times[k]);
+    double t_end = t + h;
+    if (event - t <= h * (1. + 1e-9))
+      t_end = event;
+    else if (event - t < 2. * h)
+      t_end = t + 0.5 * (event - t); // two even steps rather than a sliver before the event
+    // The first conversion on the way: the step ends when the front reaches that centre.
+    const double conversion = cell_states.first_conversion_time(triangulation, t, t_end);
+    return std::max(conversion, std::min(t_end, t + tp.minimum_time_step));
+  }
+
+  template <int dim>
+  NewtonInfo
+  FSIProblem<dim>::advance_adaptive(RunState &state, StepRecord &record)
+  {
+    const auto &tp = prm.time;
+    // What a rejected or failed attempt restores: both levels, the predictor's step, the
+    // cell states (conversion is evaluated again at the retry's end time).
+    const Vector<double> start_solution = solution, start_old = old_solution;
+    const double         start_last_step = last_step_size;
+    const bool           start_converted = converted_since_step;
+    const std::uint64_t  start_implicit  = state.implicit_steps;
+    CellStates<dim>      start_cells;
+    if (cell_states.has_failure_zones())
+      start_cells = cell_states;
+    auto restore = [&] {
+      solution             = start_solution;
+      state.implicit_steps = start_implicit;
+      old_solution         = start_old;
+      last_step_size       = start_last_step;
+      converted_since_step = start_converted;
+      if (cell_states.has_failure_zones())
+        cell_states = start_cells;
+      jacobian_is_current = false;
+    };
+    state.t_good = state.t;
+    NewtonInfo info;
+    while (true)
+      {
+        const double t_old = state.t, t = adaptive_step_end(t_old, state.next_step, state);
+        const double h     = t - t_old;
+        try
+          {
+            // A conversion changes a cell's equations at once, a jump that a theta near 1/2
+            // leaves ringing in the stiff modes (their factor -(1 - theta) / theta, about -1
+            // at small steps) and that no smaller step resolves: the step of the conversion
+            // and the one after it are backward Euler steps, which damp them (Rannacher's
+            // start-up of Crank-Nicolson after non-smooth data), and the error control's
+            // history starts again after it.
+            const bool converts = cell_states.has_failure_zones() && convert_failed_cells(t) > 0;
+            if (converts)
+              state.implicit_steps = 2;
+            const double     theta_step = state.implicit_steps > 0 ? 1. : tp.theta_for(h);
+            const NewtonInfo sub =
+              do_time_step(t_old, t, theta_step, state.largest_step_residual);
+            state.largest_step_residual = std::max(state.largest_step_residual, sub.initial_residual);
+            info.iterations += sub.iterations;
+            info.jacobian_builds += sub.jacobian_builds;
+            info.final_residual = sub.final_residual;
+            const double error = state.implicit_steps > 0 ? 0. : local_error(h);
+            // The size that would put the estimate at the tolerance (the error is O(h^3)),
+            // with a safety factor, grown by at most Maximum step growth, shrunk by at most 10.
+            const double growth = std::clamp(
+              error > 0. ? tp.safety_factor * std::cbrt(1. / error) : tp.maximum_step_growth,
+              0.1, tp.maximum_step_growth);
+            if (error <= 1. || h <= tp.minimum_time_step * (1. + 1e-9))
+              {
+                // Accepted (at the floor even above the tolerance: the table shows its error).
+                if (converts)
+                  previous_step = step_before = 0.; // the levels before the jump do not count
+                else
+                  remember_level(h);
+                if (state.implicit_steps > 0)
+                  --state.implicit_steps;
+                state.t        = t;
+                state.next_step =
+                  std::clamp(h * growth, tp.minimum_time_step, tp.maximum_time_step);
+                record.size  = h;
+                record.error = error;
+                return info;
+              }
+            restore();
+            ++record.rejected;
+            state.next_step = std::max(h * std::min(growth, tp.safety_factor), tp.minimum_time_step);
+            if (prm.output.verbose)
+              std::cout << "  step to t = " << t << " s rejected: error estimate " << error
+                        << "; retrying with dt = " << state.next_step << " s" << std::endl;
+          }
+        catch (const NewtonFailure &e)
+          {
+            restore();
+            const double h_new = h * tp.step_cut_factor;
+            if (h_new < tp.minimum_time_step)
+              {
+                std::ostringstream msg;
+                msg << e.what() << " [after " << record.cuts
+                    << " time-step cut(s) in the step from t = " << t_old
+                    << " s; a further cut to dt = " << h_new
+                    << " s would go below Time/Minimum time step = " << tp.minimum_time_step
+                    << " s]";
+                if (!e.inversion.empty())
+                  throw MeshInversion(msg.str());
+                throw NewtonFailure(msg.str());
+              }
+            ++record.cuts;
+            state.next_step = h_new;
+            std::cout << "Time-step cut: Newton failed in the step from t = " << t_old
+                      << " s to t = " << t << " s; retrying with dt = " << h_new << " s"
+                      << std::endl;
+          }
+        catch (const std::exception &)
+          {
+            restore(); // anything else (mesh inversion): the caller keeps the last state
+            throw;
+          }
+      }
+  }
+
+  template void FSIProblem<2>::init_error_control();
+  template double FSIProblem<2>::local_error(double) const;
+  template void FSIProblem<2>::remember_level(double);
+  template double FSIProblem<2>::adaptive_step_end(double, double, const RunState &) const;
+  template NewtonInfo FSIProblem<2>::advance_adaptive(RunState &, StepRecord &);
+  template void FSIProblem<3>::init_error_control();
+  template double FSIProblem<3>::local_error(double) const;
+  template void FSIProblem<3>::remember_level(double);
+  template double FSIProblem<3>::adaptive_step_end(double, double, const RunState &) const;
+  template NewtonInfo FSIProblem<3>::advance_adaptive(RunState &, StepRecord &);
+} // namespace aortic

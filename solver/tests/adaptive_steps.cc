@@ -1,0 +1,214 @@
+// Error-controlled time steps (Time/Adaptive) against an exact solution and against the
+// theory of the control. A solid (St. Venant-Kirchhoff, mixed v-u form) with u = g(t) (0.05
+// X^2, 0.04 X Y) m, quadratic in X so that Q2 represents it exactly and every error is the
+// time discretisation's, and g(t) = sin^2(t) (t in s), so that the run starts from rest as
+// the solver does. With Crank-Nicolson the local error is O(h^3) and the global error O(h^2);
+// a control that keeps each step's local error at the tolerance tol takes steps h ~ tol^(1/3)
+// and ends with a global error ~ tol^(2/3). So tol / 8 must take about twice the steps
+// (checked within [1.6, 2.6]) and end with about a quarter of the error (ratio checked within
+// [2.5, 6.5]); the error at T = 1 s must stay below the sum of the steps' tolerances; every
+// step's estimate must be at most 1; the steps must land on the output time 0.5 s and end at
+// T exactly. The shifted Crank-Nicolson scheme's theta = 1/2 + dt/s adds a local error of the
+// same order that the estimate leaves out: its figures are printed and its error checked
+// against the same bound.
+#include "common.h"
+#include "manufactured.h"
+
+#include <aortic/statistics_table.h>
+#include <aortic/tags.h>
+
+#include <deal.II/base/quadrature.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+
+using namespace dealii;
+using mms::Outer;
+
+namespace
+{
+  double g(const double t) { return std::sin(t) * std::sin(t); }
+  double dg(const double t) { return std::sin(2. * t); }
+  double d2g(const double t) { return 2. * std::cos(2. * t); }
+
+  struct SolidFromRest : mms::ExactSolution
+  {
+    std::array<Outer, 2>
+    v(const std::array<Outer, 2> &X, double t) const override
+    {
+      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
+    }
+    std::array<Outer, 2>
+    u(const std::array<Outer, 2> &X, double t) const override
+    {
+      return {g(t) * 0.05 * X[0] * X[0], g(t) * 0.04 * X[0] * X[1]};
+    }
+    Outer
+    p(const std::array<Outer, 2> &X, double) const override
+    {
+      return 0. * X[0];
+    }
+    std::array<double, 2>
+    dv_dt(const Point<2> &X, double t) const override
+    {
+      return {d2g(t) * 0.05 * X[0] * X[0], d2g(t) * 0.04 * X[0] * X[1]};
+    }
+    std::array<double, 2>
+    du_dt(const Point<2> &X, double t) const override
+    {
+      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
+    }
+  };
+  const std::string solid_u = "sin(t)^2*0.05*x*x, sin(t)^2*0.04*x*y";
+  const std::string solid_v = "sin(2*t)*0.05*x*x, sin(2*t)*0.04*x*y";
+
+  struct Outcome
+  {
+    unsigned int        steps = 0;
+    double              error = 0;          // largest nodal error of v [m/s] and u [m] at T
+    double              largest_estimate = 0;
+    std::vector<double> times;              // s, of the table's rows
+  };
+
+  Outcome
+  run(const std::string &scheme, const double tolerance)
+  {
+    const std::string directory = "adaptive_steps_output";
+    std::filesystem::remove_all(directory);
+    std::ostringstream tol;
+    tol << std::setprecision(17) << tolerance;
+    const std::string text = R"(
+subsection Solid
+  set Density = 1
+  set Young's modulus = 26
+  set Poisson's ratio = 0.3
+  set Material ids = bar
+end
+subsection Output
+  set Verbose = false
+  set Write snapshots = true
+  set Output times = 0.5
+  set Directory = )" + directory + R"(
+end
+subsection Newton
+  set Relative tolerance = 1e-12
+  set Absolute tolerance = 1e-13
+end
+subsection Time
+  set Steady = false
+  set End time = 1
+  set Time step = 0.01
+  set Scheme = )" + scheme + R"(
+  set Adaptive = true
+  set Velocity tolerance = )" + tol.str() + R"(
+  set Displacement tolerance = )" + tol.str() + R"(
+  set Maximum time step = 0.5
+end
+subsection Boundary conditions
+  set Velocity = inlet: )" + solid_v + "; channel_wall: " + solid_v + R"(
+  set Displacement = inlet: )" + solid_u + "; channel_wall: " + solid_u + R"(
+end
+)";
+    const aortic::parameters::All prm = parameters_from(text);
+    static SolidFromRest          exact_solution;
+    const mms::SolidData          sd{1., prm.solid.mu(), prm.solid.lambda()};
+    aortic::ExtraSources<2>       sources;
+    sources.momentum = [&](const Point<2> &X, double t) {
+      return mms::solid_momentum_source(exact_solution, sd, X, t);
+    };
+    sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
+      return mms::solid_traction(exact_solution, sd, X, t, N);
+    };
+    sources.traction_boundaries = {aortic::tags::boundary::outlet};
+    aortic::FSIProblem<2> problem(prm, sources);
+    GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);
+    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
+      {
+        cell->set_material_id(aortic::tags::material::bar);
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary())
+            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
+                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
+                                                             aortic::tags::boundary::channel_wall);
+      }
+    problem.setup();
+    problem.run();
+
+    // The nodal error of v and u at T, component by component.
+    Outcome                      outcome;
+    mms::AsFunction              exact(exact_solution);
+    exact.set_time(1.);
+    const auto                  &fe = problem.get_fe();
+    const Quadrature<2>          nodes(fe.base_element(0).get_unit_support_points());
+    FEValues<2>                  fv(problem.get_mapping(), fe, nodes, update_quadrature_points);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    Vector<double>               value(5);
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+      {
+        fv.reinit(cell);
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < dofs.size(); ++i)
+          if (const auto [c, k] = fe.system_to_component_index(i); c < 4)
+            {
+              exact.vector_value(fv.quadrature_point(k), value);
+              outcome.error =
+                std::max(outcome.error, std::abs(problem.get_solution()[dofs[i]] - value[c]));
+            }
+      }
+    const auto table = aortic::read_statistics_table(std::filesystem::path(directory) /
+                                                     "statistics.txt");
+    outcome.times = table.at("time[s]");
+    outcome.steps = outcome.times.size();
+    for (const double e : table.at("error_estimate[1]"))
+      outcome.largest_estimate = std::max(outcome.largest_estimate, e);
+    return outcome;
+  }
+
+  bool
+  has_time(const std::vector<double> &times, const double t)
+  {
+    for (const double s : times)
+      if (std::abs(s - t) <= 1e-12)
+        return true;
+    return false;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const double tolerance = 1e-5; // m/s and m
+  for (const std::string scheme : {"Crank-Nicolson", "shifted Crank-Nicolson"})
+    {
+      const Outcome a = run(scheme, tolerance), b = run(scheme, tolerance / 8.);
+      std::cout << scheme << ": tolerance " << tolerance << ": " << a.steps << " steps, error "
+                << a.error << "; tolerance " << tolerance / 8. << ": " << b.steps
+                << " steps, error " << b.error << " (steps x " << double(b.steps) / a.steps
+                << ", error / " << a.error / b.error << ")" << std::endl;
+      for (const Outcome *o : {&a, &b})
+        {
+          CHECK(has_time(o->times, 0.5) && std::abs(o->times.back() - 1.) <= 1e-12,
+                scheme + ": the steps land on the output time 0.5 s and end at 1 s");
+          CHECK(o->largest_estimate <= 1.,
+                scheme + ": every step's error estimate is within the tolerance");
+        }
+      CHECK(a.error <= a.steps * tolerance && b.error <= b.steps * tolerance / 8.,
+            scheme + ": the error at T is below the sum of the steps' tolerances");
+      if (scheme == "Crank-Nicolson")
+        {
+          const double steps = double(b.steps) / a.steps, ratio = a.error / b.error;
+          CHECK(steps >= 1.6 && steps <= 2.6,
+                "tolerance / 8 takes about twice the steps (h ~ tol^(1/3)): x " +
+                  std::to_string(steps));
+          CHECK(ratio >= 2.5 && ratio <= 6.5,
+                "tolerance / 8 ends with about a quarter of the error (tol^(2/3)): / " +
+                  std::to_string(ratio));
+        }
+    }
+  std::filesystem::remove_all("adaptive_steps_output");
+  return 0;
+}
