@@ -28,7 +28,7 @@ sweeps:
 
 # The convergence study (target `convergence`), results in results/convergence/: the paper's
 # case on three mesh levels at the default time step, and with three time steps on the
-# paper's mesh level (5 runs, the one on level 2 about 45 min on 2 cores; every run resumes
+# paper's mesh level (5 runs, the one on level 2 about 50 min on 2 cores; every run resumes
 # from its checkpoints), each with two probes more: under the flap in the true lumen and
 # above it in the false lumen (the converted layer). Observed orders, Richardson estimates
 # and the work-precision figure per quantity.
