@@ -34,34 +34,6 @@ namespace
   double dg(const double t) { return std::sin(2. * t); }
   double d2g(const double t) { return 2. * std::cos(2. * t); }
 
-  struct SolidFromRest : mms::ExactSolution
-  {
-    std::array<Outer, 2>
-    v(const std::array<Outer, 2> &X, double t) const override
-    {
-      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
-    }
-    std::array<Outer, 2>
-    u(const std::array<Outer, 2> &X, double t) const override
-    {
-      return {g(t) * 0.05 * X[0] * X[0], g(t) * 0.04 * X[0] * X[1]};
-    }
-    Outer
-    p(const std::array<Outer, 2> &X, double) const override
-    {
-      return 0. * X[0];
-    }
-    std::array<double, 2>
-    dv_dt(const Point<2> &X, double t) const override
-    {
-      return {d2g(t) * 0.05 * X[0] * X[0], d2g(t) * 0.04 * X[0] * X[1]};
-    }
-    std::array<double, 2>
-    du_dt(const Point<2> &X, double t) const override
-    {
-      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
-    }
-  };
   const std::string solid_u = "sin(t)^2*0.05*x*x, sin(t)^2*0.04*x*y";
   const std::string solid_v = "sin(2*t)*0.05*x*x, sin(2*t)*0.04*x*y";
 
@@ -113,7 +85,7 @@ subsection Boundary conditions
 end
 )";
     const aortic::parameters::All prm = parameters_from(text);
-    static SolidFromRest          exact_solution;
+    static mms::QuadraticSolid    exact_solution(g, dg, d2g);
     const mms::SolidData          sd{1., prm.solid.mu(), prm.solid.lambda()};
     aortic::ExtraSources<2>       sources;
     sources.momentum = [&](const Point<2> &X, double t) {
@@ -125,15 +97,7 @@ end
     sources.traction_boundaries = {aortic::tags::boundary::outlet};
     aortic::FSIProblem<2> problem(prm, sources);
     GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);
-    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
-      {
-        cell->set_material_id(aortic::tags::material::bar);
-        for (const auto &face : cell->face_iterators())
-          if (face->at_boundary())
-            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
-                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
-                                                             aortic::tags::boundary::channel_wall);
-      }
+    label_box(problem.get_triangulation(), [](const Point<2> &) { return aortic::tags::material::bar; });
     problem.setup();
     problem.run();
 

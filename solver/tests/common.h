@@ -3,6 +3,7 @@
 #pragma once
 
 #include <aortic/fsi.h>
+#include <aortic/tags.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/parameter_handler.h>
@@ -65,4 +66,24 @@ set_nodal_velocity_displacement(aortic::FSIProblem<2> &problem, const dealii::Fu
         }
     }
   problem.set_state(state, problem.get_old_solution());
+}
+
+/**
+ * The boundaries of a box made by deal.II's generators with colorize = true (0 left, 1
+ * right, the others top and bottom) named as the channel's: inlet, outlet, channel wall;
+ * each cell gets the material @p material_of(cell centre) [a tags::material id].
+ */
+template <class MaterialOf>
+void
+label_box(dealii::Triangulation<2> &tria, const MaterialOf &material_of)
+{
+  for (const auto &cell : tria.active_cell_iterators())
+    {
+      cell->set_material_id(material_of(cell->center()));
+      for (const auto &face : cell->face_iterators())
+        if (face->at_boundary())
+          face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
+                                face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
+                                                           aortic::tags::boundary::channel_wall);
+    }
 }

@@ -55,16 +55,9 @@ end
     aortic::FSIProblem<2> problem(parameters_from(text));
     GridGenerator::subdivided_hyper_rectangle(problem.get_triangulation(), {3, 2}, Point<2>(0, 0),
                                               Point<2>(1.5, 1), true);
-    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
-      {
-        cell->set_material_id(cell->center()[1] < 0.5 ? aortic::tags::material::bar :
-                                                        aortic::tags::material::fluid);
-        for (const auto &face : cell->face_iterators())
-          if (face->at_boundary())
-            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
-                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
-                                                             aortic::tags::boundary::channel_wall);
-      }
+    label_box(problem.get_triangulation(), [](const Point<2> &c) {
+      return c[1] < 0.5 ? aortic::tags::material::bar : aortic::tags::material::fluid;
+    });
     problem.setup();
     problem.set_time(0.5, 0.4, steady ? 1. : 0.6);
 

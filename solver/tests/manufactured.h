@@ -34,6 +34,42 @@ namespace mms
     virtual std::array<double, dim> du_dt(const dealii::Point<dim> &, double) const { return {0., 0.}; }
   };
 
+  /** A solid with u = g(t) (0.05 X^2, 0.04 X Y) m and v = g'(t) (...), quadratic in X so
+   *  that Q2 represents it exactly (the transient tests' errors are then the time
+   *  discretisation's): g [1], g' [1/s] and g'' [1/s^2] as functions of t [s]. */
+  struct QuadraticSolid : ExactSolution
+  {
+    double (*g)(double), (*dg)(double), (*d2g)(double);
+    QuadraticSolid(double (*g)(double), double (*dg)(double), double (*d2g)(double))
+      : g(g), dg(dg), d2g(d2g)
+    {}
+    std::array<Outer, dim>
+    v(const std::array<Outer, dim> &X, double t) const override
+    {
+      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
+    }
+    std::array<Outer, dim>
+    u(const std::array<Outer, dim> &X, double t) const override
+    {
+      return {g(t) * 0.05 * X[0] * X[0], g(t) * 0.04 * X[0] * X[1]};
+    }
+    Outer
+    p(const std::array<Outer, dim> &X, double) const override
+    {
+      return 0. * X[0];
+    }
+    std::array<double, dim>
+    dv_dt(const dealii::Point<dim> &X, double t) const override
+    {
+      return {d2g(t) * 0.05 * X[0] * X[0], d2g(t) * 0.04 * X[0] * X[1]};
+    }
+    std::array<double, dim>
+    du_dt(const dealii::Point<dim> &X, double t) const override
+    {
+      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
+    }
+  };
+
   /** The fields, their gradients and second derivatives at one point. */
   struct Jet
   {

@@ -162,18 +162,9 @@ subsection Boundary conditions
     GridGenerator::hyper_cube(problem.get_triangulation(), 0, 1, true);
     problem.get_triangulation().refine_global(refinements);
     // hyper_cube colorize: 0 left, 1 right, 2 bottom, 3 top.
-    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
-      {
-        cell->set_material_id(fluid ? aortic::tags::material::fluid : aortic::tags::material::bar);
-        for (const auto &face : cell->face_iterators())
-          if (face->at_boundary())
-            {
-              const auto b = face->boundary_id();
-              face->set_boundary_id(b == 0 ? aortic::tags::boundary::inlet :
-                                    b == 1 ? aortic::tags::boundary::outlet :
-                                             aortic::tags::boundary::channel_wall);
-            }
-      }
+    label_box(problem.get_triangulation(), [fluid](const Point<2> &) {
+      return fluid ? aortic::tags::material::fluid : aortic::tags::material::bar;
+    });
 
 
     problem.setup();

@@ -31,36 +31,8 @@ namespace
 {
   double g(const double t) { return 1. + 0.5 * std::sin(2. * t); }
   double dg(const double t) { return std::cos(2. * t); }
+  double d2g(const double t) { return -2. * std::sin(2. * t); }
 
-  struct SolidExact : mms::ExactSolution
-  {
-    std::array<Outer, 2>
-    v(const std::array<Outer, 2> &X, double t) const override
-    {
-      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
-    }
-    std::array<Outer, 2>
-    u(const std::array<Outer, 2> &X, double t) const override
-    {
-      return {g(t) * 0.05 * X[0] * X[0], g(t) * 0.04 * X[0] * X[1]};
-    }
-    Outer
-    p(const std::array<Outer, 2> &X, double) const override
-    {
-      return 0. * X[0];
-    }
-    std::array<double, 2>
-    dv_dt(const Point<2> &X, double t) const override
-    {
-      const double d2g = -2. * std::sin(2. * t);
-      return {d2g * 0.05 * X[0] * X[0], d2g * 0.04 * X[0] * X[1]};
-    }
-    std::array<double, 2>
-    du_dt(const Point<2> &X, double t) const override
-    {
-      return {dg(t) * 0.05 * X[0] * X[0], dg(t) * 0.04 * X[0] * X[1]};
-    }
-  };
   const std::string solid_u = "(1+0.5*sin(2*t))*0.05*x*x, (1+0.5*sin(2*t))*0.04*x*y";
   const std::string solid_v = "cos(2*t)*0.05*x*x, cos(2*t)*0.04*x*y";
 
@@ -170,7 +142,7 @@ subsection Boundary conditions
               "\nend\n";
 
     const aortic::parameters::All prm = parameters_from(text);
-    static SolidExact         solid_exact;
+    static mms::QuadraticSolid solid_exact(g, dg, d2g);
     static FluidExact         fluid_exact;
     static MovingFluidExact   moving_exact;
     const mms::ExactSolution &ex =
@@ -210,15 +182,9 @@ subsection Boundary conditions
     sources.traction_boundaries = {aortic::tags::boundary::outlet};
     aortic::FSIProblem<2> problem(prm, sources);
     GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);
-    for (const auto &cell : problem.get_triangulation().active_cell_iterators())
-      {
-        cell->set_material_id(fluid ? aortic::tags::material::fluid : aortic::tags::material::bar);
-        for (const auto &face : cell->face_iterators())
-          if (face->at_boundary())
-            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
-                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
-                                                             aortic::tags::boundary::channel_wall);
-      }
+    label_box(problem.get_triangulation(), [fluid](const Point<2> &) {
+      return fluid ? aortic::tags::material::fluid : aortic::tags::material::bar;
+    });
     problem.setup();
 
     // Initial state: the exact v and u at t = 0 at the Q2 nodes (the pressure is an
