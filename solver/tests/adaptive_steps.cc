@@ -87,13 +87,7 @@ end
     const aortic::parameters::All prm = parameters_from(text);
     static mms::QuadraticSolid    exact_solution(g, dg, d2g);
     const mms::SolidData          sd{1., prm.solid.mu(), prm.solid.lambda()};
-    aortic::ExtraSources<2>       sources;
-    sources.momentum = [&](const Point<2> &X, double t) {
-      return mms::solid_momentum_source(exact_solution, sd, X, t);
-    };
-    sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
-      return mms::solid_traction(exact_solution, sd, X, t, N);
-    };
+    aortic::ExtraSources<2>       sources = mms::solid_sources(exact_solution, sd);
     sources.traction_boundaries = {aortic::tags::boundary::outlet};
     aortic::FSIProblem<2> problem(prm, sources);
     GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);

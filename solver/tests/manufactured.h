@@ -5,6 +5,8 @@
 // solver's weak-form kernel, so that the test compares two separate derivations.
 #pragma once
 
+#include <aortic/fsi.h>
+
 #include <deal.II/base/function.h>
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
@@ -328,4 +330,21 @@ namespace mms
   private:
     const ExactSolution &ex;
   };
+
+  /** The momentum source and the boundary traction that make @p ex a solution of the
+   *  solid's equations (@p ex and @p d must outlive them); the caller names the traction's
+   *  boundaries. */
+  inline aortic::ExtraSources<dim>
+  solid_sources(const ExactSolution &ex, const SolidData &d)
+  {
+    aortic::ExtraSources<dim> sources;
+    sources.momentum = [&ex, &d](const dealii::Point<dim> &X, double t) {
+      return solid_momentum_source(ex, d, X, t);
+    };
+    sources.traction = [&ex, &d](const dealii::Point<dim> &X, double t,
+                                 const dealii::Tensor<1, dim> &N) {
+      return solid_traction(ex, d, X, t, N);
+    };
+    return sources;
+  }
 } // namespace mms

@@ -171,14 +171,7 @@ subsection Boundary conditions
           }
       }
     else
-      {
-        sources.momentum = [&](const Point<2> &X, double t) {
-          return mms::solid_momentum_source(ex, sd, X, t);
-        };
-        sources.traction = [&](const Point<2> &X, double t, const Tensor<1, 2> &N) {
-          return mms::solid_traction(ex, sd, X, t, N);
-        };
-      }
+      sources = mms::solid_sources(ex, sd);
     sources.traction_boundaries = {aortic::tags::boundary::outlet};
     aortic::FSIProblem<2> problem(prm, sources);
     GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);
