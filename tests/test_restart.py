@@ -31,16 +31,26 @@ def _rows(folder):
     return [header[k] for k in keep], [[line.split()[k] for k in keep] for line in lines[1:]]
 
 
-def test_a_restarted_run_continues_exactly(tmp_path):
-    whole = run_channel(tmp_path / "whole", solver_args=CHECKPOINT_EVERY_5, **CASE)
+def _whole_and_restarted(tmp_path, solver_args, interrupted_at):
+    """CASE run whole into tmp_path/whole, and into tmp_path/interrupted first up to
+    ``interrupted_at`` [s], then restarted from its last checkpoint to the end; the
+    restarted run's output."""
+    whole = run_channel(tmp_path / "whole", solver_args=solver_args, **CASE)
     assert whole.returncode == 0, whole.stderr
-    # Interrupted after step 7: the last checkpoint is the one after step 5.
     cut = tmp_path / "interrupted"
-    first = run_channel(cut, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.007})
+    first = run_channel(cut, solver_args=solver_args, **{**CASE, "end_time": interrupted_at})
     assert first.returncode == 0, first.stderr
-    again = run_channel(cut, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
+    again = run_channel(cut, solver_args=("--restart", *solver_args), **CASE)
     assert again.returncode == 0, again.stderr
-    assert "continuing from" in again.stdout and "after step 5" in again.stdout
+    assert "continuing from" in again.stdout
+    return again
+
+
+def test_a_restarted_run_continues_exactly(tmp_path):
+    # Interrupted after step 7: the last checkpoint is the one after step 5.
+    again = _whole_and_restarted(tmp_path, CHECKPOINT_EVERY_5, 0.007)
+    assert "after step 5" in again.stdout
+    cut = tmp_path / "interrupted"
 
     header, expected = _rows(tmp_path / "whole")
     header_again, got = _rows(cut)
@@ -165,19 +175,11 @@ def test_an_adaptive_run_restarts_exactly_and_lands_on_its_events(tmp_path):
     one (the control's history and next step size are in the checkpoint), and steps end on
     the output times, on End time and at the front's arrival at the layer cell centre
     x = 0.02625 m, t = (0.02625 - 0.025) / 0.2 = 6.25 ms, where that cell converts."""
-    whole = run_channel(tmp_path / "whole", solver_args=ADAPTIVE, **CASE)
-    assert whole.returncode == 0, whole.stderr
     # Interrupted at the output time 4 ms, an event of both runs, so the steps before it
     # are the same; every step writes a checkpoint.
-    cut = tmp_path / "interrupted"
-    first = run_channel(cut, solver_args=ADAPTIVE, **{**CASE, "end_time": 0.004})
-    assert first.returncode == 0, first.stderr
-    again = run_channel(cut, solver_args=("--restart", *ADAPTIVE), **CASE)
-    assert again.returncode == 0, again.stderr
-    assert "continuing from" in again.stdout
-
+    _whole_and_restarted(tmp_path, ADAPTIVE, 0.004)
     header, expected = _rows(tmp_path / "whole")
-    _, got = _rows(cut)
+    _, got = _rows(tmp_path / "interrupted")
     assert got == expected  # every value, to the last digit printed (10 significant)
     column = {name: np.array([float(row[k]) for row in got]) for k, name in enumerate(header)}
     t, steps = column["time[s]"], column["time_step[s]"]

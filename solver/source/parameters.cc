@@ -99,6 +99,14 @@ namespace aortic
                                       ", got " + format_number(value));
     }
 
+    // A factor that must shrink what it multiplies and keep it positive: in (0, 1).
+    void
+    require_fraction(const double value, const std::string &entry)
+    {
+      if (!(value > 0 && value < 1))
+        throw ParameterError(entry, "must lie in (0, 1), got " + std::to_string(value));
+    }
+
     // The "Additional information" of a deal.II exception, without file, line and stack.
     std::string
     short_message(const std::exception &e)
@@ -656,9 +664,7 @@ namespace aortic
                                                   "time steps to adapt");
           require_positive(velocity_tolerance, "Time/Velocity tolerance");
           require_positive(displacement_tolerance, "Time/Displacement tolerance");
-          if (!(safety_factor > 0 && safety_factor < 1))
-            throw ParameterError("Time/Safety factor",
-                                 "must lie in (0, 1), got " + std::to_string(safety_factor));
+          require_fraction(safety_factor, "Time/Safety factor");
           if (!(maximum_step_growth > 1))
             throw ParameterError("Time/Maximum step growth",
                                  "must be > 1, got " + std::to_string(maximum_step_growth));
@@ -674,9 +680,7 @@ namespace aortic
       if (!steady)
         require_positive(time_step, "Time/Time step");
       // rupture branch: a cut must shrink the step, and the floor must be a time step
-      if (!(step_cut_factor > 0 && step_cut_factor < 1))
-        throw ParameterError("Time/Step cut factor",
-                             "must lie in (0, 1), got " + std::to_string(step_cut_factor));
+      require_fraction(step_cut_factor, "Time/Step cut factor");
       require_positive(minimum_time_step, "Time/Minimum time step");
       if (adaptive && !(maximum_time_step >= minimum_time_step))
         throw ParameterError("Time/Maximum time step",

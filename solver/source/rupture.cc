@@ -205,6 +205,22 @@ namespace aortic
   }
 
   template <int dim>
+  double
+  CellStates<dim>::indicator(const typename Triangulation<dim>::active_cell_iterator &cell,
+                             const Point<dim> &centre, const double t) const
+  {
+    double value = std::numeric_limits<double>::infinity();
+    for (const auto &z : zones)
+      if (std::find(z.material_ids.begin(), z.material_ids.end(), cell->material_id()) !=
+          z.material_ids.end())
+        {
+          z.phi->set_time(t);
+          value = std::min(value, z.phi->value(centre));
+        }
+    return value;
+  }
+
+  template <int dim>
   std::vector<unsigned int>
   CellStates<dim>::convert(const Triangulation<dim> &tria, const double t)
   {
@@ -212,26 +228,19 @@ namespace aortic
     if (zones.empty())
       return converted;
     AssertDimension(states.size(), tria.n_active_cells());
-    for (auto &z : zones)
-      z.phi->set_time(t);
     for (const auto &cell : tria.active_cell_iterators())
       {
         const unsigned int i = cell->active_cell_index();
         if (states[i] != CellState::solid)
           continue; // fluid from the start, or converted already: conversion is monotone
         // The centre in reference coordinates (on curved cells the manifold's centre).
-        const Point<dim> centre = cell->center(/*respect_manifold=*/true);
-        for (const auto &z : zones)
-          if (std::find(z.material_ids.begin(), z.material_ids.end(), cell->material_id()) !=
-                z.material_ids.end() &&
-              z.phi->value(centre) <= 0.)
-            {
-              states[i]       = CellState::converted;
-              converted_at[i] = t;
-              converted.push_back(i);
-              ++n_converted_cells;
-              break;
-            }
+        if (indicator(cell, cell->center(/*respect_manifold=*/true), t) <= 0.)
+          {
+            states[i]       = CellState::converted;
+            converted_at[i] = t;
+            converted.push_back(i);
+            ++n_converted_cells;
+          }
       }
     return converted;
   }
@@ -243,36 +252,22 @@ namespace aortic
   {
     if (zones.empty())
       return t_end;
-    // phi of the zone of a cell's material at its centre and time t, +inf without a zone
-    auto phi = [&](const auto &cell, const Point<dim> &centre, const double t) {
-      double value = std::numeric_limits<double>::infinity();
-      for (const auto &z : zones)
-        if (std::find(z.material_ids.begin(), z.material_ids.end(), cell->material_id()) !=
-            z.material_ids.end())
-          {
-            z.phi->set_time(t);
-            value = std::min(value, z.phi->value(centre));
-          }
-      return value;
-    };
     double first = t_end;
     for (const auto &cell : tria.active_cell_iterators())
       {
         if (states[cell->active_cell_index()] != CellState::solid)
           continue;
         const Point<dim> centre = cell->center(/*respect_manifold=*/true);
-        if (!(phi(cell, centre, first) <= 0.) || phi(cell, centre, t_begin) <= 0.)
+        if (!(indicator(cell, centre, first) <= 0.) || indicator(cell, centre, t_begin) <= 0.)
           continue; // intact until the earliest found so far, or failed already
         double lo = t_begin, hi = first; // phi(lo) > 0 >= phi(hi)
         while (hi - lo > 1e-9 * (t_end - t_begin))
           {
             const double mid = 0.5 * (lo + hi);
-            (phi(cell, centre, mid) <= 0. ? hi : lo) = mid;
+            (indicator(cell, centre, mid) <= 0. ? hi : lo) = mid;
           }
         first = hi;
       }
-    for (auto &z : zones)
-      z.phi->set_time(t_end);
     return first;
   }
 

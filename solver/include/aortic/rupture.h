@@ -130,6 +130,12 @@ namespace aortic
     load(std::istream &in);
 
   private:
+    /** phi at a cell's centre X_c [m] and time t [s]: the smallest over the zones of the
+     *  cell's material, +infinity where none has it. */
+    double
+    indicator(const typename dealii::Triangulation<dim>::active_cell_iterator &cell,
+              const dealii::Point<dim> &centre, double t) const;
+
     struct Zone
     {
       std::vector<dealii::types::material_id>     material_ids;
