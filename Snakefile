@@ -9,6 +9,7 @@
 #   snakemake --cores all benchmarks                      the solver's verification
 #   snakemake --cores all stress                          the stability map
 #   snakemake --cores all convergence                     the convergence study
+#   snakemake --cores all step_cost                       the cost of a time step
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.
@@ -59,6 +60,29 @@ rule stress:
     point with a wall-time limit, classified by how it ended, in results/stress/."""
     input:
         stress_outputs() if STRESS is not None else [],
+
+
+rule step_cost:
+    """The cost of a time step (config/config.yaml's step_cost): every run's step, its
+    parts and its floor, in results/step_cost/step_cost.csv and printed; fails (exit 4)
+    when a step of the judged variant costs more than the target. It has no output file,
+    so it prints, and judges, every time it is asked for."""
+    input:
+        [
+            f"results/step_cost/{r}/{v}/{name}"
+            for r, v in step_cost_runs()
+            for name in ("statistics.txt", "timing.txt")
+        ],
+    log:
+        "results/step_cost/logs/step_cost.log",
+    params:
+        runs=" ".join(f"{r}:{v}=results/step_cost/{r}/{v}" for r, v in step_cost_runs()),
+        judged=STEP_COST["judged"] if STEP_COST else "",
+        target=STEP_COST["target"] if STEP_COST else 0,
+    shell:
+        # Snakemake's bash has pipefail: the table's exit status (4: a target missed) stands
+        "python -m postprocess step-cost {params.runs} --judged {params.judged}"
+        " --target {params.target} -o results/step_cost/step_cost.csv 2>&1 | tee {log}"
 
 
 rule sweep:

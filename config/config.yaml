@@ -69,6 +69,29 @@ stress:
         mesh.flap_thickness: [5.0e-5, 1.0e-4, 2.0e-4, 5.0e-4]          # m
         inflow.ramp_time: [0.0, 0.1]                                   # s; 0: impulsive
 
+# The cost of a time step (target `step_cost`), results in results/step_cost/: the paper's
+# case through its ramp and start-up at the default and the paper's resolution, each run
+# once with the solver's settings before the step was tuned (a new symbolic analysis for
+# every factorization, OpenBLAS's own threads, a Jacobian whenever Newton contracts by less
+# than 10) and once as they are. Per run: the step's wall time, its Newton iterations and
+# Jacobians, the time per call of each part, and the floor (one residual assembly and one
+# back-substitution per Newton iteration). Each run has the machine to itself (all cores);
+# about 15 min on 2 cores. Fails when a step of `judged` costs more than `target` floors.
+step_cost:
+  base: dissection
+  set:
+    time.end: 0.3
+    output.times: [0.3]    # s: the base case's 0.7 and 0.9 s lie past this end
+  resolutions: {default: 0, paper: 1}   # mesh.refinement
+  variants:
+    before:
+      Linear solver/Reuse analysis: false
+      Linear solver/BLAS threads: 0
+      Newton/Reuse contraction: 0.1
+    tuned: {}
+  judged: tuned
+  target: 2.0
+
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
 # Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one
 # coarse level, against the published values (solver/cases/turek_hron/: turek_hron_2006.json,

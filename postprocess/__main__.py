@@ -12,6 +12,7 @@ from .benchmarks import work_precision_figure
 from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
 from .convergence import write_convergence
+from .step_cost import format_step_costs, missed_targets, step_cost, write_step_costs
 from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
 import xarray as xr
@@ -65,6 +66,14 @@ def main(argv: list[str] | None = None) -> int:
     conv.add_argument("--true-lumen-probe", type=int)
     conv.add_argument("--false-lumen-probe", type=int)
     conv.add_argument("-o", "--output", type=Path, required=True, help="the folder")
+    cost = sub.add_parser("step-cost", help="the cost of a time step and its floor, per run "
+                                            "(CSV and text); exit 4 when a target is missed")
+    cost.add_argument("runs", nargs="+", metavar="RESOLUTION:VARIANT=FOLDER",
+                      help="each run's names and its output folder (with solve.log)")
+    cost.add_argument("--judged", required=True, help="the variant held to the target")
+    cost.add_argument("--target", type=float, required=True,
+                      help="1, the largest step wall time of the judged variant in floors")
+    cost.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
     summary = sub.add_parser("summary", help="how a run went, from its time series (text)")
     summary.add_argument("dataset", type=Path, help="a case's timeseries.nc")
     fig = sub.add_parser("figures", help="figures")
@@ -107,6 +116,22 @@ def main(argv: list[str] | None = None) -> int:
                                           true_lumen_probe=args.true_lumen_probe,
                                           false_lumen_probe=args.false_lumen_probe):
                 print(path)
+        elif args.command == "step-cost":
+            costs = []
+            for run in args.runs:
+                names, eq, folder = run.partition("=")
+                resolution, colon, variant = names.partition(":")
+                if not (eq and colon and resolution and variant and folder):
+                    raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, "
+                                            f"got {run!r}")
+                costs.append(step_cost(folder, Path(folder) / "solve.log", resolution, variant))
+            print(format_step_costs(costs))
+            print(write_step_costs(costs, args.output))
+            missed = missed_targets(costs, args.judged, args.target)
+            for line in missed:
+                print(f"target missed: {line}")
+            if missed:
+                return 4
         elif args.command == "stress":
             pairs = [m.partition("=") for m in args.maps]
             bad = [m for m, (name, eq, path) in zip(args.maps, pairs) if not (name and eq and path)]

@@ -37,6 +37,7 @@ namespace
     problem.setup();
     problem.run();
     problem.get_timer().print_summary();
+    problem.write_timing();
   }
 } // namespace
 

@@ -74,15 +74,22 @@ namespace aortic
       c.matrix.reinit(n, n);
       if (!is_active(cell->material_id()))
         return;
-      // Sacado forward-mode AD: the residual of the cell with every local DoF an independent
-      // variable; its derivatives are the exact local Jacobian.
-      ADHelper ad(n, n);
-      ad.register_dof_values(state, c.dofs);
-      const std::vector<ADNumber> &ad_local = ad.get_sensitive_dof_values();
-      std::vector<ADNumber>        R(n);
-      cell_residual(s, ad_local, R, false);
-      ad.register_residual_vector(R);
-      ad.compute_linearization(c.matrix);
+      // The residual of the cell with every local DoF an independent variable; its
+      // derivatives are the exact local Jacobian.
+      auto linearize = [&](auto number) {
+        using AD = decltype(number);
+        std::vector<AD> local(n), R(n);
+        for (unsigned int j = 0; j < n; ++j)
+          local[j] = AD(n, j, state[c.dofs[j]]);
+        cell_residual(s, local, R, false);
+        for (unsigned int i = 0; i < n; ++i)
+          for (unsigned int j = 0; j < n; ++j)
+            c.matrix(i, j) = R[i].dx(j);
+      };
+      if (n == q2_cell_dofs<dim>)
+        linearize(StaticADNumber<dim>());
+      else
+        linearize(ADNumber());
     };
     auto copier = [&](const CopyData &c) {
       if (use_umfpack)

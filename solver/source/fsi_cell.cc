@@ -410,10 +410,12 @@ namespace aortic
 
   template void FSIProblem<2>::cell_residual<double>(ScratchData &, const std::vector<double> &, std::vector<double> &, bool) const;
   template void FSIProblem<2>::cell_residual<ADNumber>(ScratchData &, const std::vector<ADNumber> &, std::vector<ADNumber> &, bool) const;
+  template void FSIProblem<2>::cell_residual<StaticADNumber<2>>(ScratchData &, const std::vector<StaticADNumber<2>> &, std::vector<StaticADNumber<2>> &, bool) const;
   template void FSIProblem<2>::begin_cell(ScratchData &, const typename DoFHandler<2>::active_cell_iterator &, std::vector<types::global_dof_index> &) const;
   template void FSIProblem<2>::cell_min_J(ScratchData &, const std::vector<double> &) const;
   template void FSIProblem<3>::cell_residual<double>(ScratchData &, const std::vector<double> &, std::vector<double> &, bool) const;
   template void FSIProblem<3>::cell_residual<ADNumber>(ScratchData &, const std::vector<ADNumber> &, std::vector<ADNumber> &, bool) const;
+  template void FSIProblem<3>::cell_residual<StaticADNumber<3>>(ScratchData &, const std::vector<StaticADNumber<3>> &, std::vector<StaticADNumber<3>> &, bool) const;
   template void FSIProblem<3>::begin_cell(ScratchData &, const typename DoFHandler<3>::active_cell_iterator &, std::vector<types::global_dof_index> &) const;
   template void FSIProblem<3>::cell_min_J(ScratchData &, const std::vector<double> &) const;
 } // namespace aortic

@@ -39,6 +39,36 @@
 #include <limits>
 #include <sstream>
 
+#include <Sacado.hpp>
+
+// deal.II's tensors know Sacado's dynamic Fad numbers (DFad); the same for the static ones
+// (SFad): a scalar, whose products with double, int and itself are SFad again, not the
+// expression templates of Sacado.
+DEAL_II_NAMESPACE_OPEN
+template <typename T, int N>
+struct EnableIfScalar<Sacado::Fad::SFad<T, N>>
+{
+  using type = Sacado::Fad::SFad<T, N>;
+};
+namespace internal
+{
+  template <typename T, int N, typename U>
+  struct ProductTypeImpl<Sacado::Fad::SFad<T, N>, U>
+  {
+    using type = Sacado::Fad::SFad<T, N>;
+  };
+  template <typename T, int N, typename U>
+  struct ProductTypeImpl<U, Sacado::Fad::SFad<T, N>>
+  {
+    using type = Sacado::Fad::SFad<T, N>;
+  };
+  template <typename T, int N>
+  struct ProductTypeImpl<Sacado::Fad::SFad<T, N>, Sacado::Fad::SFad<T, N>>
+  {
+    using type = Sacado::Fad::SFad<T, N>;
+  };
+} // namespace internal
+DEAL_II_NAMESPACE_CLOSE
 
 namespace aortic
 {
@@ -47,10 +77,15 @@ namespace aortic
 
   namespace internal
   {
-    using ADHelper =
-      Differentiation::AD::ResidualLinearization<Differentiation::AD::NumberTypes::sacado_dfad,
-                                                 double>;
-    using ADNumber = typename ADHelper::ad_type;
+    // Forward-mode AD (Sacado) for the exact cell Jacobian: the derivative count fixed at
+    // compile time for the default element (Q2^dim x Q2^dim x P1disc: 39 DoFs per cell in
+    // 2D, 166 in 3D), whose derivative arrays live on the stack (no allocation per
+    // operation, the compiler unrolls their loops); a run-time count for other degrees.
+    using ADNumber = Sacado::Fad::DFad<double>;
+    template <int dim>
+    constexpr unsigned int q2_cell_dofs = dim == 2 ? 39 : 166;
+    template <int dim>
+    using StaticADNumber = Sacado::Fad::SFad<double, q2_cell_dofs<dim>>;
 
     /** Values and reference gradients of (v, u, p) at one point. */
     template <int dim, typename Number>

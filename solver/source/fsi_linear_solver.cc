@@ -15,11 +15,24 @@ namespace aortic
       umfpack.factorize(umfpack_matrix);
     else
       {
-        const std::string name =
-          prm.linear_solver.solver == "MUMPS" ? "Amesos_Mumps" : "Amesos_Klu";
-        trilinos_direct = std::make_unique<TrilinosWrappers::SolverDirect>(
-          direct_control, TrilinosWrappers::SolverDirect::AdditionalData(false, name));
-        trilinos_direct->initialize(trilinos_matrix);
+        if (!direct_solver || !prm.linear_solver.reuse_analysis)
+          {
+            // The pattern's symbolic analysis, once (setup() drops it with the pattern).
+            const std::string name =
+              prm.linear_solver.solver == "MUMPS" ? "Amesos_Mumps" : "Amesos_Klu";
+            direct_solver.reset(); // before the problem it refers to
+            direct_problem = std::make_unique<Epetra_LinearProblem>();
+            direct_problem->SetOperator(
+              const_cast<Epetra_CrsMatrix *>(&trilinos_matrix.trilinos_matrix()));
+            Amesos factory;
+            direct_solver.reset(factory.Create(name.c_str(), *direct_problem));
+            AssertThrow(direct_solver, ExcMessage("Amesos has no solver " + name));
+            AssertThrow(direct_solver->SymbolicFactorization() == 0,
+                        ExcMessage(name + ": the symbolic factorization failed"));
+          }
+        if (direct_solver->NumericFactorization() != 0)
+          throw std::runtime_error(
+            "the direct solver could not factorize the Jacobian (singular matrix?)");
       }
     have_factorization = true;
   }
@@ -32,25 +45,25 @@ namespace aortic
     const unsigned int n = rhs.size();
     x.reinit(n);
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
-    const IndexSet all = complete_index_set(n);
-    TrilinosWrappers::MPI::Vector b, y, Ay; // on this process alone, like the matrix
-    if (!use_umfpack)
-      {
-        b.reinit(all, MPI_COMM_SELF);
-        y.reinit(all, MPI_COMM_SELF);
-        Ay.reinit(all, MPI_COMM_SELF);
-      }
-    // x = A^-1 r with the factorization at hand. The vectors are copied whole: on one
-    // process the Trilinos vector's local values are the global ones, in order (element-wise
-    // access would look every index up in its map).
+    // On one process the Trilinos matrix's maps number the DoFs as deal.II does, so the
+    // direct solver and the matrix work on views of deal.II's vectors, without copies.
+    auto view = [&](const Vector<double> &v) {
+      return Epetra_Vector(View, trilinos_matrix.trilinos_matrix().DomainMap(),
+                           const_cast<double *>(v.begin()));
+    };
+    // x = A^-1 r with the factorization at hand.
     auto apply_inverse = [&](const Vector<double> &r, Vector<double> &out) {
+      // timed apart: one of these per Newton iteration is the floor of a step's cost
+      TimerOutput::Scope back_substitution(timer, "linear: back-substitution");
       if (use_umfpack)
         umfpack.vmult(out, r);
       else
         {
-          std::copy(r.begin(), r.end(), b.begin());
-          trilinos_direct->solve(y, b);
-          std::copy(y.begin(), y.end(), out.begin());
+          Epetra_Vector b = view(r), y = view(out);
+          direct_problem->SetLHS(&y);
+          direct_problem->SetRHS(&b);
+          AssertThrow(direct_solver->Solve() == 0,
+                      ExcMessage("the direct solver's back-substitution failed"));
         }
     };
     auto residual_norm = [&](const Vector<double> &x_now, Vector<double> &r) {
@@ -58,9 +71,9 @@ namespace aortic
         umfpack_matrix.vmult(r, x_now);
       else
         {
-          std::copy(x_now.begin(), x_now.end(), y.begin());
-          trilinos_matrix.vmult(Ay, y);
-          std::copy(Ay.begin(), Ay.end(), r.begin());
+          const Epetra_Vector in = view(x_now);
+          Epetra_Vector       out = view(r);
+          trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
         }
       r.sadd(-1., 1., rhs);
       return r.l2_norm();
@@ -108,11 +121,10 @@ namespace aortic
       umfpack_matrix.vmult(dst, src);
     else
       {
-        const IndexSet                all = complete_index_set(src.size());
-        TrilinosWrappers::MPI::Vector in(all, MPI_COMM_SELF), out(all, MPI_COMM_SELF);
-        std::copy(src.begin(), src.end(), in.begin());
-        trilinos_matrix.vmult(out, in);
-        std::copy(out.begin(), out.end(), dst.begin());
+        const Epetra_Map   &map = trilinos_matrix.trilinos_matrix().DomainMap();
+        const Epetra_Vector in(View, map, const_cast<double *>(src.begin()));
+        Epetra_Vector       out(View, map, dst.begin());
+        trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
       }
   }
 

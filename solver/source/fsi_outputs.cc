@@ -136,6 +136,29 @@ namespace aortic
 
   template <int dim>
   void
+  FSIProblem<dim>::write_timing() const
+  {
+    const auto calls = timer.get_summary_data(TimerOutput::n_calls);
+    const auto wall  = timer.get_summary_data(TimerOutput::total_wall_time);
+    const auto path  = std::filesystem::path(prm.output.directory) / "timing.txt";
+    std::ofstream out(path.string() + ".tmp");
+    out << "part calls[1] wall_time[s]\n";
+    for (const auto &[section, seconds] : wall)
+      {
+        // one word per part: "assembly: residual" -> "assembly:residual"
+        std::string name;
+        for (const char c : section)
+          if (c != ' ')
+            name += c;
+        out << name << " " << static_cast<unsigned long>(calls.at(section)) << " "
+            << std::setprecision(6) << seconds << "\n";
+      }
+    out.close();
+    std::filesystem::rename(path.string() + ".tmp", path);
+  }
+
+  template <int dim>
+  void
   FSIProblem<dim>::write_snapshot(const Vector<double> &state, const double t,
                                   const std::string &name)
   {
@@ -269,6 +292,8 @@ namespace aortic
   template void FSIProblem<2>::write_snapshot(const Vector<double> &, double, const std::string &);
   template Functionals<3> FSIProblem<3>::compute_functionals(const Vector<double> &) const;
   template void FSIProblem<3>::write_snapshot(const Vector<double> &, double, const std::string &);
+  template void FSIProblem<2>::write_timing() const;
+  template void FSIProblem<3>::write_timing() const;
   template std::string FSIProblem<2>::table_header() const;
   template std::string FSIProblem<3>::table_header() const;
   template std::string FSIProblem<2>::table_row(double, const NewtonInfo &, const Functionals<2> &, double, const StepRecord &) const;

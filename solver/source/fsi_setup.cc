@@ -2,8 +2,25 @@
 // the parameters, the DoFs, the constraints, the Dirichlet data and the time levels.
 #include "fsi_internal.h"
 
+#include <dlfcn.h>
+
 namespace aortic
 {
+  namespace
+  {
+    // OpenBLAS's thread count, where the BLAS in use is OpenBLAS (looked up at run time, so
+    // that another BLAS links and runs as well).
+    void
+    limit_blas_threads(const unsigned int threads)
+    {
+      if (threads == 0)
+        return;
+      using SetThreads = void (*)(int);
+      if (auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+        set(static_cast<int>(threads));
+    }
+  } // namespace
+
   // ------------------------------------------------------------------ construction
 
   template <int dim>
@@ -15,12 +32,12 @@ namespace aortic
     , mapping(prm_in.fe.mapping_degree)
     , dof_handler(triangulation)
     , timer(std::cout, TimerOutput::never, TimerOutput::wall_times)
-    , direct_control(1, 0)
   {
     fluid_materials.insert(prm.fluid.material_ids.begin(), prm.fluid.material_ids.end());
     solid_materials.insert(prm.solid.material_ids.begin(), prm.solid.material_ids.end());
     inactive_materials.insert(prm.inactive.material_ids.begin(), prm.inactive.material_ids.end());
     MultithreadInfo::set_thread_limit(prm.output.threads);
+    limit_blas_threads(prm.linear_solver.blas_threads);
     cell_states.set_zones(prm.rupture, prm.bc.constants); // rupture branch
     for (unsigned int level = 0; level < 2; ++level)
       {
@@ -162,6 +179,9 @@ namespace aortic
       }
     else
       trilinos_matrix.reinit(dsp);
+    // A new pattern: the direct solver's symbolic analysis is for the old one.
+    direct_solver.reset();
+    direct_problem.reset();
     have_factorization = false;
   }
 

@@ -739,8 +739,11 @@ namespace aortic
       prm.declare_entry("Reuse Jacobian", "true", Patterns::Bool(),
                         "Keep the factorized Jacobian while the residual contracts well "
                         "(across iterations and time steps); false is full Newton.");
-      prm.declare_entry("Reuse contraction", "0.1", Patterns::Double(0, 1),
-                        "Rebuild the Jacobian when |R_new|/|R_old| exceeds this [1].");
+      prm.declare_entry("Reuse contraction", "0.3", Patterns::Double(0, 1),
+                        "Rebuild the Jacobian when |R_new|/|R_old| exceeds this [1]. A "
+                        "Jacobian (assembly and factorization) costs about 15 residual "
+                        "iterations with an old one; on the dissection case 0.2 to 0.5 take "
+                        "the least time, 0.1 rebuilds twice as often for 12 % more.");
       prm.declare_entry("Divergence limit", "1e6", Patterns::Double(1),
                         "Give up when the residual grows beyond this times the initial one [1].");
       prm.leave_subsection();
@@ -771,6 +774,16 @@ namespace aortic
       prm.declare_entry("Solver", "MUMPS", Patterns::Selection("MUMPS|UMFPACK|KLU"),
                         "Sparse direct solver: MUMPS (Trilinos Amesos), UMFPACK (deal.II), KLU "
                         "(Trilinos Amesos, slow).");
+      prm.declare_entry("Reuse analysis", "true", Patterns::Bool(),
+                        "MUMPS and KLU: keep the symbolic analysis (fill-reducing ordering, "
+                        "elimination tree) of the first factorization for every later "
+                        "Jacobian, which has the same sparsity pattern; false redoes it for "
+                        "each one (same factors, more time).");
+      prm.declare_entry("BLAS threads", "1", Patterns::Integer(0),
+                        "Threads of OpenBLAS (the dense kernels of MUMPS's factorization) [1]; "
+                        "0 leaves them as OPENBLAS_NUM_THREADS says. The fronts of a 2D case "
+                        "are too small to gain from more, and idle OpenBLAS threads spin and "
+                        "take the cores from the assembly threads (Output/Threads).");
       prm.leave_subsection();
     }
 
@@ -778,7 +791,9 @@ namespace aortic
     LinearSolver::parse_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("Linear solver");
-      solver = prm.get("Solver");
+      solver         = prm.get("Solver");
+      reuse_analysis = prm.get_bool("Reuse analysis");
+      blas_threads   = prm.get_integer("BLAS threads");
       prm.leave_subsection();
     }
 

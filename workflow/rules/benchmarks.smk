@@ -129,3 +129,32 @@ rule work_precision_figure:
     shell:
         "python -m postprocess figures work-precision {input}"
         " -o results/benchmarks/figures/work_precision > {log} 2>&1"
+
+
+rule step_cost_run:
+    """One run of the step-cost study: the case at one resolution with one variant's
+    solver settings. It takes every core, so that no other job shares the machine while
+    it is timed."""
+    input:
+        prm="results/step_cost/{resolution}/case.prm",
+        mesh="results/step_cost/{resolution}/mesh.msh",
+        exe=SOLVER_BUILD_DIR / "aortic_solver",
+    output:
+        table="results/step_cost/{resolution}/{variant}/statistics.txt",
+        timing="results/step_cost/{resolution}/{variant}/timing.txt",
+    log:
+        "results/step_cost/{resolution}/{variant}/solve.log",
+    wildcard_constraints:
+        resolution=r"[A-Za-z0-9_-]+",
+        variant=r"[A-Za-z0-9_-]+",
+    threads: workflow.cores
+    resources:
+        mem_mb=8000,
+        runtime=120,
+    params:
+        settings=step_cost_settings,
+        out_dir="results/step_cost/{resolution}/{variant}",
+    shell:
+        "{input.exe} {input.prm} --set 'Output/Directory={params.out_dir}'"
+        " --set 'Output/Threads={threads}' --set 'Output/Write snapshots=false'"
+        " --set 'Output/Checkpoint interval=0' {params.settings} > {log} 2>&1"

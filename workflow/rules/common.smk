@@ -6,6 +6,7 @@ import copy
 import dataclasses
 import itertools
 import math
+import shlex
 from pathlib import Path
 
 import jsonschema
@@ -457,6 +458,42 @@ def check_figure_times(case):
 
 if PAPER is not None:
     check_figure_times("paper")
+
+
+# The cost of a time step (rules/benchmarks.smk): its case at each resolution, run as
+# case step_cost/<resolution> once per variant of the solver's settings.
+STEP_COST = config.get("step_cost")
+if STEP_COST is not None:
+    if STEP_COST["judged"] not in STEP_COST["variants"]:
+        raise ValueError(
+            f"config: step_cost.judged: no variant {STEP_COST['judged']!r} in "
+            f"step_cost.variants (there are: {', '.join(STEP_COST['variants'])})"
+        )
+    for name, level in STEP_COST["resolutions"].items():
+        entries = {**STEP_COST.get("set", {}), "mesh.refinement": level}
+        CASES[f"step_cost/{name}"] = check_case(
+            derived_case(STEP_COST["base"], entries, "step_cost"),
+            f"step_cost.resolutions.{name}",
+        )
+
+
+def step_cost_runs():
+    """(resolution, variant) of every run of the step-cost study."""
+    if STEP_COST is None:
+        return []
+    return [(r, v) for r in STEP_COST["resolutions"] for v in STEP_COST["variants"]]
+
+
+def step_cost_settings(wildcards):
+    """The variant's solver entries as the solver's --set options (quoted for the shell)."""
+    entries = STEP_COST["variants"][wildcards.variant]
+
+    def text(value):  # the PRM spelling of a YAML value (0 is not false)
+        return str(value).lower() if isinstance(value, bool) else str(value)
+
+    return " ".join(
+        "--set " + shlex.quote(f"{key}={text(value)}") for key, value in entries.items()
+    )
 
 
 def case_where(case):

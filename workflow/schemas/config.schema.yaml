@@ -126,6 +126,40 @@ properties:
                 type: array
                 minItems: 1
                 items: {type: number}
+  step_cost:
+    type: object
+    additionalProperties: false
+    required: [base, resolutions, variants, judged, target]
+    description: the cost of a time step (target `step_cost`), a case at several mesh levels, each run once per set of solver settings
+    properties:
+      base:
+        type: string
+        description: the case of config/cases/ every run starts from
+      set:
+        type: object
+        description: "dotted entries of the case set for every run, e.g. time.end: 0.3"
+      resolutions:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        description: "mesh levels by name (mesh.refinement of each)"
+        additionalProperties: {type: integer, minimum: 0}
+      variants:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        description: "solver settings by name: entries 'Subsection/Entry: value' of the solver's parameters, set on the command line of each run"
+        additionalProperties:
+          type: object
+          propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9 _-]*(/[A-Za-z][A-Za-z0-9 _-]*)+$"}
+          additionalProperties: {type: [number, string, boolean]}
+      judged:
+        type: string
+        description: the variant whose step is held to the target
+      target:
+        type: number
+        minimum: 1
+        description: "1, the largest wall time of a step of the judged variant, in units of its floor (one residual assembly and one back-substitution per Newton iteration)"
   paper:
     type: object
     additionalProperties: false

@@ -139,6 +139,12 @@ namespace aortic
     void
     run();
 
+    /** The wall time of each part so far, as timing.txt in the output directory: one row
+     *  per part (assembly:residual, assembly:Jacobian, linear:factorization, linear:solve,
+     *  ...) with its number of calls [1] and total wall time [s]. */
+    void
+    write_timing() const;
+
     /**
      * What a checkpoint must have been written with to be continued: every parameter that
      * shapes the solution (the caller leaves out what does not, such as Time/End time and
@@ -355,8 +361,11 @@ namespace aortic
     dealii::SparsityPattern                sparsity_pattern;
     dealii::SparseMatrix<double>           umfpack_matrix;
     dealii::SparseDirectUMFPACK            umfpack;
-    dealii::SolverControl                  direct_control;
-    std::unique_ptr<dealii::TrilinosWrappers::SolverDirect> trilinos_direct;
+    // MUMPS or KLU through Amesos, kept across factorizations: the symbolic analysis
+    // (ordering, elimination tree) depends on the sparsity pattern alone, so it is done
+    // once per pattern and each new Jacobian pays only the numerical factorization.
+    std::unique_ptr<Epetra_LinearProblem>  direct_problem;
+    std::unique_ptr<Amesos_BaseSolver>     direct_solver;
     bool                                   have_factorization = false;
     bool                                   jacobian_is_current = false;
     // The predictor of the next step: the size [s] of the step that led from old_solution to

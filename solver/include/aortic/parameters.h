@@ -174,6 +174,8 @@ namespace aortic
     struct LinearSolver
     {
       std::string solver; // MUMPS, UMFPACK, KLU
+      bool        reuse_analysis; // keep MUMPS's / KLU's symbolic analysis across Jacobians
+      unsigned int blas_threads;  // OpenBLAS threads in the factorization (0: as the environment says)
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
