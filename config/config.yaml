@@ -90,7 +90,7 @@ step_cost:
       Newton/Reuse contraction: 0.1
     tuned: {}
   judged: tuned
-  target: 2.0
+  target: 2.5    # 1: measured 1.94 (default) and 1.69 (paper); 2.5 leaves room for a busy machine
 
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
 # Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one
