@@ -293,7 +293,58 @@ BAD_CASES = [
         adaptive={"velocity_tolerance": 1e-2, "displacement_tolerance": 1e-6,
                   "safety_factor": 1.0}),
      "time.adaptive.safety_factor: 1.0 is greater than or equal to the maximum of 1"),
+    ("waveform with no period", lambda c: c["inflow"].update(waveform={"period": 0.0}),
+     "inflow.waveform.period: 0.0 is less than or equal to the minimum of 0"),
+    ("waveform as table and series", lambda c: c["inflow"].update(waveform={
+        "period": 1.0, "mean": 1.0, "table": [[0.0, 1.0], [0.3, 2.0], [0.6, 1.0]]}),
+     "inflow.waveform.table: give the table or the series (mean), not both"),
+    ("waveform table past its period", lambda c: c["inflow"].update(waveform={
+        "period": 1.0, "table": [[0.0, 1.0], [0.5, 2.0], [1.0, 1.0]]}),
+     "inflow.waveform.table: the times [0.0, 0.5, 1.0] s must increase within [0, period = 1 s)"),
+    ("waveform harmonics without a table", lambda c: c["inflow"].update(waveform={
+        "period": 1.0, "cos": [0.5], "harmonics": 3}),
+     "inflow.waveform.harmonics: is for a table; there is none"),
+    ("negative support stiffness", lambda c: c.update(support={"stiffness": -1.0}),
+     "support.stiffness: -1.0 is less than the minimum of 0"),
+    ("support of nothing", lambda c: c.update(support={"stiffness": 0.0, "damping": 0.0}),
+     "support: needs a stiffness or a damping above 0"),
+    ("negative backflow beta", lambda c: c.update(outlet={"backflow_stabilization": -0.2}),
+     "outlet.backflow_stabilization: -0.2 is less than the minimum of 0"),
 ]
+
+
+def test_a_waveform_table_is_fitted_by_its_fourier_series(workdir):
+    """A table sampled from a known series gives that series back (up to the error of
+    linear interpolation between 200 samples, ~(2 pi 2 / 200)^2 / 8 of the amplitude)."""
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    period = 0.8  # s
+    t = [period * k / 200 for k in range(200)]
+    g = [1.0 + 0.5 * math.cos(2 * math.pi * s / period) + 0.2 * math.sin(4 * math.pi * s / period)
+         for s in t]
+    mean, cos, sin = solver_parameters.fourier_coefficients(
+        {"period": period, "table": [list(p) for p in zip(t, g)], "harmonics": 3})
+    assert mean == pytest.approx(1.0, abs=1e-4)
+    assert cos == pytest.approx([0.5, 0.0, 0.0], abs=1e-3)
+    assert sin == pytest.approx([0.0, 0.2, 0.0], abs=1e-3)
+
+
+def test_waveform_support_and_backflow_reach_the_solver(workdir):
+    """The waveform multiplies the inflow (after the ramp), the support goes onto both outer
+    surfaces, beta onto the outlet; the solver runs the tiny case with them."""
+    edit_case(workdir, lambda c: (
+        c["inflow"].update(waveform={"period": 0.002, "mean": 1.0, "cos": [0.5], "sin": [0.25]}),
+        c.update(support={"stiffness": 2.0e7, "damping": 1.0e3},
+                 outlet={"backflow_stabilization": 1.0})))
+    case = validate(workdir)["CASES"]["tiny"]
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    prm = solver_parameters.channel_prm(case, "mesh.msh", "out")
+    assert "*(1+0.5*cos(1*2*pi/0.002*t)+0.25*sin(1*2*pi/0.002*t))" in prm
+    assert "set Robin support = outer_top: 20000000, 1000; outer_bottom: 20000000, 1000" in prm
+    assert "set Backflow stabilization = 1" in prm
+    run = snakemake(workdir, "--cores", "2", "results/tiny/solver/statistics.txt")
+    assert run.returncode == 0, run.output
 
 
 def test_adaptive_steps_reach_the_solver_and_need_no_whole_number_of_steps(workdir):

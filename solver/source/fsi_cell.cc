@@ -310,9 +310,11 @@ namespace aortic
                                   std::vector<Number> &R, const CellCoefficients &c) const
   {
     // The do-nothing correction -<rho nu J F^-T grad v^T F^-T N, psi_v> on outflow boundaries
-    // of fluid cells, and prescribed tractions (manufactured solutions).
+    // of fluid cells with, if asked for, the backflow term; the spring-dashpot support of
+    // solid boundaries; prescribed tractions (manufactured solutions).
     const unsigned int      n_dofs = local.size();
     const double            th = c.th, rho_nu = c.rho_nu;
+    const double            backflow = prm.bc.backflow_beta * c.rho_f / 2.; // kg/m^3
     const bool              transient = c.transient;
     PointState<dim, Number> st;
     PointState<dim, double> so;
@@ -325,7 +327,12 @@ namespace aortic
           s.fluid && std::find(prm.bc.do_nothing.begin(), prm.bc.do_nothing.end(), b) !=
                        prm.bc.do_nothing.end();
         const bool traction = sources.traction && sources.traction_boundaries.count(b);
-        if (!do_nothing && !traction)
+        const parameters::BoundaryConditions::RobinSupport *support = nullptr;
+        if (!s.fluid)
+          for (const auto &candidate : prm.bc.robin_support)
+            if (candidate.boundary_id == b)
+              support = &candidate;
+        if (!do_nothing && !traction && !support)
           continue;
         s.fe_face_values.reinit(s.cell, f);
         const FEFaceValues<dim> &fv = s.fe_face_values;
@@ -343,6 +350,16 @@ namespace aortic
                 for (unsigned int d = 0; d < dim; ++d)
                   for (unsigned int j = 0; j < dim; ++j)
                     h[d] -= th * T[d][j] * N[j];
+                // Backflow: where v.n < 0 the traction gets -beta rho/2 (v.n) v, with
+                // n da = J F^-T N dA (Nanson), so that the power it takes out balances the
+                // kinetic energy flux rho/2 |v|^2 (v.n) da that re-entering flow brings in.
+                if (backflow > 0)
+                  {
+                    const Number vn = st.v * (J * (F_iT * N));
+                    if (vn < 0)
+                      for (unsigned int d = 0; d < dim; ++d)
+                        h[d] -= th * backflow * vn * st.v[d];
+                  }
                 if (transient && th < 1)
                   {
                     evaluate_state(fv, q, s.component, s.old_local, so);
@@ -352,6 +369,26 @@ namespace aortic
                       rho_nu * determinant(F_o) * (F_iT_o * transpose(so.grad_v) * F_iT_o);
                     for (unsigned int d = 0; d < dim; ++d)
                       h[d] -= (1. - th) * (T_o * N)[d];
+                    if (backflow > 0)
+                      {
+                        const double vn_o = so.v * (determinant(F_o) * (F_iT_o * N));
+                        if (vn_o < 0)
+                          for (unsigned int d = 0; d < dim; ++d)
+                            h[d] -= (1. - th) * backflow * vn_o * so.v[d];
+                      }
+                  }
+              }
+            if (support)
+              {
+                // sigma n = -k_s u - c_s du/dt per reference area; du/dt is v in a solid
+                evaluate_state(fv, q, s.component, local, st);
+                for (unsigned int d = 0; d < dim; ++d)
+                  h[d] += th * (support->stiffness * st.u[d] + support->damping * st.v[d]);
+                if (transient && th < 1)
+                  {
+                    evaluate_state(fv, q, s.component, s.old_local, so);
+                    for (unsigned int d = 0; d < dim; ++d)
+                      h[d] += (1. - th) * (support->stiffness * so.u[d] + support->damping * so.v[d]);
                   }
               }
             if (traction)

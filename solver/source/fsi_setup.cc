@@ -109,6 +109,19 @@ namespace aortic
       require_boundary(be.boundary_id, "Boundary conditions/Displacement");
     for (const auto b : prm.bc.do_nothing)
       require_boundary(b, "Boundary conditions/Do-nothing outflow");
+    for (const auto &support : prm.bc.robin_support)
+      {
+        require_boundary(support.boundary_id, "Boundary conditions/Robin support");
+        bool bounds_a_solid = false;
+        for (const auto &cell : triangulation.active_cell_iterators())
+          if (solid_materials.count(cell->material_id()))
+            for (const auto &face : cell->face_iterators())
+              bounds_a_solid |= face->at_boundary() && face->boundary_id() == support.boundary_id;
+        if (!bounds_a_solid)
+          throw ParameterError("Boundary conditions/Robin support",
+                               "boundary " + boundary_name(support.boundary_id) +
+                                 " bounds no solid cell: the support acts on solid boundaries");
+      }
     for (const auto b : prm.output.force_boundaries)
       require_boundary(b, "Output/Force boundaries");
     for (const auto b : prm.mesh.spherical_manifold_boundaries)

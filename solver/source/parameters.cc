@@ -544,6 +544,18 @@ namespace aortic
                         "Comma-separated boundaries with the do-nothing outflow condition "
                         "(natural condition corrected by the Gamma_out term of the weak form). Any "
                         "boundary not listed anywhere is traction-free.");
+      prm.declare_entry("Backflow stabilization", "0", Patterns::Double(0),
+                        "beta [1] of the term -beta rho_f/2 (v.n)_- v added to the traction of "
+                        "the do-nothing boundaries (Esmaily Moghadam et al. 2011), (v.n)_- = "
+                        "min(v.n, 0): where flow re-enters through an outlet it takes out the "
+                        "kinetic energy the re-entering flow brings in (all of it at beta = 1); "
+                        "0: off.");
+      prm.declare_entry("Robin support", "", Patterns::Anything(),
+                        "Spring-dashpot support of solid boundaries, the tissue around a vessel "
+                        "(Moireau et al. 2012): 'boundary: k_s, c_s; ...', the traction "
+                        "sigma n = -k_s u - c_s du/dt per reference area, k_s [Pa/m], c_s "
+                        "[Pa s/m]. In 2D it can stand in for a tube's hoop stiffness, "
+                        "k_s ~ E h / r^2.");
       prm.leave_subsection();
     }
 
@@ -572,7 +584,44 @@ namespace aortic
                                                 "Boundary conditions/Displacement");
       do_nothing =
         parse_boundary_list(prm.get("Do-nothing outflow"), "Boundary conditions/Do-nothing outflow");
+      backflow_beta = prm.get_double("Backflow stabilization");
+      if (backflow_beta > 0 && do_nothing.empty())
+        throw ParameterError("Boundary conditions/Backflow stabilization",
+                             "acts on the do-nothing boundaries, and there are none");
+      robin_support.clear();
+      {
+        const std::string entry = "Boundary conditions/Robin support";
+        std::set<types::boundary_id> seen;
+        for (const auto &item : split_top_level(prm.get("Robin support"), ';'))
+          {
+            const auto colon = item.find(':');
+            if (colon == std::string::npos)
+              throw ParameterError(entry, "item '" + item + "' is not of the form "
+                                          "'boundary: k_s, c_s'");
+            RobinSupport support;
+            support.boundary_id = parse_boundary(item.substr(0, colon), entry);
+            const auto values   = parse_doubles(item.substr(colon + 1), entry);
+            if (values.size() != 2)
+              throw ParameterError(entry, "item '" + item + "' needs two numbers, k_s [Pa/m] "
+                                          "and c_s [Pa s/m]");
+            if (!(values[0] >= 0) || !(values[1] >= 0) || values[0] + values[1] == 0)
+              throw ParameterError(entry, "item '" + item + "': k_s and c_s must be >= 0, "
+                                          "and not both 0");
+            if (!seen.insert(support.boundary_id).second)
+              throw ParameterError(entry, "boundary '" + Utilities::trim(item.substr(0, colon)) +
+                                            "' appears twice");
+            support.stiffness = values[0];
+            support.damping   = values[1];
+            robin_support.push_back(support);
+          }
+      }
       prm.leave_subsection();
+      for (const auto &support : robin_support)
+        for (const auto &u : displacement)
+          if (u.boundary_id == support.boundary_id)
+            throw ParameterError("Boundary conditions/Robin support",
+                                 "boundary " + std::to_string(support.boundary_id) +
+                                   " also has a Dirichlet displacement");
       for (const auto b : do_nothing)
         for (const auto &v : velocity)
           if (v.boundary_id == b)

@@ -3,6 +3,7 @@
 set(AORTIC_CXX_TESTS
   adaptive_steps
   benchmark_verdict
+  boundary_terms
   jacobian_fd
   mesh_inversion
   mesh_motion_stiffening
@@ -20,7 +21,7 @@ foreach(t ${AORTIC_CXX_TESTS})
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t adaptive_steps jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion)
+foreach(t adaptive_steps boundary_terms jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

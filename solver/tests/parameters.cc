@@ -77,6 +77,17 @@ main(int argc, char **argv)
                "Boundary conditions/Velocity", "an expression with too few components");
   expect_error(with("Boundary conditions", "set Displacement = aorta: 0, 0"),
                "Boundary conditions/Displacement", "an unknown boundary name");
+  expect_error(with("Boundary conditions", "set Robin support = outer_top: -1, 0"),
+               "Boundary conditions/Robin support", "a negative support stiffness");
+  expect_error(with("Boundary conditions", "set Robin support = outer_top: 1"),
+               "Boundary conditions/Robin support", "a support without its damping");
+  expect_error(with("Boundary conditions", "set Robin support = outer_top: 0, 0"),
+               "Boundary conditions/Robin support", "a support of nothing");
+  expect_error(with("Boundary conditions", "set Robin support = inlet: 1, 0"),
+               "Boundary conditions/Robin support",
+               "a support where the displacement is prescribed");
+  expect_error(with("Boundary conditions", "set Backflow stabilization = -1"),
+               "Backflow stabilization", "a negative backflow beta");
   expect_error(with("Solid", "set Body force = 0, -g"), "Solid/Body force",
                "an undefined variable in the body force");
   expect_error(with("Time", "set Scheme = leapfrog"), "Scheme", "an unknown time scheme");

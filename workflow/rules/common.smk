@@ -66,6 +66,28 @@ def snapshot_step(t, step):
     return max(0, math.ceil(t / step - 0.5 - 1e-9))
 
 
+def check_waveform(waveform):
+    """A waveform is a Fourier series or a table of one cycle, not both; the table's times
+    increase within [0, period)."""
+    series = [key for key in ("mean", "cos", "sin") if key in waveform]
+    if "table" in waveform and series:
+        raise EntryError(
+            "inflow.waveform.table",
+            f"give the table or the series ({', '.join(series)}), not both",
+        )
+    if "harmonics" in waveform and "table" not in waveform:
+        raise EntryError("inflow.waveform.harmonics", "is for a table; there is none")
+    times = [t for t, _ in waveform.get("table", [])]
+    period = waveform["period"]
+    if times and (
+        times[0] < 0 or times[-1] >= period or any(b <= a for a, b in zip(times, times[1:]))
+    ):
+        raise EntryError(
+            "inflow.waveform.table",
+            f"the times {times} s must increase within [0, period = {period:g} s)",
+        )
+
+
 def check_run(case, mesh):
     """What the schema cannot say of a case: entries that are each in range but do not
     fit together (time step, end time and output times; all in s), or lie outside the
@@ -73,6 +95,12 @@ def check_run(case, mesh):
     the entry."""
     time = case.get("time")
     output = case.get("output", {})
+    waveform = case.get("inflow", {}).get("waveform")
+    if waveform is not None:
+        check_waveform(waveform)
+    support = case.get("support")
+    if support is not None and not support.get("stiffness", 0) + support.get("damping", 0):
+        raise EntryError("support", "needs a stiffness or a damping above 0")
     if time is not None:
         end, step = time["end"], time["step"]
         if step > end:

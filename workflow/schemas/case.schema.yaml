@@ -48,6 +48,41 @@ properties:
       profile: {type: string, minLength: 1, description: "v1 [m/s], muparser expression of y [m]"}
       ramp_time: {type: number, minimum: 0, description: "s; 0 for an impulsive start"}
       scale: {$ref: "#/$defs/positive", description: "1; the profile times this (default 1)"}
+      waveform:
+        type: object
+        additionalProperties: false
+        required: [period]
+        description: >
+          a periodic factor g(t) [1] of the profile (after the ramp): the Fourier series
+          mean + sum_k cos[k-1] cos(2 pi k t / period) + sin[k-1] sin(2 pi k t / period),
+          or the series of `harmonics` terms fitted to a table of one cycle
+        properties:
+          period: {$ref: "#/$defs/positive", description: "s, the length of one cycle"}
+          mean: {type: number, description: "1, the mean of g (default 1)"}
+          cos: {type: array, items: {type: number}, description: "1, the cosine coefficients, k = 1, 2, ..."}
+          sin: {type: array, items: {type: number}, description: "1, the sine coefficients, k = 1, 2, ..."}
+          table:
+            type: array
+            minItems: 3
+            items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+            description: "[t, g] pairs of one cycle, t [s] increasing in [0, period), g [1]; linear between them, periodic"
+          harmonics: {type: integer, minimum: 1, description: "1, terms of the series fitted to a table (default 10)"}
+  support:
+    type: object
+    additionalProperties: false
+    description: >
+      the tissue around the vessel on the outer surfaces of the walls (outer_top,
+      outer_bottom), a spring-dashpot traction sigma n = -stiffness u - damping du/dt per
+      reference area (Moireau et al. 2012); in 2D it stands in for a tube's hoop
+      stiffness, stiffness ~ E h / r^2
+    properties:
+      stiffness: {type: number, minimum: 0, description: "Pa/m"}
+      damping: {type: number, minimum: 0, description: "Pa s/m"}
+  outlet:
+    type: object
+    additionalProperties: false
+    properties:
+      backflow_stabilization: {type: number, minimum: 0, description: "1, beta of the backflow term -beta rho/2 (v.n)_- v on the outlet (Esmaily Moghadam et al. 2011); 0: off"}
   time:
     type: object
     additionalProperties: false

@@ -10,7 +10,11 @@ tags (meshing/tags.json). For the layered channel (the paper's case):
   paper's impulsive start);
 - the wall ends at inlet and outlet, each layer separately: fixed, v = u = 0;
 - inlet and outlet of the lumen: the mesh is fixed there, u = 0;
-- outlet: do-nothing; outer top and bottom: traction free;
+- the inflow times the waveform g(t) [1] when the case has one (inflow.waveform: a
+  Fourier series, or a table of one cycle fitted by one);
+- outlet: do-nothing, with the backflow term if outlet.backflow_stabilization > 0;
+  outer top and bottom: traction free, or on the spring-dashpot support of the case's
+  support section (stiffness [Pa/m], damping [Pa s/m]);
 - rupture: the case's materials fail behind the front phi = x - front_start -
   failure_speed t <= 0 (reference coordinates, m and s).
 
@@ -23,6 +27,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from meshing import EntryError, require_finite
@@ -34,6 +39,34 @@ CHANNEL_SOLIDS = ["lower_wall", "flap", "rupturable_layer", "outer_wall"]
 
 def _list(values) -> str:
     return ", ".join(f"{v:.12g}" if isinstance(v, float) else str(v) for v in values)
+
+
+def fourier_coefficients(waveform: dict) -> tuple[float, list[float], list[float]]:
+    """mean, cos and sin coefficients of a waveform: as given, or the first `harmonics`
+    of its table of one cycle (linear between the samples, periodic), by the FFT of 1024
+    samples of that interpolant."""
+    if "table" not in waveform:
+        return (float(waveform.get("mean", 1.0)), [float(a) for a in waveform.get("cos", [])],
+                [float(b) for b in waveform.get("sin", [])])
+    period = float(waveform["period"])
+    t, g = np.array(waveform["table"], dtype=float).T
+    n, harmonics = 1024, int(waveform.get("harmonics", 10))
+    if harmonics > n // 4:
+        raise EntryError("inflow.waveform.harmonics", f"{harmonics}: at most {n // 4}")
+    samples = np.interp(np.arange(n) * period / n, t, g, period=period)
+    c = np.fft.rfft(samples) / n
+    return (float(c[0].real), [float(2 * c[k].real) for k in range(1, harmonics + 1)],
+            [float(-2 * c[k].imag) for k in range(1, harmonics + 1)])
+
+
+def waveform_expression(waveform: dict) -> str:
+    """g(t) [1] as a muparser expression of t [s]."""
+    mean, cos, sin = fourier_coefficients(waveform)
+    w = f"2*pi/{float(waveform['period']):.12g}"
+    terms = [f"{mean:.12g}"]
+    terms += [f"{a:+.12g}*cos({k}*{w}*t)" for k, a in enumerate(cos, start=1) if a != 0]
+    terms += [f"{b:+.12g}*sin({k}*{w}*t)" for k, b in enumerate(sin, start=1) if b != 0]
+    return "(" + "".join(terms) + ")"
 
 
 def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
@@ -52,6 +85,13 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
         # Zero acceleration at both ends of the ramp: no jump in the inflow's rate of change
         # and so no pressure spike at t = 0 or t = ramp_time.
         profile += f"*(t < {ramp:.12g} ? 0.5*(1 - cos(pi*t/{ramp:.12g})) : 1)"
+    if inflow.get("waveform") is not None:
+        profile += "*" + waveform_expression(inflow["waveform"])
+    support = case.get("support")
+    robin = ("; ".join(f"{b}: {float(support.get('stiffness', 0)):.12g}, "
+                       f"{float(support.get('damping', 0)):.12g}"
+                       for b in ("outer_top", "outer_bottom")) if support else "")
+    backflow = float(case.get("outlet", {}).get("backflow_stabilization", 0.0))
     fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS)
     probes = "; ".join(_list(p) for p in output.get("probes", []))
     rupture = case.get("rupture")
@@ -99,6 +139,8 @@ subsection Boundary conditions
   set Velocity = inlet: {profile}, 0; {fixed}
   set Displacement = inlet: 0, 0; outlet: 0, 0; {fixed}
   set Do-nothing outflow = outlet
+  set Backflow stabilization = {backflow:.12g}
+  set Robin support = {robin}
 end
 subsection Time
   set Steady = false

@@ -119,6 +119,16 @@ namespace aortic
       std::vector<BoundaryExpression> velocity;     // m/s
       std::vector<BoundaryExpression> displacement; // m
       std::vector<dealii::types::boundary_id> do_nothing;
+      /** The backflow term -beta rho_f / 2 (v.n)_- v on the do-nothing boundaries [1]; 0: off. */
+      double backflow_beta = 0.;
+      /** Spring-dashpot support of a solid boundary, the tissue around a vessel. */
+      struct RobinSupport
+      {
+        dealii::types::boundary_id boundary_id;
+        double                     stiffness; // Pa/m, k_s: traction per displacement
+        double                     damping;   // Pa s/m, c_s: traction per velocity
+      };
+      std::vector<RobinSupport> robin_support;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
