@@ -93,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
     sw = figsub.add_parser("sweep", help="a quantity over the swept parameters")
     sw.add_argument("dataset", type=Path)
     sw.add_argument("--quantity", required=True)
-    sw.add_argument("--reduce", choices=["last", "max", "min"], default="last")
+    sw.add_argument("--reduce", choices=["last", "max", "min", "rms"], default="last")
+    sw.add_argument("--probe", type=int, help="the probe, for a quantity per probe")
     sw.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
     wp = figsub.add_parser("work-precision", help="benchmark error against wall time and DoFs")
     wp.add_argument("table", type=Path, help="results/benchmarks/turek_hron.csv")
@@ -152,7 +153,8 @@ def main(argv: list[str] | None = None) -> int:
             for path in timeseries_figure(args.dataset, args.output):
                 print(path)
         else:
-            for path in sweep_figure(args.dataset, args.quantity, args.output, args.reduce):
+            for path in sweep_figure(args.dataset, args.quantity, args.output, args.reduce,
+                                     args.probe):
                 print(path)
     except (SolverOutputError, FigureError, KeyError) as e:
         print(f"postprocess: error: {e}", file=sys.stderr)

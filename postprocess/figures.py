@@ -147,15 +147,29 @@ def timeseries_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> l
 
 
 def sweep_figure(dataset: str | Path | xr.Dataset, quantity: str, output: str | Path,
-                 reduce: str = "last") -> list[Path]:
+                 reduce: str = "last", probe: int | None = None) -> list[Path]:
     """``quantity`` over the two swept parameters as a heat map (reduced over time by
-    'last' value, 'max' or 'min'); failed cases are hatched."""
+    'last' value, 'max', 'min' or 'rms', the root mean square over the time steps), at
+    probe ``probe`` for a quantity per probe; failed cases are hatched."""
     ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
     da = ds[quantity]
+    if probe is not None:
+        if "probe" not in da.dims:
+            raise FigureError(f"{quantity} is not a quantity per probe")
+        if probe not in ds.probe.values:
+            raise FigureError(f"{quantity}: no probe {probe} (there are {ds.sizes['probe']})")
+        where = ", ".join(f"{float(ds[c].sel(probe=probe)):g}" for c in ("probe_x", "probe_y")
+                          if c in ds.coords)
+        da = da.sel(probe=probe, drop=True)
+        da.attrs["long_name"] = f"{da.attrs.get('long_name', quantity)} {probe} ({where}) m"
+    elif "probe" in da.dims:
+        raise FigureError(f"{quantity} is a quantity per probe: say which (--probe)")
     time_dim = "time" if "time" in da.dims else "snapshot_time"
     if reduce == "last":
         # The last finite value: a case that ended early shows where it stopped.
         reduced = da.isel({time_dim: da.notnull().cumsum(time_dim).argmax(time_dim)})
+    elif reduce == "rms":
+        reduced = np.sqrt((da ** 2).mean(time_dim))
     else:
         reduced = getattr(da, reduce)(time_dim)
     swept = [d for d in reduced.dims]

@@ -262,6 +262,13 @@ def test_time_series_and_sweep_figures(timeseries, sweep, tmp_path):
     for path in sweep_figure(nc, "p_max", tmp_path / "sweep_pmax", reduce="max"):
         assert path.stat().st_size > 5_000
     _check_image(tmp_path / "sweep_pmax.png", (1200, 840))
+    # a quantity per probe, as its RMS over the run; the probe must be named and exist
+    for path in sweep_figure(nc, "probe_uy", tmp_path / "sweep_flap", reduce="rms", probe=0):
+        assert path.stat().st_size > 5_000
+    with pytest.raises(FigureError, match="say which"):
+        sweep_figure(nc, "probe_uy", tmp_path / "x", reduce="rms")
+    with pytest.raises(FigureError, match="no probe 7"):
+        sweep_figure(nc, "probe_uy", tmp_path / "x", reduce="rms", probe=7)
 
 
 # ------------------------------------------------------------------------- bad input

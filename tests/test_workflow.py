@@ -64,7 +64,7 @@ def test_dry_run_plans_the_default_case(workdir):
     sweep = snakemake(workdir, "-n", "sweep")
     assert sweep.returncode == 0, sweep.output
     assert _jobs(sweep, "solve") == 6 and _jobs(sweep, "sweep_dataset") == 1
-    assert _jobs(sweep, "sweep_figure") == 3
+    assert _jobs(sweep, "sweep_figure") == 5
     # the paper's figures: its case solved once, both figures, its time series
     paper = snakemake(workdir, "-n", "paper")
     assert paper.returncode == 0, paper.output

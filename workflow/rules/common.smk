@@ -80,7 +80,9 @@ def check_waveform(waveform):
     times = [t for t, _ in waveform.get("table", [])]
     period = waveform["period"]
     if times and (
-        times[0] < 0 or times[-1] >= period or any(b <= a for a, b in zip(times, times[1:]))
+        times[0] < 0
+        or times[-1] >= period
+        or any(b <= a for a, b in zip(times, times[1:]))
     ):
         raise EntryError(
             "inflow.waveform.table",
@@ -99,7 +101,9 @@ def check_run(case, mesh):
     if waveform is not None:
         check_waveform(waveform)
     support = case.get("support")
-    if support is not None and not support.get("stiffness", 0) + support.get("damping", 0):
+    if support is not None and not support.get("stiffness", 0) + support.get(
+        "damping", 0
+    ):
         raise EntryError("support", "needs a stiffness or a damping above 0")
     if time is not None:
         end, step = time["end"], time["step"]
@@ -599,10 +603,21 @@ def paper_outputs():
 
 
 # The sweep's heat maps: a quantity of the solver's table, and how it is reduced over time.
+# A sweep's heat maps: figure name -> (the dataset's variable, its reduction over time, the
+# probe of a quantity per probe). The peak pressure and the worst det F are the start-up's,
+# the same at every failure speed; the flap's motion over the run (its RMS, converged to
+# 1.3 % on the default mesh, where its value at one instant is not) and the cells
+# converted by the end respond to the stiffness and the speed.
 SWEEP_FIGURES = {
-    "p_max": "max",  # the peak pressure of the run
-    "min_J_fluid": "min",  # the worst mesh quality of the run
-    "false_lumen_area_cur": "last",  # how far the false lumen has opened at the end
+    "p_max": ("p_max", "max", None),  # the peak pressure of the run
+    "min_J_fluid": ("min_J_fluid", "min", None),  # the worst mesh quality of the run
+    "false_lumen_area_cur": (
+        "false_lumen_area_cur",
+        "last",
+        None,
+    ),  # its area at the end
+    "flap_uy_rms": ("probe_uy", "rms", 0),  # the flap's motion: probe 0 of the case
+    "converted_cells": ("converted_cells", "last", None),  # how far the tear has grown
 }
 
 

@@ -96,10 +96,16 @@ rule sweep_figure:
     wildcard_constraints:
         quantity="|".join(SWEEP_FIGURES),
     params:
-        reduce=lambda wildcards: SWEEP_FIGURES[wildcards.quantity],
+        variable=lambda wildcards: SWEEP_FIGURES[wildcards.quantity][0],
+        reduce=lambda wildcards: SWEEP_FIGURES[wildcards.quantity][1],
+        probe=lambda wildcards: (
+            ""
+            if SWEEP_FIGURES[wildcards.quantity][2] is None
+            else f"--probe {SWEEP_FIGURES[wildcards.quantity][2]}"
+        ),
     shell:
-        "python -m postprocess figures sweep {input} --quantity {wildcards.quantity}"
-        " --reduce {params.reduce}"
+        "python -m postprocess figures sweep {input} --quantity {params.variable}"
+        " --reduce {params.reduce} {params.probe}"
         " -o results/sweeps/{wildcards.sweep}/figures/{wildcards.quantity} > {log} 2>&1"
 
 
