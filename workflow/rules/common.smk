@@ -524,7 +524,7 @@ def step_cost_settings(wildcards):
         return str(value).lower() if isinstance(value, bool) else str(value)
 
     return " ".join(
-        "--set " + shlex.quote(f"{key}={text(value)}") for key, value in entries.items()
+        f"--set {shlex.quote(f'{key}={text(value)}')}" for key, value in entries.items()
     )
 
 
