@@ -109,10 +109,6 @@ def step_cost(folder: str | Path, log: str | Path, resolution: str, variant: str
                     per_call_ms("solve"), floor, wall / floor)
 
 
-UNITS = {"step_wall_s": "s", "floor_s": "s", "residual_ms": "ms", "jacobian_ms": "ms",
-         "factorization_ms": "ms", "back_substitution_ms": "ms", "solve_ms": "ms"}
-
-
 def write_step_costs(costs: list[StepCost], path: str | Path) -> Path:
     """The table as CSV, one row per run (units in the column names' suffixes)."""
     path = Path(path)

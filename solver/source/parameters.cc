@@ -170,25 +170,44 @@ namespace aortic
         }
     }
 
+    // The items 'boundary: rest; boundary: rest' of an entry, each boundary once: the
+    // boundary id and the rest, the whole item for messages. @p form names the item's form.
+    struct BoundaryItem
+    {
+      types::boundary_id boundary_id;
+      std::string        rest, item;
+    };
+    std::vector<BoundaryItem>
+    parse_boundary_items(const std::string &value, const std::string &entry,
+                         const std::string &form)
+    {
+      std::vector<BoundaryItem>    result;
+      std::set<types::boundary_id> seen;
+      for (const auto &item : split_top_level(value, ';'))
+        {
+          const auto colon = item.find(':');
+          if (colon == std::string::npos)
+            throw ParameterError(entry, "item '" + item + "' is not of the form '" + form + "'");
+          const types::boundary_id b = parse_boundary(item.substr(0, colon), entry);
+          if (!seen.insert(b).second)
+            throw ParameterError(entry, "boundary '" + Utilities::trim(item.substr(0, colon)) +
+                                          "' appears twice");
+          result.push_back({b, item.substr(colon + 1), item});
+        }
+      return result;
+    }
+
     std::vector<BoundaryExpression>
     parse_boundary_expressions(const std::string &value, const unsigned int dim,
                                const std::map<std::string, double> &constants,
                                const std::string &entry)
     {
       std::vector<BoundaryExpression> result;
-      std::set<types::boundary_id>    seen;
-      for (const auto &item : split_top_level(value, ';'))
+      for (const auto &item : parse_boundary_items(value, entry, "boundary: expr_x, expr_y"))
         {
-          const auto colon = item.find(':');
-          if (colon == std::string::npos)
-            throw ParameterError(entry, "item '" + item +
-                                          "' is not of the form 'boundary: expr_x, expr_y'");
           BoundaryExpression be;
-          be.boundary_id = parse_boundary(item.substr(0, colon), entry);
-          be.components  = split_top_level(item.substr(colon + 1), ',');
-          if (!seen.insert(be.boundary_id).second)
-            throw ParameterError(entry, "boundary '" + Utilities::trim(item.substr(0, colon)) +
-                                          "' appears twice");
+          be.boundary_id = item.boundary_id;
+          be.components  = split_top_level(item.rest, ',');
           check_expression(be.components, dim, constants, entry);
           result.push_back(be);
         }
@@ -589,32 +608,19 @@ namespace aortic
         throw ParameterError("Boundary conditions/Backflow stabilization",
                              "acts on the do-nothing boundaries, and there are none");
       robin_support.clear();
-      {
-        const std::string entry = "Boundary conditions/Robin support";
-        std::set<types::boundary_id> seen;
-        for (const auto &item : split_top_level(prm.get("Robin support"), ';'))
-          {
-            const auto colon = item.find(':');
-            if (colon == std::string::npos)
-              throw ParameterError(entry, "item '" + item + "' is not of the form "
-                                          "'boundary: k_s, c_s'");
-            RobinSupport support;
-            support.boundary_id = parse_boundary(item.substr(0, colon), entry);
-            const auto values   = parse_doubles(item.substr(colon + 1), entry);
-            if (values.size() != 2)
-              throw ParameterError(entry, "item '" + item + "' needs two numbers, k_s [Pa/m] "
-                                          "and c_s [Pa s/m]");
-            if (!(values[0] >= 0) || !(values[1] >= 0) || values[0] + values[1] == 0)
-              throw ParameterError(entry, "item '" + item + "': k_s and c_s must be >= 0, "
-                                          "and not both 0");
-            if (!seen.insert(support.boundary_id).second)
-              throw ParameterError(entry, "boundary '" + Utilities::trim(item.substr(0, colon)) +
-                                            "' appears twice");
-            support.stiffness = values[0];
-            support.damping   = values[1];
-            robin_support.push_back(support);
-          }
-      }
+      const std::string robin = "Boundary conditions/Robin support";
+      for (const auto &item : parse_boundary_items(prm.get("Robin support"), robin,
+                                                   "boundary: k_s, c_s"))
+        {
+          const auto values = parse_doubles(item.rest, robin);
+          if (values.size() != 2)
+            throw ParameterError(robin, "item '" + item.item + "' needs two numbers, k_s "
+                                        "[Pa/m] and c_s [Pa s/m]");
+          if (!(values[0] >= 0) || !(values[1] >= 0) || values[0] + values[1] == 0)
+            throw ParameterError(robin, "item '" + item.item + "': k_s and c_s must be >= 0, "
+                                        "and not both 0");
+          robin_support.push_back({item.boundary_id, values[0], values[1]});
+        }
       prm.leave_subsection();
       for (const auto &support : robin_support)
         for (const auto &u : displacement)
