@@ -20,7 +20,8 @@ aortic_generate_tag_header(${AORTIC_TAG_TABLE}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/aortic/tags.h)
 
 # The library, one job per file: parameters, meshes, the FSI problem's setup, the physics
-# of a cell, assembly, linear solves, Newton, outputs, checkpoints and the run, and rupture.
+# of a cell, assembly, linear solves, Newton, outputs, checkpoints and the run, the
+# Windkessel outlets, adaptive steps, and rupture.
 add_library(aortic STATIC
   source/parameters.cc
   source/mesh.cc
@@ -32,6 +33,7 @@ add_library(aortic STATIC
   source/fsi_outputs.cc
   source/fsi_checkpoint.cc
   source/fsi_run.cc
+  source/fsi_windkessel.cc
   source/fsi_adaptive.cc
   source/rupture.cc)
 target_include_directories(aortic PUBLIC

@@ -93,11 +93,13 @@ namespace aortic
   FSIProblem<dim>::advance_adaptive(RunState &state, StepRecord &record)
   {
     const auto &tp = prm.time;
-    // What a rejected or failed attempt restores: both levels, the predictor's step, the
+    // What a rejected or failed attempt restores: both levels (with the Windkessel
+    // pressures), the predictor's step, the
     // cell states (conversion is evaluated again at the retry's end time).
     const Vector<double> start_solution = solution, start_old = old_solution;
     const double         start_last_step = last_step_size;
     const bool           start_converted = converted_since_step;
+    const WindkesselLevels start_windkessel = windkessel_levels;
     const std::uint64_t  start_implicit  = state.implicit_steps;
     CellStates<dim>      start_cells;
     if (cell_states.has_failure_zones())
@@ -108,6 +110,7 @@ namespace aortic
       old_solution         = start_old;
       last_step_size       = start_last_step;
       converted_since_step = start_converted;
+      windkessel_levels    = start_windkessel;
       if (cell_states.has_failure_zones())
         cell_states = start_cells;
       jacobian_is_current = false;

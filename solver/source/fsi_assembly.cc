@@ -10,6 +10,7 @@ namespace aortic
   FSIProblem<dim>::assemble_residual(const Vector<double> &state, Vector<double> &residual)
   {
     TimerOutput::Scope timer_scope(timer, "assembly: residual");
+    update_outlet_pressures(state); // serially, before the threads read them
     residual.reinit(dof_handler.n_dofs());
     const QGauss<dim>     quad(fe.degree + 1);
     const QGauss<dim - 1> face_quad(fe.degree + 1);
@@ -63,6 +64,7 @@ namespace aortic
       umfpack_matrix = 0;
     else
       trilinos_matrix = 0;
+    update_outlet_pressures(state);
     const QGauss<dim>     quad(fe.degree + 1);
     const QGauss<dim - 1> face_quad(fe.degree + 1);
 
@@ -99,6 +101,7 @@ namespace aortic
     };
     WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
                     ScratchData(mapping, fe, quad, face_quad), CopyData());
+    add_outlet_coupling(state);
     if (!use_umfpack)
       trilinos_matrix.compress(VectorOperation::add);
     jacobian_is_current = true;

@@ -113,15 +113,17 @@ namespace aortic
         // relation du/dt - v = 0 tested with psi_u; pressure pinned: p psi_p.
         const Tensor<2, dim, Number> P = svk_piola_stress(F, mu_s, lambda_s);
         r.P_v = th * P;
+        // the foundation, kappa u + eta du/dt per volume (du/dt is v in a solid)
         for (unsigned int d = 0; d < dim; ++d)
-          r.M_v[d] = -th * rho_s * f_new[d];
+          r.M_v[d] = -th * rho_s * f_new[d] + th * (c.kappa_s * st.u[d] + c.eta_s * st.v[d]);
         if (transient)
           {
             const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
             const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
             for (unsigned int d = 0; d < dim; ++d)
               {
-                r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d];
+                r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d] +
+                            (1. - th) * (c.kappa_s * so.u[d] + c.eta_s * so.v[d]);
                 for (unsigned int j = 0; j < dim; ++j)
                   r.P_v[d][j] += (1. - th) * P_o[d][j];
                 r.M_u[d] = (st.u[d] - so.u[d]) / dt - th * st.v[d] - (1. - th) * so.v[d];
@@ -183,6 +185,8 @@ namespace aortic
                                     prm.solid.density,
                                     prm.solid.mu(),
                                     prm.solid.lambda(),
+                                    prm.solid.foundation_stiffness,
+                                    prm.solid.foundation_damping,
                                     alpha_u * s.motion_stiffness,
                                     !prm.time.steady,
                                     prm.mesh_motion.jacobian_stiffening,
@@ -310,7 +314,7 @@ namespace aortic
                                   std::vector<Number> &R, const CellCoefficients &c) const
   {
     // The do-nothing correction -<rho nu J F^-T grad v^T F^-T N, psi_v> on outflow boundaries
-    // of fluid cells with, if asked for, the backflow term; the spring-dashpot support of
+    // of fluid cells with, if asked for, the backflow term and a Windkessel's pressure; the spring-dashpot support of
     // solid boundaries; prescribed tractions (manufactured solutions).
     const unsigned int      n_dofs = local.size();
     const double            th = c.th, rho_nu = c.rho_nu;
@@ -332,6 +336,12 @@ namespace aortic
           for (const auto &candidate : prm.bc.robin_support)
             if (candidate.boundary_id == b)
               support = &candidate;
+        // a Windkessel outlet among the do-nothing boundaries: the pressure p_out it applies
+        const double *p_out = nullptr;
+        if (do_nothing)
+          for (unsigned int k = 0; k < prm.bc.windkessel.size(); ++k)
+            if (prm.bc.windkessel[k].boundary_id == b)
+              p_out = &outlet_pressure[k];
         if (!do_nothing && !traction && !support)
           continue;
         s.fe_face_values.reinit(s.cell, f);
@@ -360,11 +370,25 @@ namespace aortic
                       for (unsigned int d = 0; d < dim; ++d)
                         h[d] -= th * backflow * vn * st.v[d];
                   }
+                // The outlet's pressure, implicit like the pressure itself, on the geometry
+                // the pressure terms have: -p_out (theta n da + (1 - theta) n_old da_old).
+                if (p_out)
+                  {
+                    const Tensor<1, dim, Number> n_da = J * (F_iT * N);
+                    for (unsigned int d = 0; d < dim; ++d)
+                      h[d] += th * *p_out * n_da[d];
+                  }
                 if (transient && th < 1)
                   {
                     evaluate_state(fv, q, s.component, s.old_local, so);
                     const Tensor<2, dim> F_o   = deformation_gradient(so.grad_u);
                     const Tensor<2, dim> F_iT_o = transpose(invert(F_o));
+                    if (p_out)
+                      {
+                        const Tensor<1, dim> n_da_o = determinant(F_o) * (F_iT_o * N);
+                        for (unsigned int d = 0; d < dim; ++d)
+                          h[d] += (1. - th) * *p_out * n_da_o[d];
+                      }
                     const Tensor<2, dim> T_o =
                       rho_nu * determinant(F_o) * (F_iT_o * transpose(so.grad_v) * F_iT_o);
                     for (unsigned int d = 0; d < dim; ++d)

@@ -1,5 +1,5 @@
 // Checkpoints: the state of a transient run at the end of a step (the problem's solution,
-// old level, cell states, last step size, snapshot records and the error control's two
+// old level, the Windkessel pressures, cell states, last step size, snapshot records and the error control's two
 // earlier levels, and the loop's RunState),
 // written to a temporary name and renamed; read back on a restart, or by another run as its
 // Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
@@ -21,6 +21,8 @@ namespace aortic
                                   state.largest_step_residual, last_step_size});
       put_vector(out, solution);
       put_vector(out, old_solution);
+      put_doubles(out, windkessel_levels.at_solution);
+      put_doubles(out, windkessel_levels.at_old);
       cell_states.save(out);
       std::string flags;
       for (const bool w : state.written)
@@ -72,6 +74,8 @@ namespace aortic
     converted_since_step = false; // as at the end of every step (the t = 0 conversion is past)
     get_vector(in, solution);
     get_vector(in, old_solution);
+    get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
+    get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
     cell_states.load(in);
     const std::string flags = get_string(in);
     if (flags.size() != state.written.size())
@@ -136,6 +140,8 @@ namespace aortic
       {
         get_vector(in, solution);
         get_vector(in, old_solution);
+        get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
+        get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
         cell_states.load(in);
         // The residual's scale is that of the step (its rows carry 1/dt): with another
         // step, its largest value is found again, as from t = 0.
@@ -160,6 +166,8 @@ namespace aortic
         source.setup();
         get_vector(in, source.solution);
         get_vector(in, source.old_solution);
+        get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
+        get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
         VectorTools::interpolate_to_different_mesh(source.dof_handler, source.solution,
                                                    dof_handler, solution);
         VectorTools::interpolate_to_different_mesh(source.dof_handler, source.old_solution,

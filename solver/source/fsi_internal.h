@@ -116,6 +116,8 @@ namespace aortic
       double rho_s;    // kg/m^3
       double mu_s;     // Pa
       double lambda_s; // Pa
+      double kappa_s;  // Pa/m^2, the solid's foundation stiffness
+      double eta_s;    // Pa s/m^2, its foundation damping
       double alpha_K;  // this cell's mesh-motion coefficient [alpha_u]
       bool   transient;
       bool   jacobian_stiffening;      // the J^-1 factor of the mesh motion
@@ -237,8 +239,27 @@ namespace aortic
       in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
     }
 
+    // A length-prefixed list of numbers (the Windkessel pressures), its length checked.
+    inline void
+    put_doubles(std::ostream &out, const std::vector<double> &v)
+    {
+      const std::uint64_t n = v.size();
+      out.write(reinterpret_cast<const char *>(&n), sizeof n);
+      out.write(reinterpret_cast<const char *>(v.data()), n * sizeof(double));
+    }
+    inline void
+    get_doubles(std::istream &in, std::vector<double> &v, const std::string &what)
+    {
+      std::uint64_t n = 0;
+      in.read(reinterpret_cast<char *>(&n), sizeof n);
+      if (!in || n != v.size())
+        throw std::runtime_error("the checkpoint has " + std::to_string(n) + " " + what +
+                                 ", this run has " + std::to_string(v.size()));
+      in.read(reinterpret_cast<char *>(v.data()), n * sizeof(double));
+    }
+
     // What a checkpoint file begins with; a new layout gets a new number.
-    inline const std::string checkpoint_magic = "aortic_solver checkpoint 3";
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 4";
 
     // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
     // the parameters it was written with (restart_fingerprint), the step it was written

@@ -254,6 +254,7 @@ namespace aortic
       }
     load_factor = 1.;
     total.load_steps = load_steps;
+    advance_windkessel();
     return total;
   }
 
@@ -268,6 +269,7 @@ namespace aortic
     // fewer Jacobians, 18 % less wall time). Not after t = 0 or a failed step (no previous step),
     // and not after cells converted (their pressure was just initialised, not evolved).
     set_time(t, t_old, theta_in);
+    windkessel_levels.at_old = windkessel_levels.at_solution;
     const bool predict = last_step_size > 0. && !converted_since_step;
     if (predict)
       {
@@ -298,6 +300,7 @@ namespace aortic
         info = solve_newton(context.str(), reference_residual);
       }
     last_step_size = t - t_old;
+    advance_windkessel();
     return info;
   }
 

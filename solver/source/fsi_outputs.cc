@@ -102,6 +102,7 @@ namespace aortic
         for (unsigned int d = 0; d < dim; ++d)
           u[d] = value[dim + d];
         out.probe_displacement.push_back(u);
+        out.probe_pressure.push_back(value[2 * dim]);
       }
     return out;
   }
@@ -244,6 +245,9 @@ namespace aortic
     for (unsigned int k = 0; k < prm.output.probe_points.size(); ++k)
       for (unsigned int d = 0; d < dim; ++d)
         header << " probe" << k << "_u" << "xyz"[d] << "[m]";
+    // the pressure there (0 in a solid, where it is pinned), as the lumens' pressures
+    for (unsigned int k = 0; k < prm.output.probe_points.size(); ++k)
+      header << " probe" << k << "_pressure[Pa]";
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
       header << " drag[" << force_unit << "] lift[" << force_unit << "]";
     // time-step cuts always, the error control's with adaptive steps only, rupture
@@ -255,6 +259,14 @@ namespace aortic
     if (cell_states.has_failure_zones())
       header << " converted_cells[1] false_lumen_area_ref[" << size_unit
             << "] false_lumen_area_cur[" << size_unit << "] min_J_converted[1]";
+    // Windkessel outlets: flux, the pressure applied and the distal pressure
+    const std::string flux_unit = dim == 2 ? "m^2/s" : "m^3/s";
+    for (const auto &w : prm.bc.windkessel)
+      {
+        const std::string name = boundary_name(w.boundary_id);
+        header << " outlet_flow_" << name << "[" << flux_unit << "] outlet_pressure_" << name
+               << "[Pa] distal_pressure_" << name << "[Pa]";
+      }
     header << " wall_time[s]\n";
     return header.str();
   }
@@ -271,6 +283,8 @@ namespace aortic
     for (const auto &u : f.probe_displacement)
       for (unsigned int d = 0; d < dim; ++d)
         row << " " << u[d];
+    for (const double p : f.probe_pressure)
+      row << " " << p;
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
       row << " " << f.force[0] << " " << f.force[1];
     row << " " << record.cuts;
@@ -283,6 +297,8 @@ namespace aortic
         row << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
             << " " << r.min_J_converted;
       }
+    for (const auto &o : outlet_states())
+      row << " " << o.flow_rate << " " << o.pressure << " " << o.distal_pressure;
     row << " " << step_wall << "\n";
     return row.str();
   }

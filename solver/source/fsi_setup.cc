@@ -185,6 +185,7 @@ namespace aortic
 
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
+    setup_outlets(dsp);
     if (prm.linear_solver.solver == "UMFPACK")
       {
         sparsity_pattern.copy_from(dsp);

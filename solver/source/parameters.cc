@@ -444,6 +444,15 @@ namespace aortic
                         "Body force per unit reference mass f_s [m/s^2] (gravity for CSM: "
                         "'0, -2'), muparser expressions of x,y,(z) [m], t [s]; a single 0 is "
                         "zero in every component.");
+      prm.declare_entry("Foundation stiffness", "0", Patterns::Double(0),
+                        "kappa [Pa/m^2] of a spring per volume in every solid cell, the force "
+                        "-kappa u per reference volume: in 2D it stands in for the hoop "
+                        "stiffness of a tube of radius r whose section the mesh is, kappa ~ "
+                        "E / r^2 (a wall of thickness h then holds a pressure p with u ~ p r^2 "
+                        "/ (E h), as the tube does); 0: none.");
+      prm.declare_entry("Foundation damping", "0", Patterns::Double(0),
+                        "eta [Pa s/m^2] of a dashpot per volume in every solid cell, the force "
+                        "-eta du/dt per reference volume: the wall's viscous damping; 0: none.");
       prm.leave_subsection();
     }
 
@@ -458,6 +467,8 @@ namespace aortic
       rigid_material_ids =
         parse_material_list(prm.get("Rigid material ids"), "Solid/Rigid material ids");
       body_force     = split_top_level(prm.get("Body force"), ',');
+      foundation_stiffness = prm.get_double("Foundation stiffness");
+      foundation_damping   = prm.get_double("Foundation damping");
       prm.leave_subsection();
       for (const auto r : rigid_material_ids)
         if (std::find(material_ids.begin(), material_ids.end(), r) == material_ids.end())
@@ -575,6 +586,19 @@ namespace aortic
                         "sigma n = -k_s u - c_s du/dt per reference area, k_s [Pa/m], c_s "
                         "[Pa s/m]. In 2D it can stand in for a tube's hoop stiffness, "
                         "k_s ~ E h / r^2.");
+      prm.declare_entry("Windkessel", "", Patterns::Anything(),
+                        "Three-element Windkessel (RCR) outlets, the vascular bed beyond an "
+                        "outlet: 'boundary: R_p, C, R_d, P_ref[, P_0]; ...'. The boundary's "
+                        "traction is -p_out n with p_out = P_c + R_p Q, Q the volume flux out "
+                        "through it and C dP_c/dt = Q - (P_c - P_ref)/R_d, solved implicitly "
+                        "with Newton and the time scheme's theta; P_c(0) = P_0 (default "
+                        "P_ref). Units: Q per unit depth in 2D [m^2/s], so R_p, R_d [Pa s/m^2] "
+                        "and C [m^2/Pa]; in 3D [m^3/s], [Pa s/m^3], [m^3/Pa]; P_ref, P_0 [Pa]. "
+                        "The boundary must be a do-nothing outflow boundary.");
+      prm.declare_entry("Windkessel ramp time", "0", Patterns::Double(0),
+                        "T [s]: the Windkessel outlets' pressures p_out are multiplied by "
+                        "(1 - cos(pi t / T)) / 2 up to t = T, so that a start from P_0 loads "
+                        "the walls smoothly instead of at once; 0: no ramp.");
       prm.leave_subsection();
     }
 
@@ -621,7 +645,36 @@ namespace aortic
                                         "and not both 0");
           robin_support.push_back({item.boundary_id, values[0], values[1]});
         }
+      windkessel_ramp_time = prm.get_double("Windkessel ramp time");
+      windkessel.clear();
+      const std::string rcr = "Boundary conditions/Windkessel";
+      for (const auto &item : parse_boundary_items(prm.get("Windkessel"), rcr,
+                                                   "boundary: R_p, C, R_d, P_ref[, P_0]"))
+        {
+          const auto values = parse_doubles(item.rest, rcr);
+          if (values.size() != 4 && values.size() != 5)
+            throw ParameterError(rcr, "item '" + item.item + "' needs four or five numbers: "
+                                      "R_p, C, R_d, P_ref[, P_0]");
+          for (const double x : values)
+            if (!std::isfinite(x))
+              throw ParameterError(rcr, "item '" + item.item + "' has a number that is not finite");
+          if (!(values[0] >= 0))
+            throw ParameterError(rcr, "item '" + item.item + "': the proximal resistance R_p "
+                                      "must be >= 0");
+          if (!(values[1] > 0))
+            throw ParameterError(rcr, "item '" + item.item + "': the compliance C must be > 0");
+          if (!(values[2] > 0))
+            throw ParameterError(rcr, "item '" + item.item + "': the distal resistance R_d "
+                                      "must be > 0");
+          windkessel.push_back({item.boundary_id, values[0], values[1], values[2], values[3],
+                                values.size() == 5 ? values[4] : values[3]});
+        }
       prm.leave_subsection();
+      for (const auto &outlet : windkessel)
+        if (std::find(do_nothing.begin(), do_nothing.end(), outlet.boundary_id) == do_nothing.end())
+          throw ParameterError(rcr, "boundary " + std::to_string(outlet.boundary_id) +
+                                      " is not an outlet: a Windkessel acts on a boundary listed "
+                                      "in Boundary conditions/Do-nothing outflow");
       for (const auto &support : robin_support)
         for (const auto &u : displacement)
           if (u.boundary_id == support.boundary_id)

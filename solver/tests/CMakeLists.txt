@@ -14,14 +14,15 @@ set(AORTIC_CXX_TESTS
   periodic
   rupture_conversion
   rupture_physics
-  turek_hron)
+  turek_hron
+  windkessel)
 foreach(t ${AORTIC_CXX_TESTS})
   add_executable(test_${t} ${t}.cc)
   target_link_libraries(test_${t} aortic)
   deal_ii_setup_target(test_${t})
 endforeach()
 
-foreach(t adaptive_steps boundary_terms jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion)
+foreach(t adaptive_steps boundary_terms jacobian_fd mesh_inversion mesh_motion_stiffening mms_steady mms_transient newton parameters periodic rupture_conversion windkessel)
   add_test(NAME solver.${t} COMMAND test_${t})
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()

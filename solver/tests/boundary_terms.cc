@@ -13,7 +13,10 @@
 // with the model within 3e-4 and the decay rate from successive maxima within 1 %; without
 // damping the amplitude may change by at most 0.1 % over the run (measured: periods off by
 // 1e-4, the decay rate by 3e-4, the undamped amplitude by 2e-9). A support
-// on a boundary of fluid cells alone is refused.
+// on a boundary of fluid cells alone is refused. The same block held instead by the
+// foundation of the solid (Solid/Foundation stiffness and damping, -kappa u - eta du/dt per
+// volume) with kappa = k_s / H and eta = c_s / H is the same oscillator, and must pass the
+// same checks (its force is uniform, so the block's elasticity does not enter at all).
 //
 // 2. The backflow term (Boundary conditions/Backflow stabilization, -beta rho/2 (v.n)_- v
 // on a do-nothing boundary): for a uniform velocity v = (-V, 0) entering a fluid box through
@@ -112,17 +115,21 @@ end
 
   Oscillation
   oscillate(const double k_s, const double c_s, const double rho, const double height,
-            const double v0)
+            const double v0, const bool foundation)
   {
-    std::ostringstream support;
+    // on the support of its bottom, or held by the foundation of every point with the
+    // same spring and dashpot per unit width (k_s / H, c_s / H per volume)
+    std::ostringstream support, per_volume;
     support << std::setprecision(17) << "outer_bottom: " << k_s << ", " << c_s;
+    per_volume << std::setprecision(17) << "  set Foundation stiffness = " << k_s / height
+               << "\n  set Foundation damping = " << c_s / height << "\n";
     const std::string text = R"(
 subsection Solid
   set Density = )" + std::to_string(rho) + R"(
   set Young's modulus = 1e4
   set Poisson's ratio = 0.3
   set Material ids = bar
-end
+)" + (foundation ? per_volume.str() : "") + R"(end
 subsection Output
   set Verbose = false
   set Write snapshots = false
@@ -136,7 +143,7 @@ subsection Time
   set Scheme = Crank-Nicolson
 end
 subsection Boundary conditions
-  set Robin support = )" + support.str() + R"(
+  set Robin support = )" + (foundation ? "" : support.str()) + R"(
 end
 )";
     const aortic::parameters::All prm = parameters_from(text);
@@ -214,13 +221,15 @@ main(int argc, char **argv)
   const double rho = 1., height = 1., k_s = 1., v0 = 1e-3; // kg/m^3, m, Pa/m, m/s
   const double m = rho * height, w0 = std::sqrt(k_s / m);
   bool         ok = true;
+  for (const bool foundation : {false, true})
   for (const double zeta : {0.05, 0.})
     {
       const double      c_s = 2 * zeta * std::sqrt(k_s * m); // Pa s/m
-      const Oscillation o   = oscillate(k_s, c_s, rho, height, v0);
+      const Oscillation o   = oscillate(k_s, c_s, rho, height, v0, foundation);
       const double      period = 2 * M_PI / (w0 * std::sqrt(1 - zeta * zeta));
       const double      rate   = zeta * w0;
-      std::cout << "zeta = " << zeta << ": period " << o.period << " s (model " << period
+      std::cout << (foundation ? "foundation" : "support") << ", zeta = " << zeta << ": period "
+                << o.period << " s (model " << period
                 << " s), decay rate " << o.decay_rate << " 1/s (model " << rate << " 1/s)"
                 << std::endl;
       if (std::abs(o.period / period - 1) > 3e-4)

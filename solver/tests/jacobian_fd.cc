@@ -1,6 +1,8 @@
 // The Jacobian that Newton uses (Sacado AD of the cell residual) against central finite
 // differences of the residual, on a small mesh with fluid and solid cells, a do-nothing
-// boundary, random states and both steady and transient (theta = 0.6) forms. Both are the
+// boundary, random states and both steady and transient (theta = 0.6) forms, with and
+// without a Windkessel (RCR) on the outlet, whose pressure depends on the flux through the
+// whole outlet (a dense block the cells' AD does not see). Both are the
 // assembled ones Newton solves with, compared on the unconstrained rows and columns (the
 // constrained rows of the residual are zero, their Jacobian rows the identity). Central
 // differences with step h have error O(h^2 |R'''|) + O(eps |R| / h); with h ~ 1e-6 of each
@@ -20,7 +22,7 @@ using namespace dealii;
 namespace
 {
   double
-  check(const bool steady)
+  check(const bool steady, const bool windkessel)
   {
     const std::string text = std::string(R"(
 subsection Fluid
@@ -43,6 +45,7 @@ subsection Boundary conditions
   set Velocity = inlet: y*(1-y), 0
   set Displacement = inlet: 0, 0
   set Do-nothing outflow = outlet
+  set Windkessel = )") + (windkessel ? "outlet: 0.7, 0.3, 1.1, 0.2, 0.5" : "") + std::string(R"(
 end
 subsection Output
   set Verbose = false
@@ -122,7 +125,7 @@ end
     // Constrained: v and u at the inlet's 5 Q2 nodes (Dirichlet), 20 DoFs; a row that is
     // zero for another reason would be a term lost, and is caught here.
     CHECK(n - n_free == 20, "the 20 Dirichlet DoFs of the inlet are the only zero rows");
-    std::cout << (steady ? "steady" : "transient") << ": " << n << " DoFs, " << n_free
+    std::cout << (steady ? "steady" : "transient") << (windkessel ? ", Windkessel" : "") << ": " << n << " DoFs, " << n_free
               << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
     return worst;
   }
@@ -132,7 +135,9 @@ int
 main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  CHECK(check(true) < 1e-6, "steady Jacobian matches finite differences");
-  CHECK(check(false) < 1e-6, "transient Jacobian matches finite differences");
+  CHECK(check(true, false) < 1e-6, "steady Jacobian matches finite differences");
+  CHECK(check(false, false) < 1e-6, "transient Jacobian matches finite differences");
+  CHECK(check(true, true) < 1e-6, "steady Jacobian with a Windkessel outlet matches finite differences");
+  CHECK(check(false, true) < 1e-6, "transient Jacobian with a Windkessel outlet matches finite differences");
   return 0;
 }

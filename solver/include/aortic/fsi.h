@@ -13,6 +13,7 @@
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
@@ -81,6 +82,7 @@ namespace aortic
     double p_min = 0, p_max = 0;             // Pa
     double v_max = 0;                        // m/s
     std::vector<dealii::Tensor<1, dim>> probe_displacement; // m
+    std::vector<double>                 probe_pressure;     // Pa (0 in a solid)
     dealii::Tensor<1, dim>              force; // N/m (2D), N (3D): drag = force[0], lift = force[1]
   };
 
@@ -260,6 +262,18 @@ namespace aortic
     unsigned int
     convert_failed_cells(double t);
 
+    /** What one Windkessel outlet (Boundary conditions/Windkessel, in its order) has at a
+     *  state: the volume flux out through it Q [m^2/s in 2D, m^3/s in 3D], the pressure it
+     *  applies p_out = P_c + R_p Q [Pa] (times the start-up ramp) and the distal pressure
+     *  P_c [Pa]. */
+    struct OutletState
+    {
+      double flow_rate = 0, pressure = 0, distal_pressure = 0;
+    };
+    /** The outlets at the current solution, P_c as the step to it left it. */
+    std::vector<OutletState>
+    outlet_states() const;
+
   private:
     parameters::All                      prm;
     const ExtraSources<dim>              sources;
@@ -350,6 +364,44 @@ namespace aortic
 
     void
     make_constraints();
+    // --- the Windkessel outlets (fsi_windkessel.cc) ---
+    /** The distal pressures P_c [Pa] of the outlets at the level of solution and at that of
+     *  old_solution: the history the RCR model carries, copied and restored with them. */
+    struct WindkesselLevels
+    {
+      std::vector<double> at_solution, at_old;
+    };
+    WindkesselLevels windkessel_levels;
+    /** Per outlet, the DoFs with support on its faces: the rows and columns its coupling
+     *  adds to the Jacobian (p_out depends on the flux through the whole outlet). */
+    std::vector<std::vector<dealii::types::global_dof_index>> outlet_dofs;
+    /** Per outlet, p_out [Pa] at the state of the assembly under way and dp_out/dQ
+     *  [Pa s/m^2 in 2D]; set by update_outlet_pressures(), read by the assembly threads. */
+    std::vector<double> outlet_pressure, outlet_pressure_slope;
+    /** Outlet k's flux Q out through it at @p state; with @p gradient, also dQ/dx over
+     *  outlet_dofs[k], and with @p load, the vector int psi . n_theta dA that p_out
+     *  multiplies in the residual, its old geometry old_solution's (both in the order of
+     *  outlet_dofs[k]). */
+    double
+    outlet_flux(unsigned int k, const dealii::Vector<double> &state,
+                std::vector<double> *gradient = nullptr, std::vector<double> *load = nullptr) const;
+    /** P_c at the new level from the old one and the fluxes of both levels (theta scheme;
+     *  the steady balance P_c = P_ref + R_d Q in a steady run). */
+    double
+    distal_pressure(unsigned int k, double flux_new, double flux_old) const;
+    /** outlet_pressure and its slope for @p state at the new level. */
+    void
+    update_outlet_pressures(const dealii::Vector<double> &state);
+    /** windkessel_levels.at_solution from the converted solution of a step (or steady solve). */
+    void
+    advance_windkessel();
+    /** The coupling of each outlet into the Jacobian at @p state: p_out's dependence on the
+     *  flux, slope * (int psi . n_theta dA) (dQ/dx)^T, a dense block over outlet_dofs[k]. */
+    void
+    add_outlet_coupling(const dealii::Vector<double> &state);
+    /** The DoFs of each outlet into outlet_dofs and the coupling into @p dsp (setup). */
+    void
+    setup_outlets(dealii::DynamicSparsityPattern &dsp);
 
     double                              time = 0, time_old = 0, theta = 1;
     /** Scales body forces and Dirichlet data (load continuation of steady solves). */

@@ -83,6 +83,11 @@ namespace aortic
        * the CFD benchmarks. */
       std::vector<dealii::types::material_id> rigid_material_ids;
       std::vector<std::string>                body_force; // m/s^2
+      /** A spring and dashpot per volume of every solid cell, -kappa u - eta du/dt: in 2D
+       *  the hoop stiffness a section of a tube lacks, kappa ~ E / r^2, and the wall's
+       *  viscous damping. */
+      double foundation_stiffness = 0.; // kappa [Pa/m^2]
+      double foundation_damping   = 0.; // eta [Pa s/m^2]
 
       /** Lamé parameters derived from E and nu (Pa). */
       double mu() const;
@@ -129,6 +134,25 @@ namespace aortic
         double                     damping;   // Pa s/m, c_s: traction per velocity
       };
       std::vector<RobinSupport> robin_support;
+      /**
+       * A three-element Windkessel (RCR) outlet: p_out = P_c + R_p Q on a do-nothing boundary,
+       * C dP_c/dt = Q - (P_c - P_ref) / R_d, with Q the volume flux out through it. In 2D
+       * Q is per unit depth [m^2/s], so R is in Pa s/m^2 and C in m^2/Pa; in 3D Q [m^3/s],
+       * R [Pa s/m^3], C [m^3/Pa].
+       */
+      struct Windkessel
+      {
+        dealii::types::boundary_id boundary_id;
+        double proximal_resistance; // R_p [Pa s/m^2 (2D), Pa s/m^3 (3D)], >= 0
+        double compliance;          // C [m^2/Pa (2D), m^3/Pa (3D)], > 0
+        double distal_resistance;   // R_d, as R_p, > 0
+        double reference_pressure;  // P_ref [Pa], the pressure the distal bed drains to
+        double initial_pressure;    // P_c at t = 0 [Pa]
+      };
+      std::vector<Windkessel> windkessel;
+      /** The outlets' pressures rise smoothly, times (1 - cos(pi t / T)) / 2, over their first
+       *  T [s] (0: at once): a start-up that loads the walls gently with P_0. */
+      double windkessel_ramp_time = 0.;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
