@@ -25,13 +25,14 @@ DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    libxft2 libxinerama1 libudunits2-0
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: stress help setup run test test-slurm bench solver clean
+.PHONY: stress help setup run test test-slurm bench physiological solver clean
 
 help:
 	@echo "make run    set up, then run the main job on the default scene (results/)"
 	@echo "make test   set up, then run all tests"
 	@echo "make setup  only set up (Debian packages, .venv, solver build)"
 	@echo "make bench  the solver's verification benchmarks (results/benchmarks/, long)"
+	@echo "make physiological  the physiological scene: pulsatile inflow, Windkessel outlets"
 	@echo "make test-slurm  the SLURM profile against a one-node cluster on localhost (root)"
 
 setup: $(STAMPS)/debian $(VENV)/.installed solver
@@ -78,6 +79,14 @@ run: setup
 test: setup
 	$(WITH_VENV) pytest
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# The physiological scene (config/config.yaml's physiological_case): three cardiac cycles
+# with Windkessel outlets, its time series, figures and cycle-by-cycle table.
+PHYSIOLOGICAL_CASE = $(shell sed -n 's/^physiological_case: *//p' config/config.yaml)
+physiological: setup
+	$(WITH_VENV) snakemake physiological
+	@cat results/$(PHYSIOLOGICAL_CASE)/logs/cycles.log
+	@ls results/$(PHYSIOLOGICAL_CASE)/timeseries.nc results/$(PHYSIOLOGICAL_CASE)/figures/*.png
 
 # The solver's verification benchmarks (config/config.yaml's benchmarks), as workflow jobs:
 # results/benchmarks/turek_hron.csv, the manufactured-solution tables, the work-precision

@@ -6,6 +6,7 @@
 #   snakemake --cores all results/<case>/figures/timeseries.png
 #   snakemake --cores all sweep                           the default sweep
 #   snakemake --cores all paper                           the paper's figures
+#   snakemake --cores all physiological                   the physiological scene
 #   snakemake --cores all benchmarks                      the solver's verification
 #   snakemake --cores all stress                          the stability map
 #   snakemake --cores all convergence                     the convergence study
@@ -36,6 +37,16 @@ rule paper:
     Fig. 1 and Fig. 2 and its time series."""
     input:
         paper_outputs(),
+
+
+rule physiological:
+    """The physiological scene (config/config.yaml's physiological_case): pulsatile
+    inflow, Windkessel outlets, tissue support, an open false lumen; its time series,
+    figures and cycle-by-cycle table."""
+    input:
+        case_outputs(config["physiological_case"])
+        if "physiological_case" in config
+        else [],
 
 
 rule benchmarks:

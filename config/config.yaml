@@ -2,6 +2,9 @@
 # config/cases/ hold the parameters of each case; workflow/schemas/ says what is allowed.
 default_case: dissection
 default_sweep: failure_speed_stiffness
+# The physiological scene (target `physiological`, make physiological): pulsatile inflow,
+# Windkessel outlets, tissue support, a false lumen open through an entry tear.
+physiological_case: dissection_physiological
 
 # The paper's figures (target `paper`): its case at the paper's resolution, every cell
 # count doubled, and the times of its Fig. 1 and Fig. 2.
@@ -25,6 +28,25 @@ sweeps:
     vary:
       rupture.failure_speed: [0.0045, 0.02]             # m/s
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
+
+  # The physiological scene's wall stiffness against the size of its entry tear (5, 10 and
+  # 20 mm), three cardiac cycles each (the hoop spring E / r^2 follows E). Its heat maps
+  # are of the last cycle, t >= 2 s: what the false lumen and the flap do once the run is
+  # within a few % of periodic. About 35 min on a 2-core machine (9 runs of 4 min).
+  physiological_stiffness_tear:
+    base: dissection_physiological
+    set:
+      time.end: 3.0
+      output.times: [3.0]
+    vary:
+      physics.solid.youngs_modulus: [4.0e+5, 8.0e+5, 1.6e+6]  # Pa
+      mesh.entry_tear.x_end: [0.02, 0.025, 0.035]             # m: tears of 5, 10, 20 mm
+    figures:
+      false_lumen_pressure_mean: {variable: probe_pressure, reduce: mean, probe: 2, since: 2.0}
+      true_lumen_pressure_systolic: {variable: probe_pressure, reduce: max, probe: 1, since: 2.0}
+      lumen_pressure_difference_largest: {variable: probe_pressure, reduce: max, probe: 1, minus_probe: 2, since: 2.0}
+      flap_uy_rms: {variable: probe_uy, reduce: rms, probe: 0, since: 2.0}
+      false_lumen_outflow_mean: {variable: outlet_flow_layer_outlet_end, reduce: mean, since: 2.0}
 
 # The convergence study (target `convergence`), results in results/convergence/: the paper's
 # case on three mesh levels at the default time step, and with three time steps on the

@@ -21,6 +21,9 @@ from .tags import BOUNDARIES, MATERIALS
 
 NAME = "channel"
 DIM = 2
+# The materials a dissection that has happened (a case's false_lumen) makes fluid: the
+# layer between flap and outer wall, and the entry tear through the flap.
+FALSE_LUMEN_MATERIALS = ("rupturable_layer", "entry_tear")
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from .benchmarks import work_precision_figure
 from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
 from .convergence import write_convergence
+from .cycles import Probes, cycles_figure, write_cycles
 from .step_cost import format_step_costs, missed_targets, step_cost, write_step_costs
 from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
@@ -74,6 +75,16 @@ def main(argv: list[str] | None = None) -> int:
     cost.add_argument("--target", type=float, required=True,
                       help="1, the largest step wall time of the judged variant in floors")
     cost.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
+    cyc = sub.add_parser("cycles", help="a pulsatile case cycle by cycle (CSV, summary, "
+                                        "figure): pressures, flap motion, flow split, "
+                                        "periodicity")
+    cyc.add_argument("dataset", type=Path, help="a case's timeseries.nc")
+    cyc.add_argument("--period", type=float, required=True, help="s, the cardiac cycle")
+    cyc.add_argument("--flap-probe", type=int, required=True)
+    cyc.add_argument("--true-lumen-probe", type=int, required=True)
+    cyc.add_argument("--false-lumen-probe", type=int, required=True)
+    cyc.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
+    cyc.add_argument("--figure", type=Path, help="the figure, file name without suffix")
     summary = sub.add_parser("summary", help="how a run went, from its time series (text)")
     summary.add_argument("dataset", type=Path, help="a case's timeseries.nc")
     fig = sub.add_parser("figures", help="figures")
@@ -93,8 +104,10 @@ def main(argv: list[str] | None = None) -> int:
     sw = figsub.add_parser("sweep", help="a quantity over the swept parameters")
     sw.add_argument("dataset", type=Path)
     sw.add_argument("--quantity", required=True)
-    sw.add_argument("--reduce", choices=["last", "max", "min", "rms"], default="last")
+    sw.add_argument("--reduce", choices=["last", "max", "min", "mean", "rms"], default="last")
     sw.add_argument("--probe", type=int, help="the probe, for a quantity per probe")
+    sw.add_argument("--minus-probe", type=int, help="the probe whose value is subtracted")
+    sw.add_argument("--since", type=float, help="s: only the time from here on")
     sw.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
     wp = figsub.add_parser("work-precision", help="benchmark error against wall time and DoFs")
     wp.add_argument("table", type=Path, help="results/benchmarks/turek_hron.csv")
@@ -104,6 +117,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "case":
             print(write_case(args.folder, args.output, args.title))
+        elif args.command == "cycles":
+            probes = Probes(args.flap_probe, args.true_lumen_probe, args.false_lumen_probe)
+            path, text = write_cycles(args.dataset, args.period, probes, args.output)
+            print(text)
+            print(path)
+            if args.figure:
+                for figure in cycles_figure(args.dataset, probes, args.figure):
+                    print(figure)
         elif args.command == "summary":
             with xr.open_dataset(args.dataset) as ds:
                 print(run_summary(ds))
@@ -154,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(path)
         else:
             for path in sweep_figure(args.dataset, args.quantity, args.output, args.reduce,
-                                     args.probe):
+                                     args.probe, args.minus_probe, args.since):
                 print(path)
     except (SolverOutputError, FigureError, KeyError) as e:
         print(f"postprocess: error: {e}", file=sys.stderr)

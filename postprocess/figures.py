@@ -147,31 +147,52 @@ def timeseries_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> l
 
 
 def sweep_figure(dataset: str | Path | xr.Dataset, quantity: str, output: str | Path,
-                 reduce: str = "last", probe: int | None = None) -> list[Path]:
+                 reduce: str = "last", probe: int | None = None,
+                 minus_probe: int | None = None, since: float | None = None) -> list[Path]:
     """``quantity`` over the two swept parameters as a heat map (reduced over time by
-    'last' value, 'max', 'min' or 'rms', the root mean square over the time steps), at
-    probe ``probe`` for a quantity per probe; failed cases are hatched."""
+    'last' value, 'max', 'min', 'mean' or 'rms', the root mean square over the time
+    steps; from ``since`` [s] on if given), at probe ``probe`` for a quantity per probe
+    (minus its value at ``minus_probe``: a difference between two probes); failed cases
+    are hatched."""
     ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
     da = ds[quantity]
-    if probe is not None:
+
+    def at(k: int) -> tuple[xr.DataArray, str]:
         if "probe" not in da.dims:
             raise FigureError(f"{quantity} is not a quantity per probe")
-        if probe not in ds.probe.values:
-            raise FigureError(f"{quantity}: no probe {probe} (there are {ds.sizes['probe']})")
-        where = ", ".join(f"{float(ds[c].sel(probe=probe)):g}" for c in ("probe_x", "probe_y")
+        if k not in ds.probe.values:
+            raise FigureError(f"{quantity}: no probe {k} (there are {ds.sizes['probe']})")
+        where = ", ".join(f"{float(ds[c].sel(probe=k)):g}" for c in ("probe_x", "probe_y")
                           if c in ds.coords)
-        da = da.sel(probe=probe, drop=True)
-        da.attrs["long_name"] = f"{da.attrs.get('long_name', quantity)} {probe} ({where}) m"
+        return da.sel(probe=k, drop=True), f"{k} ({where}) m"
+
+    if probe is not None:
+        value, where = at(probe)
+        name = f"{da.attrs.get('long_name', quantity)} {where}"
+        if minus_probe is not None:
+            other, other_where = at(minus_probe)
+            value = value - other
+            name += f" minus at probe {other_where}"
+        value.attrs = {**da.attrs, "long_name": name}
+        da = value
     elif "probe" in da.dims:
         raise FigureError(f"{quantity} is a quantity per probe: say which (--probe)")
+    elif minus_probe is not None:
+        raise FigureError("--minus-probe needs --probe")
     time_dim = "time" if "time" in da.dims else "snapshot_time"
+    if since is not None:
+        attrs = da.attrs
+        da = da.where(da[time_dim] >= since - 1e-9, drop=True)
+        if da.sizes[time_dim] == 0:
+            raise FigureError(f"{quantity}: no time from {since:g} s on")
+        da.attrs = {**attrs, "long_name": f"{attrs.get('long_name', quantity)}, t >= {since:g} s"}
     if reduce == "last":
         # The last finite value: a case that ended early shows where it stopped.
         reduced = da.isel({time_dim: da.notnull().cumsum(time_dim).argmax(time_dim)})
     elif reduce == "rms":
         reduced = np.sqrt((da ** 2).mean(time_dim))
     else:
-        reduced = getattr(da, reduce)(time_dim)
+        reduced = getattr(da, reduce)(time_dim)  # max, min, mean
     swept = [d for d in reduced.dims]
     if len(swept) != 2:
         raise FigureError(f"sweep figure needs two swept parameters, {quantity} has {swept}")

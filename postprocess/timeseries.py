@@ -47,6 +47,26 @@ LONG_NAMES = {
     "rejected_steps": "step sizes the error control rejected before this step",
 }
 
+# The Windkessel outlets' columns, one set per outlet boundary (named after its mesh tag).
+WINDKESSEL_LONG_NAMES = {
+    "outlet_flow": "volume flux out through the Windkessel outlet {} (2D: per unit depth)",
+    "outlet_pressure": "pressure p_out = P_c + R_p Q the Windkessel applies on the outlet {}",
+    "distal_pressure": "distal (capacitor) pressure P_c of the Windkessel on the outlet {}",
+}
+_WINDKESSEL_COLUMN = re.compile(r"^(?P<kind>outlet_flow|outlet_pressure|distal_pressure)_"
+                                r"(?P<boundary>.+)$")
+
+
+def long_name(column: str) -> str:
+    """The long_name of a table column."""
+    if column in LONG_NAMES:
+        return LONG_NAMES[column]
+    match = _WINDKESSEL_COLUMN.match(column)
+    if match:
+        return WINDKESSEL_LONG_NAMES[match["kind"]].format(match["boundary"])
+    return column.replace("_", " ")
+
+
 SNAPSHOT_VARIABLES = {
     # name: (long_name, unit for dim 2, unit for dim 3)
     "pressure_max": ("maximum pressure over the fluid", "Pa", "Pa"),
@@ -129,7 +149,7 @@ def case_dataset(folder: str | Path, title: str | None = None) -> xr.Dataset:
             continue
         ds[column.name] = ("time", values, {
             "units": column.cf_unit,
-            "long_name": LONG_NAMES.get(column.name, column.name.replace("_", " "))})
+            "long_name": long_name(column.name)})
     if len(probes):
         ds = ds.assign_coords(probe=("probe", np.arange(len(probes)),
                                      {"long_name": "probe index", "units": "1"}))

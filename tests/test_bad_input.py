@@ -310,6 +310,27 @@ BAD_CASES = [
      "support: needs a stiffness or a damping above 0"),
     ("negative backflow beta", lambda c: c.update(outlet={"backflow_stabilization": -0.2}),
      "outlet.backflow_stabilization: -0.2 is less than the minimum of 0"),
+    ("negative Windkessel resistance", lambda c: c.update(outlet={"windkessel": {
+        **{"proximal_resistance": 6.4e5, "compliance": 1.3e-7, "distal_resistance": 1.0e7}, "proximal_resistance": -1.0}}),
+     "outlet.windkessel.proximal_resistance: -1.0 is less than the minimum of 0"),
+    ("Windkessel without compliance", lambda c: c.update(outlet={"windkessel": {
+        **{"proximal_resistance": 6.4e5, "compliance": 1.3e-7, "distal_resistance": 1.0e7}, "compliance": 0.0}}),
+     "outlet.windkessel.compliance: 0.0 is less than or equal to the minimum of 0"),
+    ("Windkessel without distal resistance", lambda c: c.update(outlet={"windkessel": {
+        "proximal_resistance": 1.0, "compliance": 1.0}}),
+     "outlet.windkessel: 'distal_resistance' is a required property"),
+    ("pressure ramp without a Windkessel", lambda c: c.update(outlet={"pressure_ramp_time": 0.1}),
+     "outlet.pressure_ramp_time: ramps Windkessel pressures, and there is none"),
+    ("open false lumen that also fails", lambda c: c.update(false_lumen={"open": True}),
+     "rupture.materials: lists rupturable_layer, which an open false lumen (false_lumen) makes "
+     "fluid from the start"),
+    ("open false lumen without a tear", lambda c: (c.pop("rupture"), c.update(false_lumen={"open": True})),
+     "false_lumen: an open false lumen needs an entry tear (mesh.entry_tear)"),
+    ("false lumen closed by false_lumen", lambda c: c.update(false_lumen={"open": False}),
+     "false_lumen.open: True was expected"),
+    ("probe role without its probe", lambda c: c["output"].update(
+        probe_roles={"flap": 0, "true_lumen": 0, "false_lumen": 3}),
+     "output.probe_roles.false_lumen: probe 3 does not exist: output.probes has"),
 ]
 
 
@@ -345,6 +366,40 @@ def test_waveform_support_and_backflow_reach_the_solver(workdir):
     assert "set Backflow stabilization = 1" in prm
     run = snakemake(workdir, "--cores", "2", "results/tiny/solver/statistics.txt")
     assert run.returncode == 0, run.output
+
+
+def test_open_false_lumen_and_windkessels_reach_the_solver(workdir):
+    """false_lumen.open makes the layer and the entry tear fluid; the lumen's outlet and the
+    false lumen's get their Windkessels (R_p, C, R_d, P_ref, P_0 in SI units) and the ramp;
+    the solver runs the tiny case with them, and its table has each outlet's flow and
+    pressures."""
+    rcr = {"proximal_resistance": 6.4e5, "compliance": 1.3e-7, "distal_resistance": 1.0e7,
+           "initial_pressure": 1.0e3}
+    edit_case(workdir, lambda c: (
+        c.pop("rupture"), c["mesh"].update(entry_tear={"x_start": 0.02, "x_end": 0.03}),
+        c.update(false_lumen={"open": True, "windkessel": {**rcr, "reference_pressure": 10.0}},
+                 outlet={"windkessel": rcr, "pressure_ramp_time": 0.002,
+                         "backflow_stabilization": 1.0})))
+    case = validate(workdir)["CASES"]["tiny"]
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    prm = solver_parameters.channel_prm(case, "mesh.msh", "out")
+    for line in ("set Material ids = fluid, rupturable_layer, entry_tear",
+                 "set Material ids = lower_wall, flap, outer_wall",
+                 "set Do-nothing outflow = outlet, layer_outlet_end",
+                 "set Windkessel = outlet: 640000, 1.3e-07, 10000000, 0, 1000; "
+                 "layer_outlet_end: 640000, 1.3e-07, 10000000, 10, 1000",
+                 "set Windkessel ramp time = 0.002"):
+        assert line in prm
+    assert "layer_outlet_end: 0, 0; lower_wall_inlet_end" not in prm.split("set Velocity")[1] \
+        .split("\n")[0], "the false lumen's outlet is no wall"
+    run = snakemake(workdir, "--cores", "2", "results/tiny/solver/statistics.txt")
+    assert run.returncode == 0, run.output
+    header = (workdir / "results/tiny/solver/statistics.txt").read_text().split("\n")[0].split()
+    for column in ("outlet_flow_outlet[m^2/s]", "outlet_pressure_outlet[Pa]",
+                   "distal_pressure_outlet[Pa]", "outlet_flow_layer_outlet_end[m^2/s]",
+                   "probe0_pressure[Pa]"):
+        assert column in header
 
 
 def test_adaptive_steps_reach_the_solver_and_need_no_whole_number_of_steps(workdir):

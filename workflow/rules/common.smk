@@ -7,12 +7,14 @@ import dataclasses
 import itertools
 import math
 import shlex
+import typing
 from pathlib import Path
 
 import jsonschema
 import yaml
 
 from meshing import GEOMETRIES, EntryError, MeshConfigError, load_params, require_finite
+from meshing.channel import FALSE_LUMEN_MATERIALS
 
 SCHEMAS = Path(workflow.basedir) / "workflow" / "schemas"
 CONFIG_SCHEMA = yaml.safe_load((SCHEMAS / "config.schema.yaml").read_text())
@@ -100,6 +102,13 @@ def check_run(case, mesh):
     waveform = case.get("inflow", {}).get("waveform")
     if waveform is not None:
         check_waveform(waveform)
+    outlet = case.get("outlet", {})
+    if outlet.get("pressure_ramp_time", 0) > 0 and not (
+        outlet.get("windkessel") or (case.get("false_lumen") or {}).get("windkessel")
+    ):
+        raise EntryError(
+            "outlet.pressure_ramp_time", "ramps Windkessel pressures, and there is none"
+        )
     support = case.get("support")
     if support is not None and not support.get("stiffness", 0) + support.get(
         "damping", 0
@@ -151,6 +160,14 @@ def check_run(case, mesh):
                     f"solver writes one snapshot per step, so one of them would be missing",
                 )
             steps[k] = i
+    roles = output.get("probe_roles", {})
+    for role, k in roles.items():
+        if k >= len(output.get("probes", [])):
+            raise EntryError(
+                f"output.probe_roles.{role}",
+                f"probe {k} does not exist: output.probes has "
+                f"{len(output.get('probes', []))}",
+            )
     if case["geometry"] != "channel":
         return
     length, height = mesh.length, mesh.height  # m
@@ -169,6 +186,22 @@ def check_run(case, mesh):
                 f"lumen widths)",
             )
     rupture = case.get("rupture")
+    if case.get("false_lumen") is not None:
+        if rupture is not None and set(rupture["materials"]) & set(
+            FALSE_LUMEN_MATERIALS
+        ):
+            raise EntryError(
+                "rupture.materials",
+                f"lists {', '.join(sorted(set(rupture['materials']) & set(FALSE_LUMEN_MATERIALS)))}, "
+                f"which an open false lumen (false_lumen) makes fluid from the start: "
+                f"nothing is left to fail",
+            )
+        if mesh.entry_tear is None:
+            raise EntryError(
+                "false_lumen",
+                "an open false lumen needs an entry tear (mesh.entry_tear) for blood "
+                "to reach it",
+            )
     if rupture is not None:
         if "entry_tear" in rupture["materials"] and mesh.entry_tear is None:
             raise EntryError(
@@ -219,11 +252,12 @@ def load_case(case):
 
 
 CASES = {path.stem: load_case(path.stem) for path in sorted(CASE_DIR.glob("*.yaml"))}
-if config["default_case"] not in CASES:
-    raise ValueError(
-        f"default_case: no case {config['default_case']!r} in {CASE_DIR} "
-        f"(there are: {', '.join(CASES)})"
-    )
+for key in ("default_case", "physiological_case"):
+    if key in config and config[key] not in CASES:
+        raise ValueError(
+            f"{key}: no case {config[key]!r} in {CASE_DIR} "
+            f"(there are: {', '.join(CASES)})"
+        )
 
 
 # ---- sweeps: a base case, entries set for every point, entries varied over a product
@@ -234,16 +268,29 @@ def entry_schema(dotted, geometry=None):
     mesh section is meshing/'s: a number of its geometry's parameters (mesh.flap_thickness)
     is described by the unit and meaning that meshing/ gives it."""
     parts = dotted.split(".")
-    if parts[0] == "mesh" and len(parts) == 2 and geometry in GEOMETRIES:
-        field = {
-            f.name: f for f in dataclasses.fields(GEOMETRIES[geometry].Params)
-        }.get(parts[1])
-        if field is None or field.type not in (float, "float", int, "int"):
-            return None
-        return {
-            "type": "number",
-            "description": f"{field.metadata['unit']}; {field.metadata['doc']}",
-        }
+    if parts[0] == "mesh" and len(parts) >= 2 and geometry in GEOMETRIES:
+        # down the geometry's parameter classes: mesh.entry_tear.x_end is the x_end of
+        # the (optional) EntryTear of the channel's parameters
+        params = GEOMETRIES[geometry].Params
+        for depth, name in enumerate(parts[1:], start=2):
+            fields = {f.name: f for f in dataclasses.fields(params)}
+            if name not in fields:
+                return None
+            hint = typing.get_type_hints(params)[name]
+            inner = [a for a in typing.get_args(hint) if a is not type(None)]
+            if typing.get_origin(hint) is typing.Union and len(inner) == 1:
+                hint = inner[0]  # Optional[X]
+            if depth == len(parts):
+                if hint not in (float, int):
+                    return None
+                return {
+                    "type": "number",
+                    "description": f"{fields[name].metadata['unit']}; "
+                    f"{fields[name].metadata['doc']}",
+                }
+            if not dataclasses.is_dataclass(hint):
+                return None
+            params = hint
     node = CASE_SCHEMA
     for key in dotted.split("."):
         node = node.get("properties", {}).get(key)
@@ -570,6 +617,17 @@ def solver_case(wildcards):
     return f"results/{wildcards.case}/case.yaml"
 
 
+def cycles_of(case):
+    """A pulsatile case's cycle analysis, (period [s], probe roles), or None for a case
+    without a waveform or without output.probe_roles."""
+    data = CASES[case]
+    waveform = data.get("inflow", {}).get("waveform")
+    roles = data.get("output", {}).get("probe_roles")
+    if waveform is None or roles is None:
+        return None
+    return float(waveform["period"]), roles
+
+
 def case_outputs(case):
     """What the default target makes of a case: mesh, solution, time series, the run's
     summary and its figures (the paper's Fig. 1 and 2 where the case has their times).
@@ -580,6 +638,8 @@ def case_outputs(case):
         f"results/{case}/summary.txt",
         f"results/{case}/figures/timeseries.png",
     ]
+    if cycles_of(case) is not None:
+        outputs += [f"results/{case}/cycles.csv", f"results/{case}/figures/cycles.png"]
     if PAPER is not None and all(
         t in CASES[case].get("output", {}).get("times", [])
         for t in PAPER["figure_times"]
@@ -609,16 +669,32 @@ def paper_outputs():
 # 1.3 % on the default mesh, where its value at one instant is not) and the cells
 # converted by the end respond to the stiffness and the speed.
 SWEEP_FIGURES = {
-    "p_max": ("p_max", "max", None),  # the peak pressure of the run
-    "min_J_fluid": ("min_J_fluid", "min", None),  # the worst mesh quality of the run
-    "false_lumen_area_cur": (
-        "false_lumen_area_cur",
-        "last",
-        None,
-    ),  # its area at the end
-    "flap_uy_rms": ("probe_uy", "rms", 0),  # the flap's motion: probe 0 of the case
-    "converted_cells": ("converted_cells", "last", None),  # how far the tear has grown
+    # the peak pressure of the run
+    "p_max": {"variable": "p_max", "reduce": "max"},
+    # the worst mesh quality of the run
+    "min_J_fluid": {"variable": "min_J_fluid", "reduce": "min"},
+    # the false lumen's area at the end
+    "false_lumen_area_cur": {"variable": "false_lumen_area_cur", "reduce": "last"},
+    # the flap's motion: probe 0 of the case
+    "flap_uy_rms": {"variable": "probe_uy", "reduce": "rms", "probe": 0},
+    # how far the tear has grown
+    "converted_cells": {"variable": "converted_cells", "reduce": "last"},
 }
+
+
+def sweep_figures(name):
+    """A sweep's heat maps, name -> its spec (variable, reduce, and probe, minus_probe,
+    since where given): the sweep's own figures, or SWEEP_FIGURES."""
+    return SWEEP_DEFINITIONS[name].get("figures", SWEEP_FIGURES)
+
+
+def sweep_figure_options(spec):
+    """The command-line options of `figures sweep` for a heat map's spec."""
+    options = f"--quantity {spec['variable']} --reduce {spec['reduce']}"
+    for key in ("probe", "minus_probe", "since"):
+        if key in spec:
+            options += f" --{key.replace('_', '-')} {spec[key]}"
+    return options
 
 
 def sweep_outputs(name):
@@ -628,7 +704,7 @@ def sweep_outputs(name):
     if len(SWEEP_DEFINITIONS[name]["vary"]) == 2:
         outputs += [
             f"results/sweeps/{name}/figures/{quantity}.png"
-            for quantity in SWEEP_FIGURES
+            for quantity in sweep_figures(name)
         ]
     return outputs
 

@@ -93,19 +93,12 @@ rule sweep_figure:
         pdf="results/sweeps/{sweep}/figures/{quantity}.pdf",
     log:
         "results/sweeps/{sweep}/logs/figure_{quantity}.log",
-    wildcard_constraints:
-        quantity="|".join(SWEEP_FIGURES),
     params:
-        variable=lambda wildcards: SWEEP_FIGURES[wildcards.quantity][0],
-        reduce=lambda wildcards: SWEEP_FIGURES[wildcards.quantity][1],
-        probe=lambda wildcards: (
-            ""
-            if SWEEP_FIGURES[wildcards.quantity][2] is None
-            else f"--probe {SWEEP_FIGURES[wildcards.quantity][2]}"
+        options=lambda wildcards: sweep_figure_options(
+            sweep_figures(wildcards.sweep)[wildcards.quantity]
         ),
     shell:
-        "python -m postprocess figures sweep {input} --quantity {params.variable}"
-        " --reduce {params.reduce} {params.probe}"
+        "python -m postprocess figures sweep {input} {params.options}"
         " -o results/sweeps/{wildcards.sweep}/figures/{wildcards.quantity} > {log} 2>&1"
 
 
@@ -155,3 +148,24 @@ rule convergence:
         "python -m postprocess convergence {input} --times {params.times} {params.probes}"
         " --space-time-step {params.space_step} --time-refinement {params.time_level}"
         " -o results/convergence > {log} 2>&1 && cat {log}"
+
+
+rule cycles:
+    """A pulsatile case cycle by cycle (its inflow.waveform and output.probe_roles):
+    pressures in both lumens and at the outlets, the flap's motion, the flow split and
+    the change from one cycle to the next, as CSV, printed and as a figure."""
+    input:
+        "results/{case}/timeseries.nc",
+    output:
+        table="results/{case}/cycles.csv",
+        figure="results/{case}/figures/cycles.png",
+    log:
+        "results/{case}/logs/cycles.log",
+    params:
+        period=lambda wildcards: cycles_of(wildcards.case)[0],
+        roles=lambda wildcards: cycles_of(wildcards.case)[1],
+    shell:
+        "python -m postprocess cycles {input} --period {params.period}"
+        " --flap-probe {params.roles[flap]} --true-lumen-probe {params.roles[true_lumen]}"
+        " --false-lumen-probe {params.roles[false_lumen]} -o {output.table}"
+        " --figure results/{wildcards.case}/figures/cycles > {log} 2>&1"

@@ -7,6 +7,21 @@ type: object
 additionalProperties: false
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
+  windkessel:
+    type: object
+    additionalProperties: false
+    required: [proximal_resistance, compliance, distal_resistance]
+    description: >
+      a three-element Windkessel (RCR) beyond the outlet: the outlet pressure
+      p_out = P_c + proximal_resistance Q, compliance dP_c/dt = Q - (P_c -
+      reference_pressure) / distal_resistance, Q the flux out per unit depth [m^2/s]
+      (the channel is 2D), coupled implicitly in the solver's Newton system
+    properties:
+      proximal_resistance: {type: number, minimum: 0, description: "Pa s/m^2 (per unit depth)"}
+      compliance: {$ref: "#/$defs/positive", description: "m^2/Pa (per unit depth)"}
+      distal_resistance: {$ref: "#/$defs/positive", description: "Pa s/m^2 (per unit depth)"}
+      reference_pressure: {type: number, description: "Pa, where the distal bed drains to (default 0)"}
+      initial_pressure: {type: number, description: "Pa, P_c at t = 0 (default reference_pressure)"}
 properties:
   geometry:
     enum: [channel, turek-hron, tube]
@@ -34,6 +49,8 @@ properties:
           density: {$ref: "#/$defs/positive", description: "kg/m^3"}
           youngs_modulus: {$ref: "#/$defs/positive", description: "Pa"}
           poisson_ratio: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "1"}
+          hoop_radius: {$ref: "#/$defs/positive", description: "m, the radius r of the tube the 2D channel is a section of: every wall cell gets the spring -kappa u per volume, kappa = youngs_modulus / r^2, the hoop stiffness the section lacks (default: none)"}
+          foundation_damping: {type: number, minimum: 0, description: "Pa s/m^2, a dashpot per volume of every wall cell, -eta du/dt: the wall's viscous damping (default 0)"}
       mesh_motion:
         type: object
         additionalProperties: false
@@ -83,6 +100,21 @@ properties:
     additionalProperties: false
     properties:
       backflow_stabilization: {type: number, minimum: 0, description: "1, beta of the backflow term -beta rho/2 (v.n)_- v on the outlet (Esmaily Moghadam et al. 2011); 0: off"}
+      windkessel: {$ref: "#/$defs/windkessel"}
+      pressure_ramp_time: {type: number, minimum: 0, description: "s; every Windkessel's p_out rises as (1 - cos(pi t / pressure_ramp_time)) / 2 over it, a start from initial_pressure that loads the walls smoothly (default 0: at once)"}
+  false_lumen:
+    type: object
+    additionalProperties: false
+    required: [open]
+    description: >
+      the false lumen of a dissection that has happened: with open true the rupturable
+      layer and the entry tear are fluid from t = 0 (without this section, the paper's
+      case: solid until the failure front converts them). Its end at the inlet is a
+      blind, no-slip end; its end at the outlet is one too, or an outlet of its own with
+      a Windkessel. (A second tear would cut the flap between the two loose in 2D.)
+    properties:
+      open: {const: true}
+      windkessel: {$ref: "#/$defs/windkessel"}
   time:
     type: object
     additionalProperties: false
@@ -154,4 +186,16 @@ properties:
         type: array
         items: {type: array, items: {type: number}, minItems: 2, maxItems: 3}
         description: "m, probe points in reference coordinates, inside the mesh"
+      probe_roles:
+        type: object
+        additionalProperties: false
+        required: [flap, true_lumen, false_lumen]
+        description: >
+          which probe (index into probes) lies in the flap, on the true lumen's and on the
+          false lumen's centre line: with inflow.waveform, the case's outputs then include
+          its cycles (cycles.csv, figures/cycles.png)
+        properties:
+          flap: {type: integer, minimum: 0}
+          true_lumen: {type: integer, minimum: 0}
+          false_lumen: {type: integer, minimum: 0}
 required: [geometry, mesh]

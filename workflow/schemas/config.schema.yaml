@@ -10,6 +10,10 @@ properties:
   default_sweep:
     type: [string, "null"]
     description: the sweep that the target `sweep` runs
+  physiological_case:
+    type: string
+    pattern: "^[A-Za-z0-9_-]+$"
+    description: the case of config/cases/ that the target `physiological` runs
   sweeps:
     type: object
     description: parameter sweeps, by name (a folder name, as the workflow's sweep wildcard allows)
@@ -33,6 +37,23 @@ properties:
             type: array
             minItems: 1
             items: {type: number}
+        figures:
+          type: object
+          description: >
+            the heat maps of a sweep over two entries, by name (default: the paper's case's,
+            peak pressure, worst det F, false-lumen area, flap RMS, converted cells): a
+            quantity of the case's time series, reduced over time
+          propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+          additionalProperties:
+            type: object
+            additionalProperties: false
+            required: [variable, reduce]
+            properties:
+              variable: {type: string, description: "a variable of timeseries.nc, e.g. probe_pressure"}
+              reduce: {enum: [last, max, min, mean, rms], description: "over time"}
+              probe: {type: integer, minimum: 0, description: "the probe, for a quantity per probe"}
+              minus_probe: {type: integer, minimum: 0, description: "the probe whose value is subtracted (a difference between two probes)"}
+              since: {type: number, minimum: 0, description: "s; only the time from here on (the last cycle of a pulsatile run)"}
   convergence:
     type: object
     additionalProperties: false

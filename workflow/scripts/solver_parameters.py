@@ -12,7 +12,16 @@ tags (meshing/tags.json). For the layered channel (the paper's case):
 - inlet and outlet of the lumen: the mesh is fixed there, u = 0;
 - the inflow times the waveform g(t) [1] when the case has one (inflow.waveform: a
   Fourier series, or a table of one cycle fitted by one);
-- outlet: do-nothing, with the backflow term if outlet.backflow_stabilization > 0;
+- the false lumen: with false_lumen.open, the rupturable layer and the entry tear are
+  fluid from t = 0, its end at the inlet a no-slip wall, its end at the outlet one too or,
+  with false_lumen.windkessel, an outlet of its own; without, the paper's: solid until the
+  front converts them;
+- the walls: with physics.solid.hoop_radius r [m], a spring E / r^2 per volume of wall (the
+  hoop stiffness of the tube the channel is a section of) and a dashpot
+  foundation_damping [Pa s/m^2] per volume;
+- outlet: do-nothing, with the backflow term if outlet.backflow_stabilization > 0, and
+  the pressure of a three-element Windkessel if the case has outlet.windkessel (the
+  pressures of all rising over outlet.pressure_ramp_time [s]);
   outer top and bottom: traction free, or on the spring-dashpot support of the case's
   support section (stiffness [Pa/m], damping [Pa s/m]);
 - rupture: the case's materials fail behind the front phi = x - front_start -
@@ -31,6 +40,7 @@ import numpy as np
 import yaml
 
 from meshing import EntryError, require_finite
+from meshing.channel import FALSE_LUMEN_MATERIALS
 
 CHANNEL_WALL_ENDS = [f"{part}_{end}_end" for part in ("lower_wall", "flap", "layer", "outer_wall")
                      for end in ("inlet", "outlet")]
@@ -69,6 +79,15 @@ def waveform_expression(waveform: dict) -> str:
     return "(" + "".join(terms) + ")"
 
 
+def windkessel_numbers(rcr: dict) -> str:
+    """R_p [Pa s/m^2], C [m^2/Pa], R_d [Pa s/m^2], P_ref [Pa], P_0 [Pa] of a case's
+    windkessel section, as the solver's Boundary conditions/Windkessel lists them."""
+    reference = float(rcr.get("reference_pressure", 0.0))
+    return _list([float(rcr["proximal_resistance"]), float(rcr["compliance"]),
+                  float(rcr["distal_resistance"]), reference,
+                  float(rcr.get("initial_pressure", reference))])
+
+
 def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     """The PRM text of a channel case."""
     physics, inflow, time = case["physics"], case["inflow"], case["time"]
@@ -77,6 +96,19 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     solids = list(CHANNEL_SOLIDS)
     if case["mesh"].get("entry_tear"):
         solids.append("entry_tear")
+    fluids = ["fluid"]
+    false_lumen = case.get("false_lumen") or {}
+    if false_lumen.get("open"):
+        fluids += [m for m in solids if m in FALSE_LUMEN_MATERIALS]
+        solids = [m for m in solids if m not in FALSE_LUMEN_MATERIALS]
+    # Windkessel outlets: the lumen's, and the false lumen's own outlet if it has one
+    outlet = case.get("outlet", {})
+    outlets = {"outlet": outlet.get("windkessel")}
+    if false_lumen.get("windkessel") is not None:
+        outlets["layer_outlet_end"] = false_lumen["windkessel"]
+    windkessel = "; ".join(f"{b}: {windkessel_numbers(rcr)}" for b, rcr in outlets.items()
+                           if rcr is not None)
+    do_nothing = list(outlets)
     profile = f"({inflow['profile']})"
     if float(inflow.get("scale", 1.0)) != 1.0:
         profile += f"*{float(inflow['scale']):.12g}"
@@ -87,12 +119,17 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
         profile += f"*(t < {ramp:.12g} ? 0.5*(1 - cos(pi*t/{ramp:.12g})) : 1)"
     if inflow.get("waveform") is not None:
         profile += "*" + waveform_expression(inflow["waveform"])
+    # the hoop stiffness of the tube the channel is a section of, E / r^2 [Pa/m^2]
+    hoop = (float(solid["youngs_modulus"]) / float(solid["hoop_radius"]) ** 2
+            if "hoop_radius" in solid else 0.0)
     support = case.get("support")
     robin = ("; ".join(f"{b}: {float(support.get('stiffness', 0)):.12g}, "
                        f"{float(support.get('damping', 0)):.12g}"
                        for b in ("outer_top", "outer_bottom")) if support else "")
     backflow = float(case.get("outlet", {}).get("backflow_stabilization", 0.0))
-    fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS)
+    windkessel_ramp = float(outlet.get("pressure_ramp_time", 0.0))
+    fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS if b not in do_nothing)
+    mesh_fixed = "; ".join(f"{b}: 0, 0" for b in do_nothing)
     probes = "; ".join(_list(p) for p in output.get("probes", []))
     rupture = case.get("rupture")
     constants, zones = "", ""
@@ -123,12 +160,14 @@ end
 subsection Fluid
   set Density = {fluid['density']:.12g}
   set Kinematic viscosity = {fluid['kinematic_viscosity']:.12g}
-  set Material ids = fluid
+  set Material ids = {', '.join(fluids)}
 end
 subsection Solid
   set Density = {solid['density']:.12g}
   set Young's modulus = {solid['youngs_modulus']:.12g}
   set Poisson's ratio = {solid['poisson_ratio']:.12g}
+  set Foundation stiffness = {hoop:.12g}
+  set Foundation damping = {float(solid.get('foundation_damping', 0.0)):.12g}
   set Material ids = {', '.join(solids)}
 end
 subsection Mesh motion
@@ -137,10 +176,12 @@ end
 subsection Boundary conditions
   set Constants = {constants}
   set Velocity = inlet: {profile}, 0; {fixed}
-  set Displacement = inlet: 0, 0; outlet: 0, 0; {fixed}
-  set Do-nothing outflow = outlet
+  set Displacement = inlet: 0, 0; {mesh_fixed}; {fixed}
+  set Do-nothing outflow = {', '.join(do_nothing)}
   set Backflow stabilization = {backflow:.12g}
   set Robin support = {robin}
+  set Windkessel = {windkessel}
+  set Windkessel ramp time = {windkessel_ramp:.12g}
 end
 subsection Time
   set Steady = false

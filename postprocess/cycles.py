@@ -1,0 +1,200 @@
+"""A pulsatile case, cycle by cycle: what a user of a physiological scene reads per
+cardiac cycle (systolic, diastolic and mean pressures in both lumens and at the outlets,
+the pressure difference across the flap, the flap's motion, the flow split between the
+lumens), and how much each changes from one cycle to the next: the periodicity, which says
+how far the run is from its periodic state.
+
+Pressures in Pa (and mmHg where printed), flows per unit depth in m^2/s (the channel is
+2D), displacements in m.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from .figures import PLOT_STYLE, FigureError, _save  # noqa: E402
+
+MMHG = 133.322387415  # Pa per mmHg
+
+
+@dataclass(frozen=True)
+class Probes:
+    """Which probe is where: in the flap, on the true lumen's and the false lumen's centre
+    lines (indices into the case's output.probes)."""
+    flap: int
+    true_lumen: int
+    false_lumen: int
+
+
+def _outlets(ds: xr.Dataset) -> list[str]:
+    """The Windkessel outlets of the run, by their boundary names."""
+    return sorted(name[len("outlet_flow_"):] for name in ds.data_vars
+                  if name.startswith("outlet_flow_")
+                  and f"outlet_pressure_{name[len('outlet_flow_'):]}" in ds)
+
+
+def cycle_quantities(ds: xr.Dataset, period: float, probes: Probes) -> list[dict]:
+    """One row per complete cycle: its number (1 for the first), and each quantity [SI]."""
+    t = ds.time.values
+    n_cycles = int(np.floor(t[-1] / period + 1e-9))
+    if n_cycles < 1:
+        raise FigureError(f"the run ends at {t[-1]:g} s, before one cycle of {period:g} s")
+    p = ds.probe_pressure
+    uy = ds.probe_uy.sel(probe=probes.flap).values
+    p_tl = p.sel(probe=probes.true_lumen).values
+    p_fl = p.sel(probe=probes.false_lumen).values
+    outlets = _outlets(ds)
+    rows = []
+    for k in range(n_cycles):
+        # the steps that end in the cycle (k T, (k + 1) T]; steps are even, so plain means
+        # are time averages
+        inside = (t > k * period + 1e-9 * period) & (t <= (k + 1) * period + 1e-9 * period)
+        row = {"cycle": k + 1}
+        for name, values in (("true_lumen_pressure", p_tl), ("false_lumen_pressure", p_fl)):
+            v = values[inside]
+            row[f"{name}_systolic"] = float(v.max())
+            row[f"{name}_diastolic"] = float(v.min())
+            row[f"{name}_mean"] = float(v.mean())
+        dp = (p_tl - p_fl)[inside]
+        row["lumen_pressure_difference_mean"] = float(dp.mean())
+        row["lumen_pressure_difference_largest"] = float(dp[np.argmax(np.abs(dp))])
+        u = uy[inside]
+        row["flap_uy_mean"] = float(u.mean())
+        row["flap_uy_peak_to_peak"] = float(u.max() - u.min())
+        flows = {}
+        for outlet in outlets:
+            q = ds[f"outlet_flow_{outlet}"].values[inside]
+            pressure = ds[f"outlet_pressure_{outlet}"].values[inside]
+            flows[outlet] = float(q.mean())
+            row[f"outlet_flow_{outlet}_mean"] = flows[outlet]
+            row[f"outlet_pressure_{outlet}_systolic"] = float(pressure.max())
+            row[f"outlet_pressure_{outlet}_diastolic"] = float(pressure.min())
+        if len(flows) > 1 and sum(flows.values()) != 0:
+            others = [q for name, q in flows.items() if name != "outlet"]
+            row["false_lumen_flow_fraction"] = float(sum(others) / sum(flows.values()))
+        rows.append(row)
+    return rows
+
+
+UNITS = {"cycle": "1", "false_lumen_flow_fraction": "1"}
+
+
+def _unit(name: str) -> str:
+    if name in UNITS:
+        return UNITS[name]
+    if "pressure" in name:
+        return "Pa"
+    if name.startswith("outlet_flow"):
+        return "m^2/s"
+    if name.startswith("flap_uy"):
+        return "m"
+    return "1"
+
+
+def periodicity(rows: list[dict]) -> dict[str, float]:
+    """The change of each quantity from the cycle before the last to the last, in 1,
+    relative to the scale it is read against in the last cycle: a pressure to the
+    systolic-diastolic range at its place, the TL - FL difference to its largest value,
+    the flap's displacement to its peak-to-peak motion, a flow or share to itself (a mean
+    that swings about zero would otherwise look far from periodic)."""
+    if len(rows) < 2:
+        return {}
+    last, before = rows[-1], rows[-2]
+    change = {}
+    for name, value in last.items():
+        if name == "cycle":
+            continue
+        if name.startswith("lumen_pressure_difference"):
+            scale = abs(last["lumen_pressure_difference_largest"])
+        elif name.startswith("flap_uy"):
+            scale = last["flap_uy_peak_to_peak"]
+        elif "pressure" in name:
+            stem = name.rsplit("_", 1)[0]
+            scale = abs(last[f"{stem}_systolic"] - last[f"{stem}_diastolic"])
+        else:
+            scale = abs(value)
+        change[name] = abs(value - before[name]) / scale if scale > 0 else 0.0
+    return change
+
+
+def write_cycles(dataset: str | Path | xr.Dataset, period: float, probes: Probes,
+                 output: str | Path) -> tuple[Path, str]:
+    """cycles.csv (one row per cycle, a last row 'change' with the periodicity) and a
+    printable summary."""
+    ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
+    rows = cycle_quantities(ds, period, probes)
+    change = periodicity(rows)
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    names = list(rows[0])
+    with output.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow([f"{n}[{_unit(n)}]" for n in names])
+        for row in rows:
+            writer.writerow([f"{row[n]:.6g}" for n in names])
+        if change:
+            writer.writerow(["change"] + [f"{change[n]:.3g}" for n in names[1:]])
+    last = rows[-1]
+    lines = [f"cycle {last['cycle']} of {period:g} s (of {len(rows)}):"]
+    for lumen in ("true_lumen", "false_lumen"):
+        lines.append(
+            f"  {lumen.replace('_', ' '):11s} pressure {last[f'{lumen}_pressure_systolic'] / MMHG:6.1f}"
+            f" / {last[f'{lumen}_pressure_diastolic'] / MMHG:5.1f} mmHg, mean "
+            f"{last[f'{lumen}_pressure_mean'] / MMHG:5.1f} mmHg")
+    lines.append(f"  TL - FL pressure: mean {last['lumen_pressure_difference_mean']:.4g} Pa, "
+                 f"largest {last['lumen_pressure_difference_largest']:.4g} Pa")
+    lines.append(f"  flap: mean uy {last['flap_uy_mean'] * 1e3:.4g} mm, peak to peak "
+                 f"{last['flap_uy_peak_to_peak'] * 1e3:.4g} mm")
+    if "false_lumen_flow_fraction" in last:
+        lines.append(f"  false lumen's share of the outflow: "
+                     f"{100 * last['false_lumen_flow_fraction']:.3g} %")
+    if change:
+        worst = max(change, key=change.get)
+        lines.append(f"  periodicity: the largest change from cycle {last['cycle'] - 1} is "
+                     f"{100 * change[worst]:.3g} % ({worst})")
+    return output, "\n".join(lines)
+
+
+def cycles_figure(dataset: str | Path | xr.Dataset, probes: Probes,
+                  output: str | Path) -> list[Path]:
+    """Lumen and outlet pressures (mmHg), the TL - FL difference (Pa), the flap's motion
+    (mm) and the outlets' flows over time; PNG and PDF."""
+    ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
+    t = ds.time.values
+    p = ds.probe_pressure
+    outlets = _outlets(ds)
+    names = {"outlet": "true-lumen outlet", "layer_outlet_end": "false-lumen outlet"}
+    with plt.rc_context(PLOT_STYLE):
+        fig, axes = plt.subplots(4, 1, sharex=True, figsize=(7, 9), constrained_layout=True)
+        ax = axes[0]
+        ax.plot(t, p.sel(probe=probes.true_lumen) / MMHG, label="true lumen (probe)")
+        ax.plot(t, p.sel(probe=probes.false_lumen) / MMHG, label="false lumen (probe)")
+        for outlet in outlets:
+            ax.plot(t, ds[f"outlet_pressure_{outlet}"] / MMHG, "--", lw=0.8,
+                    label=names.get(outlet, outlet))
+        ax.set_ylabel("pressure [mmHg]")
+        ax.legend(fontsize=7, ncol=2)
+        ax = axes[1]
+        ax.plot(t, p.sel(probe=probes.true_lumen) - p.sel(probe=probes.false_lumen))
+        ax.axhline(0, color="0.6", lw=0.5)
+        ax.set_ylabel("TL - FL pressure [Pa]")
+        ax = axes[2]
+        ax.plot(t, 1e3 * ds.probe_uy.sel(probe=probes.flap))
+        ax.set_ylabel("flap displacement $u_y$ [mm]")
+        ax = axes[3]
+        for outlet in outlets:
+            ax.plot(t, 1e3 * ds[f"outlet_flow_{outlet}"], label=names.get(outlet, outlet))
+        ax.axhline(0, color="0.6", lw=0.5)
+        ax.set_ylabel("outflow [10$^{-3}$ m$^2$/s]")
+        ax.legend(fontsize=7)
+        ax.set_xlabel("time [s]")
+        return _save(fig, output)
