@@ -190,3 +190,17 @@ def test_an_adaptive_run_restarts_exactly_and_lands_on_its_events(tmp_path):
     k = int(np.flatnonzero(np.isclose(t, 0.00625, rtol=0, atol=1e-12))[0])
     converted = column["converted_cells[1]"]
     assert converted[k] == converted[k - 1] + 1, "the cell converts in the step ending there"
+
+
+def test_a_restarted_run_with_a_windkessel_continues_exactly(tmp_path):
+    """The Windkessel's distal pressure is part of the checkpoint: without it the restarted
+    run's outlet pressure (and every other column after the restart) would differ."""
+    windkessel = ("--set", "Boundary conditions/Windkessel=outlet: 6.4e5, 1.3e-7, 1e7, 0, 1000",
+                  "--set", "Boundary conditions/Windkessel ramp time=0.003")
+    _whole_and_restarted(tmp_path, CHECKPOINT_EVERY_5 + windkessel, 0.007)
+    header, expected = _rows(tmp_path / "whole")
+    header_again, got = _rows(tmp_path / "interrupted")
+    assert "distal_pressure_outlet[Pa]" in header and header_again == header
+    assert got == expected
+    distal = [float(row[header.index("distal_pressure_outlet[Pa]")]) for row in got]
+    assert distal[5] != distal[6], "the distal pressure evolves across the restart"

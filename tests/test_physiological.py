@@ -1,0 +1,50 @@
+"""The physiological scene (config/cases/dissection_physiological.yaml) as it is, over the
+first 0.35 s of its first cycle, where the flow at the outlets reverses for the first time
+(about 0.29 s, at the end of systole): with the backflow term (beta = 1, the case's) it
+runs; without it (beta = 0) the kinetic energy the re-entering flow brings in through the
+false lumen's outlet is not taken out, and the run stops with the mesh inverted there, as a
+run that fails must: exit code 3 (mesh inversion), its message naming where."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import yaml
+
+from conftest import BUILD_DIR, ROOT
+from meshing import load_params, write_mesh
+
+sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
+import solver_parameters  # noqa: E402
+
+END = 0.35  # s
+
+
+def run(tmp_path, backflow: float) -> subprocess.CompletedProcess:
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_physiological.yaml")
+                          .read_text())
+    case["outlet"]["backflow_stabilization"] = backflow
+    case["time"]["end"] = END
+    case["output"]["times"] = []
+    folder = tmp_path / f"beta{backflow:g}"
+    folder.mkdir()
+    mesh = folder / "mesh.msh"
+    write_mesh("channel", load_params("channel", case["mesh"]), mesh)
+    prm = folder / "case.prm"
+    prm.write_text(solver_parameters.channel_prm(case, mesh, folder / "out"))
+    return subprocess.run([str(BUILD_DIR / "aortic_solver"), str(prm)], capture_output=True,
+                          text=True, cwd=folder)
+
+
+def test_the_backflow_term_keeps_the_physiological_scene_running(tmp_path):
+    stabilized = run(tmp_path, 1.0)
+    assert stabilized.returncode == 0, stabilized.stderr
+    rows = (tmp_path / "beta1" / "out" / "statistics.txt").read_text().splitlines()
+    header = rows[0].split()
+    flows = [float(r.split()[header.index("outlet_flow_layer_outlet_end[m^2/s]")])
+             for r in rows[1:]]
+    assert min(flows) < 0 < max(flows), "the flow at the false lumen's outlet reverses"
+    unstabilized = run(tmp_path, 0.0)
+    assert unstabilized.returncode == 3, unstabilized.stderr
+    assert "inverted" in unstabilized.stderr
