@@ -81,11 +81,46 @@ def cycle_quantities(ds: xr.Dataset, period: float, probes: Probes) -> list[dict
         if len(flows) > 1 and sum(flows.values()) != 0:
             others = [q for name, q in flows.items() if name != "outlet"]
             row["false_lumen_flow_fraction"] = float(sum(others) / sum(flows.values()))
+        if "inlet_power" in ds:
+            row.update(energy_balance(ds, k * period, (k + 1) * period, outlets))
         rows.append(row)
     return rows
 
 
-UNITS = {"cycle": "1", "false_lumen_flow_fraction": "1"}
+def energy_balance(ds: xr.Dataset, start: float, end: float, outlets: list[str]) -> dict:
+    """The balance of mechanical energy over [start, end] [s] from the solver's energy
+    terms (Output/Energy balance), integrated by the trapezoidal rule over the steps (the
+    run starts from rest: every term is 0 at t = 0):
+    work in through the inlet + work through the outlets (< 0: out) = dissipated energy +
+    change of kinetic and elastic energy, the residual relative to the inlet's work; and
+    the work done on the Windkessels, sum p_out Q, which is most of the outlets' part (the
+    rest is the kinetic energy carried out and the viscous traction there). In J/m (2D)."""
+    t = np.concatenate([[0.0], ds.time.values])
+
+    def series(name):
+        return np.concatenate([[0.0], ds[name].values])
+
+    window = (t >= start - 1e-9 * end) & (t <= end + 1e-9 * end)
+    if window.sum() < 2 or abs(t[window][0] - start) > 1e-6 * end:
+        raise FigureError(f"the energy terms have no step at t = {start:g} s")
+    tw = t[window]
+
+    def work(values):
+        v = values[window]
+        return float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(tw)))
+
+    energy = series("kinetic_energy") + series("elastic_energy")
+    inflow, outflow = work(series("inlet_power")), work(series("outlet_power"))
+    dissipated = work(series("dissipation_rate"))
+    change = float(energy[window][-1] - energy[window][0])
+    windkessel = sum(work(series(f"outlet_pressure_{o}") * series(f"outlet_flow_{o}"))
+                     for o in outlets)
+    return {"inlet_work": inflow, "outlet_work": outflow, "windkessel_work": windkessel,
+            "dissipated_energy": dissipated, "energy_change": change,
+            "energy_balance_residual": (inflow + outflow - dissipated - change) / inflow}
+
+
+UNITS = {"cycle": "1", "false_lumen_flow_fraction": "1", "energy_balance_residual": "1"}
 
 
 def _unit(name: str) -> str:
@@ -97,6 +132,8 @@ def _unit(name: str) -> str:
         return "m^2/s"
     if name.startswith("flap_uy"):
         return "m"
+    if name.endswith(("_work", "_energy", "energy_change")):
+        return "J/m"
     return "1"
 
 
@@ -117,6 +154,10 @@ def periodicity(rows: list[dict]) -> dict[str, float]:
             scale = abs(last["lumen_pressure_difference_largest"])
         elif name.startswith("flap_uy"):
             scale = last["flap_uy_peak_to_peak"]
+        elif name.endswith(("_work", "_energy", "energy_change")):
+            scale = abs(last["inlet_work"])  # every energy read against the work put in
+        elif name == "energy_balance_residual":
+            scale = 1.0
         elif "pressure" in name:
             stem = name.rsplit("_", 1)[0]
             scale = abs(last[f"{stem}_systolic"] - last[f"{stem}_diastolic"])
@@ -157,6 +198,13 @@ def write_cycles(dataset: str | Path | xr.Dataset, period: float, probes: Probes
     if "false_lumen_flow_fraction" in last:
         lines.append(f"  false lumen's share of the outflow: "
                      f"{100 * last['false_lumen_flow_fraction']:.3g} %")
+    if "inlet_work" in last:
+        lines.append(
+            f"  energy: inlet work {last['inlet_work']:.4g} J/m = dissipated "
+            f"{last['dissipated_energy']:.4g} + out through the outlets "
+            f"{-last['outlet_work']:.4g} (on the Windkessels {last['windkessel_work']:.4g}) "
+            f"+ change {last['energy_change']:.4g}, residual "
+            f"{100 * last['energy_balance_residual']:.3g} % of the inlet work")
     if change:
         worst = max(change, key=change.get)
         lines.append(f"  periodicity: the largest change from cycle {last['cycle'] - 1} is "

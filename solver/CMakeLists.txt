@@ -21,7 +21,7 @@ aortic_generate_tag_header(${AORTIC_TAG_TABLE}
 
 # The library, one job per file: parameters, meshes, the FSI problem's setup, the physics
 # of a cell, assembly, linear solves, Newton, outputs, checkpoints and the run, the
-# Windkessel outlets, adaptive steps, and rupture.
+# Windkessel outlets, the energy terms, adaptive steps, and rupture.
 add_library(aortic STATIC
   source/parameters.cc
   source/mesh.cc
@@ -34,6 +34,7 @@ add_library(aortic STATIC
   source/fsi_checkpoint.cc
   source/fsi_run.cc
   source/fsi_windkessel.cc
+  source/fsi_energy.cc
   source/fsi_adaptive.cc
   source/rupture.cc)
 target_include_directories(aortic PUBLIC

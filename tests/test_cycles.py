@@ -63,6 +63,33 @@ def test_a_periodic_run_has_no_change_and_a_drifting_one_its_drift():
     assert change["flap_uy_mean"] < 1e-9
 
 
+def with_energy(ds: xr.Dataset, dissipated_share: float) -> xr.Dataset:
+    """Energy terms that balance exactly when ``dissipated_share`` is 0.3: the inlet puts in
+    P(t) = 1 - cos(w t) W/m (0 at t = 0: a run from rest), the outlets take out 0.6 P, the
+    energy grows by 0.1 P."""
+    t = ds.time.values
+    w = 2 * np.pi / PERIOD
+    power = 1 - np.cos(w * t)
+    ds = ds.copy()
+    ds["inlet_power"] = ("time", power)
+    ds["outlet_power"] = ("time", -0.6 * power)
+    ds["dissipation_rate"] = ("time", dissipated_share * power)
+    ds["kinetic_energy"] = ("time", 0.1 * (t - np.sin(w * t) / w))  # 0 at t = 0
+    ds["elastic_energy"] = ("time", 0 * t)
+    return ds
+
+
+def test_the_energy_balance_closes_when_it_should_and_shows_what_is_missing():
+    rows = cycle_quantities(with_energy(dataset(), 0.3), PERIOD, PROBES)
+    for row in rows:  # the trapezoidal rule's error over 400 steps: ~1e-5 of the work
+        assert abs(row["energy_balance_residual"]) < 1e-5
+        assert row["inlet_work"] == pytest.approx(PERIOD, rel=1e-9)  # the mean of P is 1
+    # the Windkessels take p_out Q: the true lumen's outlet, 93 mmHg x 2e-3 m^2/s on average
+    assert rows[-1]["windkessel_work"] > 0
+    leaky = cycle_quantities(with_energy(dataset(), 0.35), PERIOD, PROBES)
+    assert leaky[-1]["energy_balance_residual"] == pytest.approx(-0.05, rel=1e-3)
+
+
 def test_written_table_summary_and_figure(tmp_path):
     path, text = write_cycles(dataset(), PERIOD, PROBES, tmp_path / "cycles.csv")
     lines = path.read_text().splitlines()

@@ -267,6 +267,13 @@ namespace aortic
         header << " outlet_flow_" << name << "[" << flux_unit << "] outlet_pressure_" << name
                << "[Pa] distal_pressure_" << name << "[Pa]";
       }
+    if (prm.output.energy_balance)
+      {
+        const std::string energy = dim == 2 ? "J/m" : "J", power = dim == 2 ? "W/m" : "W";
+        header << " kinetic_energy[" << energy << "] elastic_energy[" << energy
+               << "] dissipation_rate[" << power << "] inlet_power[" << power
+               << "] outlet_power[" << power << "]";
+      }
     header << " wall_time[s]\n";
     return header.str();
   }
@@ -299,6 +306,12 @@ namespace aortic
       }
     for (const auto &o : outlet_states())
       row << " " << o.flow_rate << " " << o.pressure << " " << o.distal_pressure;
+    if (prm.output.energy_balance)
+      {
+        const EnergyTerms e = compute_energy(solution);
+        row << " " << e.kinetic << " " << e.elastic << " " << e.dissipation << " "
+            << e.inlet_power << " " << e.outlet_power;
+      }
     row << " " << step_wall << "\n";
     return row.str();
   }

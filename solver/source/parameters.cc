@@ -932,6 +932,13 @@ namespace aortic
                         "Write the state to checkpoint.bin in the output directory every this "
                         "many time steps [1] (0: never); 'aortic_solver case.prm --restart' "
                         "continues from it exactly as if never interrupted.");
+      prm.declare_entry("Energy balance", "false", Patterns::Bool(),
+                        "true: the per-step table gets the energy terms of the state: "
+                        "kinetic and elastic (strain, foundation, support springs) energy "
+                        "[J/m in 2D, J in 3D], the dissipation rate (viscous, wall and "
+                        "support dashpots) and the power through the open boundaries, the "
+                        "Dirichlet-velocity ones (the inlet) and the do-nothing ones (the "
+                        "outlets), (sigma n) . v - rho/2 |v|^2 v . n [W/m in 2D, W in 3D].");
       prm.leave_subsection();
     }
 
@@ -956,6 +963,7 @@ namespace aortic
       threads          = prm.get_integer("Threads");
       verbose          = prm.get_bool("Verbose");
       checkpoint_interval = prm.get_integer("Checkpoint interval");
+      energy_balance      = prm.get_bool("Energy balance");
       prm.leave_subsection();
       if (directory.empty())
         throw ParameterError("Output/Directory", "must not be empty");

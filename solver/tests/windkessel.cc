@@ -21,6 +21,12 @@
 // - a run with backward Euler is first order: its error is of the order of w dt / 2 =
 //   3.1e-2 of the amplitude (measured: 2.2e-2; checked in [0.3, 1.5] times that), so the
 //   test sees a theta in the ODE other than the one of the rest of the weak form.
+// - the energy terms (FSIProblem::compute_energy) close the balance over the run: the
+//   work put in at the inlet equals the work out through the outlet, the viscous
+//   dissipation and the kinetic energy gained, within 1e-3 of the work put in (the
+//   trapezoidal rule over the steps, the pressure's and velocity gradient's traces at the
+//   boundaries; measured: 5.5e-4); the work out is that done on the Windkessel, p_out Q,
+//   within 1 % (the rest is the kinetic energy carried out and the viscous traction).
 // Bad entries (a Windkessel on a boundary that is not an outlet, C <= 0) are refused.
 #include "common.h"
 
@@ -92,6 +98,8 @@ end
     double applied_error;  // max |p_out - exact| / amplitude
     double fluid_error;    // max |p(L, H/2) - p_out| / amplitude
     double amplitude, phase; // Pa, rad, of p_out - P_ref over the third period
+    double energy_residual;  // the energy balance's residual over the run / the inlet's work
+    double outlet_share;     // the outlets' work / the work done on the Windkessel, 1
   };
 
   Result
@@ -111,14 +119,25 @@ end
     const double       dt                = period / steps_per_period;
     const double       tau = R_d * C, wt = omega * tau;
     const double amplitude = Q0 * std::hypot(R_p + R_d / (1 + wt * wt), R_d * wt / (1 + wt * wt));
-    Result       r{0, 0, 0, 0, 0};
+    Result       r{0, 0, 0, 0, 0, 0, 0};
     double       s_sum = 0, c_sum = 0;
     double       t     = 0;
+    // the energy balance by the trapezoidal rule: work in, work out, dissipated, and the
+    // work done on the Windkessel, p_out Q (all J/m), from rest
+    aortic::EnergyTerms before;
+    double              w_in = 0, w_out = 0, dissipated = 0, on_windkessel = 0, pq_before = 0;
     for (unsigned int step = 1; step <= 3 * steps_per_period; ++step)
       {
         problem.do_time_step(t, t + dt, theta);
         t += dt;
         const auto   outlet = problem.outlet_states().at(0);
+        const aortic::EnergyTerms e = problem.compute_energy(problem.get_solution());
+        w_in += 0.5 * dt * (e.inlet_power + before.inlet_power);
+        w_out += 0.5 * dt * (e.outlet_power + before.outlet_power);
+        dissipated += 0.5 * dt * (e.dissipation + before.dissipation);
+        on_windkessel += 0.5 * dt * (outlet.pressure * outlet.flow_rate + pq_before);
+        before    = e;
+        pq_before = outlet.pressure * outlet.flow_rate;
         const double q_in   = Q0 * std::sin(omega * t);
         r.flux_mismatch     = std::max(r.flux_mismatch, std::abs(outlet.flow_rate - q_in) / Q0);
         const double exact  = exact_outlet_pressure(t);
@@ -133,6 +152,12 @@ end
             c_sum += (outlet.pressure - P_ref) * std::cos(omega * t);
           }
       }
+    r.energy_residual = (w_in + w_out - dissipated - before.kinetic - before.elastic) / w_in;
+    r.outlet_share    = -w_out / on_windkessel;
+    std::cout << scheme << ": energy over the run: in " << w_in << " J/m, out " << -w_out
+              << " J/m (on the Windkessel " << on_windkessel << "), dissipated " << dissipated
+              << ", kinetic energy at the end " << before.kinetic << "; residual "
+              << r.energy_residual << " of the work in" << std::endl;
     // p - P_ref = a sin + b cos (+ the transient, exp(-2 s / 0.2 s) = 5e-5 of it)
     const double a = 2 * s_sum / steps_per_period, b = 2 * c_sum / steps_per_period;
     r.amplitude    = std::hypot(a, b);
@@ -180,6 +205,10 @@ main(int argc, char **argv)
   CHECK(cn.fluid_error < 1e-6, "the fluid's pressure at the outlet is the applied one");
   CHECK(std::abs(cn.amplitude / amplitude - 1) < 1e-3, "the amplitude is the RCR model's");
   CHECK(std::abs(cn.phase - phase) < 1e-3, "the phase is the RCR model's");
+  CHECK(std::abs(cn.energy_residual) < 1e-3,
+        "the energy balance closes: work in = work out + dissipated + kinetic energy");
+  CHECK(std::abs(cn.outlet_share - 1) < 1e-2,
+        "the work through the outlet is the work done on the Windkessel");
   const Result be = run("backward Euler");
   CHECK(be.applied_error > 0.3 * w_dt / 2 && be.applied_error < 1.5 * w_dt / 2,
         "backward Euler's error is first order");

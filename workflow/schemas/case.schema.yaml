@@ -186,6 +186,12 @@ properties:
         type: array
         items: {type: array, items: {type: number}, minItems: 2, maxItems: 3}
         description: "m, probe points in reference coordinates, inside the mesh"
+      energy_balance:
+        type: boolean
+        description: >
+          the energy terms in the solver's table (kinetic and elastic energy, dissipation
+          rate, inlet and outlet power); a pulsatile case's cycles then include the balance
+          of each cycle (default false)
       probe_roles:
         type: object
         additionalProperties: false

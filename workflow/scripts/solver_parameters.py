@@ -199,6 +199,7 @@ subsection Output
   set Output times = {_list(output.get('times', []))}
   set Probe points = {probes}
   set Verbose = false
+  set Energy balance = {str(bool(output.get('energy_balance', False))).lower()}
 end
 """
 

@@ -86,6 +86,17 @@ namespace aortic
     dealii::Tensor<1, dim>              force; // N/m (2D), N (3D): drag = force[0], lift = force[1]
   };
 
+  /** The energy terms of one state (Output/Energy balance); 2D: per unit depth. */
+  struct EnergyTerms
+  {
+    double kinetic = 0;     // J/m: rho/2 |v|^2 over fluid (current configuration) and solid
+    double elastic = 0;     // J/m: St. Venant-Kirchhoff strain energy, foundation and support springs
+    double dissipation = 0; // W/m: 2 mu eps:eps in the fluid, the wall's and support's dashpots
+    double inlet_power = 0; // W/m: (sigma n) . v - rho/2 |v|^2 v . n (n outward) through the
+                            // Dirichlet-velocity boundaries: what the outside puts in
+    double outlet_power = 0; // W/m: the same through the do-nothing boundaries (< 0: out)
+  };
+
   struct NewtonInfo
   {
     unsigned int        iterations         = 0;
@@ -174,6 +185,10 @@ namespace aortic
 
     Functionals<dim>
     compute_functionals(const dealii::Vector<double> &state) const;
+    /** The energy terms of @p state (fsi_energy.cc): its energy balance, d/dt (kinetic +
+     *  elastic) = inlet_power + outlet_power - dissipation, up to the discretisation. */
+    EnergyTerms
+    compute_energy(const dealii::Vector<double> &state) const;
 
     /** Snapshot of @p state into the output directory (VTU + entry in the PVD). */
     void

@@ -226,6 +226,7 @@ namespace aortic
       unsigned int                            threads;
       bool                                    verbose;
       unsigned int                            checkpoint_interval; // steps, 0: none
+      bool energy_balance; // the energy terms in the per-step table
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
