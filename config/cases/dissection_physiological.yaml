@@ -115,3 +115,4 @@ output:
     - [0.05, 0.010]               # true lumen, centre line
     - [0.05, 0.0235]              # false lumen, centre line
   probe_roles: {flap: 0, true_lumen: 1, false_lumen: 2}
+  energy_balance: true            # the energy terms, and each cycle's balance in cycles.csv
