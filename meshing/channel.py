@@ -2,7 +2,9 @@
 
 From bottom to top (Y): lower wall, lumen, then the upper wall made of the flap (solid,
 next to the lumen), the rupturable layer and the outer wall. An optional entry tear is an
-X-range in which the flap is rupturable too (material ``entry_tear``). The mesh is a tensor
+X-range of the flap with its own material (``entry_tear``): rupturable with the layer, or
+open from the start with the false lumen (the case says which). An optional re-entry tear
+is a second such X-range downstream, of the same material. The mesh is a tensor
 product of X- and Y-segments: the thin flap and rupturable layer get a uniform number of
 cells across, and the thick regions (walls, both halves of the lumen) are graded
 geometrically so that their cells next to a thin layer are as high as the thin layer's
@@ -58,6 +60,7 @@ class ChannelParams:
     flap_thickness: float = param(1.0e-4, "m", "flap thickness (solid between lumen and rupturable layer)")
     layer_thickness: float = param(1.0e-4, "m", "rupturable layer thickness")
     entry_tear: Optional[EntryTear] = param(None, "m", "X-range where the flap is rupturable too (null: none)")
+    reentry_tear: Optional[EntryTear] = param(None, "m", "a second X-range of the flap like entry_tear, downstream of it (null: none)")
     cells: ChannelCells = param(ChannelCells(), "1", "cell counts at refinement 0")
     max_growth: float = param(1.3, "1", "largest size ratio of neighbouring cells in graded regions")
     refinement: int = param(0, "1", "refinement level: each level doubles every cell count")
@@ -80,16 +83,26 @@ class ChannelParams:
             raise MeshConfigError(f"{prefix}.max_growth", f"must be >= 1, got {self.max_growth}")
         if not 0 <= self.refinement <= 8:
             raise MeshConfigError(f"{prefix}.refinement", f"must be in 0..8, got {self.refinement}")
-        tear = self.entry_tear
-        if tear is not None:
+        for name in ("entry_tear", "reentry_tear"):
+            tear = getattr(self, name)
+            if tear is None:
+                continue
             if not 0 < tear.x_start < self.length:
-                raise MeshConfigError(f"{prefix}.entry_tear.x_start",
+                raise MeshConfigError(f"{prefix}.{name}.x_start",
                                       f"{tear.x_start:g} m lies outside the channel's "
                                       f"interior (0, {self.length:g}) m")
             if not tear.x_start < tear.x_end < self.length:
-                raise MeshConfigError(f"{prefix}.entry_tear.x_end",
+                raise MeshConfigError(f"{prefix}.{name}.x_end",
                                       f"{tear.x_end:g} m must lie between x_start = "
                                       f"{tear.x_start:g} m and the outlet at {self.length:g} m")
+        if self.reentry_tear is not None:
+            if self.entry_tear is None:
+                raise MeshConfigError(f"{prefix}.reentry_tear",
+                                      "a re-entry tear needs an entry tear (mesh.entry_tear)")
+            if not self.entry_tear.x_end < self.reentry_tear.x_start:
+                raise MeshConfigError(f"{prefix}.reentry_tear.x_start",
+                                      f"{self.reentry_tear.x_start:g} m must lie downstream "
+                                      f"of the entry tear's end, {self.entry_tear.x_end:g} m")
         self.layout(prefix)  # grading that cannot be done fails here, before Gmsh runs
 
     def layout(self, prefix: str = NAME):
@@ -97,13 +110,16 @@ class ChannelParams:
         [(y0, y1, n_cells, ratio, region)], ratio being the growth from bottom to top."""
         scale = 2**self.refinement
         c = self.cells  # level-0 counts; scaled below, per segment
-        xs = [0.0, self.length]
-        if self.entry_tear is not None:
-            xs = [0.0, self.entry_tear.x_start, self.entry_tear.x_end, self.length]
+        xs, tears = [0.0], [False]
+        for tear in (self.entry_tear, self.reentry_tear):
+            if tear is not None:
+                xs += [tear.x_start, tear.x_end]
+                tears += [True, False]
+        xs.append(self.length)
         x_segments = []
-        for i, (x0, x1) in enumerate(zip(xs[:-1], xs[1:])):
+        for x0, x1, is_tear in zip(xs[:-1], xs[1:], tears):
             n = max(1, round(c.along * (x1 - x0) / self.length)) * scale
-            x_segments.append((x0, x1, n, self.entry_tear is not None and i == 1))
+            x_segments.append((x0, x1, n, is_tear))
 
         n_flap, n_layer = c.flap * scale, c.rupturable_layer * scale
         h_thin = min(self.flap_thickness / n_flap, self.layer_thickness / n_layer)
@@ -192,5 +208,7 @@ def metadata(p: ChannelParams) -> dict:
         "rupturable_layer_y_range": [y_segments[4][0], y_segments[4][1]],
         "entry_tear_x_range": (None if p.entry_tear is None
                                else [p.entry_tear.x_start, p.entry_tear.x_end]),
+        "reentry_tear_x_range": (None if p.reentry_tear is None
+                                 else [p.reentry_tear.x_start, p.reentry_tear.x_end]),
     }
 Params = ChannelParams

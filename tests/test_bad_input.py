@@ -326,6 +326,10 @@ BAD_CASES = [
      "fluid from the start"),
     ("open false lumen without a tear", lambda c: (c.pop("rupture"), c.update(false_lumen={"open": True})),
      "false_lumen: an open false lumen needs an entry tear (mesh.entry_tear)"),
+    ("re-entry tear without the hoop spring", lambda c: (c.pop("rupture"), c["mesh"].update(
+        entry_tear={"x_start": 0.01, "x_end": 0.015}, reentry_tear={"x_start": 0.03, "x_end": 0.035}),
+        c.update(false_lumen={"open": True})),
+     "mesh.reentry_tear: cuts the flap between the two tears loose from the walls"),
     ("false lumen closed by false_lumen", lambda c: c.update(false_lumen={"open": False}),
      "false_lumen.open: True was expected"),
     ("probe role without its probe", lambda c: c["output"].update(

@@ -40,6 +40,11 @@ BAD = [
     ("tube", {"wall_thickness": 1e-4}, "tube.flap_thickness + tube.layer_thickness", "no outer wall"),
     ("tube", {"layer_thickness": -1.0}, "tube.layer_thickness", "> 0 m"),
     ("tube", {"cells": {"outer_wall": 0}}, "tube.cells.outer_wall", "at least 1 cell"),
+    ("channel", {"reentry_tear": {"x_start": 0.03, "x_end": 0.035}}, "channel.reentry_tear",
+     "needs an entry tear"),
+    ("channel", {"entry_tear": {"x_start": 0.02, "x_end": 0.03},
+                 "reentry_tear": {"x_start": 0.025, "x_end": 0.035}},
+     "channel.reentry_tear.x_start", "downstream of the entry tear's end, 0.03 m"),
 ]
 
 

@@ -107,6 +107,21 @@ def test_channel_dimensions(meshes):
     assert sorted(roots) == pytest.approx(expected_y["fluid"], abs=2e-5)
 
 
+def test_channel_reentry_tear_is_a_second_range_of_tear_cells(tmp_path):
+    from conftest import WrittenMesh
+    m = WrittenMesh("channel", {"entry_tear": {"x_start": 0.01, "x_end": 0.015},
+                                "reentry_tear": {"x_start": 0.035, "x_end": 0.04}},
+                    tmp_path / "tears.msh")
+    tear = m.cells[m.cell_tags == MATERIALS["entry_tear"]]
+    x = m.points[tear][:, :, 0]
+    starts = sorted({round(v, 9) for v in x.min(axis=1)})
+    ends = sorted({round(v, 9) for v in x.max(axis=1)})
+    assert min(starts) == pytest.approx(0.01) and max(ends) == pytest.approx(0.04)
+    # no tear cell between the two tears
+    assert not np.any((x.min(axis=1) >= 0.015 - 1e-12) & (x.max(axis=1) <= 0.035 + 1e-12))
+    assert m.info is not None
+
+
 def test_channel_entry_tear_range(meshes):
     m = meshes["channel_tear"]
     tear = m.params.entry_tear

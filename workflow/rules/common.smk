@@ -202,6 +202,15 @@ def check_run(case, mesh):
                 "an open false lumen needs an entry tear (mesh.entry_tear) for blood "
                 "to reach it",
             )
+        if (
+            mesh.reentry_tear is not None
+            and "hoop_radius" not in case["physics"]["solid"]
+        ):
+            raise EntryError(
+                "mesh.reentry_tear",
+                "cuts the flap between the two tears loose from the walls: in 2D only "
+                "the hoop spring (physics.solid.hoop_radius) holds it",
+            )
     if rupture is not None:
         if "entry_tear" in rupture["materials"] and mesh.entry_tear is None:
             raise EntryError(
