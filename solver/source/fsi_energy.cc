@@ -8,6 +8,8 @@
 // (the work of the traction and the kinetic energy carried in).
 #include "fsi_internal.h"
 
+#include <algorithm>
+
 namespace aortic
 {
   template <int dim>
@@ -22,25 +24,12 @@ namespace aortic
                              update_values | update_gradients | update_JxW_values |
                                update_normal_vectors);
     const unsigned int    n = fe.n_dofs_per_cell();
-    std::vector<unsigned int> component(n);
-    for (unsigned int i = 0; i < n; ++i)
-      component[i] = fe.system_to_component_index(i).first;
+    const std::vector<unsigned int> component = dof_components(fe);
     std::vector<types::global_dof_index> dofs(n);
     std::vector<double>                  local(n);
     const double rho_f = prm.fluid.density, mu_f = rho_f * prm.fluid.kinematic_viscosity;
     const double rho_s = prm.solid.density, mu_s = prm.solid.mu(), lambda_s = prm.solid.lambda();
     const double kappa = prm.solid.foundation_stiffness, eta = prm.solid.foundation_damping;
-    auto listed = [](const types::boundary_id b, const auto &list) {
-      for (const auto &item : list)
-        if constexpr (std::is_same_v<std::decay_t<decltype(item)>, types::boundary_id>)
-          {
-            if (item == b)
-              return true;
-          }
-        else if (item.boundary_id == b)
-          return true;
-      return false;
-    };
     PointState<dim, double> st;
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
@@ -82,8 +71,12 @@ namespace aortic
             if (!cell->face(f)->at_boundary())
               continue;
             const types::boundary_id b = cell->face(f)->boundary_id();
-            const bool inlet = fluid && listed(b, prm.bc.velocity);
-            const bool outlet = fluid && listed(b, prm.bc.do_nothing);
+            const auto &velocity = prm.bc.velocity;
+            const bool  inlet    = fluid && std::any_of(velocity.begin(), velocity.end(),
+                                                    [b](const auto &v) { return v.boundary_id == b; });
+            const bool  outlet   = fluid && std::find(prm.bc.do_nothing.begin(),
+                                                   prm.bc.do_nothing.end(), b) !=
+                                               prm.bc.do_nothing.end();
             const parameters::BoundaryConditions::RobinSupport *support = nullptr;
             if (!fluid)
               for (const auto &candidate : prm.bc.robin_support)

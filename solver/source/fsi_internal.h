@@ -124,6 +124,18 @@ namespace aortic
       bool   motion_at_lobatto_points; // the mesh motion at the Gauss-Lobatto points instead
     };
 
+    /** The vector component (v: 0..dim-1, u: dim..2dim-1, p: 2dim) of each of a cell's
+     *  DoFs, as the point evaluations below read them. */
+    template <int dim>
+    std::vector<unsigned int>
+    dof_components(const FiniteElement<dim> &fe)
+    {
+      std::vector<unsigned int> component(fe.n_dofs_per_cell());
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        component[i] = fe.system_to_component_index(i).first;
+      return component;
+    }
+
     // grad u at point q of @p fe_values from the cell's coefficients @p local: the displacement
     // alone, for the det F check and the mesh-motion term at the Gauss-Lobatto points.
     template <int dim, typename Number>
@@ -331,12 +343,9 @@ namespace aortic
                     update_gradients | update_quadrature_points)
       , fe_values_motion(mapping, fe, QGaussLobatto<dim>(fe.degree + 2),
                          update_gradients | update_JxW_values)
-      , component(fe.n_dofs_per_cell())
+      , component(dof_components(fe))
       , old_local(fe.n_dofs_per_cell())
-    {
-      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-        component[i] = fe.system_to_component_index(i).first;
-    }
+    {}
     ScratchData(const ScratchData &o)
       : fe_values(o.fe_values.get_mapping(), o.fe_values.get_fe(), o.fe_values.get_quadrature(),
                   o.fe_values.get_update_flags())

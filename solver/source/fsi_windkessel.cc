@@ -14,6 +14,7 @@ namespace aortic
   {
     const auto &outlets = prm.bc.windkessel;
     outlet_dofs.assign(outlets.size(), {});
+    outlet_faces.assign(outlets.size(), {});
     outlet_pressure.assign(outlets.size(), 0.);
     outlet_pressure_slope.assign(outlets.size(), 0.);
     windkessel_levels.at_solution.resize(outlets.size());
@@ -32,6 +33,7 @@ namespace aortic
               if (cell->face(f)->at_boundary() &&
                   cell->face(f)->boundary_id() == outlets[k].boundary_id)
                 {
+                  outlet_faces[k].emplace_back(cell, f);
                   cell->get_dof_indices(dofs);
                   for (unsigned int i = 0; i < dofs.size(); ++i)
                     if (fe.has_support_on_face(i, f))
@@ -51,15 +53,12 @@ namespace aortic
     // Q = int v . n da over the outlet's fluid faces, n da = J F^-T N dA (Nanson) on the
     // configuration of the state; the load int psi_v . n_theta dA that p_out multiplies
     // has the geometry of the pressure terms, theta J F^-T N + (1 - theta) J_o F_o^-T N.
-    const types::boundary_id b = prm.bc.windkessel[k].boundary_id;
     const QGauss<dim - 1>    face_quad(fe.degree + 1);
     FEFaceValues<dim>        fv(mapping, fe, face_quad,
                                 update_values | update_gradients | update_JxW_values |
                                   update_normal_vectors);
     const unsigned int       n = fe.n_dofs_per_cell();
-    std::vector<unsigned int> component(n);
-    for (unsigned int i = 0; i < n; ++i)
-      component[i] = fe.system_to_component_index(i).first;
+    const std::vector<unsigned int> component = dof_components(fe);
     std::vector<types::global_dof_index> dofs(n);
     const auto position = [&](const types::global_dof_index dof) {
       return std::lower_bound(outlet_dofs[k].begin(), outlet_dofs[k].end(), dof) -
@@ -72,57 +71,52 @@ namespace aortic
     const bool   transient = !prm.time.steady;
     const double th        = prm.time.steady ? 1. : theta;
     double       flux      = 0.;
-    for (const auto &cell : dof_handler.active_cell_iterators())
+    for (const auto &[cell, f] : outlet_faces[k])
       {
-        if (!is_active(cell->material_id()) || !is_fluid_cell(cell))
+        if (!is_fluid_cell(cell))
           continue;
-        for (const unsigned int f : cell->face_indices())
+        fv.reinit(cell, f);
+        cell->get_dof_indices(dofs);
+        std::vector<ADNumber> local(n);
+        std::vector<double>   old_local(n);
+        for (unsigned int j = 0; j < n; ++j)
           {
-            if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != b)
-              continue;
-            fv.reinit(cell, f);
-            cell->get_dof_indices(dofs);
-            std::vector<ADNumber> local(n);
-            std::vector<double>   old_local(n);
-            for (unsigned int j = 0; j < n; ++j)
-              {
-                local[j] = gradient ? ADNumber(n, j, state[dofs[j]]) : ADNumber(state[dofs[j]]);
-                old_local[j] = old_solution[dofs[j]];
-              }
-            ADNumber                   face_flux = 0.;
-            PointState<dim, ADNumber>  st;
-            PointState<dim, double>    so;
-            for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
-              {
-                evaluate_state(fv, q, component, local, st);
-                const Tensor<2, dim, ADNumber> F = deformation_gradient(st.grad_u);
-                const Tensor<1, dim, ADNumber> n_da =
-                  determinant(F) * (transpose(invert(F)) * fv.normal_vector(q));
-                face_flux += (st.v * n_da) * fv.JxW(q);
-                if (load)
-                  {
-                    Tensor<1, dim> n_theta;
-                    for (unsigned int d = 0; d < dim; ++d)
-                      n_theta[d] = th * n_da[d].val();
-                    if (transient && th < 1)
-                      {
-                        evaluate_state(fv, q, component, old_local, so);
-                        const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
-                        n_theta += (1. - th) * determinant(F_o) *
-                                   (transpose(invert(F_o)) * fv.normal_vector(q));
-                      }
-                    for (unsigned int i = 0; i < n; ++i)
-                      if (component[i] < dim && fe.has_support_on_face(i, f))
-                        (*load)[position(dofs[i])] +=
-                          n_theta[component[i]] * fv.shape_value(i, q) * fv.JxW(q);
-                  }
-              }
-            flux += face_flux.val();
-            if (gradient)
-              for (unsigned int j = 0; j < n; ++j)
-                if (fe.has_support_on_face(j, f))
-                  (*gradient)[position(dofs[j])] += face_flux.dx(j);
+            local[j] = gradient ? ADNumber(n, j, state[dofs[j]]) : ADNumber(state[dofs[j]]);
+            old_local[j] = old_solution[dofs[j]];
           }
+        ADNumber                   face_flux = 0.;
+        PointState<dim, ADNumber>  st;
+        PointState<dim, double>    so;
+        for (unsigned int q = 0; q < fv.n_quadrature_points; ++q)
+          {
+            evaluate_state(fv, q, component, local, st);
+            const Tensor<2, dim, ADNumber> F = deformation_gradient(st.grad_u);
+            const Tensor<1, dim, ADNumber> n_da =
+              determinant(F) * (transpose(invert(F)) * fv.normal_vector(q));
+            face_flux += (st.v * n_da) * fv.JxW(q);
+            if (load)
+              {
+                Tensor<1, dim> n_theta;
+                for (unsigned int d = 0; d < dim; ++d)
+                  n_theta[d] = th * n_da[d].val();
+                if (transient && th < 1)
+                  {
+                    evaluate_state(fv, q, component, old_local, so);
+                    const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
+                    n_theta += (1. - th) * determinant(F_o) *
+                               (transpose(invert(F_o)) * fv.normal_vector(q));
+                  }
+                for (unsigned int i = 0; i < n; ++i)
+                  if (component[i] < dim && fe.has_support_on_face(i, f))
+                    (*load)[position(dofs[i])] +=
+                      n_theta[component[i]] * fv.shape_value(i, q) * fv.JxW(q);
+              }
+          }
+        flux += face_flux.val();
+        if (gradient)
+          for (unsigned int j = 0; j < n; ++j)
+            if (fe.has_support_on_face(j, f))
+              (*gradient)[position(dofs[j])] += face_flux.dx(j);
       }
     return flux;
   }

@@ -126,7 +126,7 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     robin = ("; ".join(f"{b}: {float(support.get('stiffness', 0)):.12g}, "
                        f"{float(support.get('damping', 0)):.12g}"
                        for b in ("outer_top", "outer_bottom")) if support else "")
-    backflow = float(case.get("outlet", {}).get("backflow_stabilization", 0.0))
+    backflow = float(outlet.get("backflow_stabilization", 0.0))
     windkessel_ramp = float(outlet.get("pressure_ramp_time", 0.0))
     fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS if b not in do_nothing)
     mesh_fixed = "; ".join(f"{b}: 0, 0" for b in do_nothing)

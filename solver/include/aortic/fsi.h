@@ -390,6 +390,11 @@ namespace aortic
     /** Per outlet, the DoFs with support on its faces: the rows and columns its coupling
      *  adds to the Jacobian (p_out depends on the flux through the whole outlet). */
     std::vector<std::vector<dealii::types::global_dof_index>> outlet_dofs;
+    /** Per outlet, its faces (cell, face number) on the mesh, fluid and solid cells alike:
+     *  the flux takes those of the cells that are fluid at the time. */
+    std::vector<std::vector<std::pair<typename dealii::DoFHandler<dim>::active_cell_iterator,
+                                      unsigned int>>>
+      outlet_faces;
     /** Per outlet, p_out [Pa] at the state of the assembly under way and dp_out/dQ
      *  [Pa s/m^2 in 2D]; set by update_outlet_pressures(), read by the assembly threads. */
     std::vector<double> outlet_pressure, outlet_pressure_slope;
