@@ -147,6 +147,17 @@ namespace aortic
               0.1, tp.maximum_step_growth);
             if (error <= 1. || h <= tp.minimum_time_step * (1. + 1e-9))
               {
+                // Failure computed from the solution at t: more cells than the limit, the
+                // step again, smaller, so that the event is resolved in time.
+                bool                            repeat  = false;
+                const std::vector<unsigned int> failing = admitted_failures(t, h, repeat);
+                if (repeat)
+                  {
+                    restore();
+                    ++record.cuts;
+                    state.next_step = h * tp.step_cut_factor;
+                    continue;
+                  }
                 // Accepted (at the floor even above the tolerance: the table shows its error).
                 if (converts)
                   previous_step = step_before = 0.; // the levels before the jump do not count
@@ -154,6 +165,14 @@ namespace aortic
                   remember_level(h);
                 if (state.implicit_steps > 0)
                   --state.implicit_steps;
+                if (!failing.empty())
+                  {
+                    // The cells convert at t: the next two steps are backward Euler steps
+                    // (as after an indicator's conversion), the error control starts again.
+                    convert_cells(failing, t);
+                    previous_step = step_before = 0.;
+                    state.implicit_steps        = 2;
+                  }
                 state.t        = t;
                 state.next_step =
                   std::clamp(h * growth, tp.minimum_time_step, tp.maximum_time_step);

@@ -208,6 +208,18 @@ namespace aortic
     data_out.add_data_vector(material, "material_id");
     if (cell_states.has_failure_zones()) // rupture branch
       data_out.add_data_vector(conversion_time, "conversion_time");
+    // The failure criteria's measure [Pa or J/m^3, the criterion's] and index [1], 0 where
+    // no criterion applies or the cell is not solid.
+    Vector<float> failure_measure(triangulation.n_active_cells()),
+      failure_index(triangulation.n_active_cells());
+    if (!failure_criteria.empty())
+      {
+        const auto field = failure_field(state);
+        std::copy(field.measure.begin(), field.measure.end(), failure_measure.begin());
+        std::copy(field.index.begin(), field.index.end(), failure_index.begin());
+        data_out.add_data_vector(failure_measure, "failure_measure");
+        data_out.add_data_vector(failure_index, "failure_index");
+      }
     DataOutBase::VtkFlags flags;
     flags.time = t;
     data_out.set_flags(flags);
@@ -258,7 +270,10 @@ namespace aortic
       header << " time_step[s] error_estimate[1] rejected_steps[1]";
     if (cell_states.has_failure_zones())
       header << " converted_cells[1] false_lumen_area_ref[" << size_unit
-            << "] false_lumen_area_cur[" << size_unit << "] min_J_converted[1]";
+            << "] false_lumen_area_cur[" << size_unit
+            << "] min_J_converted[1] front_x[m] converted_length[m]";
+    if (!failure_criteria.empty())
+      header << " max_failure_index[1]"; // over the intact cells: 1 is failure
     // Windkessel outlets: flux, the pressure applied and the distal pressure
     const std::string flux_unit = dim == 2 ? "m^2/s" : "m^3/s";
     for (const auto &w : prm.bc.windkessel)
@@ -302,8 +317,10 @@ namespace aortic
         const RuptureFunctionals r =
           compute_rupture_functionals(mapping, dof_handler, cell_states, solution);
         row << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
-            << " " << r.min_J_converted;
+            << " " << r.min_J_converted << " " << r.front_x << " " << r.converted_length;
       }
+    if (!failure_criteria.empty())
+      row << " " << FailureCriteria<dim>::largest_index(cell_states, failure_field(solution));
     for (const auto &o : outlet_states())
       row << " " << o.flow_rate << " " << o.pressure << " " << o.distal_pressure;
     if (prm.output.energy_balance)

@@ -45,6 +45,42 @@ namespace aortic
     const std::vector<unsigned int> converted = cell_states.convert(triangulation, t);
     if (converted.empty())
       return 0;
+    started_conversion(converted, t, "indicator");
+    return converted.size();
+  }
+
+  template <int dim>
+  typename FailureCriteria<dim>::Field
+  FSIProblem<dim>::failure_field(const Vector<double> &state) const
+  {
+    return failure_criteria.evaluate(mapping, dof_handler, cell_states, prm.solid, state);
+  }
+
+  template <int dim>
+  std::vector<unsigned int>
+  FSIProblem<dim>::cells_failing_by_criteria() const
+  {
+    if (failure_criteria.empty())
+      return {};
+    return failure_criteria.failing(triangulation, cell_states, failure_field(solution));
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::convert_cells(const std::vector<unsigned int> &cells, const double t)
+  {
+    if (cells.empty())
+      return;
+    TimerOutput::Scope timer_scope(timer, "rupture: conversion");
+    cell_states.convert_cells(cells, t);
+    started_conversion(cells, t, "failure criterion");
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::started_conversion(const std::vector<unsigned int> &converted, const double t,
+                                      const char *cause)
+  {
     initialize_converted_pressure(mapping, dof_handler, cell_states, converted, prm.solid,
                                   solution);
     converted_since_step = true;
@@ -53,8 +89,35 @@ namespace aortic
     have_factorization  = false;
     if (prm.output.verbose)
       std::cout << "  rupture: " << converted.size() << " cell(s) converted at t = " << t
-                << " s (" << cell_states.n_converted() << " in all)" << std::endl;
-    return converted.size();
+                << " s by the " << cause << " (" << cell_states.n_converted() << " in all)"
+                << std::endl;
+  }
+
+  template <int dim>
+  std::vector<unsigned int>
+  FSIProblem<dim>::admitted_failures(const double t, const double h, bool &repeat) const
+  {
+    repeat = false;
+    if (failure_criteria.empty())
+      return {};
+    std::vector<unsigned int> failing = cells_failing_by_criteria();
+    const unsigned int        limit   = prm.rupture.max_conversions_per_step;
+    if (failing.size() <= limit)
+      return failing;
+    if (h * prm.time.step_cut_factor >= prm.time.minimum_time_step * (1. - 1e-9))
+      {
+        std::cout << "Time-step cut: " << failing.size()
+                  << " cells would fail by the failure criteria in the step to t = " << t
+                  << " s, more than Rupture/Maximum conversions per step = " << limit
+                  << "; retrying with dt = " << h * prm.time.step_cut_factor << " s" << std::endl;
+        repeat = true;
+        return {};
+      }
+    std::cout << "Rupture: " << failing.size() << " cells fail by the failure criteria at t = " << t
+              << " s at Time/Minimum time step; the " << limit
+              << " with the largest failure index convert now, the others wait" << std::endl;
+    failing.resize(limit);
+    return failing;
   }
 
   // ------------------------------------------------------------------ the run
@@ -256,6 +319,7 @@ namespace aortic
       {
         const double          t           = (t_end - (t_old + h) < 1e-9 * dt) ? t_end : t_old + h;
         const Vector<double>  start_state = solution;
+        const WindkesselLevels start_windkessel = windkessel_levels;
         CellStates<dim>       start_cells; // copied only where conversion can change it
         if (cell_states.has_failure_zones())
           start_cells = cell_states;
@@ -270,7 +334,23 @@ namespace aortic
             info.iterations += sub.iterations;
             info.jacobian_builds += sub.jacobian_builds;
             info.final_residual = sub.final_residual;
-            t_old               = t;
+            // Failure computed from the solution at t: the cells convert at t, and the steps
+            // after this one see them as fluid. More than the limit: the step again, smaller.
+            bool                            repeat  = false;
+            const std::vector<unsigned int> failing = admitted_failures(t, t - t_old, repeat);
+            if (repeat)
+              {
+                solution            = start_state;
+                windkessel_levels   = start_windkessel;
+                cell_states         = start_cells;
+                last_step_size      = 0.; // no predictor from the discarded step
+                jacobian_is_current = false;
+                ++cuts;
+                h *= prm.time.step_cut_factor;
+                continue;
+              }
+            convert_cells(failing, t);
+            t_old = t;
           }
         catch (const NewtonFailure &e)
           {
@@ -325,6 +405,14 @@ namespace aortic
   }
 
   template unsigned int FSIProblem<2>::convert_failed_cells(double);
+  template typename FailureCriteria<2>::Field FSIProblem<2>::failure_field(const Vector<double> &) const;
+  template std::vector<unsigned int> FSIProblem<2>::cells_failing_by_criteria() const;
+  template void FSIProblem<2>::convert_cells(const std::vector<unsigned int> &, double);
+  template typename FailureCriteria<3>::Field FSIProblem<3>::failure_field(const Vector<double> &) const;
+  template std::vector<unsigned int> FSIProblem<3>::cells_failing_by_criteria() const;
+  template void FSIProblem<3>::convert_cells(const std::vector<unsigned int> &, double);
+  template std::vector<unsigned int> FSIProblem<2>::admitted_failures(double, double, bool &) const;
+  template std::vector<unsigned int> FSIProblem<3>::admitted_failures(double, double, bool &) const;
   template void FSIProblem<2>::run();
   template unsigned int FSIProblem<2>::start_transient(RunState &, std::ofstream &);
   template NewtonInfo FSIProblem<2>::advance(double, double, RunState &, unsigned int &);

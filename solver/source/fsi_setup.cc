@@ -39,6 +39,7 @@ namespace aortic
     MultithreadInfo::set_thread_limit(prm.output.threads);
     limit_blas_threads(prm.linear_solver.blas_threads);
     cell_states.set_zones(prm.rupture, prm.bc.constants); // rupture branch
+    failure_criteria.set(prm.rupture);
     for (unsigned int level = 0; level < 2; ++level)
       {
         body_force[0][level] = make_parser<dim>(prm.fluid.body_force, dim, 0, prm.bc.constants);
@@ -127,6 +128,7 @@ namespace aortic
     for (const auto b : prm.mesh.spherical_manifold_boundaries)
       require_boundary(b, "Mesh/Spherical manifold boundaries");
     cell_states.check_against_mesh(census); // rupture branch
+    failure_criteria.check_against_mesh(census);
 
     // --- curved boundaries: faces on the cylinder follow a circle, also under refinement ---
     if (!prm.mesh.spherical_manifold_boundaries.empty())
@@ -174,6 +176,7 @@ namespace aortic
 
     // rupture branch: the per-cell state starts from the material ids
     cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
+    failure_criteria.initialize(triangulation);
     smallest_cell_measure = std::numeric_limits<double>::max();
     for (const auto &cell : triangulation.active_cell_iterators())
       smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());

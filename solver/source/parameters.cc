@@ -1010,7 +1010,7 @@ namespace aortic
             body->assign(dim, "0"); // no body force, in any dimension
           check_expression(*body, dim, bc.constants, entry);
         }
-      rupture.parse_parameters(prm, dim, bc.constants, solid, fluid); // rupture branch
+      rupture.parse_parameters(prm, dim, bc.constants, solid, fluid, time.steady); // rupture branch
       for (const auto m : fluid.material_ids)
         for (const auto s : solid.material_ids)
           if (m == s)

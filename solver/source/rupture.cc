@@ -7,6 +7,7 @@
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/full_matrix.h>
@@ -23,7 +24,33 @@ namespace aortic
 
   namespace
   {
-    const char *const zones_entry = "Rupture/Failure zones";
+    const char *const zones_entry    = "Rupture/Failure zones";
+    const char *const criteria_entry = "Rupture/Failure criteria";
+
+    std::string
+    prm_double_text(const double x)
+    {
+      std::ostringstream s;
+      s << x;
+      return s.str();
+    }
+
+    /** A material that may fail: a deformable solid, neither fluid nor rigid. */
+    void
+    require_failing_solid(const types::material_id m, const parameters::Solid &solid,
+                          const parameters::Fluid &fluid, const char *entry)
+    {
+      const auto has = [m](const std::vector<types::material_id> &list) {
+        return std::find(list.begin(), list.end(), m) != list.end();
+      };
+      const std::string name = "material " + material_name(m) + " (id " + std::to_string(m) + ")";
+      if (has(fluid.material_ids))
+        throw ParameterError(entry, name + " is fluid already");
+      if (!has(solid.material_ids))
+        throw ParameterError(entry, name + " is not in Solid/Material ids");
+      if (has(solid.rigid_material_ids))
+        throw ParameterError(entry, name + " is rigid (Solid/Rigid material ids) and cannot fail");
+    }
 
     std::string
     variables(const unsigned int dim)
@@ -79,17 +106,53 @@ namespace aortic
         "constants of Boundary conditions/Constants. In each time step (and at t = 0) every "
         "solid cell of a zone whose centre has phi <= 0 becomes fluid for good. The paper: "
         "'rupturable_layer: x - 0.025 - 0.0045*t'. Empty: no rupture.");
+      prm.declare_entry(
+        "Failure criteria", "", Patterns::Anything(),
+        "Failure computed from the solution: 'materials: criterion, strength; ...', criterion "
+        "max_principal_stress (the largest eigenvalue of the in-plane Cauchy stress, strength "
+        "[Pa]) or strain_energy_density (the St. Venant-Kirchhoff energy per reference volume, "
+        "strength [J/m^3]). At the end of every step each intact solid cell of the materials "
+        "that shares a face with a fluid cell (lumen, tear or converted) and whose measure "
+        "(Failure measure, Nonlocal length) is at least the strength becomes fluid for good, "
+        "so that the tear grows from where it is. A material may also be in Failure zones: it "
+        "fails by whichever comes first. Transient runs only. Empty: none.");
+      prm.declare_entry("Failure measure", "cell mean",
+                        Patterns::Selection("cell mean|quadrature maximum"),
+                        "The measure of a cell from its Gauss points: their mean over the cell "
+                        "(reference volume) or their largest value.");
+      prm.declare_entry("Nonlocal length", "0", Patterns::Double(),
+                        "l [m], >= 0: a cell's measure is the weighted mean of the measures of "
+                        "the intact cells of its criterion whose centres lie within l "
+                        "(reference coordinates, weight (1 - r^2/l^2)^2 times the cell's "
+                        "volume), so that the failure measure does not sharpen with the mesh; "
+                        "0: each cell its own.");
+      prm.declare_entry("Maximum conversions per step", "4", Patterns::Integer(1),
+                        "At most this many cells fail by the criteria in one step [1]; when "
+                        "more would, the step is repeated with Time/Step cut factor times its "
+                        "size, so that the event is resolved in time. At Time/Minimum time "
+                        "step the cells with the largest measure fail and the rest wait a step.");
       prm.leave_subsection();
     }
 
     void
     Rupture::parse_parameters(ParameterHandler &prm, const unsigned int dim,
                               const std::map<std::string, double> &constants, const Solid &solid,
-                              const Fluid &fluid)
+                              const Fluid &fluid, const bool steady)
     {
       prm.enter_subsection("Rupture");
-      const std::string value = prm.get("Failure zones");
+      const std::string value          = prm.get("Failure zones");
+      const std::string criteria_value = prm.get("Failure criteria");
+      quadrature_maximum               = prm.get("Failure measure") == "quadrature maximum";
+      nonlocal_length                  = prm.get_double("Nonlocal length");
+      max_conversions_per_step = static_cast<unsigned int>(prm.get_integer("Maximum conversions per step"));
       prm.leave_subsection();
+      if (!(nonlocal_length >= 0.) || !std::isfinite(nonlocal_length))
+        throw ParameterError("Rupture/Nonlocal length", "must be >= 0 m (0: local), not " +
+                                                          prm_double_text(nonlocal_length));
+      parse_criteria(criteria_value, solid, fluid);
+      if (!criteria.empty() && steady)
+        throw ParameterError(criteria_entry, "failure computed from the solution needs a "
+                                             "transient run (Time/Steady = false)");
       zones.clear();
       for (const auto &item : split_top_level(value, ';'))
         {
@@ -107,20 +170,7 @@ namespace aortic
           if (zone.indicator.empty())
             throw ParameterError(zones_entry, "item '" + item + "' has no indicator phi");
           for (const auto m : zone.material_ids)
-            {
-              const auto has = [m](const std::vector<types::material_id> &list) {
-                return std::find(list.begin(), list.end(), m) != list.end();
-              };
-              const std::string name = "material " + material_name(m) +
-                                       " (id " + std::to_string(m) + ")";
-              if (has(fluid.material_ids))
-                throw ParameterError(zones_entry, name + " is fluid already");
-              if (!has(solid.material_ids))
-                throw ParameterError(zones_entry, name + " is not in Solid/Material ids");
-              if (has(solid.rigid_material_ids))
-                throw ParameterError(zones_entry, name + " is rigid (Solid/Rigid material "
-                                                         "ids) and cannot fail");
-            }
+            require_failing_solid(m, solid, fluid, zones_entry);
           try
             {
               if (dim == 2)
@@ -141,6 +191,57 @@ namespace aortic
           zones.push_back(zone);
         }
     }
+
+    void
+    Rupture::parse_criteria(const std::string &value, const Solid &solid, const Fluid &fluid)
+    {
+      criteria.clear();
+      std::vector<types::material_id> seen;
+      for (const auto &item : split_top_level(value, ';'))
+        {
+          const auto colon = item.find(':');
+          const std::vector<std::string> fields =
+            colon == std::string::npos ? std::vector<std::string>() :
+                                         split_top_level(item.substr(colon + 1), ',');
+          if (fields.size() != 2)
+            throw ParameterError(criteria_entry, "item '" + item +
+                                                   "' is not of the form 'materials: "
+                                                   "criterion, strength'");
+          FailureCriterion criterion;
+          for (const auto &m : split_top_level(item.substr(0, colon), ','))
+            criterion.material_ids.push_back(parse_material(m, criteria_entry));
+          if (criterion.material_ids.empty())
+            throw ParameterError(criteria_entry, "item '" + item + "' names no material");
+          for (const auto m : criterion.material_ids)
+            {
+              require_failing_solid(m, solid, fluid, criteria_entry);
+              if (std::find(seen.begin(), seen.end(), m) != seen.end())
+                throw ParameterError(criteria_entry, "material " + material_name(m) +
+                                                       " has more than one criterion");
+              seen.push_back(m);
+            }
+          const std::string name = Utilities::trim(fields[0]);
+          if (name == "max_principal_stress")
+            criterion.measure = FailureCriterion::Measure::max_principal_stress;
+          else if (name == "strain_energy_density")
+            criterion.measure = FailureCriterion::Measure::strain_energy_density;
+          else
+            throw ParameterError(criteria_entry, "unknown criterion '" + name +
+                                                   "' (known: max_principal_stress [Pa], "
+                                                   "strain_energy_density [J/m^3])");
+          const std::string strength = Utilities::trim(fields[1]);
+          char             *end      = nullptr;
+          criterion.strength         = std::strtod(strength.c_str(), &end);
+          if (strength.empty() || *end != '\0' || !std::isfinite(criterion.strength))
+            throw ParameterError(criteria_entry, "strength '" + strength + "' is not a number");
+          if (!(criterion.strength > 0.))
+            throw ParameterError(criteria_entry, "strength " + strength + " of '" + name +
+                                                   "' must be positive (" +
+                                                   (name == "max_principal_stress" ? "Pa" : "J/m^3") +
+                                                   ")");
+          criteria.push_back(criterion);
+        }
+    }
   } // namespace parameters
 
   // ------------------------------------------------------------------ CellStates
@@ -158,6 +259,7 @@ namespace aortic
     if (this == &other)
       return *this;
     constants         = other.constants;
+    has_criteria      = other.has_criteria;
     states            = other.states;
     converted_at      = other.converted_at;
     n_converted_cells = other.n_converted_cells;
@@ -173,7 +275,8 @@ namespace aortic
   CellStates<dim>::set_zones(const parameters::Rupture &prm,
                              const std::map<std::string, double> &constants_in)
   {
-    constants = constants_in;
+    constants    = constants_in;
+    has_criteria = !prm.criteria.empty();
     zones.clear();
     for (const auto &z : prm.zones)
       zones.push_back(Zone{z.material_ids, z.indicator, make_indicator<dim>(z.indicator, constants)});
@@ -246,6 +349,20 @@ namespace aortic
   }
 
   template <int dim>
+  void
+  CellStates<dim>::convert_cells(const std::vector<unsigned int> &cells, const double t)
+  {
+    for (const unsigned int i : cells)
+      {
+        AssertThrow(states[i] == CellState::solid,
+                    ExcMessage("cell " + std::to_string(i) + " is not solid and cannot fail"));
+        states[i]       = CellState::converted;
+        converted_at[i] = t;
+        ++n_converted_cells;
+      }
+  }
+
+  template <int dim>
   double
   CellStates<dim>::first_conversion_time(const Triangulation<dim> &tria, const double t_begin,
                                          const double t_end) const
@@ -269,6 +386,176 @@ namespace aortic
         first = hi;
       }
     return first;
+  }
+
+  // ------------------------------------------------------------------ failure criteria
+
+  template <int dim>
+  void
+  FailureCriteria<dim>::check_against_mesh(const MeshCensus &census) const
+  {
+    for (const auto &c : rupture.criteria)
+      for (const auto m : c.material_ids)
+        if (census.cells_per_material.count(m) == 0)
+          throw ParameterError(criteria_entry, "material " + material_name(m) + " (id " +
+                                                 std::to_string(m) +
+                                                 ") does not occur in the mesh");
+  }
+
+  template <int dim>
+  void
+  FailureCriteria<dim>::initialize(const Triangulation<dim> &tria)
+  {
+    criterion_of.assign(tria.n_active_cells(), -1);
+    neighbours.assign(tria.n_active_cells(), {});
+    if (empty())
+      return;
+    std::vector<Point<dim>> centre(tria.n_active_cells());
+    std::vector<double>     volume(tria.n_active_cells());
+    std::vector<std::vector<unsigned int>> members(rupture.criteria.size());
+    for (const auto &cell : tria.active_cell_iterators())
+      for (unsigned int k = 0; k < rupture.criteria.size(); ++k)
+        {
+          const auto &ids = rupture.criteria[k].material_ids;
+          if (std::find(ids.begin(), ids.end(), cell->material_id()) == ids.end())
+            continue;
+          const unsigned int i = cell->active_cell_index();
+          criterion_of[i]      = static_cast<int>(k);
+          centre[i]            = cell->center(/*respect_manifold=*/true);
+          volume[i]            = cell->measure();
+          members[k].push_back(i);
+        }
+    const double l = rupture.nonlocal_length;
+    if (l <= 0.)
+      return;
+    // The bell-shaped weight of nonlocal damage models (Bazant and Jirasek 2002), in the
+    // reference configuration: the neighbourhoods are fixed, computed once.
+    for (const auto &cells : members)
+      for (const unsigned int i : cells)
+        for (const unsigned int j : cells)
+          {
+            const double r2 = centre[i].distance_square(centre[j]);
+            if (r2 < l * l)
+              neighbours[i].emplace_back(j, Utilities::fixed_power<2>(1. - r2 / (l * l)) *
+                                              volume[j]);
+          }
+  }
+
+  template <int dim>
+  typename FailureCriteria<dim>::Field
+  FailureCriteria<dim>::evaluate(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
+                                 const CellStates<dim> &cell_states, const parameters::Solid &solid,
+                                 const Vector<double> &state) const
+  {
+    const unsigned int n_cells = dof_handler.get_triangulation().n_active_cells();
+    Field              field;
+    field.measure.assign(n_cells, 0.);
+    field.index.assign(n_cells, 0.);
+    if (empty())
+      return field;
+    AssertDimension(criterion_of.size(), n_cells);
+    const FiniteElement<dim>            &fe = dof_handler.get_fe();
+    const QGauss<dim>                    quad(fe.degree + 1);
+    FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    const double                         mu = solid.mu(), lambda = solid.lambda();
+    std::vector<double>                  local(n_cells, 0.);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        const unsigned int i = cell->active_cell_index();
+        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid)
+          continue;
+        const auto measure = rupture.criteria[criterion_of[i]].measure;
+        fev.reinit(cell);
+        cell->get_dof_indices(dofs);
+        double sum = 0, volume = 0, largest = -std::numeric_limits<double>::max();
+        for (unsigned int q = 0; q < quad.size(); ++q)
+          {
+            const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
+            double               value;
+            if (measure == parameters::FailureCriterion::Measure::max_principal_stress)
+              // eigenvalues() sorts them in descending order
+              value = eigenvalues(symmetrize(constitutive::svk_cauchy_stress(F, mu, lambda)))[0];
+            else
+              {
+                // W = lambda/2 (tr E)^2 + mu E:E, E = (F^T F - I) / 2 [J/m^3]
+                const SymmetricTensor<2, dim> E =
+                  0.5 * (symmetrize(transpose(F) * F) - unit_symmetric_tensor<dim>());
+                value = 0.5 * lambda * Utilities::fixed_power<2>(trace(E)) + mu * (E * E);
+              }
+            sum += value * fev.JxW(q);
+            volume += fev.JxW(q);
+            largest = std::max(largest, value);
+          }
+        local[i] = rupture.quadrature_maximum ? largest : sum / volume;
+      }
+    for (unsigned int i = 0; i < n_cells; ++i)
+      {
+        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid)
+          continue;
+        double m = local[i];
+        if (rupture.nonlocal_length > 0.)
+          {
+            // over the intact cells of the neighbourhood: a converted cell carries no stress
+            double weighted = 0, weight = 0;
+            for (const auto &[j, w] : neighbours[i])
+              if (cell_states.state(j) == CellState::solid)
+                {
+                  weighted += w * local[j];
+                  weight += w;
+                }
+            m = weighted / weight; // weight > 0: the cell itself is intact
+          }
+        field.measure[i] = m;
+        field.index[i]   = m / rupture.criteria[criterion_of[i]].strength;
+      }
+    return field;
+  }
+
+  template <int dim>
+  std::vector<unsigned int>
+  FailureCriteria<dim>::failing(const Triangulation<dim> &tria, const CellStates<dim> &cell_states,
+                                const Field &field) const
+  {
+    std::vector<unsigned int> out;
+    if (empty())
+      return out;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        const unsigned int i = cell->active_cell_index();
+        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid ||
+            !(field.index[i] >= 1.))
+          continue;
+        // The front: a face shared with a fluid cell (the states before this evaluation).
+        bool at_front = false;
+        for (const unsigned int f : cell->face_indices())
+          if (!cell->at_boundary(f))
+            {
+              if (cell->neighbor(f)->is_active())
+                at_front = at_front || cell_states.is_fluid(cell->neighbor(f)->active_cell_index());
+              else // a finer neighbour: the cells on the face's children
+                for (unsigned int c = 0; c < cell->face(f)->n_children(); ++c)
+                  at_front = at_front || cell_states.is_fluid(
+                                           cell->neighbor_child_on_subface(f, c)->active_cell_index());
+            }
+        if (at_front)
+          out.push_back(i);
+      }
+    std::stable_sort(out.begin(), out.end(), [&field](const unsigned int a, const unsigned int b) {
+      return field.index[a] > field.index[b];
+    });
+    return out;
+  }
+
+  template <int dim>
+  double
+  FailureCriteria<dim>::largest_index(const CellStates<dim> &cell_states, const Field &field)
+  {
+    double largest = 0.;
+    for (unsigned int i = 0; i < field.index.size(); ++i)
+      if (cell_states.state(i) == CellState::solid)
+        largest = std::max(largest, field.index[i]);
+    return largest;
   }
 
   // ------------------------------------------------------------------ start pressure
@@ -494,10 +781,21 @@ namespace aortic
     FEValues<dim>                        fev_J(mapping, fe, samples, update_gradients);
     std::vector<types::global_dof_index> dofs(n);
     double                               min_J = std::numeric_limits<double>::max();
+    std::vector<std::pair<double, double>> x_ranges; // of the converted cells [m]
+    out.front_x = -std::numeric_limits<double>::max();
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         if (cell_states.state(cell->active_cell_index()) != CellState::converted)
           continue;
+        out.front_x = std::max(out.front_x, cell->center(/*respect_manifold=*/true)[0]);
+        std::pair<double, double> range(std::numeric_limits<double>::max(),
+                                        -std::numeric_limits<double>::max());
+        for (const unsigned int v : cell->vertex_indices())
+          {
+            range.first  = std::min(range.first, cell->vertex(v)[0]);
+            range.second = std::max(range.second, cell->vertex(v)[0]);
+          }
+        x_ranges.push_back(range);
         fev.reinit(cell);
         fev_J.reinit(cell);
         cell->get_dof_indices(dofs);
@@ -512,11 +810,21 @@ namespace aortic
           min_J = std::min(min_J, determinant(deformation_gradient_at(fe, fev_J, q, state, dofs)));
       }
     out.min_J_converted = min_J;
+    // The union of the x-ranges: sorted by start, overlapping ranges merged.
+    std::sort(x_ranges.begin(), x_ranges.end());
+    double covered_to = -std::numeric_limits<double>::max();
+    for (const auto &[a, b] : x_ranges)
+      {
+        out.converted_length += std::max(0., b - std::max(a, covered_to));
+        covered_to = std::max(covered_to, b);
+      }
     return out;
   }
 
   template class CellStates<2>;
   template class CellStates<3>;
+  template class FailureCriteria<2>;
+  template class FailureCriteria<3>;
   template void
   initialize_converted_pressure<2>(const Mapping<2> &, const DoFHandler<2> &, const CellStates<2> &,
                                    const std::vector<unsigned int> &, const parameters::Solid &,

@@ -13,6 +13,7 @@ set(AORTIC_CXX_TESTS
   parameters
   periodic
   rupture_conversion
+  rupture_criteria
   rupture_physics
   turek_hron
   windkessel)
@@ -31,6 +32,12 @@ endforeach()
 foreach(mode whole closed tear cuts)
   add_test(NAME solver.rupture_physics.${mode} COMMAND test_rupture_physics ${mode})
   set_tests_properties(solver.rupture_physics.${mode} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Failure computed from the solution on the same channel, against the analytic wall stress.
+foreach(mode step below limit refusals)
+  add_test(NAME solver.rupture_criteria.${mode} COMMAND test_rupture_criteria ${mode})
+  set_tests_properties(solver.rupture_criteria.${mode} PROPERTIES TIMEOUT 300)
 endforeach()
 
 # Turek-Hron benchmarks on the level-0 mesh of meshing/ (written once by a fixture) against

@@ -277,6 +277,18 @@ namespace aortic
     unsigned int
     convert_failed_cells(double t);
 
+    /** The failure measure and index of every cell at @p state (Rupture/Failure criteria). */
+    typename FailureCriteria<dim>::Field
+    failure_field(const dealii::Vector<double> &state) const;
+    /** The cells the failure criteria fail at the current solution (the state at the end of
+     *  a step), largest failure index first: intact cells at the front whose index is >= 1. */
+    std::vector<unsigned int>
+    cells_failing_by_criteria() const;
+    /** Rupture computed from the solution: convert @p cells at time t [s], start their
+     *  pressure unknowns in @p solution and invalidate the Jacobian. */
+    void
+    convert_cells(const std::vector<unsigned int> &cells, double t);
+
     /** What one Windkessel outlet (Boundary conditions/Windkessel, in its order) has at a
      *  state: the volume flux out through it Q [m^2/s in 2D, m^3/s in 3D], the pressure it
      *  applies p_out = P_c + R_p Q [Pa] (times the start-up ramp) and the distal pressure
@@ -302,6 +314,16 @@ namespace aortic
     std::set<dealii::types::material_id> fluid_materials, solid_materials, inactive_materials;
     /** Fluid, solid or converted, per active cell. */
     CellStates<dim>                      cell_states;
+    /** Failure computed from the solution (Rupture/Failure criteria). */
+    FailureCriteria<dim>                 failure_criteria;
+    /** After cells converted at t [s]: their start pressure, the Jacobian invalidated. */
+    void
+    started_conversion(const std::vector<unsigned int> &converted, double t, const char *cause);
+    /** Of the cells that fail by the criteria at the end of a step of size h [s], those that
+     *  convert now; empty with @p repeat set when more than Maximum conversions per step
+     *  would and the step can be cut (Time/Step cut factor) above Time/Minimum time step. */
+    std::vector<unsigned int>
+    admitted_failures(double t, double h, bool &repeat) const;
 
     bool
     is_active(const dealii::types::material_id m) const

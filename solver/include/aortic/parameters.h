@@ -240,16 +240,43 @@ namespace aortic
       std::string                             indicator; // muparser, <= 0 means failed
     };
 
+    /** A failure criterion: the intact solid cells of its materials fail where a measure of
+     *  the computed solution reaches the strength (Rupture/Failure criteria). */
+    struct FailureCriterion
+    {
+      enum class Measure
+      {
+        max_principal_stress, // the largest eigenvalue of the Cauchy stress [Pa]
+        strain_energy_density // the St. Venant-Kirchhoff W(E) per reference volume [J/m^3]
+      };
+      std::vector<dealii::types::material_id> material_ids;
+      Measure                                 measure  = Measure::max_principal_stress;
+      double                                  strength = 0; // Pa or J/m^3, positive
+    };
+
     struct Rupture
     {
       std::vector<FailureZone> zones; // empty: no rupture, nothing is paid for it
+      std::vector<FailureCriterion> criteria; // empty: failure by the indicators alone
+      /** How a cell's measure is taken from its quadrature points: the mean over the cell
+       *  (reference volume) or their largest value. */
+      bool quadrature_maximum = false;
+      /** l [m]: the measure of a cell is the mean of the cell measures of its criterion's
+       *  intact cells whose centres lie within l, weighted by (1 - r^2/l^2)^2 |K|; 0: local. */
+      double nonlocal_length = 0.;
+      /** At most this many cells fail by the criteria in one step; when more would, the
+       *  step is repeated smaller [1]. */
+      unsigned int max_conversions_per_step = 4;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       /** Needs the constants of the expressions and the solid materials (zones must be
        * deformable solid). */
       void parse_parameters(dealii::ParameterHandler &prm, unsigned int dim,
                             const std::map<std::string, double> &constants, const Solid &solid,
-                            const Fluid &fluid);
+                            const Fluid &fluid, bool steady);
+
+    private:
+      void parse_criteria(const std::string &value, const Solid &solid, const Fluid &fluid);
     };
     // --- end rupture branch ---
 

@@ -44,6 +44,12 @@ namespace aortic
     double area_current = 0;
     /** Smallest J over the quadrature points of the converted cells [1] (NaN: none). */
     double min_J_converted = std::numeric_limits<double>::quiet_NaN();
+    /** The front: the largest reference x [m] of a converted cell's centre (NaN: none), the
+     *  x the tear reaches along the vessel's axis. */
+    double front_x = std::numeric_limits<double>::quiet_NaN();
+    /** The length along x [m] the converted cells cover: the measure of the union of their
+     *  x-ranges (reference configuration), the torn length of a layer. */
+    double converted_length = 0;
   };
 
   /**
@@ -72,11 +78,17 @@ namespace aortic
     initialize(const dealii::Triangulation<dim>                       &tria,
                const std::function<bool(dealii::types::material_id)> &is_fluid_material);
 
+    /** Whether cells can fail: by an indicator (Failure zones) or a criterion (Failure
+     *  criteria). Without either nothing about rupture is computed or written. */
     bool
     has_failure_zones() const
     {
-      return !zones.empty();
+      return !zones.empty() || has_criteria;
     }
+
+    /** Convert the listed solid cells at time t [s] (failure computed from the solution). */
+    void
+    convert_cells(const std::vector<unsigned int> &cells, double t);
 
     /**
      * Convert every solid cell of a zone whose centre X_c satisfies phi(X_c, t) <= 0.
@@ -144,9 +156,71 @@ namespace aortic
     };
     std::vector<Zone>                  zones;
     std::map<std::string, double>      constants;
+    bool                               has_criteria = false;
     std::vector<CellState>             states;
     std::vector<double>                converted_at;
     unsigned int                       n_converted_cells = 0;
+  };
+
+  /**
+   * The failure criteria (Rupture/Failure criteria) on a mesh: which cells each covers, the
+   * nonlocal weights, and at a state the failure measure of every cell and its failure index
+   * measure / strength [1]. The measure is computed from the solution at the end of a step:
+   * the Cauchy stress sigma = J^-1 F S F^T of the St. Venant-Kirchhoff law (the solid's
+   * own stress, not the foundation's) at the Gauss points, reduced per cell (mean or
+   * maximum), then averaged over the nonlocal length.
+   */
+  template <int dim>
+  class FailureCriteria
+  {
+  public:
+    /** The measure [Pa or J/m^3] and index [1] per active cell; 0 outside the criteria and
+     *  in cells that are not solid. */
+    struct Field
+    {
+      std::vector<double> measure, index;
+    };
+
+    void
+    set(const parameters::Rupture &prm)
+    {
+      rupture = prm;
+    }
+    bool
+    empty() const
+    {
+      return rupture.criteria.empty();
+    }
+    /** Every criterion's material must occur in the mesh: ParameterError naming the entry. */
+    void
+    check_against_mesh(const MeshCensus &census) const;
+    /** Each cell's criterion and the nonlocal neighbours, for the final (refined) mesh. */
+    void
+    initialize(const dealii::Triangulation<dim> &tria);
+    /** The measure and index of every cell at @p state. */
+    Field
+    evaluate(const dealii::Mapping<dim> &mapping, const dealii::DoFHandler<dim> &dof_handler,
+             const CellStates<dim> &cell_states, const parameters::Solid &solid,
+             const dealii::Vector<double> &state) const;
+    /**
+     * The cells that fail at @p field: intact solid cells of a criterion with index >= 1
+     * that share a face with a cell fluid now (lumen, tear, converted), so that the front
+     * moves at most one cell per evaluation and never jumps over intact cells. Largest index
+     * first (ties by cell index).
+     */
+    std::vector<unsigned int>
+    failing(const dealii::Triangulation<dim> &tria, const CellStates<dim> &cell_states,
+            const Field &field) const;
+    /** The largest index over the intact cells of the criteria [1] (0: none). */
+    static double
+    largest_index(const CellStates<dim> &cell_states, const Field &field);
+
+  private:
+    parameters::Rupture rupture;
+    std::vector<int>    criterion_of; // per active cell: its criterion, -1 none
+    /** Per active cell of a criterion with a nonlocal length: (cell, w(r) |K|) of the cells
+     *  of its criterion within the length, itself included. */
+    std::vector<std::vector<std::pair<unsigned int, double>>> neighbours;
   };
 
   /**

@@ -1,0 +1,302 @@
+// Failure computed from the solution (Rupture/Failure criteria) on the paper's layered channel
+// (layered_channel.h) with its entry tear, the fluid at rest and the walls clamped on their
+// outer surfaces and ends: the lumen's pressure is the outlet's, p(t) = -Q (1 - cos(pi t/T))/2
+// (a Windkessel with R_p = 0, P_c = P_ref = -Q and a ramp of T; a suction, so that the wall
+// is in tension). The wall is then in uniaxial strain (u_x = 0, F = diag(1, lambda_y)) with
+// the Cauchy stress sigma_yy = q(t) = -p(t) in every layer (equilibrium across the layers),
+// which is the largest principal stress (sigma_xx = lambda / (lambda + 2 mu) sigma_yy), and
+// the St. Venant-Kirchhoff energy W = (lambda + 2 mu) E_yy^2 / 2 with
+// lambda_y (lambda + 2 mu)(lambda_y^2 - 1)/2 = q. These are the independent references.
+//
+//   test_rupture_criteria step      the cell under the tear fails in the step where q reaches
+//                                   the strength, not before; then the front moves one cell
+//                                   per step, never over an intact cell, and never back
+//   test_rupture_criteria below     a strength above the load: nothing converts over 0.3 s,
+//                                   and the measure (strain energy density) is the analytic W
+//   test_rupture_criteria limit     at most Maximum conversions per step cells per step: the
+//                                   step is cut, and at the floor the rest wait
+//   test_rupture_criteria refusals  bad criteria refused, naming the entry
+#include "common.h"
+#include "layered_channel.h"
+
+#include <aortic/statistics_table.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+using namespace dealii;
+namespace material = aortic::tags::material;
+
+namespace
+{
+  const std::string walls = "lower_wall, flap, rupturable_layer, outer_wall, entry_tear";
+  const double      Q     = 2000.; // Pa, the suction at full load
+  const double      T     = 0.1;   // s, its ramp
+  const double      dt    = 4e-3;  // s
+
+  double
+  load(const double t) // q(t) [Pa], the tension sigma_yy in the wall
+  {
+    return t < T ? Q * 0.5 * (1. - std::cos(M_PI * t / T)) : Q;
+  }
+
+  // The paper's channel with the inflow off, the outer surfaces clamped, the outlet's
+  // pressure p(t) and the criterion @p criteria; the entry tear fails at t = 0 by its
+  // indicator (phi = -1), so that the criterion grows the tear from there.
+  std::string
+  scene(const std::string &criteria, const double end, const std::string &extra = "",
+        const std::string &zones = "entry_tear: -1")
+  {
+    const std::string clamped =
+      "outer_top: 0, 0; outer_bottom: 0, 0; lower_wall_inlet_end: 0, 0; "
+      "lower_wall_outlet_end: 0, 0; flap_inlet_end: 0, 0; flap_outlet_end: 0, 0; "
+      "layer_inlet_end: 0, 0; layer_outlet_end: 0, 0; outer_wall_inlet_end: 0, 0; "
+      "outer_wall_outlet_end: 0, 0";
+    std::ostringstream q;
+    q << Q;
+    return layered_channel::parameters(walls, "fluid", zones, end, R"(
+subsection Boundary conditions
+  set Velocity = inlet: 0, 0; )" + clamped + R"(
+  set Displacement = inlet: 0, 0; outlet: 0, 0; )" + clamped + R"(
+  set Windkessel = outlet: 0, 1e-9, 1000, -)" + q.str() + R"(
+  set Windkessel ramp time = )" + std::to_string(T) + R"(
+end
+subsection Time
+  set Time step = )" + std::to_string(dt) + R"(
+  set Minimum time step = 1e-3
+end
+subsection Rupture
+  set Failure criteria = )" + criteria + R"(
+end
+)" + extra,
+                                       0.);
+  }
+
+  std::unique_ptr<aortic::FSIProblem<2>>
+  run(const std::string &text, const std::string &dir)
+  {
+    auto prm             = parameters_from(text);
+    prm.output.directory = dir;
+    auto problem         = std::make_unique<aortic::FSIProblem<2>>(prm);
+    layered_channel::make_mesh(problem->get_triangulation(), true);
+    problem->setup();
+    problem->run();
+    return problem;
+  }
+
+  // The rupturable layer's cells by their centre's x [m], in order.
+  std::map<double, unsigned int>
+  layer_cells(aortic::FSIProblem<2> &p)
+  {
+    std::map<double, unsigned int> out;
+    for (const auto &cell : p.get_triangulation().active_cell_iterators())
+      if (cell->material_id() == material::rupturable_layer)
+        out[cell->center()[0]] = cell->active_cell_index();
+    return out;
+  }
+
+  // The uniaxial-strain St. Venant-Kirchhoff energy at tension q [J/m^3] (header).
+  double
+  energy(const double q, const double E, const double nu)
+  {
+    const double mu = E / (2 * (1 + nu)), lambda = 2 * nu * mu / (1 - 2 * nu), M = lambda + 2 * mu;
+    double       l = 1.;
+    for (int k = 0; k < 50; ++k) // Newton on f(l) = l M (l^2 - 1)/2 - q
+      l -= (l * M * (l * l - 1) / 2 - q) / (M * (3 * l * l - 1) / 2);
+    return M / 2 * std::pow((l * l - 1) / 2, 2);
+  }
+
+  // --------------------------------------------------------------------------------------
+  // The strength is q at the middle of the step from 0.052 s to 0.056 s: q is 5.6 % below it
+  // at 0.052 s and 5.5 % above at 0.056 s, margins far beyond what the tear's edge changes in
+  // the layer's cell mean (the flap's sigma_xx differs from the tear fluid's by 8 % of q over
+  // 0.1 mm, beside cells 2 mm long) and beyond the quasi-static error (the wall's periods
+  // are far below T). So the cell under the tear (x = 0.025 m) converts at exactly 0.056 s,
+  // and no cell before. The stress is then above the strength along the whole layer, and a
+  // cell may fail only once a face neighbour is fluid: the front moves exactly one cell per
+  // step each way, cell k converting at 0.056 s + |k| dt; a front that jumped over intact
+  // cells, or a criterion that ignored the front, would convert them earlier.
+  int
+  step()
+  {
+    const double strength = load(0.054);
+    std::ostringstream c;
+    c << "rupturable_layer: max_principal_stress, " << std::setprecision(12) << strength;
+    auto p = run(scene(c.str(), 0.08), "rupture_criteria_step");
+    CHECK(load(0.052) < 0.95 * strength && load(0.056) > 1.05 * strength,
+          "the strength is reached inside the step to 0.056 s, 5 % from either end");
+    const auto &states = p->get_cell_states();
+    const auto  cells  = layer_cells(*p);
+    int         checked = 0;
+    for (const auto &[x, i] : cells)
+      {
+        const int    k        = static_cast<int>(std::lround((x - 0.025) / 0.002));
+        const double expected = 0.056 + std::abs(k) * dt;
+        const double got      = states.conversion_time(i);
+        if (expected <= 0.08 + 1e-9)
+          {
+            if (std::abs(got - expected) > 1e-9)
+              {
+                std::cerr << "cell at x = " << x << " m converted at " << got << " s, expected "
+                          << expected << " s" << std::endl;
+                CHECK(false, "the front moves one cell per step from the tear");
+              }
+            ++checked;
+          }
+        else
+          CHECK(states.state(i) == aortic::CellState::solid,
+                "a cell the front has not reached by 0.08 s is intact (x = " << x << " m)");
+      }
+    CHECK(checked == 13, "13 cells converted: the one under the tear and 6 each way (" << checked
+                                                                                       << ")");
+    // Monotone, and nothing else failed: the table's converted cells never decrease, and are
+    // the tear (1) plus the layer's cells converted by each time.
+    const auto table = aortic::read_statistics_table("rupture_criteria_step/statistics.txt");
+    const auto time  = aortic::table_column(table, "time");
+    const auto n     = aortic::table_column(table, "converted_cells");
+    const auto front = aortic::table_column(table, "front_x");
+    const auto span  = aortic::table_column(table, "converted_length");
+    for (unsigned int r = 0; r < time.size(); ++r)
+      {
+        const int layer = time[r] < 0.056 - 1e-9 ? 0 : 1 + 2 * static_cast<int>(std::lround((time[r] - 0.056) / dt));
+        CHECK(static_cast<int>(n[r]) == 1 + layer,
+              "converted cells at t = " << time[r] << " s: the tear and " << layer);
+        if (r > 0)
+          CHECK(n[r] >= n[r - 1], "conversion is monotone at t = " << time[r] << " s");
+        // the front's x is the furthest converted centre, the length the tear's 2 mm plus
+        // the layer's converted cells' (the layer's cells under the tear overlap it)
+        const double reach = 0.025 + std::max(0, (layer - 1) / 2) * 0.002;
+        CHECK(std::abs(front[r] - reach) < 1e-12, "front_x = " << front[r] << " m at t = " << time[r]);
+        CHECK(std::abs(span[r] - 0.002 * std::max(1, layer)) < 1e-12,
+              "converted_length = " << span[r] << " m at t = " << time[r]);
+      }
+    return 0;
+  }
+
+  // --------------------------------------------------------------------------------------
+  // Strength 1.2 W(Q): the load stays below it, so over 0.3 s (75 steps, the ramp and 0.2 s
+  // at full load) nothing converts but the tear. The measure is the analytic W to 0.1 %
+  // (measured: 0.03 %) in the cells 4 mm or more from the tear and the clamped ends: the
+  // wall's deformation is linear in y in every layer, which Q2 holds exactly, so there the
+  // error is the Newton tolerance's and the fluid's residual motion. Next to the tear's
+  // edges and the ends (u = 0 on the whole end face, where the uniaxial state has u_y != 0)
+  // it is perturbed by about 1 % (measured 0.9 % and 1.4 %); the largest index, found there,
+  // is checked to 5 %.
+  int
+  below()
+  {
+    const double W        = energy(Q, 4e5, 0.48);
+    const double strength = 1.2 * W;
+    std::ostringstream c;
+    c << "rupturable_layer: strain_energy_density, " << std::setprecision(12) << strength;
+    auto p = run(scene(c.str(), 0.3), "rupture_criteria_below");
+    CHECK(p->get_cell_states().n_converted() == 1, "only the tear converted over 0.3 s");
+    const auto field = p->failure_field(p->get_solution());
+    for (const auto &[x, i] : layer_cells(*p))
+      if (std::abs(x - 0.025) > 0.004 && x > 0.004 && x < 0.046)
+        CHECK(std::abs(field.measure[i] / W - 1.) < 1e-3,
+              "W at x = " << x << " m: " << field.measure[i] << " J/m^3, analytic " << W);
+    const auto table = aortic::read_statistics_table("rupture_criteria_below/statistics.txt");
+    const auto index = aortic::table_column(table, "max_failure_index");
+    CHECK(std::abs(index.back() * 1.2 - 1.) < 0.05,
+          "the largest failure index " << index.back() << " is W(Q)/strength = 1/1.2 to 5 %");
+    for (const double i : index)
+      CHECK(i < 1., "the failure index stays below 1 (" << i << ")");
+    return 0;
+  }
+
+  // --------------------------------------------------------------------------------------
+  // Maximum conversions per step = 1: after the cell under the tear, two cells (one each way)
+  // fail together in every step. The step is cut (4 -> 2 ms), both still fail (the stress is
+  // the same on both sides), a further cut would go below the Minimum time step of 2 ms, so
+  // one converts and the other waits for the next step. So no two cells share a conversion
+  // time, and the table counts the cuts.
+  int
+  limit()
+  {
+    const double strength = load(0.054);
+    std::ostringstream c;
+    c << "rupturable_layer: max_principal_stress, " << std::setprecision(12) << strength;
+    auto p = run(scene(c.str(), 0.07,
+                       "subsection Rupture\n  set Maximum conversions per step = 1\nend\n"
+                       "subsection Time\n  set Minimum time step = 2e-3\nend\n"),
+                 "rupture_criteria_limit");
+    std::set<double> times;
+    unsigned int     converted = 0;
+    for (const auto &[x, i] : layer_cells(*p))
+      if (p->get_cell_states().state(i) == aortic::CellState::converted)
+        {
+          ++converted;
+          CHECK(times.insert(p->get_cell_states().conversion_time(i)).second,
+                "one cell per conversion time (x = " << x << " m)");
+        }
+    CHECK(converted >= 3, "the front still grows (" << converted << " cells)");
+    const auto table = aortic::read_statistics_table("rupture_criteria_limit/statistics.txt");
+    double     cuts  = 0;
+    for (const double k : aortic::table_column(table, "time_step_cuts"))
+      cuts += k;
+    CHECK(cuts >= 1, "steps were cut because two cells would fail at once (" << cuts << ")");
+    return 0;
+  }
+
+  // --------------------------------------------------------------------------------------
+  int
+  refusals()
+  {
+    const auto refused = [](const std::string &criteria, const std::string &entry,
+                            const std::string &extra = "", const bool tear = true) {
+      try
+        {
+          auto prm = parameters_from(scene(criteria, 0.01, extra, tear ? "entry_tear: -1" : ""));
+          aortic::FSIProblem<2> problem(prm);
+          layered_channel::make_mesh(problem.get_triangulation(), tear);
+          problem.setup();
+        }
+      catch (const aortic::ParameterError &e)
+        {
+          const std::string what = e.what();
+          std::cout << "  refused: " << what << std::endl;
+          return what.find(entry) != std::string::npos;
+        }
+      return false;
+    };
+    const std::string criteria = "Rupture/Failure criteria";
+    CHECK(refused("rupturable_layer: max_stress, 1e3", criteria), "an unknown criterion");
+    CHECK(refused("rupturable_layer: max_principal_stress, 0", criteria), "a zero strength");
+    CHECK(refused("rupturable_layer: strain_energy_density, -1", criteria), "a negative strength");
+    CHECK(refused("rupturable_layer: max_principal_stress", criteria), "a missing strength");
+    CHECK(refused("rupturable_layer: max_principal_stress, 1e3; rupturable_layer: "
+                  "strain_energy_density, 1",
+                  criteria),
+          "two criteria on one material");
+    CHECK(refused("fluid: max_principal_stress, 1e3", criteria), "a criterion on the fluid");
+    CHECK(refused("rupturable_layer: max_principal_stress, 1e3", "Rupture/Nonlocal length",
+                  "subsection Rupture\n  set Nonlocal length = -0.001\nend\n"),
+          "a negative nonlocal length");
+    CHECK(refused("rupturable_layer: max_principal_stress, 1e3", criteria,
+                  "subsection Time\n  set Steady = true\nend\n"),
+          "a criterion in a steady run");
+    // entry_tear is in the criteria and no cell of the mesh without its tear has it
+    CHECK(refused("entry_tear: max_principal_stress, 1e3", criteria, "", false),
+          "a criterion on a material that is not in the mesh");
+    return 0;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode == "step")
+    return step();
+  if (mode == "below")
+    return below();
+  if (mode == "limit")
+    return limit();
+  if (mode == "refusals")
+    return refusals();
+  std::cerr << "usage: test_rupture_criteria step|below|limit|refusals" << std::endl;
+  return 2;
+}
