@@ -271,7 +271,7 @@ namespace aortic
     }
 
     // What a checkpoint file begins with; a new layout gets a new number.
-    inline const std::string checkpoint_magic = "aortic_solver checkpoint 4";
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 5";
 
     // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
     // the parameters it was written with (restart_fingerprint), the step it was written

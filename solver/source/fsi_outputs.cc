@@ -211,14 +211,18 @@ namespace aortic
     // The failure criteria's measure [Pa or J/m^3, the criterion's] and index [1], 0 where
     // no criterion applies or the cell is not solid.
     Vector<float> failure_measure(triangulation.n_active_cells()),
-      failure_index(triangulation.n_active_cells());
+      failure_index(triangulation.n_active_cells()), damage(triangulation.n_active_cells());
     if (!failure_criteria.empty())
       {
         const auto field = failure_field(state);
         std::copy(field.measure.begin(), field.measure.end(), failure_measure.begin());
         std::copy(field.index.begin(), field.index.end(), failure_index.begin());
+        for (unsigned int i = 0; i < damage.size(); ++i)
+          damage[i] = cell_states.damage(i); // [1]
         data_out.add_data_vector(failure_measure, "failure_measure");
         data_out.add_data_vector(failure_index, "failure_index");
+        if (prm.rupture.damage_time > 0.)
+          data_out.add_data_vector(damage, "damage");
       }
     DataOutBase::VtkFlags flags;
     flags.time = t;
@@ -274,6 +278,8 @@ namespace aortic
             << "] min_J_converted[1] front_x[m] converted_length[m]";
     if (!failure_criteria.empty())
       header << " max_failure_index[1]"; // over the intact cells: 1 is failure
+    if (!failure_criteria.empty() && prm.rupture.damage_time > 0.)
+      header << " max_damage[1]";
     // Windkessel outlets: flux, the pressure applied and the distal pressure
     const std::string flux_unit = dim == 2 ? "m^2/s" : "m^3/s";
     for (const auto &w : prm.bc.windkessel)
@@ -321,6 +327,14 @@ namespace aortic
       }
     if (!failure_criteria.empty())
       row << " " << FailureCriteria<dim>::largest_index(cell_states, failure_field(solution));
+    if (!failure_criteria.empty() && prm.rupture.damage_time > 0.)
+      {
+        double d = 0.;
+        for (unsigned int i = 0; i < cell_states.size(); ++i)
+          if (cell_states.state(i) == CellState::solid)
+            d = std::max(d, cell_states.damage(i));
+        row << " " << d;
+      }
     for (const auto &o : outlet_states())
       row << " " << o.flow_rate << " " << o.pressure << " " << o.distal_pressure;
     if (prm.output.energy_balance)

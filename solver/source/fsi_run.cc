@@ -95,12 +95,14 @@ namespace aortic
 
   template <int dim>
   std::vector<unsigned int>
-  FSIProblem<dim>::admitted_failures(const double t, const double h, bool &repeat) const
+  FSIProblem<dim>::admitted_failures(const double t, const double h, bool &repeat)
   {
     repeat = false;
     if (failure_criteria.empty())
       return {};
-    std::vector<unsigned int> failing = cells_failing_by_criteria();
+    const auto field = failure_field(solution);
+    failure_criteria.accumulate_damage(cell_states, field, h);
+    std::vector<unsigned int> failing = failure_criteria.failing(triangulation, cell_states, field);
     const unsigned int        limit   = prm.rupture.max_conversions_per_step;
     if (failing.size() <= limit)
       return failing;
@@ -411,8 +413,8 @@ namespace aortic
   template typename FailureCriteria<3>::Field FSIProblem<3>::failure_field(const Vector<double> &) const;
   template std::vector<unsigned int> FSIProblem<3>::cells_failing_by_criteria() const;
   template void FSIProblem<3>::convert_cells(const std::vector<unsigned int> &, double);
-  template std::vector<unsigned int> FSIProblem<2>::admitted_failures(double, double, bool &) const;
-  template std::vector<unsigned int> FSIProblem<3>::admitted_failures(double, double, bool &) const;
+  template std::vector<unsigned int> FSIProblem<2>::admitted_failures(double, double, bool &);
+  template std::vector<unsigned int> FSIProblem<3>::admitted_failures(double, double, bool &);
   template void FSIProblem<2>::run();
   template unsigned int FSIProblem<2>::start_transient(RunState &, std::ofstream &);
   template NewtonInfo FSIProblem<2>::advance(double, double, RunState &, unsigned int &);

@@ -126,6 +126,13 @@ namespace aortic
                         "(reference coordinates, weight (1 - r^2/l^2)^2 times the cell's "
                         "volume), so that the failure measure does not sharpen with the mesh; "
                         "0: each cell its own.");
+      prm.declare_entry("Damage time", "0", Patterns::Double(),
+                        "tau [s], >= 0: rate-limited failure. A cell's damage d in [0, 1] "
+                        "grows by dt (index - 1) / tau in every step in which its failure "
+                        "index (measure / strength) exceeds 1, never decreases, and the cell "
+                        "fails at d = 1 (a cell at index 2 fails after tau). The wall keeps its "
+                        "stiffness until then. 0: a cell fails in the step its index reaches "
+                        "1.");
       prm.declare_entry("Maximum conversions per step", "4", Patterns::Integer(1),
                         "At most this many cells fail by the criteria in one step [1]; when "
                         "more would, the step is repeated with Time/Step cut factor times its "
@@ -145,7 +152,11 @@ namespace aortic
       quadrature_maximum               = prm.get("Failure measure") == "quadrature maximum";
       nonlocal_length                  = prm.get_double("Nonlocal length");
       max_conversions_per_step = static_cast<unsigned int>(prm.get_integer("Maximum conversions per step"));
+      damage_time              = prm.get_double("Damage time");
       prm.leave_subsection();
+      if (!(damage_time >= 0.) || !std::isfinite(damage_time))
+        throw ParameterError("Rupture/Damage time", "must be >= 0 s (0: no damage), not " +
+                                                      prm_double_text(damage_time));
       if (!(nonlocal_length >= 0.) || !std::isfinite(nonlocal_length))
         throw ParameterError("Rupture/Nonlocal length", "must be >= 0 m (0: local), not " +
                                                           prm_double_text(nonlocal_length));
@@ -262,6 +273,7 @@ namespace aortic
     has_criteria      = other.has_criteria;
     states            = other.states;
     converted_at      = other.converted_at;
+    damage_of         = other.damage_of;
     n_converted_cells = other.n_converted_cells;
     zones.clear();
     for (const auto &z : other.zones)
@@ -301,6 +313,7 @@ namespace aortic
   {
     states.assign(tria.n_active_cells(), CellState::solid);
     converted_at.assign(tria.n_active_cells(), -1.);
+    damage_of.assign(tria.n_active_cells(), 0.);
     n_converted_cells = 0;
     for (const auto &cell : tria.active_cell_iterators())
       if (is_fluid_material(cell->material_id()))
@@ -513,6 +526,19 @@ namespace aortic
   }
 
   template <int dim>
+  void
+  FailureCriteria<dim>::accumulate_damage(CellStates<dim> &cell_states, const Field &field,
+                                          const double h) const
+  {
+    if (empty() || rupture.damage_time <= 0.)
+      return;
+    for (unsigned int i = 0; i < field.index.size(); ++i)
+      if (criterion_of[i] >= 0 && cell_states.state(i) == CellState::solid && field.index[i] > 1.)
+        cell_states.set_damage(i, std::min(1., cell_states.damage(i) +
+                                                 h * (field.index[i] - 1.) / rupture.damage_time));
+  }
+
+  template <int dim>
   std::vector<unsigned int>
   FailureCriteria<dim>::failing(const Triangulation<dim> &tria, const CellStates<dim> &cell_states,
                                 const Field &field) const
@@ -520,11 +546,12 @@ namespace aortic
     std::vector<unsigned int> out;
     if (empty())
       return out;
+    const bool damage = rupture.damage_time > 0.;
     for (const auto &cell : tria.active_cell_iterators())
       {
         const unsigned int i = cell->active_cell_index();
         if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid ||
-            !(field.index[i] >= 1.))
+            !(damage ? cell_states.damage(i) >= 1. : field.index[i] >= 1.))
           continue;
         // The front: a face shared with a fluid cell (the states before this evaluation).
         bool at_front = false;
@@ -543,7 +570,7 @@ namespace aortic
       }
     std::stable_sort(out.begin(), out.end(), [&field](const unsigned int a, const unsigned int b) {
       return field.index[a] > field.index[b];
-    });
+    }); // with damage all have d = 1: the most loaded first
     return out;
   }
 
@@ -739,6 +766,7 @@ namespace aortic
     out.write(reinterpret_cast<const char *>(&n), sizeof n);
     out.write(reinterpret_cast<const char *>(states.data()), n * sizeof(CellState));
     out.write(reinterpret_cast<const char *>(converted_at.data()), n * sizeof(double));
+    out.write(reinterpret_cast<const char *>(damage_of.data()), n * sizeof(double));
   }
 
   template <int dim>
@@ -752,6 +780,7 @@ namespace aortic
                                " cells, the mesh has " + std::to_string(states.size()));
     in.read(reinterpret_cast<char *>(states.data()), n * sizeof(CellState));
     in.read(reinterpret_cast<char *>(converted_at.data()), n * sizeof(double));
+    in.read(reinterpret_cast<char *>(damage_of.data()), n * sizeof(double));
     if (!in)
       throw std::runtime_error("the checkpoint ends inside the cell states");
     n_converted_cells = static_cast<unsigned int>(

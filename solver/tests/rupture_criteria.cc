@@ -15,6 +15,8 @@
 //                                   and the measure (strain energy density) is the analytic W
 //   test_rupture_criteria limit     at most Maximum conversions per step cells per step: the
 //                                   step is cut, and at the floor the rest wait
+//   test_rupture_criteria damage    rate-limited failure: the damage is the analytic history
+//                                   of the index, and the cell fails where it reaches 1
 //   test_rupture_criteria refusals  bad criteria refused, naming the entry
 #include "common.h"
 #include "layered_channel.h"
@@ -241,6 +243,62 @@ end
   }
 
   // --------------------------------------------------------------------------------------
+  // Damage (Rupture/Damage time tau = 0.02 s), strength Q / 1.25: the index is
+  // f(t) = 1.25 q(t) / Q, and every intact cell's damage is d(t_n) = sum over the steps k <= n
+  // of dt (f(t_k) - 1)_+ / tau (explicit in time, as the solver accumulates it), computed here
+  // from the analytic q. Run to 0.14 s, the cells 4 mm or more from the tear and the ends
+  // (their index is q / strength to 0.03 %, see below()) hold that d to 1e-3, below 1, and
+  // nothing but the tear has converted: the index passed 1 at 0.0705 s, damage delays the
+  // failure. Run to 0.2 s, the cell under the tear converts in the step in which the sum
+  // reaches 1, give or take one step: its index is off the analytic one by about 1 % (the
+  // tear's edge), which shifts d by about 4 % of its step increment's scale (0.05 per step).
+  // Backward Euler steps: with theta < 1 the wall's stress is theta-weighted between the
+  // levels while the lumen's pressure is implicit, so the state at t_n carries the wall
+  // stress q(t_n) + O((1 - theta) dt q') during the ramp (measured with the shifted
+  // Crank-Nicolson scheme: d 3 % above the sum), which the summed history would pick up.
+  double
+  analytic_damage(const double t_end, const double strength, const double tau)
+  {
+    double d = 0.;
+    for (int k = 1; k * dt <= t_end + 1e-12; ++k)
+      d += dt * std::max(0., load(k * dt) / strength - 1.) / tau;
+    return d;
+  }
+
+  int
+  damage()
+  {
+    const double       strength = Q / 1.25, tau = 0.02;
+    std::ostringstream c;
+    c << "rupturable_layer: max_principal_stress, " << std::setprecision(12) << strength;
+    const std::string extra = "subsection Rupture\n  set Damage time = 0.02\nend\n"
+                              "subsection Time\n  set Scheme = backward Euler\nend\n";
+    {
+      auto p = run(scene(c.str(), 0.14, extra), "rupture_criteria_damage");
+      const double d = analytic_damage(0.14, strength, tau);
+      CHECK(d > 0.3 && d < 1., "the analytic damage at 0.14 s is " << d);
+      CHECK(p->get_cell_states().n_converted() == 1, "only the tear converted by 0.14 s");
+      for (const auto &[x, i] : layer_cells(*p))
+        if (std::abs(x - 0.025) > 0.004 && x > 0.004 && x < 0.046)
+          CHECK(std::abs(p->get_cell_states().damage(i) - d) < 1e-3,
+                "damage at x = " << x << " m: " << p->get_cell_states().damage(i));
+    }
+    auto   p     = run(scene(c.str(), 0.2, extra), "rupture_criteria_damage");
+    double cross = 0.;
+    for (int k = 1; k * dt <= 0.2 + 1e-12 && cross == 0.; ++k)
+      if (analytic_damage(k * dt, strength, tau) >= 1.)
+        cross = k * dt;
+    double first = 1e9;
+    for (const auto &[x, i] : layer_cells(*p))
+      if (p->get_cell_states().state(i) == aortic::CellState::converted)
+        first = std::min(first, p->get_cell_states().conversion_time(i));
+    CHECK(cross > 0. && std::abs(first - cross) <= dt + 1e-9,
+          "the first cell fails at " << first << " s, where the damage reaches 1 (" << cross
+                                     << " s analytic)");
+    return 0;
+  }
+
+  // --------------------------------------------------------------------------------------
   int
   refusals()
   {
@@ -274,6 +332,9 @@ end
     CHECK(refused("rupturable_layer: max_principal_stress, 1e3", "Rupture/Nonlocal length",
                   "subsection Rupture\n  set Nonlocal length = -0.001\nend\n"),
           "a negative nonlocal length");
+    CHECK(refused("rupturable_layer: max_principal_stress, 1e3", "Rupture/Damage time",
+                  "subsection Rupture\n  set Damage time = -1\nend\n"),
+          "a negative damage time");
     CHECK(refused("rupturable_layer: max_principal_stress, 1e3", criteria,
                   "subsection Time\n  set Steady = true\nend\n"),
           "a criterion in a steady run");
@@ -295,6 +356,8 @@ main(int argc, char **argv)
     return below();
   if (mode == "limit")
     return limit();
+  if (mode == "damage")
+    return damage();
   if (mode == "refusals")
     return refusals();
   std::cerr << "usage: test_rupture_criteria step|below|limit|refusals" << std::endl;

@@ -319,11 +319,12 @@ namespace aortic
     /** After cells converted at t [s]: their start pressure, the Jacobian invalidated. */
     void
     started_conversion(const std::vector<unsigned int> &converted, double t, const char *cause);
-    /** Of the cells that fail by the criteria at the end of a step of size h [s], those that
-     *  convert now; empty with @p repeat set when more than Maximum conversions per step
-     *  would and the step can be cut (Time/Step cut factor) above Time/Minimum time step. */
+    /** At the end of a step of size h [s] to t [s]: the damage of the step, and the cells
+     *  that fail by the criteria and convert now; empty with @p repeat set when more than
+     *  Maximum conversions per step would and the step can be cut (Time/Step cut factor)
+     *  above Time/Minimum time step (the caller restores the cell states, damage too). */
     std::vector<unsigned int>
-    admitted_failures(double t, double h, bool &repeat) const;
+    admitted_failures(double t, double h, bool &repeat);
 
     bool
     is_active(const dealii::types::material_id m) const

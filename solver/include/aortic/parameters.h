@@ -267,6 +267,10 @@ namespace aortic
       /** At most this many cells fail by the criteria in one step; when more would, the
        *  step is repeated smaller [1]. */
       unsigned int max_conversions_per_step = 4;
+      /** tau [s]: a cell's damage d grows at the rate (index - 1)/tau while its failure index
+       *  exceeds 1 and never heals; the cell fails at d = 1. 0: it fails when the index
+       *  reaches 1. */
+      double damage_time = 0.;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       /** Needs the constants of the expressions and the solid materials (zones must be

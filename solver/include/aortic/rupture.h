@@ -117,6 +117,17 @@ namespace aortic
     {
       return states[active_cell_index];
     }
+    /** Damage d [1] of a cell (Rupture/Damage time): 0 intact, 1 failed. */
+    double
+    damage(const unsigned int active_cell_index) const
+    {
+      return damage_of[active_cell_index];
+    }
+    void
+    set_damage(const unsigned int active_cell_index, const double d)
+    {
+      damage_of[active_cell_index] = d;
+    }
     /** Time of conversion [s], -1 for a cell that never converted. */
     double
     conversion_time(const unsigned int active_cell_index) const
@@ -159,6 +170,7 @@ namespace aortic
     bool                               has_criteria = false;
     std::vector<CellState>             states;
     std::vector<double>                converted_at;
+    std::vector<double>                damage_of; // [1], per active cell
     unsigned int                       n_converted_cells = 0;
   };
 
@@ -202,8 +214,13 @@ namespace aortic
     evaluate(const dealii::Mapping<dim> &mapping, const dealii::DoFHandler<dim> &dof_handler,
              const CellStates<dim> &cell_states, const parameters::Solid &solid,
              const dealii::Vector<double> &state) const;
+    /** The damage of a step of size h [s] at @p field (Rupture/Damage time > 0): d += h
+     *  (index - 1) / tau where the index exceeds 1, at most 1. */
+    void
+    accumulate_damage(CellStates<dim> &cell_states, const Field &field, double h) const;
     /**
      * The cells that fail at @p field: intact solid cells of a criterion with index >= 1
+     * (with a damage time: with damage 1)
      * that share a face with a cell fluid now (lumen, tear, converted), so that the front
      * moves at most one cell per evaluation and never jumps over intact cells. Largest index
      * first (ties by cell index).
