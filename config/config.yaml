@@ -48,6 +48,39 @@ sweeps:
       flap_uy_rms: {variable: probe_uy, reduce: rms, probe: 0, since: 2.0}
       false_lumen_outflow_mean: {variable: outlet_flow_layer_outlet_end, reduce: mean, since: 2.0}
 
+  # The tear grown by the stress (dissection_tear_growth.yaml): the layer's strength against
+  # the wall's stiffness, over the first 0.3 s, in which the flap's swing after the inflow's
+  # ramp drives the growth. About 10 min on 2 cores (9 runs).
+  tear_growth_strength_stiffness:
+    base: dissection_tear_growth
+    set:
+      time.end: 0.3
+      output.times: [0.3]
+    vary:
+      rupture.criteria.0.strength: [500.0, 1000.0, 2000.0]    # Pa
+      physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
+    figures:
+      torn_length: {variable: converted_length, reduce: last}
+      front_reach: {variable: front_x, reduce: last}
+      front_speed_largest: {variable: front_speed, reduce: max}
+
+  # How the grown tear depends on the mesh (conversion-based fracture does): mesh levels
+  # 0, 1, 2 (cells of 2, 1, 0.5 mm along the layer; time step 1 ms), each with the local
+  # measure and with a nonlocal one over 4 mm. About 45 min on 2 cores, the level-2 runs
+  # most of it.
+  tear_growth_mesh:
+    base: dissection_tear_growth
+    set:
+      time.end: 0.3
+      output.times: [0.3]
+    vary:
+      mesh.refinement: [0, 1, 2]
+      rupture.nonlocal_length: [0.0, 0.004]                   # m
+    figures:
+      torn_length: {variable: converted_length, reduce: last}
+      front_reach: {variable: front_x, reduce: last}
+      front_speed_largest: {variable: front_speed, reduce: max}
+
 # The convergence study (target `convergence`), results in results/convergence/: the paper's
 # case on three mesh levels at the default time step, and with three time steps on the
 # paper's mesh level (5 runs, the one on level 2 about 50 min on 2 cores; every run resumes

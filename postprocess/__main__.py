@@ -9,7 +9,7 @@ from pathlib import Path
 import yaml
 
 from .benchmarks import work_precision_figure
-from .figures import FigureError, paper_figures, sweep_figure, timeseries_figure
+from .figures import FigureError, front_figure, paper_figures, sweep_figure, timeseries_figure
 from .solver_output import SolverOutputError
 from .convergence import write_convergence
 from .cycles import Probes, cycles_figure, write_cycles
@@ -101,6 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     ts = figsub.add_parser("timeseries", help="time series of one case")
     ts.add_argument("dataset", type=Path)
     ts.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
+    fr = figsub.add_parser("front", help="the tear's front of one case (failure criteria)")
+    fr.add_argument("dataset", type=Path)
+    fr.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
     sw = figsub.add_parser("sweep", help="a quantity over the swept parameters")
     sw.add_argument("dataset", type=Path)
     sw.add_argument("--quantity", required=True)
@@ -172,6 +175,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(path)
         elif args.kind == "timeseries":
             for path in timeseries_figure(args.dataset, args.output):
+                print(path)
+        elif args.kind == "front":
+            for path in front_figure(args.dataset, args.output):
                 print(path)
         else:
             for path in sweep_figure(args.dataset, args.quantity, args.output, args.reduce,

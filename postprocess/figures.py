@@ -146,6 +146,44 @@ def timeseries_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> l
         return _save(fig, output)
 
 
+def front_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> list[Path]:
+    """The tear's front over time (a case with failure criteria): its position and the torn
+    length, its speed, and the largest failure index of the intact cells with the
+    pressure at the probes; PNG and PDF."""
+    ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
+    if "front_x" not in ds:
+        raise FigureError(f"{dataset}: the time series has no front (front_x): the case has "
+                          f"no rupture")
+    with plt.rc_context(PLOT_STYLE):
+        fig, axes = plt.subplots(3, 1, sharex=True, constrained_layout=True,
+                                 figsize=(6.4, 7.2))
+        ax = axes[0]
+        ax.step(ds.time, 1e3 * ds.front_x, where="post", label="front x")
+        ax.step(ds.time, 1e3 * ds.converted_length, where="post", label="torn length")
+        ax.set_ylabel("[mm]")
+        ax.legend(fontsize=8)
+        ax = axes[1]
+        ax.step(ds.time, 1e3 * ds.front_speed, where="pre")
+        ax.set_ylabel("front speed [mm/s]")
+        ax = axes[2]
+        if "front_failure_index" in ds:
+            ax.plot(ds.time, ds.front_failure_index, color="k", label="failure index")
+            if "front_damage" in ds:
+                ax.plot(ds.time, ds.front_damage, color="k", ls="--", label="damage")
+            ax.axhline(1.0, color="k", lw=0.6, ls=":")
+            ax.set_ylabel("at the front [1]")
+            ax.legend(fontsize=8, loc="upper left")
+        if "probe_pressure" in ds:
+            twin = ax.twinx()
+            for k in ds.probe.values:
+                twin.plot(ds.time, ds.probe_pressure.sel(probe=k) / 133.322, lw=0.8,
+                          label=f"probe {k}")
+            twin.set_ylabel("pressure [mmHg]")
+            twin.legend(fontsize=8, loc="lower right")
+        ax.set_xlabel("time [s]")
+        return _save(fig, output)
+
+
 def sweep_figure(dataset: str | Path | xr.Dataset, quantity: str, output: str | Path,
                  reduce: str = "last", probe: int | None = None,
                  minus_probe: int | None = None, since: float | None = None) -> list[Path]:

@@ -332,6 +332,30 @@ BAD_CASES = [
      "mesh.reentry_tear: cuts the flap between the two tears loose from the walls"),
     ("false lumen closed by false_lumen", lambda c: c.update(false_lumen={"open": False}),
      "false_lumen.open: True was expected"),
+    ("unknown failure criterion", lambda c: c["rupture"].update(criteria=[
+        {"materials": ["flap"], "measure": "von_mises", "strength": 1e4}]),
+     "rupture.criteria[0].measure: 'von_mises' is not one of ['max_principal_stress', "
+     "'strain_energy_density']"),
+    ("zero strength", lambda c: c["rupture"].update(criteria=[
+        {"materials": ["flap"], "measure": "max_principal_stress", "strength": 0.0}]),
+     "rupture.criteria[0].strength: 0.0 is less than or equal to the minimum of 0"),
+    ("negative nonlocal length", lambda c: c["rupture"].update(nonlocal_length=-1e-3),
+     "rupture.nonlocal_length: -0.001 is less than the minimum of 0"),
+    ("two criteria on one material", lambda c: c["rupture"].update(criteria=[
+        {"materials": ["flap"], "measure": "max_principal_stress", "strength": 1e4},
+        {"materials": ["flap"], "measure": "strain_energy_density", "strength": 1.0}]),
+     "rupture.criteria[1].materials: lists flap, which rupture.criteria[0].materials gives a "
+     "criterion already"),
+    ("criterion on a tear the mesh lacks", lambda c: c["rupture"].update(criteria=[
+        {"materials": ["entry_tear"], "measure": "max_principal_stress", "strength": 1e4}]),
+     "rupture.criteria[0].materials: lists entry_tear, but the mesh has none"),
+    ("criterion on an open false lumen", lambda c: (c.pop("rupture"), c["mesh"].update(
+        entry_tear={"x_start": 0.02, "x_end": 0.03}), c.update(false_lumen={"open": True}, rupture={
+            "criteria": [{"materials": ["rupturable_layer"], "measure": "max_principal_stress",
+                          "strength": 1e4}]})),
+     "rupture.criteria[0].materials: lists rupturable_layer, which an open false lumen"),
+    ("front without its materials", lambda c: c["rupture"].pop("materials"),
+     "rupture: 'materials' is a dependency of 'front_start'"),
     ("probe role without its probe", lambda c: c["output"].update(
         probe_roles={"flap": 0, "true_lumen": 0, "false_lumen": 3}),
      "output.probe_roles.false_lumen: probe 3 does not exist: output.probes has"),
@@ -404,6 +428,32 @@ def test_open_false_lumen_and_windkessels_reach_the_solver(workdir):
                    "distal_pressure_outlet[Pa]", "outlet_flow_layer_outlet_end[m^2/s]",
                    "probe0_pressure[Pa]"):
         assert column in header
+
+
+def test_failure_criteria_reach_the_solver(workdir):
+    """rupture.criteria and their settings become the solver's Rupture entries, beside the
+    prescribed front; the solver runs the tiny case with them, and its table has the
+    front and the failure index."""
+    edit_case(workdir, lambda c: c["rupture"].update(
+        criteria=[{"materials": ["flap", "outer_wall"], "measure": "strain_energy_density",
+                   "strength": 2.5}], failure_measure="quadrature_maximum",
+        nonlocal_length=0.004, max_conversions_per_step=3))
+    case = validate(workdir)["CASES"]["tiny"]
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    prm = solver_parameters.channel_prm(case, "mesh.msh", "out")
+    for line in ("set Failure zones = rupturable_layer: x - front_start - failure_speed*t",
+                 "set Failure criteria = flap, outer_wall: strain_energy_density, 2.5",
+                 "set Failure measure = quadrature maximum", "set Nonlocal length = 0.004",
+                 "set Maximum conversions per step = 3"):
+        assert line in prm
+    run = snakemake(workdir, "--cores", "2", "results/tiny/timeseries.nc")
+    assert run.returncode == 0, run.output
+    import xarray as xr
+    with xr.open_dataset(workdir / "results/tiny/timeseries.nc") as ds:
+        assert ds.front_x.attrs["units"] == "m" and ds.front_speed.attrs["units"] == "m s-1"
+        assert ds.front_failure_index.attrs["units"] == "1"
+        assert float(ds.front_failure_index.max()) < 1, "the tiny load fails no wall cell"
 
 
 def test_adaptive_steps_reach_the_solver_and_need_no_whole_number_of_steps(workdir):

@@ -276,10 +276,11 @@ namespace aortic
       header << " converted_cells[1] false_lumen_area_ref[" << size_unit
             << "] false_lumen_area_cur[" << size_unit
             << "] min_J_converted[1] front_x[m] converted_length[m]";
+    // at the front (intact cells beside fluid, where the tear may grow): 1 is failure
     if (!failure_criteria.empty())
-      header << " max_failure_index[1]"; // over the intact cells: 1 is failure
+      header << " front_failure_index[1]";
     if (!failure_criteria.empty() && prm.rupture.damage_time > 0.)
-      header << " max_damage[1]";
+      header << " front_damage[1]";
     // Windkessel outlets: flux, the pressure applied and the distal pressure
     const std::string flux_unit = dim == 2 ? "m^2/s" : "m^3/s";
     for (const auto &w : prm.bc.windkessel)
@@ -326,14 +327,12 @@ namespace aortic
             << " " << r.min_J_converted << " " << r.front_x << " " << r.converted_length;
       }
     if (!failure_criteria.empty())
-      row << " " << FailureCriteria<dim>::largest_index(cell_states, failure_field(solution));
-    if (!failure_criteria.empty() && prm.rupture.damage_time > 0.)
       {
-        double d = 0.;
-        for (unsigned int i = 0; i < cell_states.size(); ++i)
-          if (cell_states.state(i) == CellState::solid)
-            d = std::max(d, cell_states.damage(i));
-        row << " " << d;
+        const auto [index, damage] =
+          failure_criteria.front_state(triangulation, cell_states, failure_field(solution));
+        row << " " << index;
+        if (prm.rupture.damage_time > 0.)
+          row << " " << damage;
       }
     for (const auto &o : outlet_states())
       row << " " << o.flow_rate << " " << o.pressure << " " << o.distal_pressure;

@@ -550,22 +550,8 @@ namespace aortic
     for (const auto &cell : tria.active_cell_iterators())
       {
         const unsigned int i = cell->active_cell_index();
-        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid ||
-            !(damage ? cell_states.damage(i) >= 1. : field.index[i] >= 1.))
-          continue;
-        // The front: a face shared with a fluid cell (the states before this evaluation).
-        bool at_front = false;
-        for (const unsigned int f : cell->face_indices())
-          if (!cell->at_boundary(f))
-            {
-              if (cell->neighbor(f)->is_active())
-                at_front = at_front || cell_states.is_fluid(cell->neighbor(f)->active_cell_index());
-              else // a finer neighbour: the cells on the face's children
-                for (unsigned int c = 0; c < cell->face(f)->n_children(); ++c)
-                  at_front = at_front || cell_states.is_fluid(
-                                           cell->neighbor_child_on_subface(f, c)->active_cell_index());
-            }
-        if (at_front)
+        if ((damage ? cell_states.damage(i) >= 1. : field.index[i] >= 1.) &&
+            at_front(cell, cell_states))
           out.push_back(i);
       }
     std::stable_sort(out.begin(), out.end(), [&field](const unsigned int a, const unsigned int b) {
@@ -575,13 +561,45 @@ namespace aortic
   }
 
   template <int dim>
-  double
-  FailureCriteria<dim>::largest_index(const CellStates<dim> &cell_states, const Field &field)
+  bool
+  FailureCriteria<dim>::at_front(const typename Triangulation<dim>::active_cell_iterator &cell,
+                                 const CellStates<dim> &cell_states) const
   {
-    double largest = 0.;
-    for (unsigned int i = 0; i < field.index.size(); ++i)
-      if (cell_states.state(i) == CellState::solid)
-        largest = std::max(largest, field.index[i]);
+    const unsigned int i = cell->active_cell_index();
+    if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid)
+      return false;
+    // A face shared with a fluid cell (the states before this step's conversions).
+    for (const unsigned int f : cell->face_indices())
+      if (!cell->at_boundary(f))
+        {
+          if (cell->neighbor(f)->is_active())
+            {
+              if (cell_states.is_fluid(cell->neighbor(f)->active_cell_index()))
+                return true;
+            }
+          else // a finer neighbour: the cells on the face's children
+            for (unsigned int c = 0; c < cell->face(f)->n_children(); ++c)
+              if (cell_states.is_fluid(cell->neighbor_child_on_subface(f, c)->active_cell_index()))
+                return true;
+        }
+    return false;
+  }
+
+  template <int dim>
+  std::pair<double, double>
+  FailureCriteria<dim>::front_state(const Triangulation<dim> &tria, const CellStates<dim> &cell_states,
+                                    const Field &field) const
+  {
+    std::pair<double, double> largest(0., 0.);
+    if (empty())
+      return largest;
+    for (const auto &cell : tria.active_cell_iterators())
+      if (at_front(cell, cell_states))
+        {
+          const unsigned int i = cell->active_cell_index();
+          largest.first        = std::max(largest.first, field.index[i]);
+          largest.second       = std::max(largest.second, cell_states.damage(i));
+        }
     return largest;
   }
 

@@ -183,8 +183,8 @@ end
   // wall's deformation is linear in y in every layer, which Q2 holds exactly, so there the
   // error is the Newton tolerance's and the fluid's residual motion. Next to the tear's
   // edges and the ends (u = 0 on the whole end face, where the uniaxial state has u_y != 0)
-  // it is perturbed by about 1 % (measured 0.9 % and 1.4 %); the largest index, found there,
-  // is checked to 5 %.
+  // it is perturbed by about 1 % (measured 0.9 % and 1.4 %); the largest index at the front
+  // (the two cells beside the tear) is checked to 5 %.
   int
   below()
   {
@@ -200,9 +200,10 @@ end
         CHECK(std::abs(field.measure[i] / W - 1.) < 1e-3,
               "W at x = " << x << " m: " << field.measure[i] << " J/m^3, analytic " << W);
     const auto table = aortic::read_statistics_table("rupture_criteria_below/statistics.txt");
-    const auto index = aortic::table_column(table, "max_failure_index");
+    const auto index = aortic::table_column(table, "front_failure_index");
     CHECK(std::abs(index.back() * 1.2 - 1.) < 0.05,
-          "the largest failure index " << index.back() << " is W(Q)/strength = 1/1.2 to 5 %");
+          "the largest failure index at the front " << index.back()
+                                                    << " is W(Q)/strength = 1/1.2 to 5 %");
     for (const double i : index)
       CHECK(i < 1., "the failure index stays below 1 (" << i << ")");
     return 0;

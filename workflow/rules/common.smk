@@ -186,16 +186,32 @@ def check_run(case, mesh):
                 f"lumen widths)",
             )
     rupture = case.get("rupture")
+    # every list of failing materials, by the entry that names it
+    failing = {}
+    if rupture is not None:
+        if "materials" in rupture:
+            failing["rupture.materials"] = rupture["materials"]
+        for i, criterion in enumerate(rupture.get("criteria", [])):
+            failing[f"rupture.criteria[{i}].materials"] = criterion["materials"]
+    seen = {}
+    for entry, materials in failing.items():
+        if entry == "rupture.materials":
+            continue
+        for m in materials:
+            if m in seen:
+                raise EntryError(
+                    entry, f"lists {m}, which {seen[m]} gives a criterion already"
+                )
+            seen[m] = entry
     if case.get("false_lumen") is not None:
-        if rupture is not None and set(rupture["materials"]) & set(
-            FALSE_LUMEN_MATERIALS
-        ):
-            raise EntryError(
-                "rupture.materials",
-                f"lists {', '.join(sorted(set(rupture['materials']) & set(FALSE_LUMEN_MATERIALS)))}, "
-                f"which an open false lumen (false_lumen) makes fluid from the start: "
-                f"nothing is left to fail",
-            )
+        for entry, materials in failing.items():
+            opened = sorted(set(materials) & set(FALSE_LUMEN_MATERIALS))
+            if opened:
+                raise EntryError(
+                    entry,
+                    f"lists {', '.join(opened)}, which an open false lumen (false_lumen) "
+                    f"makes fluid from the start: nothing is left to fail",
+                )
         if mesh.entry_tear is None:
             raise EntryError(
                 "false_lumen",
@@ -211,12 +227,13 @@ def check_run(case, mesh):
                 "cuts the flap between the two tears loose from the walls: in 2D only "
                 "the hoop spring (physics.solid.hoop_radius) holds it",
             )
-    if rupture is not None:
-        if "entry_tear" in rupture["materials"] and mesh.entry_tear is None:
+    for entry, materials in failing.items():
+        if "entry_tear" in materials and mesh.entry_tear is None:
             raise EntryError(
-                "rupture.materials",
+                entry,
                 "lists entry_tear, but the mesh has none (mesh.entry_tear is null)",
             )
+    if rupture is not None and "materials" in rupture:
         # The failure front x = front_start + failure_speed t [m] must be inside the
         # channel, x in (0, length), at some time of the run, or it does nothing.
         x0, speed = rupture["front_start"], rupture["failure_speed"]
@@ -302,22 +319,36 @@ def entry_schema(dotted, geometry=None):
             params = hint
     node = CASE_SCHEMA
     for key in dotted.split("."):
-        node = node.get("properties", {}).get(key)
+        # a list's element by its index: rupture.criteria.0.strength
+        node = (
+            node.get("items")
+            if key.isdigit() and node.get("type") == "array"
+            else node.get("properties", {}).get(key)
+        )
         if node is None:
             return None
     return node
 
 
 def set_entry(data, dotted, value, where):
+    """data's entry at the dotted path set to value; a number in the path is a list's
+    index (rupture.criteria.0.strength)."""
     *parents, last = dotted.split(".")
+
+    def child(node, key):
+        if isinstance(node, list) and key.isdigit() and int(key) < len(node):
+            return node[int(key)]
+        if isinstance(node, dict) and key in node:
+            return node[key]
+        raise ValueError(f"{where}: no entry {dotted} in the base case")
+
     node = data
     for key in parents:
-        if not isinstance(node.get(key), dict):
+        node = child(node, key)
+        if not isinstance(node, (dict, list)):
             raise ValueError(f"{where}: no entry {dotted} in the base case")
-        node = node[key]
-    if last not in node:
-        raise ValueError(f"{where}: no entry {dotted} in the base case")
-    node[last] = value
+    child(node, last)
+    node[int(last) if isinstance(node, list) else last] = value
 
 
 def derived_case(base, entries, where):
@@ -649,6 +680,8 @@ def case_outputs(case):
     ]
     if cycles_of(case) is not None:
         outputs += [f"results/{case}/cycles.csv", f"results/{case}/figures/cycles.png"]
+    if (CASES[case].get("rupture") or {}).get("criteria"):
+        outputs.append(f"results/{case}/figures/front.png")
     if PAPER is not None and all(
         t in CASES[case].get("output", {}).get("times", [])
         for t in PAPER["figure_times"]

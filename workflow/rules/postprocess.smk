@@ -39,6 +39,21 @@ rule timeseries_figure:
         " > {log} 2>&1"
 
 
+rule front_figure:
+    """The tear's front of a case whose rupture has criteria: its position, the torn
+    length, its speed and how close the intact cells are to failing, over time."""
+    input:
+        "results/{case}/timeseries.nc",
+    output:
+        png="results/{case}/figures/front.png",
+        pdf="results/{case}/figures/front.pdf",
+    log:
+        "results/{case}/logs/front_figure.log",
+    shell:
+        "python -m postprocess figures front {input} -o results/{wildcards.case}/figures/front"
+        " > {log} 2>&1"
+
+
 rule paper_figures:
     """The paper's Fig. 1 (pressure) and Fig. 2 (pressure and velocity magnitude on the
     deformed domain) at the times config/config.yaml gives under paper.figure_times."""

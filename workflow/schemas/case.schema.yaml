@@ -154,11 +154,20 @@ properties:
   rupture:
     type: object
     additionalProperties: false
-    required: [materials, front_start, failure_speed]
+    anyOf:
+      - required: [materials]
+      - required: [criteria]
+    dependentRequired:
+      materials: [front_start, failure_speed]
+      front_start: [materials]
+      failure_speed: [materials]
     description: >
-      Tissue failure: a solid cell of the listed materials turns into fluid for
-      good once phi = x - front_start - failure_speed * t <= 0 at its centre (reference
-      coordinates).
+      Tissue failure. Prescribed: a solid cell of `materials` turns into fluid for good
+      once phi = x - front_start - failure_speed * t <= 0 at its centre (reference
+      coordinates). Computed from the solution: `criteria`, each intact solid cell of
+      their materials that shares a face with fluid (the lumen, a tear, converted cells)
+      fails at the end of the step in which its failure measure reaches the strength.
+      Both may be given (e.g. an initial tear by phi, its growth by stress).
     properties:
       materials:
         type: array
@@ -167,6 +176,48 @@ properties:
         items: {enum: [lower_wall, flap, rupturable_layer, outer_wall, entry_tear]}
       front_start: {type: number, description: "m, x of the failure front at t = 0"}
       failure_speed: {type: number, minimum: 0, description: "m/s, speed of the failure front along x"}
+      criteria:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [materials, measure, strength]
+          properties:
+            materials:
+              type: array
+              minItems: 1
+              uniqueItems: true
+              items: {enum: [lower_wall, flap, rupturable_layer, outer_wall, entry_tear]}
+            measure:
+              enum: [max_principal_stress, strain_energy_density]
+              description: >
+                max_principal_stress: the largest eigenvalue of the in-plane Cauchy stress
+                [Pa]; strain_energy_density: the St. Venant-Kirchhoff energy per reference
+                volume [J/m^3]
+            strength:
+              $ref: "#/$defs/positive"
+              description: "Pa (max_principal_stress) or J/m^3 (strain_energy_density)"
+      failure_measure:
+        enum: [cell_mean, quadrature_maximum]
+        description: "a cell's measure: the mean over its Gauss points, or their largest value"
+      nonlocal_length:
+        type: number
+        minimum: 0
+        description: >
+          m: a cell's measure is the weighted mean over the intact cells of its criterion
+          within this distance (weight (1 - r^2/l^2)^2 |K|); 0: local
+      damage_time:
+        type: number
+        minimum: 0
+        description: >
+          s: rate-limited failure. A cell's damage grows by dt (index - 1) / damage_time
+          while its failure index (measure / strength) exceeds 1 and fails at 1; 0: a cell
+          fails in the step its index reaches 1
+      max_conversions_per_step:
+        type: integer
+        minimum: 1
+        description: "1; when more cells would fail in one step, the step is repeated smaller"
   newton:
     type: object
     additionalProperties: false

@@ -25,7 +25,9 @@ tags (meshing/tags.json). For the layered channel (the paper's case):
   outer top and bottom: traction free, or on the spring-dashpot support of the case's
   support section (stiffness [Pa/m], damping [Pa s/m]);
 - rupture: the case's materials fail behind the front phi = x - front_start -
-  failure_speed t <= 0 (reference coordinates, m and s).
+  failure_speed t <= 0 (reference coordinates, m and s), and the materials of its
+  criteria where the computed stress (or strain energy density) reaches their strength,
+  growing from the fluid they touch.
 
 Run by the workflow (rule parameters) or as
     python workflow/scripts/solver_parameters.py case.yaml mesh.msh OUT_DIR > case.prm
@@ -131,13 +133,17 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS if b not in do_nothing)
     mesh_fixed = "; ".join(f"{b}: 0, 0" for b in do_nothing)
     probes = "; ".join(_list(p) for p in output.get("probes", []))
-    rupture = case.get("rupture")
+    rupture = case.get("rupture") or {}
     constants, zones = "", ""
-    if rupture is not None:
+    if "materials" in rupture:
         # phi = x - front_start - failure_speed t [m], the paper's failure front
         constants = (f"front_start={rupture['front_start']:.12g}, "
                      f"failure_speed={rupture['failure_speed']:.12g}")
         zones = f"{', '.join(rupture['materials'])}: x - front_start - failure_speed*t"
+    # failure computed from the solution: 'materials: measure, strength [Pa or J/m^3]'
+    criteria = "; ".join(f"{', '.join(c['materials'])}: {c['measure']}, {float(c['strength']):.12g}"
+                         for c in rupture.get("criteria", []))
+    measure = rupture.get("failure_measure", "cell_mean").replace("_", " ")
     step_control = "".join(f"  set {name} = {time[key]:.12g}\n" for key, name in (
         ("step_cut_factor", "Step cut factor"), ("minimum_step", "Minimum time step"))
         if key in time)
@@ -191,6 +197,11 @@ subsection Time
 {step_control}end
 subsection Rupture
   set Failure zones = {zones}
+  set Failure criteria = {criteria}
+  set Failure measure = {measure}
+  set Nonlocal length = {float(rupture.get('nonlocal_length', 0.0)):.12g}
+  set Damage time = {float(rupture.get('damage_time', 0.0)):.12g}
+  set Maximum conversions per step = {int(rupture.get('max_conversions_per_step', 4))}
 end
 subsection Newton
 {newton_lines}end

@@ -228,9 +228,16 @@ namespace aortic
     std::vector<unsigned int>
     failing(const dealii::Triangulation<dim> &tria, const CellStates<dim> &cell_states,
             const Field &field) const;
-    /** The largest index over the intact cells of the criteria [1] (0: none). */
-    static double
-    largest_index(const CellStates<dim> &cell_states, const Field &field);
+    /** Whether an intact cell of a criterion shares a face with a cell fluid now: where the
+     *  tear may grow. */
+    bool
+    at_front(const typename dealii::Triangulation<dim>::active_cell_iterator &cell,
+             const CellStates<dim>                                          &cell_states) const;
+    /** At the front (at_front()): the largest failure index [1] and the largest damage [1]
+     *  (0: no such cell), how near the tear is to growing. */
+    std::pair<double, double>
+    front_state(const dealii::Triangulation<dim> &tria, const CellStates<dim> &cell_states,
+                const Field &field) const;
 
   private:
     parameters::Rupture rupture;
