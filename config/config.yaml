@@ -49,13 +49,13 @@ sweeps:
       false_lumen_outflow_mean: {variable: outlet_flow_layer_outlet_end, reduce: mean, since: 2.0}
 
   # The tear grown by the stress (dissection_tear_growth.yaml): the layer's strength against
-  # the wall's stiffness, over the first 0.3 s, in which the flap's swing after the inflow's
+  # the wall's stiffness, over the first 0.22 s, in which the flap's swing after the inflow's
   # ramp drives the growth. About 10 min on 2 cores (9 runs).
   tear_growth_strength_stiffness:
     base: dissection_tear_growth
     set:
-      time.end: 0.3
-      output.times: [0.3]
+      time.end: 0.22
+      output.times: [0.22]
     vary:
       rupture.criteria.0.strength: [500.0, 1000.0, 2000.0]    # Pa
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
@@ -66,13 +66,13 @@ sweeps:
 
   # How the grown tear depends on the mesh (conversion-based fracture does): mesh levels
   # 0, 1, 2 (cells of 2, 1, 0.5 mm along the layer; time step 1 ms), each with the local
-  # measure and with a nonlocal one over 4 mm. About 45 min on 2 cores, the level-2 runs
-  # most of it.
+  # measure and with a nonlocal one over 4 mm, to 0.22 s (on level 0 the growth ends at
+  # 0.18 s). The level-0 runs take 1 min each, level 1 12 min, level 2 about 40 min.
   tear_growth_mesh:
     base: dissection_tear_growth
     set:
-      time.end: 0.3
-      output.times: [0.3]
+      time.end: 0.22
+      output.times: [0.22]
     vary:
       mesh.refinement: [0, 1, 2]
       rupture.nonlocal_length: [0.0, 0.004]                   # m

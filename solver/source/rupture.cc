@@ -35,6 +35,17 @@ namespace aortic
       return s.str();
     }
 
+    /** Every one of @p materials has cells in the mesh, or a ParameterError for @p entry. */
+    void
+    require_in_mesh(const std::vector<types::material_id> &materials, const MeshCensus &census,
+                    const char *entry)
+    {
+      for (const auto m : materials)
+        if (census.cells_per_material.count(m) == 0)
+          throw ParameterError(entry, "material " + material_name(m) + " (id " +
+                                        std::to_string(m) + ") does not occur in the mesh");
+    }
+
     /** A material that may fail: a deformable solid, neither fluid nor rigid. */
     void
     require_failing_solid(const types::material_id m, const parameters::Solid &solid,
@@ -299,11 +310,7 @@ namespace aortic
   CellStates<dim>::check_against_mesh(const MeshCensus &census) const
   {
     for (const auto &z : zones)
-      for (const auto m : z.material_ids)
-        if (census.cells_per_material.count(m) == 0)
-          throw ParameterError(zones_entry, "material " + material_name(m) + " (id " +
-                                              std::to_string(m) +
-                                              ") does not occur in the mesh");
+      require_in_mesh(z.material_ids, census, zones_entry);
   }
 
   template <int dim>
@@ -408,11 +415,7 @@ namespace aortic
   FailureCriteria<dim>::check_against_mesh(const MeshCensus &census) const
   {
     for (const auto &c : rupture.criteria)
-      for (const auto m : c.material_ids)
-        if (census.cells_per_material.count(m) == 0)
-          throw ParameterError(criteria_entry, "material " + material_name(m) + " (id " +
-                                                 std::to_string(m) +
-                                                 ") does not occur in the mesh");
+      require_in_mesh(c.material_ids, census, criteria_entry);
   }
 
   template <int dim>
@@ -590,6 +593,7 @@ namespace aortic
   FailureCriteria<dim>::front_state(const Triangulation<dim> &tria, const CellStates<dim> &cell_states,
                                     const Field &field) const
   {
+    // 0 also where every cell at the front is in compression (sigma_1 < 0): nothing grows.
     std::pair<double, double> largest(0., 0.);
     if (empty())
       return largest;

@@ -361,6 +361,6 @@ main(int argc, char **argv)
     return damage();
   if (mode == "refusals")
     return refusals();
-  std::cerr << "usage: test_rupture_criteria step|below|limit|refusals" << std::endl;
+  std::cerr << "usage: test_rupture_criteria step|below|limit|damage|refusals" << std::endl;
   return 2;
 }

@@ -393,6 +393,6 @@ main(int argc, char **argv)
     return tear();
   if (mode == "cuts")
     return cuts();
-  std::cerr << "usage: test_rupture_physics whole|closed|tear" << std::endl;
+  std::cerr << "usage: test_rupture_physics whole|closed|tear|cuts" << std::endl;
   return 2;
 }
