@@ -57,15 +57,6 @@ namespace aortic
   }
 
   template <int dim>
-  std::vector<unsigned int>
-  FSIProblem<dim>::cells_failing_by_criteria() const
-  {
-    if (failure_criteria.empty())
-      return {};
-    return failure_criteria.failing(triangulation, cell_states, failure_field(solution));
-  }
-
-  template <int dim>
   void
   FSIProblem<dim>::convert_cells(const std::vector<unsigned int> &cells, const double t)
   {
@@ -408,10 +399,8 @@ namespace aortic
 
   template unsigned int FSIProblem<2>::convert_failed_cells(double);
   template typename FailureCriteria<2>::Field FSIProblem<2>::failure_field(const Vector<double> &) const;
-  template std::vector<unsigned int> FSIProblem<2>::cells_failing_by_criteria() const;
   template void FSIProblem<2>::convert_cells(const std::vector<unsigned int> &, double);
   template typename FailureCriteria<3>::Field FSIProblem<3>::failure_field(const Vector<double> &) const;
-  template std::vector<unsigned int> FSIProblem<3>::cells_failing_by_criteria() const;
   template void FSIProblem<3>::convert_cells(const std::vector<unsigned int> &, double);
   template std::vector<unsigned int> FSIProblem<2>::admitted_failures(double, double, bool &);
   template std::vector<unsigned int> FSIProblem<3>::admitted_failures(double, double, bool &);

@@ -280,10 +280,6 @@ namespace aortic
     /** The failure measure and index of every cell at @p state (Rupture/Failure criteria). */
     typename FailureCriteria<dim>::Field
     failure_field(const dealii::Vector<double> &state) const;
-    /** The cells the failure criteria fail at the current solution (the state at the end of
-     *  a step), largest failure index first: intact cells at the front whose index is >= 1. */
-    std::vector<unsigned int>
-    cells_failing_by_criteria() const;
     /** Rupture computed from the solution: convert @p cells at time t [s], start their
      *  pressure unknowns in @p solution and invalidate the Jacobian. */
     void
