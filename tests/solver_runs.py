@@ -60,10 +60,11 @@ def channel_case(*, youngs_modulus: float = 4e5, scale: float = 1.0, end_time: f
     return case
 
 
-def run_channel(folder: Path, *, solver_args: tuple[str, ...] = (),
-                **kwargs) -> subprocess.CompletedProcess:
+def run_channel(folder: Path, *, solver_args: tuple[str, ...] = (), launcher: list[str] = (),
+                env: dict | None = None, **kwargs) -> subprocess.CompletedProcess:
     """Mesh a tiny channel in ``folder``, run the solver on it into ``folder/out`` (with
-    ``solver_args`` after the parameter file)."""
+    ``solver_args`` after the parameter file, and ``launcher``, e.g. mpirun -np 2, before
+    the solver)."""
     folder.mkdir(parents=True, exist_ok=True)
     case = channel_case(**kwargs)
     mesh = folder / "mesh.msh"
@@ -73,5 +74,5 @@ def run_channel(folder: Path, *, solver_args: tuple[str, ...] = (),
     prm.write_text(solver_parameters.channel_prm(case, mesh, folder / "out"))
     exe = BUILD_DIR / "aortic_solver"
     assert exe.is_file(), f"{exe} is missing: build the solver first (make setup)"
-    return subprocess.run([str(exe), str(prm), *solver_args], capture_output=True, text=True,
-                          cwd=folder)
+    return subprocess.run([*launcher, str(exe), str(prm), *solver_args], capture_output=True,
+                          text=True, cwd=folder, env=env)

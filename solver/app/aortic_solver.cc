@@ -12,6 +12,10 @@
 //
 // Exit codes: 0 success, 1 bad input (parameters, mesh), 2 Newton did not converge,
 // 3 mesh inversion (det F <= 0), 4 other error.
+//
+// mpirun -np N aortic_solver case.prm runs the problem distributed over N processes (see
+// FSIProblem::setup); the first one prints and writes the files, and every error is met by
+// all processes alike (the state is the same on all), so all leave with the same code.
 #include <aortic/fsi.h>
 #include <aortic/mesh.h>
 
@@ -31,13 +35,34 @@ namespace
   run(const aortic::parameters::All &prm, const std::string &fingerprint, const bool restart)
   {
     aortic::FSIProblem<dim> problem(prm);
-    problem.parameter_fingerprint = fingerprint;
-    problem.restart               = restart;
-    problem.read_mesh();
-    problem.setup();
-    problem.run();
-    problem.get_timer().print_summary();
-    problem.write_timing();
+    try
+      {
+        problem.parameter_fingerprint = fingerprint;
+        problem.restart               = restart;
+        problem.read_mesh();
+        problem.setup();
+        problem.run();
+        problem.get_timer().print_summary();
+        problem.write_timing();
+      }
+    catch (const std::exception &e)
+      {
+        // Bad input, Newton's failure and an inverted mesh are met by all processes alike;
+        // anything else may have stopped this one alone, while the others wait for it in a
+        // collective call: say what, and end them all.
+        const bool met_by_all = dynamic_cast<const aortic::ParameterError *>(&e) ||
+                                dynamic_cast<const aortic::MeshError *>(&e) ||
+                                dynamic_cast<const aortic::NewtonFailure *>(&e) ||
+                                dynamic_cast<const aortic::MeshInversion *>(&e);
+        if (problem.n_processes() > 1 && !met_by_all)
+          {
+            std::cerr << "Error on MPI process "
+                      << dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) << ": "
+                      << e.what() << std::endl;
+            MPI_Abort(MPI_COMM_WORLD, 4);
+          }
+        throw;
+      }
   }
 } // namespace
 
@@ -45,6 +70,16 @@ int
 main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  // Only the first process speaks: the others' messages would repeat its own. Their errors
+  // of the kinds all processes meet alike (bad input, Newton, inversion) are its errors too;
+  // any other is said by the process that met it.
+  const unsigned int rank          = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+  const bool         first_process = rank == 0;
+  std::ofstream      silent;
+  std::ostream       shared_errors(first_process ? std::cerr.rdbuf() : silent.rdbuf());
+  if (!first_process)
+    std::cout.rdbuf(silent.rdbuf());
+  const std::string other_error = first_process ? "Error: " : "Error on MPI process " + std::to_string(rank) + ": ";
   std::vector<std::string> overrides;
   bool                     restart = false, usage_error = argc < 2;
   for (int i = 2; i < argc; ++i)
@@ -79,10 +114,11 @@ main(int argc, char **argv)
       dealii::ParameterHandler prm_handler;
       const auto prm = aortic::read_parameters(arg, dim, prm_handler, overrides);
       std::filesystem::create_directories(prm.output.directory);
-      {
-        std::ofstream out(std::filesystem::path(prm.output.directory) / "used_parameters.prm");
-        prm_handler.print_parameters(out, dealii::ParameterHandler::PRM);
-      }
+      if (first_process)
+        {
+          std::ofstream out(std::filesystem::path(prm.output.directory) / "used_parameters.prm");
+          prm_handler.print_parameters(out, dealii::ParameterHandler::PRM);
+        }
       if (dim == 2)
         run<2>(prm, aortic::restart_fingerprint(prm_handler), restart);
       else
@@ -90,32 +126,32 @@ main(int argc, char **argv)
     }
   catch (const aortic::ParameterError &e)
     {
-      std::cerr << "Error: " << e.what() << std::endl;
+      shared_errors << "Error: " << e.what() << std::endl;
       return 1;
     }
   catch (const aortic::MeshError &e)
     {
-      std::cerr << "Error: mesh file: " << e.what() << std::endl;
+      shared_errors << "Error: mesh file: " << e.what() << std::endl;
       return 1;
     }
   catch (const aortic::NewtonFailure &e)
     {
-      std::cerr << "Error: " << e.what() << std::endl;
+      shared_errors << "Error: " << e.what() << std::endl;
       return 2;
     }
   catch (const aortic::MeshInversion &e)
     {
-      std::cerr << "Error: mesh inversion: " << e.what() << std::endl;
+      shared_errors << "Error: mesh inversion: " << e.what() << std::endl;
       return 3;
     }
   catch (const dealii::ExceptionBase &e)
     {
-      std::cerr << "Error: " << e.what() << std::endl;
+      std::cerr << other_error << e.what() << std::endl;
       return 4;
     }
   catch (const std::exception &e)
     {
-      std::cerr << "Error: " << e.what() << std::endl;
+      std::cerr << other_error << e.what() << std::endl;
       return 4;
     }
   return 0;

@@ -1,9 +1,22 @@
 // Assembly of the global residual and Jacobian from the cell terms (fsi_cell.cc), on all
-// threads (WorkStream), with the det F check of every cell.
+// threads (WorkStream) over the cells this process owns, with the det F check of every cell.
 #include "fsi_internal.h"
 
 namespace aortic
 {
+  namespace
+  {
+    // The cells this process owns (all of them on one process), as WorkStream's range.
+    template <int dim>
+    auto
+    owned_cells(const DoFHandler<dim> &dof_handler)
+    {
+      using Iterator = FilteredIterator<typename DoFHandler<dim>::active_cell_iterator>;
+      return std::make_pair(Iterator(IteratorFilters::LocallyOwnedCell(), dof_handler.begin_active()),
+                            Iterator(IteratorFilters::LocallyOwnedCell(), dof_handler.end()));
+    }
+  } // namespace
+
   // ------------------------------------------------------------------ assembly
   template <int dim>
   double
@@ -46,8 +59,24 @@ namespace aortic
           min_J_point = c.min_J_point;
         }
     };
-    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
+    const auto cells = owned_cells(dof_handler);
+    WorkStream::run(cells.first, cells.second, worker, copier,
                     ScratchData(mapping, fe, quad, face_quad), CopyData());
+    if (n_ranks > 1)
+      {
+        // Every process gets the whole residual, and the smallest det F of all of them
+        // (with where it is, from the process that found it): all then go on, or throw, alike.
+        Utilities::MPI::sum(ArrayView<const double>(residual.begin(), residual.size()),
+                            mpi_communicator, ArrayView<double>(residual.begin(), residual.size()));
+        struct
+        {
+          double value;
+          int    rank;
+        } mine{min_J, static_cast<int>(this_rank)}, smallest{};
+        AssertThrowMPI(MPI_Allreduce(&mine, &smallest, 1, MPI_DOUBLE_INT, MPI_MINLOC, mpi_communicator));
+        min_J = smallest.value;
+        AssertThrowMPI(MPI_Bcast(&min_J_point[0], dim, MPI_DOUBLE, smallest.rank, mpi_communicator));
+      }
     if (!(min_J > 0))
       throw MeshInversion("det F = " + std::to_string(min_J) + " <= 0 at reference point " +
                           format_point(min_J_point) + ": the mesh (or the solid) has inverted");
@@ -99,7 +128,8 @@ namespace aortic
       else
         zero_constraints.distribute_local_to_global(c.matrix, c.dofs, trilinos_matrix);
     };
-    WorkStream::run(dof_handler.begin_active(), dof_handler.end(), worker, copier,
+    const auto cells = owned_cells(dof_handler);
+    WorkStream::run(cells.first, cells.second, worker, copier,
                     ScratchData(mapping, fe, quad, face_quad), CopyData());
     add_outlet_coupling(state);
     if (!use_umfpack)

@@ -5,6 +5,8 @@
 // Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
 #include "fsi_internal.h"
 
+#include <deal.II/grid/intergrid_map.h>
+
 namespace aortic
 {
   namespace fs = std::filesystem;
@@ -13,14 +15,18 @@ namespace aortic
   void
   FSIProblem<dim>::write_checkpoint(const RunState &state)
   {
+    jacobian_is_current = false; // on every process, as below
+    if (!is_root())
+      return; // every process has the state; the first writes it
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
     const fs::path tmp = checkpoint_path.string() + ".tmp";
     {
       std::ofstream out(tmp, std::ios::binary);
       put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
                                   state.largest_step_residual, last_step_size});
-      put_vector(out, solution);
-      put_vector(out, old_solution);
+      // DoF vectors in the canonical order: a run on another number of processes reads them
+      put_vector(out, to_canonical(solution));
+      put_vector(out, to_canonical(old_solution));
       put_doubles(out, windkessel_levels.at_solution);
       put_doubles(out, windkessel_levels.at_old);
       cell_states.save(out);
@@ -39,8 +45,8 @@ namespace aortic
       // the error control (Time/Adaptive): its history and next step size
       for (const double h : {previous_step, step_before, state.next_step})
         out.write(reinterpret_cast<const char *>(&h), sizeof h);
-      put_vector(out, previous_level);
-      put_vector(out, level_before);
+      put_vector(out, to_canonical(previous_level));
+      put_vector(out, to_canonical(level_before));
       out.write(reinterpret_cast<const char *>(&state.implicit_steps), sizeof state.implicit_steps);
       if (!out)
         throw std::runtime_error("cannot write " + tmp.string());
@@ -72,8 +78,8 @@ namespace aortic
     state.largest_step_residual = header.largest_step_residual;
     last_step_size           = header.last_step_size;
     converted_since_step = false; // as at the end of every step (the t = 0 conversion is past)
-    get_vector(in, solution);
-    get_vector(in, old_solution);
+    get_canonical_vector(in, solution);
+    get_canonical_vector(in, old_solution);
     get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
     get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
     cell_states.load(in);
@@ -94,8 +100,8 @@ namespace aortic
     state.table_rows = get_string(in);
     for (double *h : {&previous_step, &step_before, &state.next_step})
       in.read(reinterpret_cast<char *>(h), sizeof *h);
-    get_vector(in, previous_level);
-    get_vector(in, level_before);
+    get_canonical_vector(in, previous_level);
+    get_canonical_vector(in, level_before);
     in.read(reinterpret_cast<char *>(&state.implicit_steps), sizeof state.implicit_steps);
     if (!in)
       throw std::runtime_error("the checkpoint is truncated");
@@ -138,8 +144,8 @@ namespace aortic
     last_step_size = header.last_step_size;
     if (source_refinements == prm.mesh.global_refinements)
       {
-        get_vector(in, solution);
-        get_vector(in, old_solution);
+        get_canonical_vector(in, solution);
+        get_canonical_vector(in, old_solution);
         get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
         get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
         cell_states.load(in);
@@ -164,14 +170,26 @@ namespace aortic
         FSIProblem<dim> source(source_prm);
         source.read_mesh();
         source.setup();
-        get_vector(in, source.solution);
-        get_vector(in, source.old_solution);
+        source.get_canonical_vector(in, source.solution);
+        source.get_canonical_vector(in, source.old_solution);
         get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
         get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
-        VectorTools::interpolate_to_different_mesh(source.dof_handler, source.solution,
-                                                   dof_handler, solution);
-        VectorTools::interpolate_to_different_mesh(source.dof_handler, source.old_solution,
-                                                   dof_handler, old_solution);
+        // Each active cell of the source is a cell of this mesh or the parent of some: its
+        // values, interpolated onto it or its children. All cells, on every process (the
+        // state is replicated; deal.II's interpolate_to_different_mesh sets owned cells only).
+        InterGridMap<DoFHandler<dim>> source_to_this;
+        source_to_this.make_mapping(source.dof_handler, dof_handler);
+        auto interpolate = [&](const Vector<double> &from, Vector<double> &to) {
+          Vector<double> values(fe.n_dofs_per_cell());
+          to.reinit(dof_handler.n_dofs());
+          for (const auto &cell : source.dof_handler.active_cell_iterators())
+            {
+              cell->get_dof_values(from, values);
+              source_to_this[cell]->set_dof_values_by_interpolation(values, to);
+            }
+        };
+        interpolate(source.solution, solution);
+        interpolate(source.old_solution, old_solution);
         std::cout << "Initial state: interpolated from " << source.dof_handler.n_dofs()
                   << " to " << dof_handler.n_dofs() << " DoFs" << std::endl;
         // The residual's scale is the mesh's: its largest value is found again, as from t = 0.
@@ -181,6 +199,15 @@ namespace aortic
     if (!in)
       throw std::runtime_error("the checkpoint is truncated");
     return header.time;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::get_canonical_vector(std::istream &in, Vector<double> &v) const
+  {
+    Vector<double> canonical(v.size());
+    get_vector(in, canonical);
+    from_canonical(canonical, v);
   }
 
   double
@@ -196,7 +223,9 @@ namespace aortic
   template void FSIProblem<2>::write_checkpoint(const RunState &);
   template void FSIProblem<2>::read_checkpoint(RunState &);
   template double FSIProblem<2>::read_initial_state(const std::string &, RunState &);
+  template void FSIProblem<2>::get_canonical_vector(std::istream &, Vector<double> &) const;
   template void FSIProblem<3>::write_checkpoint(const RunState &);
   template void FSIProblem<3>::read_checkpoint(RunState &);
   template double FSIProblem<3>::read_initial_state(const std::string &, RunState &);
+  template void FSIProblem<3>::get_canonical_vector(std::istream &, Vector<double> &) const;
 } // namespace aortic

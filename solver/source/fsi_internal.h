@@ -11,6 +11,7 @@
 #include <aortic/tags.h>
 
 #include <deal.II/base/function_parser.h>
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/multithread_info.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/work_stream.h>
@@ -23,6 +24,7 @@
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/lac/trilinos_vector.h>
 #include <deal.II/numerics/data_out.h>
 #include <deal.II/numerics/data_postprocessor.h>
@@ -271,7 +273,7 @@ namespace aortic
     }
 
     // What a checkpoint file begins with; a new layout gets a new number.
-    inline const std::string checkpoint_magic = "aortic_solver checkpoint 5";
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 6";
 
     // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
     // the parameters it was written with (restart_fingerprint), the step it was written

@@ -1,5 +1,6 @@
 // The linear solves of Newton's method: a direct factorization (MUMPS through Trilinos, or
-// UMFPACK) of the Jacobian, reused while it is current.
+// UMFPACK) of the Jacobian, reused while it is current. On N processes the matrix's rows and
+// the solves' vectors are distributed (each process its own DoFs) and the result gathered.
 #include "fsi_internal.h"
 
 namespace aortic
@@ -45,11 +46,13 @@ namespace aortic
     const unsigned int n = rhs.size();
     x.reinit(n);
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
-    // On one process the Trilinos matrix's maps number the DoFs as deal.II does, so the
-    // direct solver and the matrix work on views of deal.II's vectors, without copies.
+    // The Trilinos matrix's maps number the DoFs as deal.II does, each process owning a
+    // contiguous range: the direct solver and the matrix work on views of that range of
+    // deal.II's vectors, without copies, and the rest comes from the other processes.
+    const int first = owned_offsets[this_rank];
     auto view = [&](const Vector<double> &v) {
       return Epetra_Vector(View, trilinos_matrix.trilinos_matrix().DomainMap(),
-                           const_cast<double *>(v.begin()));
+                           const_cast<double *>(v.begin()) + first);
     };
     // x = A^-1 r with the factorization at hand.
     auto apply_inverse = [&](const Vector<double> &r, Vector<double> &out) {
@@ -64,6 +67,7 @@ namespace aortic
           direct_problem->SetRHS(&b);
           AssertThrow(direct_solver->Solve() == 0,
                       ExcMessage("the direct solver's back-substitution failed"));
+          gather_owned(out);
         }
     };
     auto residual_norm = [&](const Vector<double> &x_now, Vector<double> &r) {
@@ -74,6 +78,7 @@ namespace aortic
           const Epetra_Vector in = view(x_now);
           Epetra_Vector       out = view(r);
           trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
+          gather_owned(r);
         }
       r.sadd(-1., 1., rhs);
       return r.l2_norm();
@@ -121,10 +126,12 @@ namespace aortic
       umfpack_matrix.vmult(dst, src);
     else
       {
-        const Epetra_Map   &map = trilinos_matrix.trilinos_matrix().DomainMap();
-        const Epetra_Vector in(View, map, const_cast<double *>(src.begin()));
-        Epetra_Vector       out(View, map, dst.begin());
+        const Epetra_Map   &map   = trilinos_matrix.trilinos_matrix().DomainMap();
+        const int           first = owned_offsets[this_rank];
+        const Epetra_Vector in(View, map, const_cast<double *>(src.begin()) + first);
+        Epetra_Vector       out(View, map, dst.begin() + first);
         trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
+        gather_owned(dst);
       }
   }
 

@@ -47,7 +47,8 @@ namespace aortic
     PointState<dim, double> st;
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        if (!is_active(cell->material_id()))
+        // each process its own cells, reduced below
+        if (!is_active(cell->material_id()) || !cell->is_locally_owned())
           continue;
         begin_cell(s, cell, dofs);
         for (unsigned int i = 0; i < n; ++i)
@@ -83,6 +84,15 @@ namespace aortic
               }
           }
       }
+    if (n_ranks > 1)
+      {
+        out.min_J_fluid = Utilities::MPI::min(out.min_J_fluid, mpi_communicator);
+        out.min_J_solid = Utilities::MPI::min(out.min_J_solid, mpi_communicator);
+        out.p_min       = Utilities::MPI::min(out.p_min, mpi_communicator);
+        out.p_max       = Utilities::MPI::max(out.p_max, mpi_communicator);
+        out.v_max       = Utilities::MPI::max(out.v_max, mpi_communicator);
+        out.force       = Utilities::MPI::sum(out.force, mpi_communicator);
+      }
     if (out.min_J_solid == std::numeric_limits<double>::max())
       out.min_J_solid = std::numeric_limits<double>::quiet_NaN();
     if (out.min_J_fluid == std::numeric_limits<double>::max())
@@ -96,8 +106,16 @@ namespace aortic
         Point<dim> X;
         for (unsigned int d = 0; d < dim; ++d)
           X[d] = pp[d];
-        Vector<double> value(2 * dim + 1);
-        VectorTools::point_value(mapping, dof_handler, state, X, value);
+        // The cell around X and the state there, on every process alike: the state is
+        // replicated (VectorTools::point_value would refuse a cell another one owns).
+        const auto found = GridTools::find_active_cell_around_point(mapping, dof_handler, X);
+        FEValues<dim> at_point(mapping, fe,
+                               Quadrature<dim>(GeometryInfo<dim>::project_to_unit_cell(found.second)),
+                               update_values);
+        at_point.reinit(found.first);
+        std::vector<Vector<double>> values(1, Vector<double>(2 * dim + 1));
+        at_point.get_function_values(state, values);
+        const Vector<double> &value = values[0];
         Tensor<1, dim> u;
         for (unsigned int d = 0; d < dim; ++d)
           u[d] = value[dim + d];
@@ -139,6 +157,8 @@ namespace aortic
   void
   FSIProblem<dim>::write_timing() const
   {
+    if (!is_root())
+      return; // the first process's times stand for all
     const auto calls = timer.get_summary_data(TimerOutput::n_calls);
     const auto wall  = timer.get_summary_data(TimerOutput::total_wall_time);
     const auto path  = std::filesystem::path(prm.output.directory) / "timing.txt";
@@ -229,16 +249,41 @@ namespace aortic
     data_out.set_flags(flags);
     data_out.build_patches(mapping, fe.degree, DataOut<dim>::curved_inner_cells);
 
-    // Write to a temporary name and rename, so an interrupted run leaves no half file.
-    const std::string file = name + ".vtu";
-    const fs::path    path = fs::path(prm.output.directory) / file;
-    {
-      std::ofstream out(path.string() + ".tmp");
-      data_out.write_vtu(out);
-    }
-    fs::rename(path.string() + ".tmp", path);
-
+    // Write to a temporary name and rename, so an interrupted run leaves no half file. On N
+    // processes each writes its own cells as name.K.vtu, and the first the name.pvtu that
+    // joins them once all are written.
+    auto write_atomically = [&](const fs::path &path, const auto &write) {
+      {
+        std::ofstream out(path.string() + ".tmp");
+        write(out);
+        if (!out)
+          throw std::runtime_error("cannot write " + path.string());
+      }
+      fs::rename(path.string() + ".tmp", path);
+    };
+    const fs::path    directory(prm.output.directory);
+    const std::string file = name + (n_ranks == 1 ? ".vtu" : ".pvtu");
+    if (n_ranks == 1)
+      write_atomically(directory / file, [&](std::ostream &out) { data_out.write_vtu(out); });
+    else
+      {
+        auto piece = [&](const unsigned int rank) {
+          return name + "." + Utilities::int_to_string(rank, Utilities::needed_digits(n_ranks)) +
+                 ".vtu";
+        };
+        write_atomically(directory / piece(this_rank),
+                         [&](std::ostream &out) { data_out.write_vtu(out); });
+        MPI_Barrier(mpi_communicator);
+        std::vector<std::string> pieces;
+        for (unsigned int rank = 0; rank < n_ranks; ++rank)
+          pieces.push_back(piece(rank));
+        if (is_root())
+          write_atomically(directory / file,
+                           [&](std::ostream &out) { data_out.write_pvtu_record(out, pieces); });
+      }
     pvd_records.emplace_back(t, file);
+    if (!is_root())
+      return;
     const fs::path pvd = fs::path(prm.output.directory) / "solution.pvd";
     {
       std::ofstream out(pvd.string() + ".tmp");

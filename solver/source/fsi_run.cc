@@ -28,6 +28,8 @@ namespace aortic
     void
     finish_table(std::ofstream &table, const std::string &directory)
     {
+      if (!table.is_open())
+        return; // a process other than the first: it writes no table
       table.close();
       fs::rename(table_path(directory).string() + ".tmp", table_path(directory));
     }
@@ -124,14 +126,20 @@ namespace aortic
     auto       wall       = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     };
-    std::ofstream table(table_path(prm.output.directory).string() + ".tmp");
+    // The first process writes the table; the others' stream stays closed and takes nothing.
+    std::ofstream table;
+    if (is_root())
+      table.open(table_path(prm.output.directory).string() + ".tmp");
     table << table_header();
     RunState state;
     state.written.assign(prm.output.output_times.size(), false);
 
     std::cout << "Mesh: " << triangulation.n_active_cells() << " cells, " << dof_handler.n_dofs()
               << " DoFs (Q" << fe.degree << "^" << dim << " x Q" << fe.degree << "^" << dim
-              << " x P" << fe.degree - 1 << "disc)" << std::endl;
+              << " x P" << fe.degree - 1 << "disc)";
+    if (n_ranks > 1)
+      std::cout << " on " << n_ranks << " MPI processes";
+    std::cout << std::endl;
 
     if (prm.time.steady)
       {

@@ -27,6 +27,11 @@ namespace aortic
   FSIProblem<dim>::FSIProblem(const parameters::All &prm_in, ExtraSources<dim> sources_in)
     : prm(prm_in)
     , sources(std::move(sources_in))
+    , mpi_communicator(MPI_COMM_WORLD)
+    , n_ranks(Utilities::MPI::n_mpi_processes(mpi_communicator))
+    , this_rank(Utilities::MPI::this_mpi_process(mpi_communicator))
+    , triangulation(mpi_communicator, Triangulation<dim>::none, false,
+                    parallel::shared::Triangulation<dim>::Settings::partition_metis)
     , fe(FE_Q<dim>(prm_in.fe.degree), dim, FE_Q<dim>(prm_in.fe.degree), dim,
          FE_DGP<dim>(prm_in.fe.degree - 1), 1)
     , mapping(prm_in.fe.mapping_degree)
@@ -78,12 +83,10 @@ namespace aortic
   FSIProblem<dim>::setup()
   {
     TimerOutput::Scope t(timer, "setup");
-    // Every process would solve the whole problem on its own: refuse instead of running it
-    // N times (or, with the vectors of the linear solves, wrongly).
-    if (const unsigned int n = Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD); n > 1)
-      throw std::runtime_error("the solver runs on one MPI process, not " + std::to_string(n) +
-                               ": use threads (Output/Threads) instead of mpirun -np " +
-                               std::to_string(n));
+    if (n_ranks > 1 && prm.linear_solver.solver != "MUMPS")
+      throw ParameterError("Linear solver/Solver",
+                           prm.linear_solver.solver + " factorises on one process; with " +
+                             std::to_string(n_ranks) + " MPI processes use MUMPS");
     // --- the parameters must describe this mesh ---
     const MeshCensus census = take_census(triangulation);
     for (const auto &[m, n] : census.cells_per_material)
@@ -186,6 +189,33 @@ namespace aortic
     init_error_control();
     make_constraints();
 
+    // The DoFs this process owns: a contiguous range (the shared triangulation numbers them
+    // subdomain by subdomain), and where every process's range starts.
+    locally_owned_dofs = dof_handler.locally_owned_dofs();
+    AssertThrow(locally_owned_dofs.is_contiguous(),
+                ExcMessage("the DoFs a process owns must be a contiguous range"));
+    {
+      const int first = locally_owned_dofs.n_elements() ? locally_owned_dofs.nth_index_in_set(0) : 0;
+      owned_offsets = Utilities::MPI::all_gather(mpi_communicator, first);
+      owned_counts  = Utilities::MPI::all_gather(mpi_communicator,
+                                                static_cast<int>(locally_owned_dofs.n_elements()));
+    }
+    canonical_index.assign(dof_handler.n_dofs(), numbers::invalid_dof_index);
+    {
+      types::global_dof_index              next = 0;
+      std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        {
+          cell->get_dof_indices(dofs);
+          for (const auto d : dofs)
+            if (canonical_index[d] == numbers::invalid_dof_index)
+              canonical_index[d] = next++;
+        }
+      AssertThrow(next == dof_handler.n_dofs(), ExcMessage("a DoF on no cell"));
+    }
+
+    // Each process enters the couplings of its own cells (the Windkessel blocks on the first
+    // one); the rows go to the processes that own them.
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
     setup_outlets(dsp);
@@ -195,7 +225,12 @@ namespace aortic
         umfpack_matrix.reinit(sparsity_pattern);
       }
     else
-      trilinos_matrix.reinit(dsp);
+      {
+        if (n_ranks > 1)
+          SparsityTools::distribute_sparsity_pattern(dsp, locally_owned_dofs, mpi_communicator,
+                                                     complete_index_set(dof_handler.n_dofs()));
+        trilinos_matrix.reinit(locally_owned_dofs, locally_owned_dofs, dsp, mpi_communicator);
+      }
     // A new pattern: the direct solver's symbolic analysis is for the old one.
     direct_solver.reset();
     direct_problem.reset();
@@ -302,6 +337,38 @@ namespace aortic
   }
 
 
+  template <int dim>
+  void
+  FSIProblem<dim>::gather_owned(Vector<double> &v) const
+  {
+    if (n_ranks == 1)
+      return;
+    AssertDimension(v.size(), dof_handler.n_dofs());
+    const int ierr = MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, v.begin(),
+                                    owned_counts.data(), owned_offsets.data(), MPI_DOUBLE,
+                                    mpi_communicator);
+    AssertThrowMPI(ierr);
+  }
+
+  template <int dim>
+  Vector<double>
+  FSIProblem<dim>::to_canonical(const Vector<double> &v) const
+  {
+    Vector<double> canonical(v.size());
+    for (types::global_dof_index i = 0; i < v.size(); ++i)
+      canonical[canonical_index[i]] = v[i];
+    return canonical;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::from_canonical(const Vector<double> &canonical, Vector<double> &v) const
+  {
+    v.reinit(canonical.size());
+    for (types::global_dof_index i = 0; i < v.size(); ++i)
+      v[i] = canonical[canonical_index[i]];
+  }
+
   template FSIProblem<2>::FSIProblem(const parameters::All &, ExtraSources<2>);
   template void FSIProblem<2>::set_state(const Vector<double> &, const Vector<double> &);
   template FSIProblem<2>::~FSIProblem();
@@ -310,6 +377,9 @@ namespace aortic
   template void FSIProblem<2>::make_constraints();
   template void FSIProblem<2>::apply_dirichlet(Vector<double> &, double) const;
   template void FSIProblem<2>::set_time(double, double, double);
+  template void FSIProblem<2>::gather_owned(Vector<double> &) const;
+  template Vector<double> FSIProblem<2>::to_canonical(const Vector<double> &) const;
+  template void FSIProblem<2>::from_canonical(const Vector<double> &, Vector<double> &) const;
   template FSIProblem<3>::FSIProblem(const parameters::All &, ExtraSources<3>);
   template void FSIProblem<3>::set_state(const Vector<double> &, const Vector<double> &);
   template FSIProblem<3>::~FSIProblem();
@@ -318,4 +388,7 @@ namespace aortic
   template void FSIProblem<3>::make_constraints();
   template void FSIProblem<3>::apply_dirichlet(Vector<double> &, double) const;
   template void FSIProblem<3>::set_time(double, double, double);
+  template void FSIProblem<3>::gather_owned(Vector<double> &) const;
+  template Vector<double> FSIProblem<3>::to_canonical(const Vector<double> &) const;
+  template void FSIProblem<3>::from_canonical(const Vector<double> &, Vector<double> &) const;
 } // namespace aortic

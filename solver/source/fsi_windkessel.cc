@@ -40,7 +40,8 @@ namespace aortic
                       on_outlet.insert(dofs[i]);
                 }
         outlet_dofs[k].assign(on_outlet.begin(), on_outlet.end());
-        zero_constraints.add_entries_local_to_global(outlet_dofs[k], dsp, false);
+        if (is_root()) // entered once; the rows go to their owners
+          zero_constraints.add_entries_local_to_global(outlet_dofs[k], dsp, false);
       }
   }
 
@@ -185,6 +186,8 @@ namespace aortic
   FSIProblem<dim>::add_outlet_coupling(const Vector<double> &state)
   {
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
+    if (!is_root())
+      return; // every process has the state; the first adds the blocks, once
     for (unsigned int k = 0; k < prm.bc.windkessel.size(); ++k)
       {
         std::vector<double> gradient, load;

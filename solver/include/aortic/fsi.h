@@ -7,7 +7,10 @@
 #include <aortic/rupture.h> // rupture branch
 
 #include <deal.II/base/function.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/timer.h>
+#include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_q.h>
@@ -138,8 +141,13 @@ namespace aortic
     /**
      * Check the parameters against the mesh (every material classified, every boundary in the
      * parameters present), attach manifolds, distribute DoFs, build sparsity and the
-     * constraints. Call after read_mesh() or after filling get_triangulation(). The problem
-     * runs on one MPI process (threads: Output/Threads); more are refused here.
+     * constraints. Call after read_mesh() or after filling get_triangulation().
+     *
+     * On N MPI processes (mpirun -np N) the mesh is partitioned (METIS), each process
+     * assembles its own cells and owns a contiguous range of the DoFs, and the Jacobian is a
+     * distributed matrix factorised by MUMPS on all processes. The mesh and the state vectors
+     * are replicated: every process holds the whole state after each linear solve, so that
+     * functionals, rupture and the time loop's decisions are the same on all of them.
      */
     void
     setup();
@@ -218,6 +226,19 @@ namespace aortic
     n_dofs() const
     {
       return dof_handler.n_dofs();
+    }
+
+    /** The number of MPI processes the problem is distributed over, and whether this one is
+     *  the first (rank 0), which alone writes the table, checkpoints and messages. */
+    unsigned int
+    n_processes() const
+    {
+      return n_ranks;
+    }
+    bool
+    is_root() const
+    {
+      return this_rank == 0;
     }
 
     /** The state at t (current iterate during Newton) and at t_old. */
@@ -300,13 +321,34 @@ namespace aortic
   private:
     parameters::All                      prm;
     const ExtraSources<dim>              sources;
-    dealii::Triangulation<dim>           triangulation;
+    const MPI_Comm                       mpi_communicator;
+    const unsigned int                   n_ranks, this_rank;
+    /** The whole mesh on every process, its cells partitioned among them (subdomain ids). */
+    dealii::parallel::shared::Triangulation<dim> triangulation;
     dealii::FESystem<dim>                fe;
     dealii::MappingQ<dim>                mapping;
     dealii::DoFHandler<dim>              dof_handler;
     dealii::Vector<double>               solution;     // current iterate / state at t
     dealii::Vector<double>               old_solution; // state at t_old
     dealii::TimerOutput                  timer;
+    /** The DoFs this process owns (a contiguous range) and, per process, the first DoF and
+     *  number it owns: the pieces a distributed solve's result is gathered from. */
+    dealii::IndexSet                     locally_owned_dofs;
+    std::vector<int>                     owned_offsets, owned_counts;
+    /** Each DoF's index in the order of the cells and their local DoFs (first appearance),
+     *  which does not depend on the process count: the order of checkpoints. */
+    std::vector<dealii::types::global_dof_index> canonical_index;
+    /** @p v, of which this process holds its own DoFs' values, complete on all processes. */
+    void
+    gather_owned(dealii::Vector<double> &v) const;
+    /** @p v in the canonical order (checkpoints), and back. */
+    dealii::Vector<double>
+    to_canonical(const dealii::Vector<double> &v) const;
+    void
+    from_canonical(const dealii::Vector<double> &canonical, dealii::Vector<double> &v) const;
+    /** A vector of a checkpoint (canonical order) into @p v, its size checked. */
+    void
+    get_canonical_vector(std::istream &in, dealii::Vector<double> &v) const;
     std::set<dealii::types::material_id> fluid_materials, solid_materials, inactive_materials;
     /** Fluid, solid or converted, per active cell. */
     CellStates<dim>                      cell_states;

@@ -1,0 +1,157 @@
+"""The solver on two MPI processes (mpirun -np 2) against the same run on one.
+
+Distributed over two processes, the Jacobian's rows, its factorization (MUMPS) and the
+assembly are split, and the sums come in another order: the results may differ by
+round-off, nothing else. What is compared is the whole per-step table: the counts
+(Newton iterations, Jacobians, converted cells, cuts) must be equal, every other column
+equal to ROUND_OFF relative to the largest value of its column (the table prints 10
+significant digits; measured: every column identical to all of them), and the Newton
+residual, which after the last iteration sits at its round-off floor, of the same size in
+both (measured: 0.05-0.5 % apart; a factor of 10 allowed).
+
+The references are the Turek-Hron FSI1 benchmark (steady, load continuation) and the
+paper's case (config/cases/dissection.yaml) on a tiny mesh with a moving failure front,
+so that conversions happen on both processes' cells.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import BUILD_DIR, TUREK_HRON_CASES
+from meshing import load_params, write_mesh
+from solver_runs import run_channel
+
+ROUND_OFF = 1e-9
+COUNTS = ("newton_iterations[1]", "jacobian_builds[1]", "converted_cells[1]",
+          "time_step_cuts[1]")
+# the paper's case with its front moving at 0.2 m/s: cells convert after steps 2 and 7
+CASE = dict(end_time=0.012, output_times=(0.004, 0.012), failure_speed=0.2)
+ONE_THREAD = ("--set", "Output/Threads=1")  # 2 processes x 1 thread on 2 cores
+
+
+def mpirun(processes: int) -> list[str]:
+    """The launcher of N processes (Open MPI, which libdeal.ii-dev brings); as root too,
+    as in a container."""
+    exe = shutil.which("mpirun")
+    assert exe, "mpirun is missing: install openmpi-bin (make setup does)"
+    return [exe, "-np", str(processes), "--oversubscribe"]
+
+
+def mpi_environment() -> dict:
+    return {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+            "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
+
+
+def table(folder):
+    lines = (folder / "statistics.txt").read_text().splitlines()
+    header = lines[0].split()
+    rows = np.array([[float(v) for v in line.split()] for line in lines[1:]])
+    return header, rows
+
+
+def assert_equal_tables(serial, parallel):
+    header, a = table(serial)
+    header_b, b = table(parallel)
+    assert header_b == header
+    assert a.shape == b.shape
+    for k, name in enumerate(header):
+        if name.startswith("wall_time"):
+            continue
+        if name in COUNTS:
+            assert np.array_equal(a[:, k], b[:, k]), f"{name}: {a[:, k]} != {b[:, k]}"
+        elif name.startswith("residual_l2"):
+            ratio = b[:, k] / a[:, k]
+            assert np.all((ratio > 0.1) & (ratio < 10)), f"{name}: {a[:, k]} vs {b[:, k]}"
+        else:
+            scale = max(np.abs(a[:, k]).max(), 1e-300)
+            worst = np.abs(a[:, k] - b[:, k]).max() / scale
+            assert worst <= ROUND_OFF, f"{name}: differs by {worst:.2e} of its largest value"
+
+
+def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):
+    serial = run_channel(tmp_path / "one", solver_args=ONE_THREAD, **CASE)
+    assert serial.returncode == 0, serial.stderr
+    (tmp_path / "two").mkdir()
+    shutil.copy(tmp_path / "one" / "mesh.msh", tmp_path / "two" / "mesh.msh")
+    parallel = run_channel(tmp_path / "two", solver_args=ONE_THREAD, launcher=mpirun(2),
+                           env=mpi_environment(), **CASE)
+    assert parallel.returncode == 0, parallel.stderr
+    assert "on 2 MPI processes" in parallel.stdout
+    assert parallel.stdout.count("Mesh: ") == 1, "only the first process speaks"
+    _, rows = table(tmp_path / "one" / "out")
+    converted = rows[:, table(tmp_path / "one" / "out")[0].index("converted_cells[1]")]
+    assert converted[-1] > converted[0], "cells convert during the run"
+    assert_equal_tables(tmp_path / "one" / "out", tmp_path / "two" / "out")
+
+    # Each process writes its own cells, the first the .pvtu that joins them; read whole,
+    # the snapshot has the serial one's cells and fields.
+    import pyvista as pv
+    from postprocess.solver_output import read_snapshots
+    out = tmp_path / "two" / "out"
+    snapshots = read_snapshots(out)
+    assert [t for t, _ in snapshots] == [0.004, 0.012]
+    last = snapshots[-1][1]
+    assert last.suffix == ".pvtu"
+    assert sorted(p.name for p in out.glob(last.stem + ".*.vtu")) == [
+        last.stem + ".0.vtu", last.stem + ".1.vtu"]
+    whole = pv.read(last)
+    single = pv.read(read_snapshots(tmp_path / "one" / "out")[-1][1])
+    assert whole.n_cells == single.n_cells
+    for name in ("velocity", "pressure", "J", "cell_state"):
+        assert name in whole.array_names
+    assert np.isclose(np.abs(whole["pressure"]).max(), np.abs(single["pressure"]).max(),
+                      rtol=ROUND_OFF)
+
+
+def test_a_checkpoint_of_two_processes_continues_on_one(tmp_path):
+    """Checkpoints keep the state in an order of their own (cell by cell), not the
+    processes' numbering: a run stopped on two processes goes on on one, as if whole."""
+    every_5 = ("--set", "Output/Checkpoint interval=5", *ONE_THREAD)
+    whole = run_channel(tmp_path / "whole", solver_args=every_5, **CASE)
+    assert whole.returncode == 0, whole.stderr
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    shutil.copy(tmp_path / "whole" / "mesh.msh", cut / "mesh.msh")
+    first = run_channel(cut, solver_args=every_5, launcher=mpirun(2), env=mpi_environment(),
+                        **{**CASE, "end_time": 0.007})
+    assert first.returncode == 0, first.stderr
+    again = run_channel(cut, solver_args=("--restart", *every_5), **CASE)
+    assert again.returncode == 0, again.stderr
+    assert "after step 5" in again.stdout
+    assert_equal_tables(tmp_path / "whole" / "out", cut / "out")
+
+
+@pytest.fixture(scope="module")
+def turek_hron_mesh(tmp_path_factory):
+    path = tmp_path_factory.mktemp("turek_hron") / "mesh.msh"
+    write_mesh("turek-hron", load_params("turek-hron", {"refinement": 0}), path)
+    return path
+
+
+def test_turek_hron_fsi1_on_two_processes_equals_the_serial_run(tmp_path, turek_hron_mesh):
+    exe = BUILD_DIR / "aortic_solver"
+    results = {}
+    for processes in (1, 2):
+        out = tmp_path / f"np{processes}"
+        launcher = mpirun(processes) if processes > 1 else []
+        run = subprocess.run([*launcher, str(exe), str(TUREK_HRON_CASES / "FSI1.prm"),
+                              "--set", f"Mesh/File={turek_hron_mesh}",
+                              "--set", f"Output/Directory={out}", *ONE_THREAD],
+                             capture_output=True, text=True, env=mpi_environment())
+        assert run.returncode == 0, run.stderr
+        results[processes] = out
+    assert_equal_tables(results[1], results[2])
+
+
+def test_umfpack_on_two_processes_is_refused_naming_the_entry(tmp_path):
+    run = run_channel(tmp_path, solver_args=("--set", "Linear solver/Solver=UMFPACK"),
+                      launcher=mpirun(2), env=mpi_environment(), end_time=0.002)
+    assert run.returncode == 1
+    assert "Linear solver/Solver" in run.stderr and "MUMPS" in run.stderr
+    assert run.stderr.count("Linear solver/Solver") == 1, "said once, by the first process"
