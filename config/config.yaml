@@ -5,6 +5,11 @@ default_sweep: failure_speed_stiffness
 # The physiological scene (target `physiological`, make physiological): pulsatile inflow,
 # Windkessel outlets, tissue support, a false lumen open through an entry tear.
 physiological_case: dissection_physiological
+# How a solve on more than one MPI process (a case's parallel.processes) is started,
+# {processes} standing for their number: Open MPI's mpirun, oversubscribed so that it also
+# starts where the machine has fewer cores than processes. profiles/slurm replaces it with
+# srun, which starts them in the job's allocation.
+mpi_launcher: "mpirun -np {processes} --oversubscribe"
 
 # The paper's figures (target `paper`): its case at the paper's resolution, every cell
 # count doubled, and the times of its Fig. 1 and Fig. 2.

@@ -359,6 +359,12 @@ BAD_CASES = [
     ("probe role without its probe", lambda c: c["output"].update(
         probe_roles={"flap": 0, "true_lumen": 0, "false_lumen": 3}),
      "output.probe_roles.false_lumen: probe 3 does not exist: output.probes has"),
+    ("no MPI process", lambda c: c.update(parallel={"processes": 0}),
+     "parallel.processes: 0 is less than the minimum of 1"),
+    ("MPI processes in words", lambda c: c.update(parallel={"processes": "two"}),
+     "parallel.processes: 'two' is not of type 'integer'"),
+    ("half an MPI process", lambda c: c.update(parallel={"processes": 1.5}),
+     "parallel.processes: 1.5 is not of type 'integer'"),
 ]
 
 

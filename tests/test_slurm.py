@@ -10,7 +10,9 @@ import xarray as xr
 
 from conftest import ROOT
 from slurm_cluster import local_cluster, missing_programs
+from test_mpi import assert_equal_tables
 from test_workflow import TINY_SWEEP, _jobs, make_workdir, snakemake
+from test_workflow_mpi import add_two_process_case
 
 pytestmark = pytest.mark.slurm
 
@@ -55,3 +57,42 @@ def test_sweep_through_slurm_profile_matches_local_run(cluster, tmp_path, mesh_i
         # the same program on the same machine: equal up to the order of threaded sums
         np.testing.assert_allclose(slurm[name].values, local[name].values, rtol=1e-9,
                                    atol=1e-12, equal_nan=True, err_msg=name)
+
+
+def test_a_case_on_two_processes_through_slurm_profile_matches_local_run(cluster, tmp_path):
+    """The tiny case with parallel.processes 2 through profiles/slurm: its solve is the
+    executor's MPI job, submitted with --ntasks=2 of one CPU each, and started inside the
+    allocation by the profile's launcher (srun --mpi=pmix -n 2), not by mpirun; its table is
+    the local run's on 2 processes, and the serial one's."""
+    solver = {}
+    for where, profile in (("slurm", "slurm"), ("local", "default")):
+        workdir = make_workdir(tmp_path / where)
+        add_two_process_case(workdir)
+        args = ["--profile", str(ROOT / "profiles" / profile)]
+        if where == "slurm":
+            args += ["--default-resources", f"slurm_partition={cluster}",
+                     "--slurm-init-seconds-before-status-checks", "2",
+                     "--seconds-between-status-checks", "2",
+                     "--slurm-keep-successful-logs",  # the jobs' own logs
+                     "--verbose"]  # the plugin's sbatch calls
+        targets = ["results/tiny_np2/solver/statistics.txt"]
+        if where == "local":
+            targets.append("results/tiny/solver/statistics.txt")
+        run = snakemake(workdir, *args, "--cores", "2", *targets)
+        assert run.returncode == 0, run.output
+        if where == "slurm":
+            sbatch = [line for line in run.output.splitlines()
+                      if line.startswith("sbatch call:") and "rule_solve" in line]
+            assert len(sbatch) == 1, run.output
+            assert " --ntasks=2 " in sbatch[0] and " --cpus-per-task=1 " in sbatch[0], sbatch
+            # the job's own log: the shell command the job ran, with the launcher
+            logs = list((workdir / ".snakemake" / "slurm_logs" / "rule_solve").rglob("*.log"))
+            assert len(logs) == 1, logs
+            job_log = logs[0].read_text()
+            assert "'srun --mpi=pmix -n 2'" in job_log, job_log
+            assert "mpirun" not in job_log, job_log
+        log = (workdir / "results" / "tiny_np2" / "logs" / "solve.log").read_text()
+        assert "on 2 MPI processes" in log, log
+        solver[where] = workdir / "results" / "tiny_np2" / "solver"
+    assert_equal_tables(solver["local"], solver["slurm"])
+    assert_equal_tables(solver["local"].parents[1] / "tiny" / "solver", solver["slurm"])

@@ -5,9 +5,11 @@
 #
 # Set the partition (and account, where the cluster wants one) for your cluster, e.g.
 #   default-resources: [slurm_partition=compute, slurm_account=myproject]
-# The solver initialises MPI: where the cluster's slurm.conf has no MpiDefault=pmix, add
-#   slurm_extra="'--mpi=pmix'"
-# to the default resources.
+# The solver initialises MPI, and Debian's Open MPI starts under srun through PMIx only
+# (srun --mpi=pmix; with pmi2 or none MPI_Init fails). Each job of one process runs in the
+# executor's srun -n1, with the cluster's MpiDefault: its slurm.conf needs MpiDefault=pmix
+# (sbatch has no --mpi, so slurm_extra cannot set it). The MPI solves ask for PMIx
+# themselves (mpi_launcher below).
 executor: slurm
 jobs: 100
 # Clusters without SLURM accounting (no sacct) are polled with squeue.
@@ -17,3 +19,9 @@ rerun-incomplete: true
 printshellcmds: true
 show-failed-logs: true
 latency-wait: 30
+# A case's solve on more than one MPI process (parallel.processes) is an MPI job of the
+# executor: sbatch --ntasks=N --cpus-per-task=1, and srun inside the job starts the N
+# processes. The count must be given (-n): the executor hides the allocation's from the
+# job's shell. (A --config on the command line replaces this one: repeat it there.)
+config:
+  mpi_launcher: "srun --mpi=pmix -n {processes}"

@@ -515,6 +515,35 @@ def point_time_limit(case):
     return "0"
 
 
+# How a solve on more than one MPI process is started (config's mpi_launcher, {processes}
+# standing for their number); without the entry, Open MPI's mpirun on this machine.
+MPI_LAUNCHER = config.get("mpi_launcher", "mpirun -np {processes} --oversubscribe")
+
+
+def case_processes(case):
+    """MPI processes [1] of a case's solve: its parallel.processes, 1 without it."""
+    return int(CASES.get(case, {}).get("parallel", {}).get("processes", 1))
+
+
+def solve_cores(case):
+    """The cores [1] a case's solve takes (its threads, as Snakemake counts them): two
+    threads of one process, or one core per MPI process, so that a local run starts
+    nothing beside an MPI solve that fills the machine."""
+    processes = case_processes(case)
+    return 2 if processes == 1 else processes
+
+
+def mpi_launcher(case):
+    """The command that starts a case's solve on its MPI processes, or None for a solve
+    on one: that one needs no launcher (the solver initialises MPI by itself), and must
+    have no `mpi` resource, by which the SLURM executor tells an MPI job (one it starts
+    without srun, its --ntasks from `tasks`, which must then exceed 1)."""
+    processes = case_processes(case)
+    if processes == 1:
+        return None
+    return MPI_LAUNCHER.replace("{processes}", str(processes))
+
+
 def stress_outputs():
     """The stability map: stress.nc and one outcome map per pair of entries."""
     return ["results/stress/stress.nc"] + [

@@ -25,7 +25,9 @@ rule solve:
     it wrote up to its last good step, and status.txt says how it ended (newton failed,
     non-finite, mesh inverted, with the solver's message); a point of the stability map
     that runs past stress.time_limit is stopped and ends as 'time limit'. A job that was
-    interrupted goes on from the solver's last checkpoint when run again."""
+    interrupted goes on from the solver's last checkpoint when run again. A case with
+    parallel.processes > 1 runs on that many MPI processes of one thread each, started by
+    config's mpi_launcher (mpirun here, srun in profiles/slurm)."""
     input:
         prm="results/{case}/case.prm",
         mesh="results/{case}/mesh.msh",
@@ -36,16 +38,30 @@ rule solve:
         status="results/{case}/solver/status.txt",
     log:
         "results/{case}/logs/solve.log",
-    threads: 2
+    threads: lambda wildcards: solve_cores(wildcards.case)
     resources:
         mem_mb=8000,
         runtime=240,
+        # An MPI solve is the SLURM executor's MPI job: sbatch --ntasks=tasks with one CPU
+        # per task, and no srun around the job, whose shell starts the processes itself
+        # (resource mpi, the launcher). A serial solve has no mpi (None drops a resource)
+        # and keeps one task with its threads.
+        tasks=lambda wildcards: case_processes(wildcards.case),
+        mpi=lambda wildcards: mpi_launcher(wildcards.case),
+        cpus_per_task=lambda wildcards: (
+            1 if case_processes(wildcards.case) > 1 else None
+        ),
     params:
         tolerate=lambda wildcards: (
             "yes" if wildcards.case.startswith("sweeps/") else "no"
         ),
         time_limit=lambda wildcards: point_time_limit(wildcards.case),
         script=SCRIPTS / "run_solver.sh",
+        # threads per process: the job's for one process, one each for MPI processes
+        solver_threads=lambda wildcards, threads: (
+            threads if case_processes(wildcards.case) == 1 else 1
+        ),
+        launcher=lambda wildcards: mpi_launcher(wildcards.case) or "",
     shell:
-        "bash {params.script} {input.exe} {input.prm} {input.mesh} {threads} {log}"
-        " {output.status} {params.tolerate} {params.time_limit}"
+        "bash {params.script} {input.exe} {input.prm} {input.mesh} {params.solver_threads}"
+        " {log} {output.status} {params.tolerate} {params.time_limit} {params.launcher:q}"

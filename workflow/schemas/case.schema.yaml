@@ -255,4 +255,12 @@ properties:
           flap: {type: integer, minimum: 0}
           true_lumen: {type: integer, minimum: 0}
           false_lumen: {type: integer, minimum: 0}
+  parallel:
+    type: object
+    additionalProperties: false
+    description: >
+      how the solve is run; its results are the same on any number of processes, up to
+      round-off (tests/test_mpi.py)
+    properties:
+      processes: {type: integer, minimum: 1, description: "1, MPI processes of the solve, one thread each (default 1: one process, with the rule's threads)"}
 required: [geometry, mesh]

@@ -14,6 +14,13 @@ properties:
     type: string
     pattern: "^[A-Za-z0-9_-]+$"
     description: the case of config/cases/ that the target `physiological` runs
+  mpi_launcher:
+    type: string
+    pattern: "\\{processes\\}"
+    description: >
+      the command that starts a solve on more than one MPI process (a case's
+      parallel.processes), {processes} standing for their number (default: Open MPI's
+      "mpirun -np {processes} --oversubscribe"; profiles/slurm sets srun's)
   sweeps:
     type: object
     description: parameter sweeps, by name (a folder name, as the workflow's sweep wildcard allows)

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Rule solve: run the solver and record how it ended.
-#   run_solver.sh SOLVER PRM MESH THREADS LOG STATUS TOLERATE [TIME_LIMIT]
+#   run_solver.sh SOLVER PRM MESH THREADS LOG STATUS TOLERATE [TIME_LIMIT] [LAUNCHER]
+# THREADS are the solver's threads per process. LAUNCHER, one argument, is the command that
+# starts the solver on several MPI processes (mpirun -np 2 --oversubscribe, srun -n 2);
+# empty or missing: one process, started directly.
 # A run that fails stops the job with the solver's exit code, unless TOLERATE is "yes"
 # (a sweep's point): there a run that diverged, inverted the mesh (exit 2 or 3) or ran past
 # TIME_LIMIT seconds of wall time (0 or none: no limit) is a result, kept with what the
@@ -16,6 +19,15 @@
 # checkpoint was written with; anything else starts at t = 0.
 set -uo pipefail
 solver=$1 prm=$2 mesh=$3 threads=$4 log=$5 status=$6 tolerate=$7 limit=${8:-0}
+launcher=()
+if [ -n "${9:-}" ]; then
+    read -ra launcher <<< "$9"
+    if [ "$(id -u)" = 0 ]; then
+        # Open MPI's mpirun refuses to start processes as root (a container's only user)
+        # unless both of these say it may; other launchers ignore them
+        export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    fi
+fi
 out_dir=$(dirname "$status")
 mkdir -p "$out_dir"
 restart=$(bash "$(dirname "$0")/resume_flag.sh" "$out_dir" --restart "$solver" "$prm" "$mesh") || exit 1
@@ -25,7 +37,7 @@ if [ "$limit" != 0 ]; then
     limiter=(timeout --kill-after=10 "$limit")
 fi
 # shellcheck disable=SC2086  # $restart is empty or one word
-"${limiter[@]}" "$solver" "$prm" $restart --set "Output/Threads=$threads" > "$log" 2>&1
+"${limiter[@]}" "${launcher[@]}" "$solver" "$prm" $restart --set "Output/Threads=$threads" > "$log" 2>&1
 code=$?
 # The solver's own words on why it stopped: its first "Error:" line, without the residual
 # history (which the log keeps) but with what the step cuts came to.
