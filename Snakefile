@@ -11,6 +11,7 @@
 #   snakemake --cores all stress                          the stability map
 #   snakemake --cores all convergence                     the convergence study
 #   snakemake --cores all step_cost                       the cost of a time step
+#   snakemake --cores all scaling_3d                      the 3D case's cost as it grows
 #
 # Scientific settings live in config/, their schema in workflow/schemas/, the rules in
 # workflow/rules/, cluster settings only in profiles/.
@@ -94,6 +95,25 @@ rule step_cost:
         # Snakemake's bash has pipefail: the table's exit status (4: a target missed) stands
         "python -m postprocess step-cost {params.runs} --judged {params.judged}"
         " --target {params.target} -o results/step_cost/step_cost.csv 2>&1 | tee {log}"
+
+
+rule scaling_3d:
+    """What the 3D case costs as it grows (config/config.yaml's scaling_3d): per run the
+    wall time per step, the memory per DoF and the linear iterations, in
+    results/scaling_3d/scaling.csv and printed."""
+    input:
+        [
+            f"results/scaling_3d/{r}/{v}/{name}"
+            for r, v in scaling_runs()
+            for name in ("statistics.txt", "timing.txt", "resources.txt")
+        ],
+    log:
+        "results/scaling_3d/logs/scaling.log",
+    params:
+        runs=" ".join(f"{r}:{v}=results/scaling_3d/{r}/{v}" for r, v in scaling_runs()),
+    shell:
+        "python -m postprocess scaling {params.runs} -o results/scaling_3d/scaling.csv"
+        " 2>&1 | tee {log}"
 
 
 rule sweep:

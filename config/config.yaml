@@ -171,3 +171,22 @@ benchmarks:
   # last third, two of them), instead of 10 s from rest: 1.56 h measured, partly on one thread.
   continued: {FSI3: 1.2}
   manufactured_solutions: true
+
+# What the 3D case costs as it grows (target `scaling_3d`), results in results/scaling_3d/:
+# the tube of dissection_3d for ten steps of its ramp at two mesh levels (600 and 4,800
+# cells), each on 1 and 2 MPI processes with the direct solver (MUMPS), and with FGMRES
+# and its block preconditioner. Per run: wall time per step, Newton and linear iterations,
+# the peak memory per DoF. Each run takes the machine (all cores); level 1 on MUMPS needs
+# several GB.
+scaling_3d:
+  base: dissection_3d
+  set:
+    time.end: 0.01        # s: ten steps
+    output.times: []
+  resolutions: {level0: 0, level1: 1}   # mesh.refinement
+  variants:
+    mumps_np1: {processes: 1}
+    mumps_np2: {processes: 2}
+    fgmres_np2:
+      processes: 2
+      settings: {Linear solver/Solver: FGMRES, Linear solver/Block solves: MUMPS}

@@ -5,12 +5,17 @@ core and four blocks out to the lumen wall), then the flap, the rupturable layer
 outer wall as full rings. The cross-section is extruded along z (inlet at z = 0, outlet
 at z = length). Radial grading as in the channel: the lumen's cells next to its wall and
 the outer wall's cells next to the layer are as thick as the thin layers' cells.
+
+An entry tear (optional) is a z-range of the flap's quarter facing +x (angles -45 to 45
+degrees) with its own material, ``entry_tear``, as the channel's X-range of the flap: the
+cross-section is then extruded in three segments, their cells along z shared by length.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import gmsh
 
@@ -38,6 +43,12 @@ class TubeCells:
 
 
 @dataclass(frozen=True)
+class TubeTear:
+    z_start: float = param(0.02, "m", "start of the z-range where the flap's +x quarter is rupturable")
+    z_end: float = param(0.025, "m", "end of the z-range where the flap's +x quarter is rupturable")
+
+
+@dataclass(frozen=True)
 class TubeParams:
     length: float = param(0.05, "m", "vessel length (z); inlet at z = 0")
     lumen_radius: float = param(0.01275, "m", "lumen radius")
@@ -48,6 +59,7 @@ class TubeParams:
     cells: TubeCells = param(TubeCells(), "1", "cell counts at refinement 0")
     max_growth: float = param(1.5, "1", "largest size ratio of neighbouring cells in graded regions")
     refinement: int = param(0, "1", "refinement level: each level doubles every cell count")
+    entry_tear: Optional[TubeTear] = param(None, "m", "z-range where the flap's +x quarter is rupturable too (null: none)")
 
     @property
     def outer_wall_thickness(self) -> float:
@@ -71,6 +83,12 @@ class TubeParams:
             raise MeshConfigError(f"{prefix}.max_growth", f"must be >= 1, got {self.max_growth}")
         if not 0 <= self.refinement <= 4:
             raise MeshConfigError(f"{prefix}.refinement", f"must be in 0..4, got {self.refinement}")
+        if self.entry_tear is not None:
+            t = self.entry_tear
+            if not 0 < t.z_start < t.z_end < self.length:
+                raise MeshConfigError(f"{prefix}.entry_tear",
+                                      f"needs 0 < z_start < z_end < length = {self.length:g} m, "
+                                      f"got z_start = {t.z_start:g} m, z_end = {t.z_end:g} m")
         self.gradings(prefix)
 
     def counts(self) -> TubeCells:
@@ -86,8 +104,20 @@ class TubeParams:
                              f"{prefix}.cells.outer_wall")
         return lumen, outer
 
+    def z_segments(self) -> list[tuple[float, float, int, bool]]:
+        """(z0, z1, cells, is_tear) of each segment of the extrusion."""
+        along = self.counts().along
+        zs, tears = [0.0], [False]
+        if self.entry_tear is not None:
+            zs += [self.entry_tear.z_start, self.entry_tear.z_end]
+            tears += [True, False]
+        zs.append(self.length)
+        return [(z0, z1, max(1, round(along * (z1 - z0) / self.length)), tear)
+                for z0, z1, tear in zip(zs[:-1], zs[1:], tears)]
+
     def promised(self) -> dict[str, list[str]]:
-        return {"materials": ["fluid", "flap", "rupturable_layer", "outer_wall"],
+        tear = ["entry_tear"] if self.entry_tear is not None else []
+        return {"materials": ["fluid", "flap", "rupturable_layer", "outer_wall"] + tear,
                 "boundaries": ["inlet", "outlet", "outer_surface"] + [
                     f"{part}_{end}_end" for part in ("flap", "layer", "outer_wall")
                     for end in ("inlet", "outlet")],
@@ -96,7 +126,7 @@ class TubeParams:
 
 _RINGS = ["flap", "rupturable_layer", "outer_wall"]
 _END = {"fluid": "{}", "flap": "flap_{}_end", "rupturable_layer": "layer_{}_end",
-        "outer_wall": "outer_wall_{}_end"}
+        "outer_wall": "outer_wall_{}_end", "entry_tear": "flap_{}_end"}
 
 
 def build(p: TubeParams, m: BlockMesher):
@@ -115,6 +145,7 @@ def build(p: TubeParams, m: BlockMesher):
     circles = [[polar(r, a) for a in angles] for r in radii]
 
     surfaces: list[tuple[int, int]] = []  # (surface, material id)
+    tear_quarter = None  # the index in surfaces of the flap's block facing +x
     s0, s1, s2, s3 = core
     core_block = m.block([m.line(s2, s3, n.quarter), m.line(s3, s0, n.quarter),
                           -m.line(s1, s0, n.quarter), -m.line(s2, s1, n.quarter)],
@@ -135,18 +166,27 @@ def build(p: TubeParams, m: BlockMesher):
             rb = m.line(inner[k1], outer[k1], n_radial, ratio)
             surface = m.block([ra, out_arc, -rb, -in_side], [inner[k], outer[k], outer[k1], inner[k1]],
                               MATERIALS[name])
+            if name == "flap" and k == 3:  # from -45 to 45 degrees
+                tear_quarter = len(surfaces)
             surfaces.append((surface, MATERIALS[name]))
 
-    # One extrusion of all blocks, so that neighbouring blocks share their lateral faces.
-    out = gmsh.model.geo.extrude([(2, s) for s, _ in surfaces], 0, 0, p.length,
-                                 numElements=[n.along], recombine=True)
-    volumes = [tag for dim, tag in out if dim == 3]
-    assert len(volumes) == len(surfaces)
+    # Each segment one extrusion of all blocks, so that neighbouring blocks share their
+    # lateral faces; the next segment is extruded from the top faces of this one.
     materials: dict[int, list[int]] = {}
     material_of = {}
-    for (_, material), volume in zip(surfaces, volumes):
-        materials.setdefault(material, []).append(volume)
-        material_of[volume] = material
+    bottoms = [s for s, _ in surfaces]
+    for z0, z1, cells, is_tear in p.z_segments():
+        out = gmsh.model.geo.extrude([(2, s) for s in bottoms], 0, 0, z1 - z0,
+                                     numElements=[cells], recombine=True)
+        # per input face: its top face, then its volume, then its lateral faces
+        volumes = [tag for dim, tag in out if dim == 3]
+        bottoms = [out[i - 1][1] for i, (dim, _) in enumerate(out) if dim == 3]
+        assert len(volumes) == len(surfaces) == len(bottoms)
+        for index, ((_, material), volume) in enumerate(zip(surfaces, volumes)):
+            if is_tear and index == tear_quarter:
+                material = MATERIALS["entry_tear"]
+            materials.setdefault(material, []).append(volume)
+            material_of[volume] = material
     gmsh.model.geo.synchronize()
 
     names = {v: k for k, v in MATERIALS.items()}
@@ -169,7 +209,13 @@ def build(p: TubeParams, m: BlockMesher):
 
 
 def metadata(p: TubeParams) -> dict:
-    return {"length": p.length, "axis": [0.0, 0.0, 1.0],
+    return {"length": p.length, "axis": [0.0, 0.0, 1.0], "axis_point": [0.0, 0.0, 0.0],
+            # the solver places new points of the wall (every cell at or outside the lumen
+            # wall, and the lumen's faces on it) on cylinders about this axis
+            "manifolds": [{"kind": "cylinder", "axis": [0.0, 0.0, 1.0], "point": [0.0, 0.0, 0.0],
+                           "radius": p.lumen_radius}],
+            "entry_tear_z_range": (None if p.entry_tear is None
+                                   else [p.entry_tear.z_start, p.entry_tear.z_end]),
             "radii": dict(zip(["lumen", "flap_outer", "rupturable_layer_outer", "outer_wall_outer"],
                               p.radii()))}
 Params = TubeParams

@@ -9,10 +9,12 @@ from pathlib import Path
 import yaml
 
 from .benchmarks import work_precision_figure
-from .figures import FigureError, front_figure, paper_figures, sweep_figure, timeseries_figure
+from .figures import (FigureError, front_figure, paper_figures, slices_figure, sweep_figure,
+                      timeseries_figure)
 from .solver_output import SolverOutputError
 from .convergence import write_convergence
 from .cycles import Probes, cycles_figure, write_cycles
+from .scaling import format_scaling, scaling_run, write_scaling
 from .step_cost import format_step_costs, missed_targets, step_cost, write_step_costs
 from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
@@ -75,6 +77,10 @@ def main(argv: list[str] | None = None) -> int:
     cost.add_argument("--target", type=float, required=True,
                       help="1, the largest step wall time of the judged variant in floors")
     cost.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
+    scal = sub.add_parser("scaling", help="a 3D case's cost per step, memory per DoF and "
+                          "linear iterations over sizes, processes and solvers (CSV, printed)")
+    scal.add_argument("runs", nargs="+", help="RESOLUTION:VARIANT=FOLDER of each run")
+    scal.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
     cyc = sub.add_parser("cycles", help="a pulsatile case cycle by cycle (CSV, summary, "
                                         "figure): pressures, flap motion, flow split, "
                                         "periodicity")
@@ -104,6 +110,11 @@ def main(argv: list[str] | None = None) -> int:
     fr = figsub.add_parser("front", help="the tear's front of one case (failure criteria)")
     fr.add_argument("dataset", type=Path)
     fr.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
+    sl = figsub.add_parser("slices", help="a 3D snapshot: sections and the wall's surface")
+    sl.add_argument("folder", type=Path, help="a case's solver folder")
+    sl.add_argument("--time", type=float, help="s: the snapshot's time (default: the last)")
+    sl.add_argument("--z", type=float, help="m: the cross-section's z (default: half way)")
+    sl.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
     sw = figsub.add_parser("sweep", help="a quantity over the swept parameters")
     sw.add_argument("dataset", type=Path)
     sw.add_argument("--quantity", required=True)
@@ -157,6 +168,17 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"target missed: {line}")
             if missed:
                 return 4
+        elif args.command == "scaling":
+            runs = []
+            for run in args.runs:
+                names, eq, folder = run.partition("=")
+                resolution, colon, variant = names.partition(":")
+                if not (eq and colon and resolution and variant and folder):
+                    raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, "
+                                            f"got {run!r}")
+                runs.append(scaling_run(folder, resolution, variant))
+            print(format_scaling(runs))
+            print(write_scaling(runs, args.output))
         elif args.command == "stress":
             pairs = [m.partition("=") for m in args.maps]
             bad = [m for m, (name, eq, path) in zip(args.maps, pairs) if not (name and eq and path)]
@@ -175,6 +197,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(path)
         elif args.kind == "timeseries":
             for path in timeseries_figure(args.dataset, args.output):
+                print(path)
+        elif args.kind == "slices":
+            for path in slices_figure(args.folder, args.output, args.time, args.z):
                 print(path)
         elif args.kind == "front":
             for path in front_figure(args.dataset, args.output):

@@ -86,6 +86,74 @@ def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
     return [output, output.with_suffix(".pdf")]
 
 
+def slices_figure(folder: str | Path, output: str | Path, time: float | None = None,
+                  z_section: float | None = None) -> list[Path]:
+    """A 3D snapshot (a tube along z) in three panels, on the deformed configuration: the
+    longitudinal section y = 0 coloured by the velocity magnitude, the cross-section at
+    z_section [m] (default: half way along) by the pressure, and the wall's surface (the
+    cells that are solid at that time) by the displacement magnitude. PNG and PDF. The
+    snapshot is that at ``time`` [s], by default the last one."""
+    from .solver_output import read_snapshots
+
+    snapshots = read_snapshots(folder)
+    if not snapshots:
+        raise FigureError(f"{folder}: no snapshots (Output/Output times)")
+    path = snapshot_at(folder, time) if time is not None else snapshots[-1][1]
+    t = time if time is not None else snapshots[-1][0]
+    mesh = pv.read(path)
+    if mesh.bounds[5] - mesh.bounds[4] <= 0:
+        raise FigureError(f"{path}: not a 3D snapshot (slices are for the tube)")
+    u = np.asarray(mesh.point_data["displacement"])
+    mesh.points = mesh.points + u
+    mesh.point_data["velocity_magnitude"] = np.linalg.norm(np.asarray(mesh.point_data["velocity"]), axis=1)
+    mesh.point_data["displacement_magnitude"] = np.linalg.norm(u, axis=1)
+    states = fields.cell_states(mesh)
+    fluid = mesh.extract_cells(np.flatnonzero(states != fields.SOLID))
+    solid = mesh.extract_cells(np.flatnonzero(states == fields.SOLID))
+    z0, z1 = mesh.bounds[4], mesh.bounds[5]
+    z_section = 0.5 * (z0 + z1) if z_section is None else z_section
+    if not z0 <= z_section <= z1:
+        raise FigureError(f"z_section = {z_section:g} m lies outside the tube, z in "
+                          f"[{z0:g}, {z1:g}] m")
+    bar = {"color": "black", "fmt": "%.3g", "title_font_size": 20, "label_font_size": 16,
+           "n_labels": 4, "position_x": 0.15, "width": 0.7}
+    plotter = pv.Plotter(off_screen=True, shape=(1, 3), window_size=(1800, 700), border=False)
+
+    def panel(column, mesh_part, name, label, cmap, view, text):
+        plotter.subplot(0, column)
+        plotter.set_background("white")
+        values = np.asarray(mesh_part.point_data[name])
+        clim = (float(values.min()), float(values.max())) if values.size else (0.0, 1.0)
+        if clim[0] == clim[1]:
+            clim = (clim[0] - 1e-12, clim[1] + 1e-12)
+        plotter.add_mesh(mesh_part, scalars=name, cmap=cmap, clim=clim,
+                         scalar_bar_args={**bar, "title": label})
+        plotter.add_text(text, position="upper_edge", font_size=11, color="black")
+        view()
+
+    section = fluid.slice(normal="y", origin=(0.0, 0.0, 0.0))
+    wall_section = solid.slice(normal="y", origin=(0.0, 0.0, 0.0))
+    panel(0, section, "velocity_magnitude", "velocity magnitude [m/s]", "viridis",
+          plotter.view_xz, f"section y = 0, t = {t:g} s (wall grey)")
+    if wall_section.n_points:
+        plotter.add_mesh(wall_section, color="lightgrey")
+    cross = fluid.slice(normal="z", origin=(0.0, 0.0, z_section))
+    panel(1, cross, "pressure", "pressure [Pa]", "coolwarm", plotter.view_xy,
+          f"cross-section z = {z_section * 1e3:g} mm (wall grey)")
+    wall_cross = solid.slice(normal="z", origin=(0.0, 0.0, z_section))
+    if wall_cross.n_points:
+        plotter.add_mesh(wall_cross, color="lightgrey")
+    surface = solid.extract_surface()
+    panel(2, surface, "displacement_magnitude", "displacement magnitude [m]", "magma",
+          plotter.view_isometric, "the wall's surface (solid cells)")
+    output = Path(output).with_suffix(".png")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    plotter.screenshot(str(output))
+    plotter.save_graphic(str(output.with_suffix(".pdf")))
+    plotter.close()
+    return [output, output.with_suffix(".pdf")]
+
+
 def paper_figures(folder: str | Path, out_dir: str | Path, fig1_time: float = 0.7,
                   fig2_time: float = 0.9, clims: dict | None = None) -> list[Path]:
     """The paper's Fig. 1 (pressure at 0.7 s) and Fig. 2 (pressure and velocity magnitude

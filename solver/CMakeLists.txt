@@ -29,6 +29,7 @@ add_library(aortic STATIC
   source/fsi_cell.cc
   source/fsi_assembly.cc
   source/fsi_linear_solver.cc
+  source/fsi_iterative.cc
   source/fsi_newton.cc
   source/fsi_outputs.cc
   source/fsi_checkpoint.cc

@@ -569,8 +569,8 @@ def test_unknown_case_target_is_named_before_any_job(workdir):
 
 
 @pytest.mark.parametrize("case,message", [
-    ({"geometry": "tube", "mesh": {}},
-     "geometry: only channel cases can be solved so far, got 'tube'"),
+    ({"geometry": "turek-hron", "mesh": {}},
+     "geometry: only channel and tube cases can be solved, got 'turek-hron'"),
     ({"geometry": "channel", "mesh": {}},
      "physics: missing; the solver needs the case's physics, inflow and time"),
 ])

@@ -44,7 +44,7 @@ def test_sweep_through_slurm_profile_matches_local_run(cluster, tmp_path, mesh_i
         if where == "slurm":
             jobs = sum(_jobs(run, rule) for rule in ("case_file", "mesh", "parameters", "solve",
                                                      "sweep_dataset", "sweep_figure"))
-            assert jobs == 4 * 4 + 1 + 3  # four per point, the dataset, three heat maps
+            assert jobs == 4 * 4 + 1 + 5  # four per point, the dataset, five heat maps
             assert run.output.count("submitted with SLURM jobid") == jobs, run.output
         datasets[where] = xr.open_dataset(workdir / "results" / "sweeps" / "tiny_sweep" / "sweep.nc")
     slurm, local = datasets["slurm"], datasets["local"]

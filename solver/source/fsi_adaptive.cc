@@ -138,6 +138,7 @@ namespace aortic
             state.largest_step_residual = std::max(state.largest_step_residual, sub.initial_residual);
             info.iterations += sub.iterations;
             info.jacobian_builds += sub.jacobian_builds;
+            info.linear_iterations += sub.linear_iterations;
             info.final_residual = sub.final_residual;
             const double error = state.implicit_steps > 0 ? 0. : local_error(h);
             // The size that would put the estimate at the tolerance (the error is O(h^3)),

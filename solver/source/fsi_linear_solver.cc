@@ -12,7 +12,9 @@ namespace aortic
   FSIProblem<dim>::factorize()
   {
     TimerOutput::Scope timer_scope(timer, "linear: factorization");
-    if (prm.linear_solver.solver == "UMFPACK")
+    if (prm.linear_solver.solver == "FGMRES")
+      build_block_preconditioner(); // its "factorization": the blocks and their AMG
+    else if (prm.linear_solver.solver == "UMFPACK")
       umfpack.factorize(umfpack_matrix);
     else
       {
@@ -43,6 +45,8 @@ namespace aortic
   FSIProblem<dim>::solve_linear(const Vector<double> &rhs, Vector<double> &x)
   {
     TimerOutput::Scope timer_scope(timer, "linear: solve");
+    if (prm.linear_solver.solver == "FGMRES")
+      return solve_iterative(rhs, x);
     const unsigned int n = rhs.size();
     x.reinit(n);
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";

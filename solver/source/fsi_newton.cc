@@ -14,6 +14,7 @@ namespace aortic
     NewtonInfo     info;
     Vector<double> residual, update, trial, trial_residual;
     double         norm = assemble_residual(solution, residual);
+    const auto     linear_iterations_before = linear_iterations;
     info.initial_residual = norm;
     info.history.push_back(norm);
     auto report = [&](const std::string &why) {
@@ -111,7 +112,8 @@ namespace aortic
         if (update.linfty_norm() <= np.update_tolerance * std::max(solution.linfty_norm(), 1e-300))
           break;
       }
-    info.final_residual = norm;
+    info.final_residual    = norm;
+    info.linear_iterations = linear_iterations - linear_iterations_before;
     return info;
   }
 
@@ -223,6 +225,7 @@ namespace aortic
                            full_load_residual);
             total.iterations += info.iterations;
             total.jacobian_builds += info.jacobian_builds;
+            total.linear_iterations += info.linear_iterations;
             total.final_residual = info.final_residual;
             if (load_steps == 0)
               total.initial_residual = info.initial_residual;

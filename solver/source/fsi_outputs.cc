@@ -157,8 +157,29 @@ namespace aortic
   void
   FSIProblem<dim>::write_timing() const
   {
+    // The peak resident memory of every process (collective: before the first one alone
+    // goes on), beside the times: what a larger case will need per DoF.
+    Utilities::System::MemoryStats memory;
+    Utilities::System::get_memory_stats(memory);
+    const double peak    = memory.VmHWM / 1024.; // MB
+    const double largest = Utilities::MPI::max(peak, mpi_communicator);
+    const double all     = Utilities::MPI::sum(peak, mpi_communicator);
     if (!is_root())
       return; // the first process's times stand for all
+    std::cout << "Peak memory: " << std::setprecision(4) << largest << " MB on the largest of "
+              << n_ranks << " process(es), " << all << " MB in all (" << 1e6 * all / dof_handler.n_dofs()
+              << " bytes per DoF)" << std::endl;
+    {
+      const auto path = std::filesystem::path(prm.output.directory) / "resources.txt";
+      std::ofstream out(path.string() + ".tmp");
+      out << "processes[1] cells[1] dofs[1] peak_memory_largest[MB] peak_memory_all[MB] "
+             "linear_iterations[1]\n"
+          << n_ranks << " " << triangulation.n_active_cells() << " " << dof_handler.n_dofs()
+          << " " << std::setprecision(6) << largest << " " << all << " " << linear_iterations
+          << "\n";
+      out.close();
+      std::filesystem::rename(path.string() + ".tmp", path);
+    }
     const auto calls = timer.get_summary_data(TimerOutput::n_calls);
     const auto wall  = timer.get_summary_data(TimerOutput::total_wall_time);
     const auto path  = std::filesystem::path(prm.output.directory) / "timing.txt";
@@ -315,6 +336,8 @@ namespace aortic
     // quantities with failure zones only
     const std::string size_unit = dim == 2 ? "m^2" : "m^3";
     header << " time_step_cuts[1]";
+    if (prm.linear_solver.solver == "FGMRES") // Krylov iterations of the step's Newton solves
+      header << " linear_iterations[1]";
     if (prm.time.adaptive)
       header << " time_step[s] error_estimate[1] rejected_steps[1]";
     if (cell_states.has_failure_zones())
@@ -362,6 +385,8 @@ namespace aortic
     if (!prm.output.force_boundaries.empty() || !prm.output.force_materials.empty())
       row << " " << f.force[0] << " " << f.force[1];
     row << " " << record.cuts;
+    if (prm.linear_solver.solver == "FGMRES")
+      row << " " << info.linear_iterations;
     if (prm.time.adaptive)
       row << " " << record.size << " " << record.error << " " << record.rejected;
     if (cell_states.has_failure_zones())

@@ -334,6 +334,7 @@ namespace aortic
             state.largest_step_residual = std::max(state.largest_step_residual, sub.initial_residual);
             info.iterations += sub.iterations;
             info.jacobian_builds += sub.jacobian_builds;
+            info.linear_iterations += sub.linear_iterations;
             info.final_residual = sub.final_residual;
             // Failure computed from the solution at t: the cells convert at t, and the steps
             // after this one see them as fluid. More than the limit: the step again, smaller.

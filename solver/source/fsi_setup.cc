@@ -1,5 +1,6 @@
 // Setting up the FSI problem: the finite element, the mesh and its manifolds checked against
 // the parameters, the DoFs, the constraints, the Dirichlet data and the time levels.
+#include "fsi_block_preconditioner.h"
 #include "fsi_internal.h"
 
 #include <dlfcn.h>
@@ -83,10 +84,10 @@ namespace aortic
   FSIProblem<dim>::setup()
   {
     TimerOutput::Scope t(timer, "setup");
-    if (n_ranks > 1 && prm.linear_solver.solver != "MUMPS")
+    if (n_ranks > 1 && prm.linear_solver.solver != "MUMPS" && prm.linear_solver.solver != "FGMRES")
       throw ParameterError("Linear solver/Solver",
                            prm.linear_solver.solver + " factorises on one process; with " +
-                             std::to_string(n_ranks) + " MPI processes use MUMPS");
+                             std::to_string(n_ranks) + " MPI processes use MUMPS (or FGMRES)");
     // --- the parameters must describe this mesh ---
     const MeshCensus census = take_census(triangulation);
     for (const auto &[m, n] : census.cells_per_material)
@@ -146,6 +147,60 @@ namespace aortic
             if (face->at_boundary() && curved.count(face->boundary_id()))
               face->set_all_manifold_ids(1);
         triangulation.set_manifold(1, SphericalManifold<dim>(center));
+      }
+    // --- a tube: the wall's cells, and the lumen's faces on it, follow cylinders ---
+    if (!prm.mesh.cylindrical_manifold_axis.empty())
+      {
+        if constexpr (dim != 3)
+          throw ParameterError("Mesh/Cylindrical manifold axis",
+                               "a cylindrical manifold needs a 3D mesh; this one is " +
+                                 std::to_string(dim) + "D");
+        else
+          {
+            Tensor<1, dim> axis;
+            Point<dim>     on_axis;
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                axis[d]    = prm.mesh.cylindrical_manifold_axis[d];
+                on_axis[d] = prm.mesh.cylindrical_manifold_point[d];
+              }
+            if (!(axis.norm() > 0))
+              throw ParameterError("Mesh/Cylindrical manifold axis", "is the zero vector");
+            axis /= axis.norm();
+            const double radius = prm.mesh.cylindrical_manifold_radius;
+            auto         from_axis = [&](const Point<dim> &x) {
+              Tensor<1, dim> r = x - on_axis;
+              r -= (r * axis) * axis;
+              return r.norm();
+            };
+            const double tolerance = 1e-6 * radius; // the mesh's points are exact to round-off
+            unsigned int on_cylinders = 0;
+            for (const auto &cell : triangulation.active_cell_iterators())
+              {
+                bool outside = true;
+                for (const unsigned int v : cell->vertex_indices())
+                  outside = outside && from_axis(cell->vertex(v)) >= radius - tolerance;
+                if (outside)
+                  {
+                    cell->set_all_manifold_ids(2);
+                    ++on_cylinders;
+                    continue;
+                  }
+                for (const auto &face : cell->face_iterators())
+                  {
+                    bool at_radius = true;
+                    for (const unsigned int v : face->vertex_indices())
+                      at_radius = at_radius && std::abs(from_axis(face->vertex(v)) - radius) <= tolerance;
+                    if (at_radius)
+                      face->set_all_manifold_ids(2);
+                  }
+              }
+            if (on_cylinders == 0)
+              throw ParameterError("Mesh/Cylindrical manifold radius",
+                                   "no cell lies outside " + std::to_string(radius) +
+                                     " m from the axis: is it the lumen's radius?");
+            triangulation.set_manifold(2, CylindricalManifold<dim>(axis, on_axis));
+          }
       }
     if (prm.mesh.global_refinements > 0)
       triangulation.refine_global(prm.mesh.global_refinements);
@@ -234,6 +289,7 @@ namespace aortic
     // A new pattern: the direct solver's symbolic analysis is for the old one.
     direct_solver.reset();
     direct_problem.reset();
+    block_preconditioner.reset(); // its blocks' numbering and patterns are the old DoFs'
     have_factorization = false;
   }
 

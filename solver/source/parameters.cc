@@ -10,6 +10,7 @@
 #include <boost/property_tree/ptree.hpp>
 
 #include <algorithm>
+#include <iomanip>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -287,6 +288,16 @@ namespace aortic
       prm.declare_entry("Spherical manifold center", "", Patterns::Anything(),
                         "Center of that circle, comma-separated coordinates [m]; with empty "
                         "boundaries, the sidecar's.");
+      prm.declare_entry("Cylindrical manifold axis", "", Patterns::Anything(),
+                        "3D: direction of the axis of a cylindrical manifold, 3 comma-separated "
+                        "components [1]: every cell with all vertices at least the radius below "
+                        "from the axis (a tube's wall) follows cylinders about it, and so do the "
+                        "faces at that radius (the lumen's surface). Empty: the cylinder the "
+                        "mesh's sidecar records (the tube of meshing/), or none.");
+      prm.declare_entry("Cylindrical manifold point", "", Patterns::Anything(),
+                        "A point on that axis, 3 comma-separated coordinates [m].");
+      prm.declare_entry("Cylindrical manifold radius", "0", Patterns::Double(0),
+                        "The radius [m] from which on the cells follow the cylinders.");
       prm.leave_subsection();
     }
 
@@ -316,7 +327,59 @@ namespace aortic
               prm.set("Spherical manifold center", center.str());
             }
         }
+      cylindrical_manifold_axis =
+        parse_doubles(prm.get("Cylindrical manifold axis"), "Mesh/Cylindrical manifold axis");
+      cylindrical_manifold_point =
+        parse_doubles(prm.get("Cylindrical manifold point"), "Mesh/Cylindrical manifold point");
+      cylindrical_manifold_radius = prm.get_double("Cylindrical manifold radius");
+      if (cylindrical_manifold_axis.empty())
+        {
+          read_sidecar_cylinder(); // written back, as the circle above
+          if (!cylindrical_manifold_axis.empty())
+            {
+              auto list = [](const std::vector<double> &v) {
+                std::ostringstream out;
+                out << std::setprecision(12);
+                for (std::size_t d = 0; d < v.size(); ++d)
+                  out << (d ? ", " : "") << v[d];
+                return out.str();
+              };
+              prm.set("Cylindrical manifold axis", list(cylindrical_manifold_axis));
+              prm.set("Cylindrical manifold point", list(cylindrical_manifold_point));
+              prm.set("Cylindrical manifold radius", list({cylindrical_manifold_radius}));
+            }
+        }
+      if (!cylindrical_manifold_axis.empty() &&
+          (cylindrical_manifold_axis.size() != 3 || cylindrical_manifold_point.size() != 3))
+        throw ParameterError("Mesh/Cylindrical manifold axis",
+                             "needs 3 components, and Mesh/Cylindrical manifold point 3 "
+                             "coordinates (a cylinder is a 3D manifold)");
       prm.leave_subsection();
+    }
+
+    void
+    Mesh::read_sidecar_cylinder()
+    {
+      const std::filesystem::path sidecar = std::filesystem::path(file).replace_extension(".json");
+      if (file.empty() || !std::filesystem::exists(sidecar))
+        return;
+      boost::property_tree::ptree tree;
+      boost::property_tree::read_json(sidecar.string(), tree); // read_sidecar_manifold checked it
+      const auto manifolds = tree.get_child_optional("geometry_data.manifolds");
+      if (!manifolds)
+        return;
+      for (const auto &[key, manifold] : *manifolds)
+        {
+          (void)key;
+          if (manifold.get<std::string>("kind", "") != "cylinder")
+            continue;
+          for (const auto &[k, c] : manifold.get_child("axis"))
+            cylindrical_manifold_axis.push_back(c.get_value<double>());
+          for (const auto &[k, c] : manifold.get_child("point"))
+            cylindrical_manifold_point.push_back(c.get_value<double>());
+          cylindrical_manifold_radius = manifold.get<double>("radius");
+          return;
+        }
     }
 
     std::string
@@ -879,9 +942,22 @@ namespace aortic
     LinearSolver::declare_parameters(ParameterHandler &prm)
     {
       prm.enter_subsection("Linear solver");
-      prm.declare_entry("Solver", "MUMPS", Patterns::Selection("MUMPS|UMFPACK|KLU"),
-                        "Sparse direct solver: MUMPS (Trilinos Amesos), UMFPACK (deal.II), KLU "
-                        "(Trilinos Amesos, slow).");
+      prm.declare_entry("Solver", "MUMPS", Patterns::Selection("MUMPS|UMFPACK|KLU|FGMRES"),
+                        "Sparse direct solver: MUMPS (Trilinos Amesos; on any number of MPI "
+                        "processes), UMFPACK (deal.II), KLU (Trilinos Amesos, slow); or FGMRES, "
+                        "flexible GMRES with the block preconditioner of fsi_iterative.cc "
+                        "(algebraic multigrid on the velocity, displacement and pressure "
+                        "blocks), for meshes too large to factorise.");
+      prm.declare_entry("Tolerance", "1e-8", Patterns::Double(0, 1),
+                        "FGMRES: a linear solve ends when |b - A x| <= this |b| [1].");
+      prm.declare_entry("Block solves", "AMG", Patterns::Selection("AMG|MUMPS"),
+                        "FGMRES: how the preconditioner inverts each block (displacement, the "
+                        "velocity's and the pressure's Schur complements): one AMG V-cycle "
+                        "(Trilinos ML), or a MUMPS factorization of the block, which measures "
+                        "the block structure alone.");
+      prm.declare_entry("Max iterations", "1000", Patterns::Integer(1),
+                        "FGMRES: iterations of one linear solve at most [1]; Newton judges "
+                        "the direction a solve that reaches them gives.");
       prm.declare_entry("Reuse analysis", "true", Patterns::Bool(),
                         "MUMPS and KLU: keep the symbolic analysis (fill-reducing ordering, "
                         "elimination tree) of the first factorization for every later "
@@ -900,6 +976,9 @@ namespace aortic
     {
       prm.enter_subsection("Linear solver");
       solver         = prm.get("Solver");
+      tolerance      = prm.get_double("Tolerance");
+      max_iterations = prm.get_integer("Max iterations");
+      block_solves   = prm.get("Block solves");
       reuse_analysis = prm.get_bool("Reuse analysis");
       blas_threads   = prm.get_integer("BLAS threads");
       prm.leave_subsection();

@@ -158,3 +158,34 @@ rule step_cost_run:
         "{input.exe} {input.prm} --set 'Output/Directory={params.out_dir}'"
         " --set 'Output/Threads={threads}' --set 'Output/Write snapshots=false'"
         " --set 'Output/Checkpoint interval=0' {params.settings} > {log} 2>&1"
+
+
+rule scaling_run:
+    """One run of the 3D scaling study: the case at one resolution, on the variant's MPI
+    processes with its solver settings. It takes every core, so that no other job shares
+    the machine while it is timed; a run on one process uses both cores' threads."""
+    input:
+        prm="results/scaling_3d/{resolution}/case.prm",
+        mesh="results/scaling_3d/{resolution}/mesh.msh",
+        exe=SOLVER_BUILD_DIR / "aortic_solver",
+    output:
+        table="results/scaling_3d/{resolution}/{variant}/statistics.txt",
+        timing="results/scaling_3d/{resolution}/{variant}/timing.txt",
+        resources="results/scaling_3d/{resolution}/{variant}/resources.txt",
+    log:
+        "results/scaling_3d/{resolution}/{variant}/solve.log",
+    wildcard_constraints:
+        resolution=r"[A-Za-z0-9_-]+",
+        variant=r"[A-Za-z0-9_-]+",
+    threads: workflow.cores
+    resources:
+        mem_mb=20000,
+        runtime=600,
+    params:
+        command=scaling_command,
+        out_dir="results/scaling_3d/{resolution}/{variant}",
+    shell:
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"
+        " {params.command[0]} {input.exe} {input.prm} --set 'Output/Directory={params.out_dir}'"
+        " --set 'Output/Threads={params.command[2]}' --set 'Output/Write snapshots=false'"
+        " --set 'Output/Checkpoint interval=0' {params.command[1]} > {log} 2>&1"

@@ -168,23 +168,45 @@ def check_run(case, mesh):
                 f"probe {k} does not exist: output.probes has "
                 f"{len(output.get('probes', []))}",
             )
-    if case["geometry"] != "channel":
+    if case["geometry"] not in ("channel", "tube"):
         return
-    length, height = mesh.length, mesh.height  # m
-    for i, point in enumerate(output.get("probes", [])):
-        if len(point) != 2:
+    probes = output.get("probes", [])
+    if case["geometry"] == "tube":
+        if "hoop_radius" in case.get("physics", {}).get("solid", {}):
             raise EntryError(
-                f"output.probes[{i}]",
-                f"the channel is 2D: give x, y in m, got {len(point)} coordinates",
+                "physics.solid.hoop_radius",
+                "a tube carries its hoop stress itself: the spring is for the 2D channel",
             )
-        x, y = point
-        if not (0 <= x <= length and 0 <= y <= height):
-            raise EntryError(
-                f"output.probes[{i}]",
-                f"({x:g}, {y:g}) m lies outside the channel, "
-                f"[0, {length:g}] x [0, {height:g}] m (mesh.length and the wall and "
-                f"lumen widths)",
-            )
+        radius, length = mesh.radii()[-1], mesh.length  # m
+        for i, point in enumerate(probes):
+            if len(point) != 3:
+                raise EntryError(
+                    f"output.probes[{i}]",
+                    f"the tube is 3D: give x, y, z in m, got {len(point)} coordinates",
+                )
+            x, y, z = point
+            if not (math.hypot(x, y) <= radius and 0 <= z <= length):
+                raise EntryError(
+                    f"output.probes[{i}]",
+                    f"({x:g}, {y:g}, {z:g}) m lies outside the tube, radius {radius:g} m "
+                    f"(mesh.lumen_radius + mesh.wall_thickness), z in [0, {length:g}] m",
+                )
+    else:
+        length, height = mesh.length, mesh.height  # m
+        for i, point in enumerate(probes):
+            if len(point) != 2:
+                raise EntryError(
+                    f"output.probes[{i}]",
+                    f"the channel is 2D: give x, y in m, got {len(point)} coordinates",
+                )
+            x, y = point
+            if not (0 <= x <= length and 0 <= y <= height):
+                raise EntryError(
+                    f"output.probes[{i}]",
+                    f"({x:g}, {y:g}) m lies outside the channel, "
+                    f"[0, {length:g}] x [0, {height:g}] m (mesh.length and the wall and "
+                    f"lumen widths)",
+                )
     rupture = case.get("rupture")
     # every list of failing materials, by the entry that names it
     failing = {}
@@ -219,7 +241,7 @@ def check_run(case, mesh):
                 "to reach it",
             )
         if (
-            mesh.reentry_tear is not None
+            getattr(mesh, "reentry_tear", None) is not None
             and "hoop_radius" not in case["physics"]["solid"]
         ):
             raise EntryError(
@@ -625,6 +647,39 @@ if STEP_COST is not None:
         )
 
 
+# What a 3D case costs as it grows (rules/benchmarks.smk): its case at each resolution, run
+# as case scaling_3d/<resolution> once per variant (processes, solver settings).
+SCALING = config.get("scaling_3d")
+if SCALING is not None:
+    for name, level in SCALING["resolutions"].items():
+        entries = {**SCALING.get("set", {}), "mesh.refinement": level}
+        CASES[f"scaling_3d/{name}"] = check_case(
+            derived_case(SCALING["base"], entries, "scaling_3d"),
+            f"scaling_3d.resolutions.{name}",
+        )
+
+
+def scaling_runs():
+    """(resolution, variant) of every run of the 3D scaling study."""
+    if SCALING is None:
+        return []
+    return [(r, v) for r in SCALING["resolutions"] for v in SCALING["variants"]]
+
+
+def scaling_command(wildcards):
+    """The launcher of the variant's processes (none for one) and its solver entries."""
+    variant = SCALING["variants"][wildcards.variant]
+    processes = int(variant.get("processes", 1))
+    launcher = (
+        MPI_LAUNCHER.replace("{processes}", str(processes)) if processes > 1 else ""
+    )
+    settings = " ".join(
+        f"--set {shlex.quote(f'{key}={value}')}"
+        for key, value in variant.get("settings", {}).items()
+    )
+    return launcher, settings, 2 if processes == 1 else 1
+
+
 def step_cost_runs():
     """(resolution, variant) of every run of the step-cost study."""
     if STEP_COST is None:
@@ -666,14 +721,14 @@ def solver_case(wildcards):
     """The case file rule parameters makes the solver's parameter file from, once the
     case is one the solver side can run (an input function, so that this is checked when
     the DAG is built, before any job starts; a case that is only meshed needs none of it):
-    solver_parameters.py has boundary conditions for the channel only, and needs the
-    case's physics, inflow and time."""
+    solver_parameters.py has boundary conditions for the channel and the tube, and needs
+    the case's physics, inflow and time."""
     case = CASES.get(wildcards.case)
     if case is not None:
         where = case_where(wildcards.case)
-        if case["geometry"] != "channel":
+        if case["geometry"] not in ("channel", "tube"):
             raise ValueError(
-                f"{where}: geometry: only channel cases can be solved so far, got "
+                f"{where}: geometry: only channel and tube cases can be solved, got "
                 f"{case['geometry']!r} (its mesh can be made: "
                 f"results/{wildcards.case}/mesh.msh)"
             )
@@ -711,6 +766,8 @@ def case_outputs(case):
         outputs += [f"results/{case}/cycles.csv", f"results/{case}/figures/cycles.png"]
     if (CASES[case].get("rupture") or {}).get("criteria"):
         outputs.append(f"results/{case}/figures/front.png")
+    if CASES[case]["geometry"] == "tube" and CASES[case].get("output", {}).get("times"):
+        outputs.append(f"results/{case}/figures/slices.png")
     if PAPER is not None and all(
         t in CASES[case].get("output", {}).get("times", [])
         for t in PAPER["figure_times"]

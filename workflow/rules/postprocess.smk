@@ -54,6 +54,21 @@ rule front_figure:
         " > {log} 2>&1"
 
 
+rule slices_figure:
+    """A 3D case (the tube) at its last snapshot: the longitudinal section by velocity,
+    a cross-section by pressure and the wall's surface by displacement."""
+    input:
+        table="results/{case}/solver/statistics.txt",
+    output:
+        png="results/{case}/figures/slices.png",
+        pdf="results/{case}/figures/slices.pdf",
+    log:
+        "results/{case}/logs/slices_figure.log",
+    shell:
+        "python -m postprocess figures slices results/{wildcards.case}/solver"
+        " -o results/{wildcards.case}/figures/slices > {log} 2>&1"
+
+
 rule paper_figures:
     """The paper's Fig. 1 (pressure) and Fig. 2 (pressure and velocity magnitude on the
     deformed domain) at the times config/config.yaml gives under paper.figure_times."""

@@ -188,6 +188,38 @@ properties:
         type: number
         minimum: 1
         description: "1, the largest wall time of a step of the judged variant, in units of its floor (one residual assembly and one back-substitution per Newton iteration)"
+  scaling_3d:
+    type: object
+    additionalProperties: false
+    required: [base, resolutions, variants]
+    description: what a 3D case costs as it grows (target `scaling_3d`), a case at several mesh levels, each run once per variant (MPI processes, solver settings)
+    properties:
+      base:
+        type: string
+        description: the case of config/cases/ every run starts from
+      set:
+        type: object
+        description: "dotted entries of the case set for every run, e.g. time.end: 0.01"
+      resolutions:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        description: "mesh levels by name (mesh.refinement of each)"
+        additionalProperties: {type: integer, minimum: 0}
+      variants:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        description: "runs by name: the MPI processes and the solver's entries 'Subsection/Entry: value'"
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            processes: {type: integer, minimum: 1, description: "1, MPI processes"}
+            settings:
+              type: object
+              propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9 _-]*(/[A-Za-z][A-Za-z0-9 _-]*)+$"}
+              additionalProperties: {type: [number, string, boolean]}
   paper:
     type: object
     additionalProperties: false

@@ -29,6 +29,12 @@ tags (meshing/tags.json). For the layered channel (the paper's case):
   criteria where the computed stress (or strain energy density) reaches their strength,
   growing from the fluid they touch.
 
+For the layered tube (3D, geometry: tube) the same, with the vessel's axis z in place of
+X: the inflow profile is the axial velocity v = (0, 0, v_z(x, y)); the wall ends (flap,
+layer, outer wall) are fixed; the outer surface is traction free or on the support; the
+front is phi = z - front_start - failure_speed t; the tube carries its hoop stress itself,
+so hoop_radius is refused; a Windkessel's R and C are per volume flux (Pa s/m^3, m^3/Pa).
+
 Run by the workflow (rule parameters) or as
     python workflow/scripts/solver_parameters.py case.yaml mesh.msh OUT_DIR > case.prm
 """
@@ -36,6 +42,7 @@ Run by the workflow (rule parameters) or as
 import json
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +54,30 @@ from meshing.channel import FALSE_LUMEN_MATERIALS
 CHANNEL_WALL_ENDS = [f"{part}_{end}_end" for part in ("lower_wall", "flap", "layer", "outer_wall")
                      for end in ("inlet", "outlet")]
 CHANNEL_SOLIDS = ["lower_wall", "flap", "rupturable_layer", "outer_wall"]
+TUBE_WALL_ENDS = [f"{part}_{end}_end" for part in ("flap", "layer", "outer_wall")
+                  for end in ("inlet", "outlet")]
+TUBE_SOLIDS = ["flap", "rupturable_layer", "outer_wall"]
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What a mesh family's parameter file takes from its mesh: its solids, the wall ends
+    that are fixed, the velocity at the inlet with the profile in it, the zero vector, the
+    outer surfaces the support acts on and the coordinate the failure front moves along."""
+    solids: tuple
+    wall_ends: tuple
+    inflow: str  # a format string of {profile}
+    zero: str
+    outer_surfaces: tuple
+    axis: str
+
+
+LAYOUTS = {
+    "channel": Layout(tuple(CHANNEL_SOLIDS), tuple(CHANNEL_WALL_ENDS), "{profile}, 0", "0, 0",
+                      ("outer_top", "outer_bottom"), "x"),
+    "tube": Layout(tuple(TUBE_SOLIDS), tuple(TUBE_WALL_ENDS), "0, 0, {profile}", "0, 0, 0",
+                   ("outer_surface",), "z"),
+}
 
 
 def _list(values) -> str:
@@ -92,10 +123,23 @@ def windkessel_numbers(rcr: dict) -> str:
 
 def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     """The PRM text of a channel case."""
+    return layered_prm(case, mesh, out_dir, LAYOUTS["channel"])
+
+
+def tube_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
+    """The PRM text of a tube case (3D)."""
+    if "hoop_radius" in case["physics"]["solid"]:
+        raise EntryError("physics.solid.hoop_radius",
+                         "a tube carries its hoop stress itself: the spring is for the 2D channel")
+    return layered_prm(case, mesh, out_dir, LAYOUTS["tube"])
+
+
+def layered_prm(case: dict, mesh: str | Path, out_dir: str | Path, layout: Layout) -> str:
+    """The PRM text of a case of a layered vessel, channel or tube."""
     physics, inflow, time = case["physics"], case["inflow"], case["time"]
     output = case.get("output", {})  # no snapshots and no probes without it
     fluid, solid = physics["fluid"], physics["solid"]
-    solids = list(CHANNEL_SOLIDS)
+    solids = list(layout.solids)
     if case["mesh"].get("entry_tear"):
         solids.append("entry_tear")
     fluids = ["fluid"]
@@ -127,19 +171,20 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
     support = case.get("support")
     robin = ("; ".join(f"{b}: {float(support.get('stiffness', 0)):.12g}, "
                        f"{float(support.get('damping', 0)):.12g}"
-                       for b in ("outer_top", "outer_bottom")) if support else "")
+                       for b in layout.outer_surfaces) if support else "")
     backflow = float(outlet.get("backflow_stabilization", 0.0))
     windkessel_ramp = float(outlet.get("pressure_ramp_time", 0.0))
-    fixed = "; ".join(f"{b}: 0, 0" for b in CHANNEL_WALL_ENDS if b not in do_nothing)
-    mesh_fixed = "; ".join(f"{b}: 0, 0" for b in do_nothing)
+    fixed = "; ".join(f"{b}: {layout.zero}" for b in layout.wall_ends if b not in do_nothing)
+    mesh_fixed = "; ".join(f"{b}: {layout.zero}" for b in do_nothing)
     probes = "; ".join(_list(p) for p in output.get("probes", []))
     rupture = case.get("rupture") or {}
     constants, zones = "", ""
     if "materials" in rupture:
-        # phi = x - front_start - failure_speed t [m], the paper's failure front
+        # phi = x - front_start - failure_speed t [m], the paper's failure front (z in a tube)
         constants = (f"front_start={rupture['front_start']:.12g}, "
                      f"failure_speed={rupture['failure_speed']:.12g}")
-        zones = f"{', '.join(rupture['materials'])}: x - front_start - failure_speed*t"
+        zones = (f"{', '.join(rupture['materials'])}: "
+                 f"{layout.axis} - front_start - failure_speed*t")
     # failure computed from the solution: 'materials: measure, strength [Pa or J/m^3]'
     criteria = "; ".join(f"{', '.join(c['materials'])}: {c['measure']}, {float(c['strength']):.12g}"
                          for c in rupture.get("criteria", []))
@@ -181,8 +226,8 @@ subsection Mesh motion
 end
 subsection Boundary conditions
   set Constants = {constants}
-  set Velocity = inlet: {profile}, 0; {fixed}
-  set Displacement = inlet: 0, 0; {mesh_fixed}; {fixed}
+  set Velocity = inlet: {layout.inflow.format(profile=profile)}; {fixed}
+  set Displacement = inlet: {layout.zero}; {mesh_fixed}; {fixed}
   set Do-nothing outflow = {', '.join(do_nothing)}
   set Backflow stabilization = {backflow:.12g}
   set Robin support = {robin}
@@ -216,9 +261,11 @@ end
 
 
 def case_prm(case: dict, mesh, out_dir) -> str:
+    if case["geometry"] == "tube":
+        return tube_prm(case, mesh, out_dir)
     if case["geometry"] != "channel":
-        raise ValueError(f"geometry {case['geometry']!r}: only channel cases have solver "
-                         f"boundary conditions here so far")
+        raise ValueError(f"geometry {case['geometry']!r}: only channel and tube cases have "
+                         f"solver boundary conditions here")
     return channel_prm(case, mesh, out_dir)
 
 

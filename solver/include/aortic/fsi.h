@@ -105,6 +105,7 @@ namespace aortic
     unsigned int        iterations         = 0;
     unsigned int        jacobian_builds    = 0;
     unsigned int        load_steps         = 1; // steady solves: load continuation steps
+    unsigned int        linear_iterations  = 0; // FGMRES: Krylov iterations of all solves
     double              initial_residual   = 0;
     double              final_residual     = 0;
     std::vector<double> history;
@@ -113,6 +114,7 @@ namespace aortic
   namespace internal
   {
     struct CellCoefficients; // fsi_internal.h
+    struct BlockPreconditioner; // fsi_iterative.cc
     template <int dim, typename Number>
     struct PointResidual;
   } // namespace internal
@@ -162,7 +164,9 @@ namespace aortic
 
     /** The wall time of each part so far, as timing.txt in the output directory: one row
      *  per part (assembly:residual, assembly:Jacobian, linear:factorization, linear:solve,
-     *  ...) with its number of calls [1] and total wall time [s]. */
+     *  ...) with its number of calls [1] and total wall time [s]; and resources.txt: the
+     *  processes, cells, DoFs, the peak resident memory [MB] of the largest process and of
+     *  all, and the FGMRES iterations. Collective: every process calls it. */
     void
     write_timing() const;
 
@@ -437,6 +441,16 @@ namespace aortic
     factorize();
     void
     solve_linear(const dealii::Vector<double> &rhs, dealii::Vector<double> &x);
+    // --- the iterative solver (fsi_iterative.cc), Linear solver/Solver = FGMRES ---
+    std::unique_ptr<internal::BlockPreconditioner> block_preconditioner;
+    /** Krylov iterations of all FGMRES solves so far [1]. */
+    unsigned long linear_iterations = 0;
+    /** The preconditioner of the current Jacobian (in place of its factorization). */
+    void
+    build_block_preconditioner();
+    /** x = J^-1 rhs by FGMRES to Linear solver/Tolerance. */
+    void
+    solve_iterative(const dealii::Vector<double> &rhs, dealii::Vector<double> &x);
 
     void
     make_constraints();

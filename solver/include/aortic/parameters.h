@@ -42,10 +42,17 @@ namespace aortic
       /** Boundary ids whose faces (and the cells behind them) follow a circle/sphere. */
       std::vector<dealii::types::boundary_id> spherical_manifold_boundaries;
       std::vector<double>                     spherical_manifold_center;
+      /** A cylinder about the axis through point in direction axis (3D; empty: none): the
+       *  cells with every vertex at least radius [m] from the axis, and the faces at radius,
+       *  follow cylinders about it (a layered tube's wall and the lumen's surface). */
+      std::vector<double> cylindrical_manifold_axis, cylindrical_manifold_point;
+      double              cylindrical_manifold_radius = 0.;
       /** The circle of the mesh's sidecar (meshing/'s .json beside the .msh), if it records
        *  one: fills the two members above (the parameter file left them empty) and returns
        *  the boundaries' names, comma-separated; "" without one. */
       std::string read_sidecar_manifold();
+      /** The cylinder of the sidecar, when the parameter file names none. */
+      void read_sidecar_cylinder();
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
@@ -207,7 +214,10 @@ namespace aortic
 
     struct LinearSolver
     {
-      std::string solver; // MUMPS, UMFPACK, KLU
+      std::string solver; // MUMPS, UMFPACK, KLU (direct), FGMRES (iterative)
+      double       tolerance;      // FGMRES: |b - A x| <= this |b| [1]
+      unsigned int max_iterations; // FGMRES: iterations per linear solve [1]
+      std::string  block_solves;   // FGMRES: each block's inverse, AMG (V-cycle) or MUMPS
       bool        reuse_analysis; // keep MUMPS's / KLU's symbolic analysis across Jacobians
       unsigned int blas_threads;  // OpenBLAS threads in the factorization (0: as the environment says)
 

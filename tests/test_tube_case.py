@@ -1,0 +1,117 @@
+"""The 3D dissection in the workflow: the layered tube with an entry tear
+(config/cases/dissection_3d.yaml), from the case file through mesh, parameter file,
+solver, netCDF time series and the slices figure.
+
+What is checked holds independently of the discretisation: the entry tear is the flap's
+quarter facing +x over its z-range (counted from the mesh's own layout), the cells that
+convert at t = 0 are the layer's and the tear's with centre z <= front_start, the inflow
+reaches the outlet, and the walls that the cylindrical manifold curves stay where the
+cylinders are (the flap's probe moves by a fraction of the flap's thickness).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from conftest import ROOT
+from meshing import EntryError, MeshConfigError, load_params, write_mesh
+from test_workflow import make_workdir, snakemake
+
+sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
+import solver_parameters  # noqa: E402
+
+CASE = ROOT / "config" / "cases" / "dissection_3d.yaml"
+
+
+def tiny_tube_case() -> dict:
+    """The 3D case for three steps of 1 ms, its snapshot at the last."""
+    case = yaml.safe_load(CASE.read_text())
+    case["time"]["end"] = 0.003
+    case["output"]["times"] = [0.003]
+    return case
+
+
+def test_the_tube_entry_tear_is_the_flaps_quarter_over_its_z_range(tmp_path):
+    case = yaml.safe_load(CASE.read_text())
+    params = load_params("tube", case["mesh"])
+    info = write_mesh("tube", params, tmp_path / "tube.msh")
+    import meshio
+    mesh = meshio.read(tmp_path / "tube.msh")
+    tags = info["tags"]["materials"]
+    cells, materials = [], []
+    for block, block_tags in zip(mesh.cells, mesh.cell_data["gmsh:physical"]):
+        if block.type == "hexahedron":
+            cells.append(block.data)
+            materials.append(block_tags)
+    cells, materials = np.concatenate(cells), np.concatenate(materials)
+    tear = mesh.points[cells[materials == tags["entry_tear"]]]  # (cells, 8 vertices, xyz)
+    n = params.counts()
+    z_cells = [s for s in params.z_segments() if s[3]][0][2]
+    assert len(tear) == n.quarter * z_cells == 2
+    # every vertex on the flap's two cylinders, within -45..45 degrees, in the z-range
+    r = np.hypot(tear[..., 0], tear[..., 1])
+    inner, outer = params.lumen_radius, params.lumen_radius + params.flap_thickness
+    assert np.all(np.isclose(r, inner, rtol=1e-9) | np.isclose(r, outer, rtol=1e-9))
+    assert np.all(np.abs(np.degrees(np.arctan2(tear[..., 1], tear[..., 0]))) <= 45 + 1e-9)
+    assert np.all((tear[..., 2] >= 0.02 - 1e-12) & (tear[..., 2] <= 0.025 + 1e-12))
+    # the flap keeps the rest of its ring: with the tear, it is the whole ring
+    flap = np.sum(materials == tags["flap"]) + len(tear)
+    assert flap == 4 * n.quarter * n.along
+    # the sidecar names the cylinder the solver curves the wall with
+    cylinder = info["geometry_data"]["manifolds"][0]
+    assert cylinder["kind"] == "cylinder" and cylinder["radius"] == params.lumen_radius
+
+
+@pytest.mark.parametrize("tear", [{"z_start": 0.03, "z_end": 0.02},
+                                  {"z_start": 0.02, "z_end": 0.06}])
+def test_a_tear_outside_the_tube_is_refused(tear):
+    case = yaml.safe_load(CASE.read_text())
+    with pytest.raises(MeshConfigError, match=r"entry_tear: needs 0 < z_start < z_end < length"):
+        load_params("tube", {**case["mesh"], "entry_tear": tear})
+
+
+def test_the_tubes_parameter_file_has_3d_conditions_and_the_front_along_z(tmp_path):
+    prm = solver_parameters.case_prm(tiny_tube_case(), tmp_path / "mesh.msh", tmp_path / "out")
+    assert "set Velocity = inlet: 0, 0, (1.8*(1 - (x^2 + y^2)/0.01275^2))" in prm
+    assert "flap_outlet_end: 0, 0, 0" in prm and "outer_wall_inlet_end: 0, 0, 0" in prm
+    assert "rupturable_layer, entry_tear: z - front_start - failure_speed*t" in prm
+    case = tiny_tube_case()
+    case["physics"]["solid"]["hoop_radius"] = 0.012
+    with pytest.raises(EntryError, match="hoop_radius"):
+        solver_parameters.case_prm(case, tmp_path / "mesh.msh", tmp_path / "out")
+
+
+def test_the_3d_case_runs_from_the_workflow(tmp_path):
+    workdir = make_workdir(tmp_path)
+    (workdir / "config" / "cases" / "tube.yaml").write_text(yaml.safe_dump(tiny_tube_case()))
+    run = snakemake(workdir, "--cores", "2", "results/tube/figures/slices.png",
+                    "results/tube/timeseries.nc")
+    assert run.returncode == 0, run.output
+    case = workdir / "results" / "tube"
+    assert (case / "figures" / "slices.pdf").is_file()
+    log = (case / "logs" / "solve.log").read_text()
+    assert "600 cells" in log and "(Q2^3 x Q2^3 x P1disc)" in log
+    used = (case / "solver" / "used_parameters.prm").read_text()
+    assert re.search(r"set Cylindrical manifold radius\s+= 0\.01275\b", used)  # the sidecar's
+    ds = xr.open_dataset(case / "timeseries.nc")
+    assert list(ds.time.values) == pytest.approx([0.001, 0.002, 0.003])
+    # the layer (8 around x 10 along) and the tear (2) with centre z <= 25 mm: the first
+    # five layer cells along z and both tear cells, at t = 0
+    assert ds.converted_cells.values.tolist() == [8 * 5 + 2] * 3
+    assert np.all(ds.min_J_fluid.values > 0.9)
+    # the flap's probe (r = 12.8 mm, inside the 0.1 mm flap) moves by less than the flap's
+    # thickness in 3 ms of the ramp: the wall stays on its cylinders
+    u = np.stack([ds[f"probe_u{c}"].sel(probe=0).values for c in "xyz"], axis=-1)
+    assert np.all(np.linalg.norm(u, axis=-1) < 1e-4)
+    # the inflow reaches the lumen: the largest speed (at quadrature points) lies between
+    # the mean of the ramped Poiseuille profile (half its peak: the plug flow of an
+    # impulsive start) and its peak
+    peak = 1.8 * 0.5 * (1 - math.cos(math.pi * 0.003 / 0.1))  # m/s
+    assert 0.5 * peak < float(ds.v_max.values[-1]) <= 1.02 * peak
