@@ -177,7 +177,7 @@ benchmarks:
 # cells), each on 1 and 2 MPI processes with the direct solver (MUMPS), and with FGMRES
 # and its block preconditioner. Per run: wall time per step, Newton and linear iterations,
 # the peak memory per DoF. Each run takes the machine (all cores); level 1 on MUMPS needs
-# several GB.
+# about 20 GB (measured on 2 processes: 19 GB for 259,542 DoFs).
 scaling_3d:
   base: dissection_3d
   set:
