@@ -42,6 +42,18 @@ def _read_manifest(path: Path):
     return parameters, cases, data.get("title", "Aortic dissection FSI sweep")
 
 
+def _runs(runs: list[str]) -> list[tuple[str, str, str]]:
+    """(resolution, variant, folder) of each RESOLUTION:VARIANT=FOLDER argument."""
+    parsed = []
+    for run in runs:
+        names, eq, folder = run.partition("=")
+        resolution, colon, variant = names.partition(":")
+        if not (eq and colon and resolution and variant and folder):
+            raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, got {run!r}")
+        parsed.append((resolution, variant, folder))
+    return parsed
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m postprocess", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -153,14 +165,8 @@ def main(argv: list[str] | None = None) -> int:
                                           false_lumen_probe=args.false_lumen_probe):
                 print(path)
         elif args.command == "step-cost":
-            costs = []
-            for run in args.runs:
-                names, eq, folder = run.partition("=")
-                resolution, colon, variant = names.partition(":")
-                if not (eq and colon and resolution and variant and folder):
-                    raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, "
-                                            f"got {run!r}")
-                costs.append(step_cost(folder, Path(folder) / "solve.log", resolution, variant))
+            costs = [step_cost(folder, Path(folder) / "solve.log", resolution, variant)
+                     for resolution, variant, folder in _runs(args.runs)]
             print(format_step_costs(costs))
             print(write_step_costs(costs, args.output))
             missed = missed_targets(costs, args.judged, args.target)
@@ -169,14 +175,8 @@ def main(argv: list[str] | None = None) -> int:
             if missed:
                 return 4
         elif args.command == "scaling":
-            runs = []
-            for run in args.runs:
-                names, eq, folder = run.partition("=")
-                resolution, colon, variant = names.partition(":")
-                if not (eq and colon and resolution and variant and folder):
-                    raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, "
-                                            f"got {run!r}")
-                runs.append(scaling_run(folder, resolution, variant))
+            runs = [scaling_run(folder, resolution, variant)
+                    for resolution, variant, folder in _runs(args.runs)]
             print(format_scaling(runs))
             print(write_scaling(runs, args.output))
         elif args.command == "stress":

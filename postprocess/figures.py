@@ -45,6 +45,16 @@ def snapshot_at(folder: str | Path, time: float, tolerance: float = 1e-9):
     raise FigureError(f"{folder}: no snapshot at t = {time:g} s (snapshots at: {have} s)")
 
 
+def _save_plotter(plotter: pv.Plotter, output: str | Path) -> list[Path]:
+    """The picture as PNG and as PDF (vector graphics) beside it; the plotter closed."""
+    output = Path(output).with_suffix(".png")
+    output.parent.mkdir(parents=True, exist_ok=True)
+    plotter.screenshot(str(output))
+    plotter.save_graphic(str(output.with_suffix(".pdf")))
+    plotter.close()
+    return [output, output.with_suffix(".pdf")]
+
+
 def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
                   deformed: bool = False, clims: dict | None = None, title: str = "") -> list[Path]:
     """One panel per field, fluid coloured by the field, solid in grey, on the reference
@@ -78,12 +88,7 @@ def field_picture(snapshot: str | Path, output: str | Path, names=("pressure",),
             plotter.add_text(title, position="upper_edge", font_size=14, color="black")
         plotter.view_xy()
         plotter.camera.zoom(1.0)
-    output = Path(output).with_suffix(".png")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    plotter.screenshot(str(output))
-    plotter.save_graphic(str(output.with_suffix(".pdf")))
-    plotter.close()
-    return [output, output.with_suffix(".pdf")]
+    return _save_plotter(plotter, output)
 
 
 def slices_figure(folder: str | Path, output: str | Path, time: float | None = None,
@@ -143,15 +148,10 @@ def slices_figure(folder: str | Path, output: str | Path, time: float | None = N
     wall_cross = solid.slice(normal="z", origin=(0.0, 0.0, z_section))
     if wall_cross.n_points:
         plotter.add_mesh(wall_cross, color="lightgrey")
-    surface = solid.extract_surface()
+    surface = solid.extract_surface(algorithm="dataset_surface")
     panel(2, surface, "displacement_magnitude", "displacement magnitude [m]", "magma",
           plotter.view_isometric, "the wall's surface (solid cells)")
-    output = Path(output).with_suffix(".png")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    plotter.screenshot(str(output))
-    plotter.save_graphic(str(output.with_suffix(".pdf")))
-    plotter.close()
-    return [output, output.with_suffix(".pdf")]
+    return _save_plotter(plotter, output)
 
 
 def paper_figures(folder: str | Path, out_dir: str | Path, fig1_time: float = 0.7,
