@@ -486,6 +486,30 @@ def test_bad_case_entry_is_named(workdir, edit, message):
     refused(workdir, f"tiny.yaml: {message}")
 
 
+def _as_tube(case, **changes):
+    """The tiny case made the 3D case of config/cases/dissection_3d.yaml, then changed."""
+    tube = yaml.safe_load((ROOT / "config" / "cases" / "dissection_3d.yaml").read_text())
+    case.clear()
+    case.update(tube)
+    for section, value in changes.items():
+        case[section].update(value)
+
+
+@pytest.mark.parametrize("edit,message", [
+    (lambda c: _as_tube(c, output={"probes": [[0.0, 0.0]]}),
+     "output.probes[0]: the tube is 3D: give x, y, z in m, got 2 coordinates"),
+    (lambda c: _as_tube(c, output={"probes": [[0.02, 0.0, 0.01]]}),
+     "output.probes[0]: (0.02, 0, 0.01) m lies outside the tube, radius 0.01575 m"),
+    (lambda c: _as_tube(c, physics={"solid": {**c["physics"]["solid"], "hoop_radius": 0.012}}),
+     "physics.solid.hoop_radius: a tube carries its hoop stress itself"),
+    (lambda c: _as_tube(c, rupture={"front_start": 0.06}),
+     "rupture.front_start: 0.06 m lies at or past the outlet"),
+], ids=["2D probe", "probe outside", "hoop spring", "front past the outlet"])
+def test_a_bad_tube_entry_is_named_before_any_job(workdir, edit, message):
+    edit_case(workdir, edit)
+    refused(workdir, f"tiny.yaml: {message}")
+
+
 def test_probe_outside_the_channel_stops_snakemake_before_any_job(workdir):
     edit_case(workdir, lambda case: case["output"].update(probes=[[0.025, 0.04]]))
     run = snakemake(workdir)
