@@ -104,7 +104,7 @@ def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
 
 
 def test_default_case_files_are_valid():
-    """The case files shipped in config/cases/ describe meshable channels."""
+    """The case files shipped in config/cases/ describe meshes of their geometry."""
     for case in sorted((ROOT / "config" / "cases").glob("*.yaml")):
-        mesh = yaml.safe_load(case.read_text())["mesh"]
-        load_params("channel", mesh)
+        data = yaml.safe_load(case.read_text())
+        load_params(data["geometry"], data["mesh"])
