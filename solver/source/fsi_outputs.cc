@@ -151,6 +151,21 @@ namespace aortic
           }
       }
     };
+
+    // A file written under a temporary name and renamed, so that an interrupted run leaves
+    // no half file under the real one; @p write fills the stream.
+    template <typename Writer>
+    void
+    write_atomically(const std::filesystem::path &path, const Writer &write)
+    {
+      {
+        std::ofstream out(path.string() + ".tmp");
+        write(out);
+        if (!out)
+          throw std::runtime_error("cannot write " + path.string());
+      }
+      std::filesystem::rename(path.string() + ".tmp", path);
+    }
   } // namespace
 
   template <int dim>
@@ -169,34 +184,29 @@ namespace aortic
     std::cout << "Peak memory: " << std::setprecision(4) << largest << " MB on the largest of "
               << n_ranks << " process(es), " << all << " MB in all (" << 1e6 * all / dof_handler.n_dofs()
               << " bytes per DoF)" << std::endl;
-    {
-      const auto path = std::filesystem::path(prm.output.directory) / "resources.txt";
-      std::ofstream out(path.string() + ".tmp");
+    const std::filesystem::path directory(prm.output.directory);
+    write_atomically(directory / "resources.txt", [&](std::ostream &out) {
       out << "processes[1] cells[1] dofs[1] peak_memory_largest[MB] peak_memory_all[MB] "
              "linear_iterations[1]\n"
           << n_ranks << " " << triangulation.n_active_cells() << " " << dof_handler.n_dofs()
           << " " << std::setprecision(6) << largest << " " << all << " " << linear_iterations
           << "\n";
-      out.close();
-      std::filesystem::rename(path.string() + ".tmp", path);
-    }
+    });
     const auto calls = timer.get_summary_data(TimerOutput::n_calls);
     const auto wall  = timer.get_summary_data(TimerOutput::total_wall_time);
-    const auto path  = std::filesystem::path(prm.output.directory) / "timing.txt";
-    std::ofstream out(path.string() + ".tmp");
-    out << "part calls[1] wall_time[s]\n";
-    for (const auto &[section, seconds] : wall)
-      {
-        // one word per part: "assembly: residual" -> "assembly:residual"
-        std::string name;
-        for (const char c : section)
-          if (c != ' ')
-            name += c;
-        out << name << " " << static_cast<unsigned long>(calls.at(section)) << " "
-            << std::setprecision(6) << seconds << "\n";
-      }
-    out.close();
-    std::filesystem::rename(path.string() + ".tmp", path);
+    write_atomically(directory / "timing.txt", [&](std::ostream &out) {
+      out << "part calls[1] wall_time[s]\n";
+      for (const auto &[section, seconds] : wall)
+        {
+          // one word per part: "assembly: residual" -> "assembly:residual"
+          std::string name;
+          for (const char c : section)
+            if (c != ' ')
+              name += c;
+          out << name << " " << static_cast<unsigned long>(calls.at(section)) << " "
+              << std::setprecision(6) << seconds << "\n";
+        }
+    });
   }
 
   template <int dim>
@@ -270,18 +280,8 @@ namespace aortic
     data_out.set_flags(flags);
     data_out.build_patches(mapping, fe.degree, DataOut<dim>::curved_inner_cells);
 
-    // Write to a temporary name and rename, so an interrupted run leaves no half file. On N
-    // processes each writes its own cells as name.K.vtu, and the first the name.pvtu that
-    // joins them once all are written.
-    auto write_atomically = [&](const fs::path &path, const auto &write) {
-      {
-        std::ofstream out(path.string() + ".tmp");
-        write(out);
-        if (!out)
-          throw std::runtime_error("cannot write " + path.string());
-      }
-      fs::rename(path.string() + ".tmp", path);
-    };
+    // Each file written atomically. On N processes each writes its own cells as
+    // name.K.vtu, and the first the name.pvtu that joins them once all are written.
     const fs::path    directory(prm.output.directory);
     const std::string file = name + (n_ranks == 1 ? ".vtu" : ".pvtu");
     if (n_ranks == 1)
@@ -305,12 +305,8 @@ namespace aortic
     pvd_records.emplace_back(t, file);
     if (!is_root())
       return;
-    const fs::path pvd = fs::path(prm.output.directory) / "solution.pvd";
-    {
-      std::ofstream out(pvd.string() + ".tmp");
-      DataOutBase::write_pvd_record(out, pvd_records);
-    }
-    fs::rename(pvd.string() + ".tmp", pvd);
+    write_atomically(directory / "solution.pvd",
+                     [&](std::ostream &out) { DataOutBase::write_pvd_record(out, pvd_records); });
   }
 
 

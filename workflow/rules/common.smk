@@ -563,6 +563,11 @@ def mpi_launcher(case):
     processes = case_processes(case)
     if processes == 1:
         return None
+    return launcher_of(processes)
+
+
+def launcher_of(processes):
+    """config's mpi_launcher for this many processes."""
     return MPI_LAUNCHER.replace("{processes}", str(processes))
 
 
@@ -670,13 +675,8 @@ def scaling_command(wildcards):
     """The launcher of the variant's processes (none for one) and its solver entries."""
     variant = SCALING["variants"][wildcards.variant]
     processes = int(variant.get("processes", 1))
-    launcher = (
-        MPI_LAUNCHER.replace("{processes}", str(processes)) if processes > 1 else ""
-    )
-    settings = " ".join(
-        f"--set {shlex.quote(f'{key}={value}')}"
-        for key, value in variant.get("settings", {}).items()
-    )
+    launcher = launcher_of(processes) if processes > 1 else ""
+    settings = solver_set_options(variant.get("settings", {}))
     return launcher, settings, 2 if processes == 1 else 1
 
 
@@ -689,7 +689,11 @@ def step_cost_runs():
 
 def step_cost_settings(wildcards):
     """The variant's solver entries as the solver's --set options (quoted for the shell)."""
-    entries = STEP_COST["variants"][wildcards.variant]
+    return solver_set_options(STEP_COST["variants"][wildcards.variant])
+
+
+def solver_set_options(entries):
+    """Solver entries {'Subsection/Entry': value} as --set options (quoted for the shell)."""
 
     def text(value):  # the PRM spelling of a YAML value (0 is not false)
         return str(value).lower() if isinstance(value, bool) else str(value)
