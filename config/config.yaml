@@ -66,7 +66,7 @@ sweeps:
       physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5]  # Pa
     figures:
       torn_length: {variable: converted_length, reduce: last}
-      front_reach: {variable: front_x, reduce: last}
+      front_reach: {variable: front_position, reduce: last}
       front_speed_largest: {variable: front_speed, reduce: max}
 
   # How the grown tear depends on the mesh (conversion-based fracture does): mesh levels
@@ -83,7 +83,7 @@ sweeps:
       rupture.nonlocal_length: [0.0, 0.004]                   # m
     figures:
       torn_length: {variable: converted_length, reduce: last}
-      front_reach: {variable: front_x, reduce: last}
+      front_reach: {variable: front_position, reduce: last}
       front_speed_largest: {variable: front_speed, reduce: max}
 
 # The convergence study (target `convergence`), results in results/convergence/: the paper's

@@ -219,14 +219,14 @@ def front_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> list[P
     length, its speed, and the largest failure index of the intact cells with the
     pressure at the probes; PNG and PDF."""
     ds = dataset if isinstance(dataset, xr.Dataset) else xr.open_dataset(dataset)
-    if "front_x" not in ds:
-        raise FigureError(f"{dataset}: the time series has no front (front_x): the case has "
-                          f"no rupture")
+    if "front_position" not in ds:
+        raise FigureError(f"{dataset}: the time series has no front (front_position): the "
+                          f"case has no rupture")
     with plt.rc_context(PLOT_STYLE):
         fig, axes = plt.subplots(3, 1, sharex=True, constrained_layout=True,
                                  figsize=(6.4, 7.2))
         ax = axes[0]
-        ax.step(ds.time, 1e3 * ds.front_x, where="post", label="front x")
+        ax.step(ds.time, 1e3 * ds.front_position, where="post", label="front")
         ax.step(ds.time, 1e3 * ds.converted_length, where="post", label="torn length")
         ax.set_ylabel("[mm]")
         ax.legend(fontsize=8)

@@ -45,10 +45,11 @@ LONG_NAMES = {
     "error_estimate": "estimated local error of the step over its tolerance (Time/Adaptive; "
                       "at most 1 but at Time/Minimum time step, 0: the first step, not judged)",
     "rejected_steps": "step sizes the error control rejected before this step",
-    "front_x": "x of the furthest converted cell's centre (reference configuration): the "
-               "tear's front",
-    "converted_length": "length along x covered by the converted cells (reference "
-                        "configuration): the torn length",
+    "front_position": "coordinate along the vessel's axis (Rupture/Vessel axis: x in the "
+                      "channel, z in the tube) of the furthest converted cell's centre "
+                      "(reference configuration): the tear's front",
+    "converted_length": "length along the vessel's axis covered by the converted cells "
+                        "(reference configuration): the torn length",
     "front_failure_index": "largest failure measure over strength of the intact cells at the "
                            "front (beside fluid, where the tear may grow; 1: failure)",
     "front_damage": "largest damage of the intact cells at the front (1: failure)",
@@ -157,8 +158,8 @@ def case_dataset(folder: str | Path, title: str | None = None) -> xr.Dataset:
         ds[column.name] = ("time", values, {
             "units": column.cf_unit,
             "long_name": long_name(column.name)})
-    if "front_x" in ds:
-        ds["front_speed"] = ("time", front_speed(ds.time.values, ds.front_x.values), {
+    if "front_position" in ds:
+        ds["front_speed"] = ("time", front_speed(ds.time.values, ds.front_position.values), {
             "units": "m s-1",
             "long_name": "speed of the tear's front: its advance over the time since its last "
                          "advance (NaN before the first and after the last)"})
@@ -185,20 +186,21 @@ def case_dataset(folder: str | Path, title: str | None = None) -> xr.Dataset:
     return ds
 
 
-def front_speed(time: np.ndarray, front_x: np.ndarray) -> np.ndarray:
+def front_speed(time: np.ndarray, front_position: np.ndarray) -> np.ndarray:
     """The front's speed [m/s] from its position [m] over time [s]. A front that moves by
     cell conversion jumps a cell at a time, so its speed is the jump over the time since
     the previous jump, given to every step of that interval; NaN where no jump bounds an
     interval (before the second position, after the last jump)."""
     speed = np.full(time.shape, np.nan)
-    known = np.isfinite(front_x)
+    known = np.isfinite(front_position)
     jumps = [i for i in range(1, len(time))
-             if known[i] and (not known[i - 1] or front_x[i] > front_x[i - 1])]
+             if known[i] and (not known[i - 1] or front_position[i] > front_position[i - 1])]
     start = int(np.argmax(known)) if known.any() else None
     for i in jumps:
         if start is None or i == start:
             continue
-        speed[start + 1:i + 1] = (front_x[i] - front_x[start]) / (time[i] - time[start])
+        speed[start + 1:i + 1] = ((front_position[i] - front_position[start])
+                                  / (time[i] - time[start]))
         start = i
     return speed
 

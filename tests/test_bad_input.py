@@ -457,7 +457,7 @@ def test_failure_criteria_reach_the_solver(workdir):
     assert run.returncode == 0, run.output
     import xarray as xr
     with xr.open_dataset(workdir / "results/tiny/timeseries.nc") as ds:
-        assert ds.front_x.attrs["units"] == "m" and ds.front_speed.attrs["units"] == "m s-1"
+        assert ds.front_position.attrs["units"] == "m" and ds.front_speed.attrs["units"] == "m s-1"
         assert ds.front_failure_index.attrs["units"] == "1"
         assert float(ds.front_failure_index.max()) < 1, "the tiny load fails no wall cell"
 

@@ -68,13 +68,13 @@ def test_the_tear_grows_from_the_entry_tear_by_the_stress(tmp_path):
                           capture_output=True, text=True, cwd=ROOT)
     assert post.returncode == 0, post.stderr
     with xr.open_dataset(nc) as ds:
-        assert ds.front_x.attrs["units"] == "m" and ds.converted_length.attrs["units"] == "m"
+        assert ds.front_position.attrs["units"] == "m" and ds.converted_length.attrs["units"] == "m"
         assert ds.front_speed.attrs["units"] == "m s-1"
         assert ds.front_damage.attrs["units"] == "1"
         length = ds.converted_length.values
         assert np.all(np.diff(length) >= 0), "the torn length never decreases"
         assert abs(length[-1] - CELL * len(index)) < 1e-9, "the table's length is the cells'"
-        assert np.isclose(float(ds.front_x[-1]), max(CELL * (k + 0.5) for k in index))
+        assert np.isclose(float(ds.front_position[-1]), max(CELL * (k + 0.5) for k in index))
         assert np.nanmax(ds.front_speed.values) > 0
     figure = subprocess.run([sys.executable, "-m", "postprocess", "figures", "front", str(nc),
                              "-o", str(tmp_path / "front")], capture_output=True, text=True,

@@ -105,6 +105,9 @@ def test_the_3d_case_runs_from_the_workflow(tmp_path):
     # the layer (8 around x 10 along) and the tear (2) with centre z <= 25 mm: the first
     # five layer cells along z and both tear cells, at t = 0
     assert ds.converted_cells.values.tolist() == [8 * 5 + 2] * 3
+    # measured along the tube's axis z (5 mm cells): the fifth cell's centre, 0 to 25 mm torn
+    assert ds.front_position.values == pytest.approx([0.0225] * 3, abs=1e-12)
+    assert ds.converted_length.values == pytest.approx([0.025] * 3, abs=1e-12)
     assert np.all(ds.min_J_fluid.values > 0.9)
     # the flap's probe (r = 12.8 mm, inside the 0.1 mm flap) moves by less than the flap's
     # thickness in 3 ms of the ramp: the wall stays on its cylinders

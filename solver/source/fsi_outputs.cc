@@ -339,7 +339,7 @@ namespace aortic
     if (cell_states.has_failure_zones())
       header << " converted_cells[1] false_lumen_area_ref[" << size_unit
             << "] false_lumen_area_cur[" << size_unit
-            << "] min_J_converted[1] front_x[m] converted_length[m]";
+            << "] min_J_converted[1] front_position[m] converted_length[m]";
     // at the front (intact cells beside fluid, where the tear may grow): 1 is failure
     if (!failure_criteria.empty())
       header << " front_failure_index[1]";
@@ -388,9 +388,10 @@ namespace aortic
     if (cell_states.has_failure_zones())
       {
         const RuptureFunctionals r =
-          compute_rupture_functionals(mapping, dof_handler, cell_states, solution);
+          compute_rupture_functionals(mapping, dof_handler, cell_states, solution,
+                                      prm.rupture.vessel_axis);
         row << " " << r.converted_cells << " " << r.area_reference << " " << r.area_current
-            << " " << r.min_J_converted << " " << r.front_x << " " << r.converted_length;
+            << " " << r.min_J_converted << " " << r.front_position << " " << r.converted_length;
       }
     if (!failure_criteria.empty())
       {

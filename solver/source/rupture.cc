@@ -144,6 +144,10 @@ namespace aortic
                         "fails at d = 1 (a cell at index 2 fails after tau). The wall keeps its "
                         "stiffness until then. 0: a cell fails in the step its index reaches "
                         "1.");
+      prm.declare_entry("Vessel axis", "x", Patterns::Selection("x|y|z"),
+                        "The coordinate axis the vessel runs along (x in the channel, z in "
+                        "the tube): the table's front_position [m] and converted_length [m] "
+                        "are measured along it.");
       prm.declare_entry("Maximum conversions per step", "4", Patterns::Integer(1),
                         "At most this many cells fail by the criteria in one step [1]; when "
                         "more would, the step is repeated with Time/Step cut factor times its "
@@ -164,7 +168,11 @@ namespace aortic
       nonlocal_length                  = prm.get_double("Nonlocal length");
       max_conversions_per_step = static_cast<unsigned int>(prm.get_integer("Maximum conversions per step"));
       damage_time              = prm.get_double("Damage time");
+      vessel_axis              = static_cast<unsigned int>(prm.get("Vessel axis")[0] - 'x');
       prm.leave_subsection();
+      if (vessel_axis >= dim)
+        throw ParameterError("Rupture/Vessel axis",
+                             "is z, but the mesh is " + std::to_string(dim) + "D");
       if (!(damage_time >= 0.) || !std::isfinite(damage_time))
         throw ParameterError("Rupture/Damage time", "must be >= 0 s (0: no damage), not " +
                                                       prm_double_text(damage_time));
@@ -814,8 +822,10 @@ namespace aortic
   template <int dim>
   RuptureFunctionals
   compute_rupture_functionals(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
-                              const CellStates<dim> &cell_states, const Vector<double> &state)
+                              const CellStates<dim> &cell_states, const Vector<double> &state,
+                              const unsigned int vessel_axis)
   {
+    AssertIndexRange(vessel_axis, dim);
     RuptureFunctionals out;
     out.converted_cells = cell_states.n_converted();
     if (out.converted_cells == 0)
@@ -832,21 +842,22 @@ namespace aortic
     FEValues<dim>                        fev_J(mapping, fe, samples, update_gradients);
     std::vector<types::global_dof_index> dofs(n);
     double                               min_J = std::numeric_limits<double>::max();
-    std::vector<std::pair<double, double>> x_ranges; // of the converted cells [m]
-    out.front_x = -std::numeric_limits<double>::max();
+    std::vector<std::pair<double, double>> ranges; // along the axis, of the converted cells [m]
+    out.front_position = -std::numeric_limits<double>::max();
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         if (cell_states.state(cell->active_cell_index()) != CellState::converted)
           continue;
-        out.front_x = std::max(out.front_x, cell->center(/*respect_manifold=*/true)[0]);
+        out.front_position =
+          std::max(out.front_position, cell->center(/*respect_manifold=*/true)[vessel_axis]);
         std::pair<double, double> range(std::numeric_limits<double>::max(),
                                         -std::numeric_limits<double>::max());
         for (const unsigned int v : cell->vertex_indices())
           {
-            range.first  = std::min(range.first, cell->vertex(v)[0]);
-            range.second = std::max(range.second, cell->vertex(v)[0]);
+            range.first  = std::min(range.first, cell->vertex(v)[vessel_axis]);
+            range.second = std::max(range.second, cell->vertex(v)[vessel_axis]);
           }
-        x_ranges.push_back(range);
+        ranges.push_back(range);
         fev.reinit(cell);
         fev_J.reinit(cell);
         cell->get_dof_indices(dofs);
@@ -861,10 +872,10 @@ namespace aortic
           min_J = std::min(min_J, determinant(deformation_gradient_at(fe, fev_J, q, state, dofs)));
       }
     out.min_J_converted = min_J;
-    // The union of the x-ranges: sorted by start, overlapping ranges merged.
-    std::sort(x_ranges.begin(), x_ranges.end());
+    // The union of the ranges: sorted by start, overlapping ranges merged.
+    std::sort(ranges.begin(), ranges.end());
     double covered_to = -std::numeric_limits<double>::max();
-    for (const auto &[a, b] : x_ranges)
+    for (const auto &[a, b] : ranges)
       {
         out.converted_length += std::max(0., b - std::max(a, covered_to));
         covered_to = std::max(covered_to, b);
@@ -886,8 +897,8 @@ namespace aortic
                                    Vector<double> &);
   template RuptureFunctionals
   compute_rupture_functionals<2>(const Mapping<2> &, const DoFHandler<2> &, const CellStates<2> &,
-                                 const Vector<double> &);
+                                 const Vector<double> &, unsigned int);
   template RuptureFunctionals
   compute_rupture_functionals<3>(const Mapping<3> &, const DoFHandler<3> &, const CellStates<3> &,
-                                 const Vector<double> &);
+                                 const Vector<double> &, unsigned int);
 } // namespace aortic

@@ -157,7 +157,7 @@ end
     const auto table = aortic::read_statistics_table("rupture_criteria_step/statistics.txt");
     const auto time  = aortic::table_column(table, "time");
     const auto n     = aortic::table_column(table, "converted_cells");
-    const auto front = aortic::table_column(table, "front_x");
+    const auto front = aortic::table_column(table, "front_position");
     const auto span  = aortic::table_column(table, "converted_length");
     for (unsigned int r = 0; r < time.size(); ++r)
       {
@@ -169,7 +169,7 @@ end
         // the front's x is the furthest converted centre, the length the tear's 2 mm plus
         // the layer's converted cells' (the layer's cells under the tear overlap it)
         const double reach = 0.025 + std::max(0, (layer - 1) / 2) * 0.002;
-        CHECK(std::abs(front[r] - reach) < 1e-12, "front_x = " << front[r] << " m at t = " << time[r]);
+        CHECK(std::abs(front[r] - reach) < 1e-12, "front_position = " << front[r] << " m at t = " << time[r]);
         CHECK(std::abs(span[r] - 0.002 * std::max(1, layer)) < 1e-12,
               "converted_length = " << span[r] << " m at t = " << time[r]);
       }

@@ -247,6 +247,7 @@ subsection Rupture
   set Nonlocal length = {float(rupture.get('nonlocal_length', 0.0)):.12g}
   set Damage time = {float(rupture.get('damage_time', 0.0)):.12g}
   set Maximum conversions per step = {int(rupture.get('max_conversions_per_step', 4))}
+  set Vessel axis = {layout.axis}
 end
 subsection Newton
 {newton_lines}end

@@ -281,6 +281,9 @@ namespace aortic
        *  exceeds 1 and never heals; the cell fails at d = 1. 0: it fails when the index
        *  reaches 1. */
       double damage_time = 0.;
+      /** The coordinate axis the vessel runs along (0: x, 1: y, 2: z): where the front and
+       *  the torn length are measured. */
+      unsigned int vessel_axis = 0;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       /** Needs the constants of the expressions and the solid materials (zones must be

@@ -44,11 +44,13 @@ namespace aortic
     double area_current = 0;
     /** Smallest J over the quadrature points of the converted cells [1] (NaN: none). */
     double min_J_converted = std::numeric_limits<double>::quiet_NaN();
-    /** The front: the largest reference x [m] of a converted cell's centre (NaN: none), the
-     *  x the tear reaches along the vessel's axis. */
-    double front_x = std::numeric_limits<double>::quiet_NaN();
-    /** The length along x [m] the converted cells cover: the measure of the union of their
-     *  x-ranges (reference configuration), the torn length of a layer. */
+    /** The front: the largest reference coordinate [m] along the vessel's axis
+     *  (Rupture/Vessel axis) of a converted cell's centre (NaN: none), where the tear
+     *  reaches. */
+    double front_position = std::numeric_limits<double>::quiet_NaN();
+    /** The length along the vessel's axis [m] the converted cells cover: the measure of the
+     *  union of their ranges along it (reference configuration), the torn length of a
+     *  layer. */
     double converted_length = 0;
   };
 
@@ -264,11 +266,13 @@ namespace aortic
                                 const parameters::Solid          &solid,
                                 dealii::Vector<double>           &state);
 
-  /** Converted cells, their measure (reference and current) and their smallest J. */
+  /** Converted cells, their measure (reference and current), their smallest J, and how far
+   *  they reach along the coordinate axis (0: x, 1: y, 2: z) of the vessel. */
   template <int dim>
   RuptureFunctionals
   compute_rupture_functionals(const dealii::Mapping<dim>    &mapping,
                               const dealii::DoFHandler<dim> &dof_handler,
                               const CellStates<dim>         &cell_states,
-                              const dealii::Vector<double>  &state);
+                              const dealii::Vector<double>  &state,
+                              unsigned int                   vessel_axis = 0);
 } // namespace aortic
