@@ -15,15 +15,113 @@ namespace aortic
 {
   namespace internal
   {
-    // One block's approximate inverse: an AMG V-cycle, or a direct solve (Linear
-    // solver/Block solves = MUMPS: the block structure's own quality, apart from the
-    // multigrid's).
+    using TrilinosVector = TrilinosWrappers::MPI::Vector;
+
+    // The indices of a matrix in N parts: per index its part and its index within the part
+    // (in the order of the indices, so that each process owns a contiguous range of each
+    // part), the sub-matrices, and vectors split into parts and joined again.
+    template <unsigned int N>
+    struct Partition
+    {
+      std::vector<unsigned char>           part_of;
+      std::vector<types::global_dof_index> index_in_part;
+      IndexSet                             owned[N];
+
+      // parts: of every index (the same on every process); owned: this process's indices
+      void
+      number(const std::vector<unsigned char> &parts, const IndexSet &owned_indices)
+      {
+        part_of = parts;
+        index_in_part.assign(parts.size(), 0);
+        types::global_dof_index n[N] = {};
+        for (types::global_dof_index i = 0; i < parts.size(); ++i)
+          index_in_part[i] = n[parts[i]]++;
+        for (unsigned int b = 0; b < N; ++b)
+          {
+            owned[b] = IndexSet(n[b]);
+            std::vector<types::global_dof_index> mine;
+            for (const auto i : owned_indices)
+              if (parts[i] == b)
+                mine.push_back(index_in_part[i]);
+            owned[b].add_indices(mine.begin(), mine.end());
+            owned[b].compress();
+          }
+      }
+
+      // The N x N sub-matrices of A; their patterns made anew unless keep_patterns.
+      void
+      split(const Epetra_CrsMatrix &A, TrilinosWrappers::SparseMatrix (&sub)[N][N],
+            const bool keep_patterns, MPI_Comm comm) const
+      {
+        if (!keep_patterns)
+          {
+            std::vector<TrilinosWrappers::SparsityPattern> patterns(N * N);
+            for (unsigned int b = 0; b < N; ++b)
+              for (unsigned int c = 0; c < N; ++c)
+                patterns[N * b + c].reinit(owned[b], owned[c], comm);
+            for_each_entry(A, [&](const auto row, const auto col, double) {
+              patterns[N * part_of[row] + part_of[col]].add(index_in_part[row],
+                                                            index_in_part[col]);
+            });
+            for (unsigned int b = 0; b < N; ++b)
+              for (unsigned int c = 0; c < N; ++c)
+                {
+                  patterns[N * b + c].compress();
+                  sub[b][c].reinit(patterns[N * b + c]);
+                }
+          }
+        for (unsigned int b = 0; b < N; ++b)
+          for (unsigned int c = 0; c < N; ++c)
+            sub[b][c] = 0;
+        for_each_entry(A, [&](const auto row, const auto col, const double value) {
+          sub[part_of[row]][part_of[col]].set(index_in_part[row], index_in_part[col], value);
+        });
+        for (unsigned int b = 0; b < N; ++b)
+          for (unsigned int c = 0; c < N; ++c)
+            sub[b][c].compress(VectorOperation::insert);
+      }
+
+      void
+      scatter(const TrilinosVector &x, TrilinosVector (&parts)[N]) const
+      {
+        for (const auto i : x.locally_owned_elements())
+          parts[part_of[i]][index_in_part[i]] = x[i];
+        for (auto &p : parts)
+          p.compress(VectorOperation::insert);
+      }
+
+      void
+      gather(const TrilinosVector (&parts)[N], TrilinosVector &x) const
+      {
+        for (const auto i : x.locally_owned_elements())
+          x[i] = parts[part_of[i]][index_in_part[i]];
+        x.compress(VectorOperation::insert);
+      }
+
+      template <typename F>
+      static void
+      for_each_entry(const Epetra_CrsMatrix &A, const F &f)
+      {
+        for (int local_row = 0; local_row < A.NumMyRows(); ++local_row)
+          {
+            int     n       = 0;
+            double *values  = nullptr;
+            int    *columns = nullptr;
+            A.ExtractMyRowView(local_row, n, values, columns);
+            const auto row = static_cast<types::global_dof_index>(A.GRID(local_row));
+            for (int k = 0; k < n; ++k)
+              f(row, static_cast<types::global_dof_index>(A.GCID(columns[k])), values[k]);
+          }
+      }
+    };
+
+    // One block's approximate inverse: an AMG V-cycle, or a direct solve (MUMPS).
     struct BlockInverse
     {
-      TrilinosWrappers::PreconditionAMG          amg;
+      TrilinosWrappers::PreconditionAMG             amg;
       mutable std::unique_ptr<Epetra_LinearProblem> problem;
       mutable std::unique_ptr<Amesos_BaseSolver>    direct;
-      bool                                       exact = false;
+      bool                                          exact = false;
 
       // before the matrix it was built for goes
       void
@@ -50,7 +148,7 @@ namespace aortic
         direct->NumericFactorization();
       }
       void
-      vmult(TrilinosWrappers::MPI::Vector &dst, const TrilinosWrappers::MPI::Vector &src) const
+      vmult(TrilinosVector &dst, const TrilinosVector &src) const
       {
         if (!exact)
           return amg.vmult(dst, src);
@@ -62,112 +160,165 @@ namespace aortic
       }
     };
 
+    // The approximate inverse of a vector block (the velocity's Schur complement S_v, the
+    // displacement's A_uu) with its DoFs in two parts: the wall's (those of solid cells)
+    // and the lumen's (the rest).
+    // - In S_v the wall is a thin shell whose bending modes have an energy ~ thickness^3:
+    //   they are a near-null space an aggregation AMG with translations does not represent
+    //   (AMG on the whole S_v leaves its residual where it was).
+    // - In A_uu the wall's rows are its kinematics M / dt, the lumen's the mesh motion's
+    //   stiffness, orders of magnitude apart.
+    // A wall's factorization grows like that of a surface mesh. So: one block Gauss-Seidel
+    // sweep wall, lumen, wall, the wall's block by MUMPS and the lumen's by an AMG V-cycle.
+    // (GMRES on the block around the sweep, to 1e-2, was tried: the outer iterations do not
+    // drop, each costs twice.) Every DoF in the wall (Block solves = MUMPS): one direct
+    // solve of the block.
+    struct WallLumenInverse
+    {
+      static constexpr unsigned int W = 0, L = 1;
+      Partition<2>                  partition;
+      TrilinosWrappers::SparseMatrix S[2][2];
+      const Epetra_CrsMatrix       *A = nullptr;
+      BlockInverse                  wall, lumen;
+      bool                          present[2] = {false, false};
+      mutable TrilinosVector        r[2], x[2], t[2];
+      void
+      clear()
+      {
+        wall.clear();
+        lumen.clear();
+      }
+
+      // in_wall: of every DoF of the block (block numbering); components: each DoF's
+      // component, for the lumen's translations
+      void
+      initialize(const Epetra_CrsMatrix &A_in, const std::vector<unsigned char> &in_wall,
+                 const std::vector<unsigned char> &components, const unsigned int dim,
+                 const IndexSet &owned, MPI_Comm comm,
+                 TrilinosWrappers::PreconditionAMG::AdditionalData data)
+      {
+        clear();
+        A = &A_in;
+        std::vector<unsigned char> parts(in_wall.size());
+        for (std::size_t i = 0; i < parts.size(); ++i)
+          parts[i] = in_wall[i] ? W : L;
+        partition.number(parts, owned);
+        partition.split(A_in, S, false, comm);
+        for (unsigned int b = 0; b < 2; ++b)
+          {
+            present[b] = partition.owned[b].size() > 0;
+            for (auto *v : {&r[b], &x[b], &t[b]})
+              v->reinit(partition.owned[b], comm);
+          }
+        if (present[W])
+          wall.initialize(S[W][W].trilinos_matrix(), data, true);
+        if (present[L])
+          {
+            data.constant_modes.assign(dim, std::vector<bool>(partition.owned[L].n_elements()));
+            std::size_t k = 0;
+            for (const auto i : owned)
+              if (parts[i] == L)
+                data.constant_modes[components[i] % dim][k++] = true;
+            lumen.initialize(S[L][L].trilinos_matrix(), data, false);
+          }
+      }
+
+      void
+      sweep(TrilinosVector &dst, const TrilinosVector &src) const
+      {
+        partition.scatter(src, r);
+        if (present[W])
+          wall.vmult(x[W], r[W]);
+        if (present[L])
+          {
+            t[L] = r[L];
+            if (present[W])
+              {
+                S[L][W].vmult(x[L], x[W]);
+                t[L] -= x[L];
+              }
+            lumen.vmult(x[L], t[L]);
+            if (present[W])
+              {
+                S[W][L].vmult(t[W], x[L]);
+                t[W].sadd(-1., 1., r[W]);
+                wall.vmult(x[W], t[W]);
+              }
+          }
+        partition.gather(x, dst);
+      }
+
+      void
+      vmult(TrilinosVector &dst, const TrilinosVector &src) const
+      {
+        sweep(dst, src);
+      }
+    };
+
     struct BlockPreconditioner
     {
       static constexpr unsigned int V = 0, U = 1, P = 2;
       MPI_Comm                      comm;
-      // per DoF: its block and its index in the block (the blocks' own global numbering,
-      // in the order of the DoFs, so that each process owns a contiguous range of each)
-      std::vector<unsigned char>           block_of;
-      std::vector<types::global_dof_index> index_in_block;
-      IndexSet                             owned[3];
-      // the near-null space of the vector blocks for the AMG: per component of the block,
-      // a 1 on each of its DoFs this process owns (in the block's local order), as the
-      // translations of a vector Laplacian or of elasticity
-      std::vector<std::vector<bool>>       constant_modes[3];
-      TrilinosWrappers::SparseMatrix       block[3][3];
-      std::unique_ptr<Epetra_CrsMatrix>    S_v, S_p;
-      BlockInverse                         amg_u, amg_v, amg_p;
-      mutable TrilinosWrappers::MPI::Vector r[3], y[3], t[3];
-      bool                                  direct_blocks = false; // MUMPS on each block
-      bool                                  have_patterns = false;
+      unsigned int                  dim = 0;
+      // the blocks v, u, p of the DoFs
+      Partition<3>                  blocks;
+      // each velocity and displacement DoF's component (block numbering), for the AMG's
+      // translations
+      std::vector<unsigned char>     components_in_block[2];
+      // the pressure block's near-null space: the constant pressure (owned DoFs, in order)
+      std::vector<std::vector<bool>> pressure_modes;
+      TrilinosWrappers::SparseMatrix block[3][3];
+      // Pi: each displacement DoF (row) to the velocity DoF of its support point and
+      // component (column), block numbering
+      TrilinosWrappers::SparseMatrix velocity_of_displacement;
+      std::unique_ptr<Epetra_CrsMatrix> S_v, S_p;
+      BlockInverse                      inverse_p;
+      WallLumenInverse                  inverse_v, inverse_u;
+      mutable TrilinosVector            r[3], y[3], t[3];
+      bool                              direct_blocks = false; // MUMPS on each block
+      bool                              have_patterns = false;
 
-      // The blocks' numbering and the owned ranges from the DoFs' components.
+      // The blocks' numbering and the owned ranges from the DoFs' components, and the
+      // displacement-velocity pairs.
       void
-      number(const std::vector<unsigned char> &blocks, const std::vector<unsigned char> &components,
-             const unsigned int dim, const IndexSet &owned_dofs, MPI_Comm c)
+      number(const std::vector<unsigned char> &block_of, const std::vector<unsigned char> &components,
+             const std::vector<types::global_dof_index> &velocity_partner,
+             const std::vector<bool> &constant_pressure, const unsigned int dim_in,
+             const IndexSet &owned_dofs, MPI_Comm c)
       {
-        comm     = c;
-        block_of = blocks;
-        index_in_block.assign(blocks.size(), 0);
-        types::global_dof_index n[3] = {0, 0, 0};
-        for (types::global_dof_index i = 0; i < blocks.size(); ++i)
-          index_in_block[i] = n[blocks[i]]++;
+        comm = c;
+        dim  = dim_in;
+        blocks.number(block_of, owned_dofs);
         for (unsigned int b = 0; b < 3; ++b)
-          {
-            owned[b] = IndexSet(n[b]);
-            std::vector<types::global_dof_index> mine;
-            for (const auto i : owned_dofs)
-              if (blocks[i] == b)
-                mine.push_back(index_in_block[i]);
-            owned[b].add_indices(mine.begin(), mine.end());
-            owned[b].compress();
-            const unsigned int n_components = b == P ? 1 : dim;
-            constant_modes[b].assign(n_components, std::vector<bool>(mine.size(), false));
-            std::size_t k = 0;
-            for (const auto i : owned_dofs)
-              if (blocks[i] == b)
-                constant_modes[b][components[i] % n_components][k++] = true;
-            for (auto *v : {&r[b], &y[b], &t[b]})
-              v->reinit(owned[b], comm);
-          }
+          for (auto *v : {&r[b], &y[b], &t[b]})
+            v->reinit(blocks.owned[b], comm);
+        pressure_modes.assign(1, std::vector<bool>());
+        for (const auto i : owned_dofs)
+          if (block_of[i] == P)
+            pressure_modes[0].push_back(constant_pressure[i]);
+        for (const unsigned int b : {V, U})
+          components_in_block[b].assign(blocks.owned[b].size(), 0);
+        for (types::global_dof_index i = 0; i < block_of.size(); ++i)
+          if (block_of[i] != P)
+            components_in_block[block_of[i]][blocks.index_in_part[i]] = components[i];
+        TrilinosWrappers::SparsityPattern pattern(blocks.owned[U], blocks.owned[V], comm);
+        for (const auto i : owned_dofs)
+          if (block_of[i] == U)
+            pattern.add(blocks.index_in_part[i], blocks.index_in_part[velocity_partner[i]]);
+        pattern.compress();
+        velocity_of_displacement.reinit(pattern);
+        for (const auto i : owned_dofs)
+          if (block_of[i] == U)
+            velocity_of_displacement.set(blocks.index_in_part[i],
+                                         blocks.index_in_part[velocity_partner[i]], 1.);
+        velocity_of_displacement.compress(VectorOperation::insert);
         have_patterns = false;
-      }
-
-      // The nine blocks of J, their patterns from J's on the first call.
-      void
-      extract(const TrilinosWrappers::SparseMatrix &J)
-      {
-        const Epetra_CrsMatrix &A = J.trilinos_matrix();
-        if (!have_patterns)
-          {
-            std::vector<TrilinosWrappers::SparsityPattern> patterns(9);
-            for (unsigned int b = 0; b < 3; ++b)
-              for (unsigned int c = 0; c < 3; ++c)
-                patterns[3 * b + c].reinit(owned[b], owned[c], comm);
-            for_each_entry(A, [&](const auto row, const auto col, double) {
-              patterns[3 * block_of[row] + block_of[col]].add(index_in_block[row],
-                                                              index_in_block[col]);
-            });
-            for (unsigned int b = 0; b < 3; ++b)
-              for (unsigned int c = 0; c < 3; ++c)
-                {
-                  patterns[3 * b + c].compress();
-                  block[b][c].reinit(patterns[3 * b + c]);
-                }
-            have_patterns = true;
-          }
-        for (unsigned int b = 0; b < 3; ++b)
-          for (unsigned int c = 0; c < 3; ++c)
-            block[b][c] = 0;
-        for_each_entry(A, [&](const auto row, const auto col, const double value) {
-          block[block_of[row]][block_of[col]].set(index_in_block[row], index_in_block[col], value);
-        });
-        for (unsigned int b = 0; b < 3; ++b)
-          for (unsigned int c = 0; c < 3; ++c)
-            block[b][c].compress(VectorOperation::insert);
-      }
-
-      template <typename F>
-      static void
-      for_each_entry(const Epetra_CrsMatrix &A, const F &f)
-      {
-        for (int local_row = 0; local_row < A.NumMyRows(); ++local_row)
-          {
-            int     n       = 0;
-            double *values  = nullptr;
-            int    *columns = nullptr;
-            A.ExtractMyRowView(local_row, n, values, columns);
-            const auto row = static_cast<types::global_dof_index>(A.GRID(local_row));
-            for (int k = 0; k < n; ++k)
-              f(row, static_cast<types::global_dof_index>(A.GCID(columns[k])), values[k]);
-          }
       }
 
       // S = A - B diag(d) C, as a new matrix with the union of the patterns.
       static std::unique_ptr<Epetra_CrsMatrix>
       schur(const TrilinosWrappers::SparseMatrix &A, const TrilinosWrappers::SparseMatrix &B,
-            const TrilinosWrappers::MPI::Vector &d, const TrilinosWrappers::SparseMatrix &C)
+            const TrilinosVector &d, const TrilinosWrappers::SparseMatrix &C)
       {
         TrilinosWrappers::SparseMatrix BdC;
         B.mmult(BdC, C, d);
@@ -180,26 +331,54 @@ namespace aortic
       }
 
       // 1 / the diagonal of a block (1 where it vanishes: rows without that unknown).
-      static TrilinosWrappers::MPI::Vector
+      static TrilinosVector
       inverse_diagonal(const Epetra_CrsMatrix &A, const IndexSet &owned, MPI_Comm comm)
       {
         Epetra_Vector diagonal(A.RowMap());
         A.ExtractDiagonalCopy(diagonal);
-        TrilinosWrappers::MPI::Vector d(owned, comm);
+        TrilinosVector d(owned, comm);
         for (int i = 0; i < diagonal.MyLength(); ++i)
           d.trilinos_vector()[0][i] = diagonal[i] != 0. ? 1. / diagonal[i] : 1.;
         return d;
       }
 
-      void
-      initialize(const TrilinosWrappers::SparseMatrix &J)
+      // Per displacement row, e = (row sum of A_uv) / (row sum of A_uu). Where the row is
+      // the solid's kinematics M u / dt - theta M v (plus, on the interface, the mesh
+      // motion's stiffness, whose rows sum to 0), A_uu^-1 A_uv = -theta dt I exactly and e
+      // = -theta dt, whatever the mass matrix; 0 where the row has no velocity (the
+      // fluid's mesh motion, fixed displacements).
+      TrilinosVector
+      kinematic_factor() const
       {
-        for (auto *inverse : {&amg_u, &amg_v, &amg_p})
-          inverse->clear();
-        extract(J);
-        const auto D_u = inverse_diagonal(block[U][U].trilinos_matrix(), owned[U], comm);
-        S_v            = schur(block[V][V], block[V][U], D_u, block[U][V]);
-        const auto D_v = inverse_diagonal(*S_v, owned[V], comm);
+        TrilinosVector ones_v(blocks.owned[V], comm), ones_u(blocks.owned[U], comm),
+          uv(blocks.owned[U], comm), uu(blocks.owned[U], comm);
+        ones_v = 1.;
+        ones_u = 1.;
+        block[U][V].vmult(uv, ones_v);
+        block[U][U].vmult(uu, ones_u);
+        for (unsigned int k = 0; k < uv.locally_owned_size(); ++k)
+          {
+            double &a = uv.trilinos_vector()[0][k];
+            const double b = uu.trilinos_vector()[0][k];
+            a = a != 0. && b != 0. ? a / b : 0.;
+          }
+        return uv;
+      }
+
+      // J: the Jacobian; in_wall: per DoF, whether it is a velocity or displacement DoF of
+      // a solid cell (the same on every process)
+      void
+      initialize(const TrilinosWrappers::SparseMatrix &J, const std::vector<bool> &in_wall)
+      {
+        inverse_p.clear();
+        inverse_u.clear();
+        inverse_v.clear();
+        blocks.split(J.trilinos_matrix(), block, have_patterns, comm);
+        have_patterns = true;
+        // u eliminated through the kinematic rows: S_v = A_vv - A_vu diag(e) Pi, the
+        // solid's mass / dt plus theta dt times its stiffness A_vu, the fluid's A_vv
+        S_v            = schur(block[V][V], block[V][U], kinematic_factor(), velocity_of_displacement);
+        const auto D_v = inverse_diagonal(*S_v, blocks.owned[V], comm);
         S_p            = schur(block[P][P], block[P][V], D_v, block[V][P]);
         // Velocity and displacement: vector-valued, convection and ALE terms make them
         // non-symmetric; the pressure's Schur complement is a (negative) diffusion of the
@@ -209,47 +388,62 @@ namespace aortic
         vector_data.n_cycles              = 1;
         vector_data.smoother_sweeps       = 2;
         vector_data.aggregation_threshold = 0.02;
-        vector_data.constant_modes = constant_modes[U];
-        amg_u.initialize(block[U][U].trilinos_matrix(), vector_data, direct_blocks);
-        vector_data.constant_modes = constant_modes[V];
-        amg_v.initialize(*S_v, vector_data, direct_blocks);
+        for (const unsigned int b : {V, U})
+          {
+            // MUMPS blocks: all in the wall
+            std::vector<unsigned char> wall(blocks.owned[b].size(), 1);
+            if (!direct_blocks)
+              for (types::global_dof_index i = 0; i < in_wall.size(); ++i)
+                if (blocks.part_of[i] == b)
+                  wall[blocks.index_in_part[i]] = in_wall[i];
+            WallLumenInverse &inverse = b == V ? inverse_v : inverse_u;
+            auto data = vector_data;
+            // the mesh motion's stiffness varies by orders of magnitude with the cell size
+            // (Mesh motion/Cell size stiffening): 4 sweeps halve the iterations on level 1
+            if (b == U)
+              data.smoother_sweeps = 4;
+            inverse.initialize(b == V ? *S_v : block[U][U].trilinos_matrix(), wall,
+                               components_in_block[b], dim, blocks.owned[b], comm, data);
+          }
+        // The pressure's Schur complement is a diffusion (negative definite, its diagonal
+        // too, so that the smoother's D^-1 S_p is positive): smoothed aggregation with
+        // Chebyshev smoothing, the constant pressure as near-null space (the default, ones
+        // on every DoF, is not a constant for the discontinuous P1's linear modes). Measured
+        // on the 2D case, level 1: 169 FGMRES iterations per Newton step with the default
+        // modes and nonsymmetric settings, 95 with these.
         TrilinosWrappers::PreconditionAMG::AdditionalData scalar_data = vector_data;
-        scalar_data.constant_modes.clear();
-        amg_p.initialize(*S_p, scalar_data, direct_blocks);
+        scalar_data.constant_modes  = pressure_modes;
+        scalar_data.elliptic        = true;
+        scalar_data.smoother_sweeps = 4;
+        inverse_p.initialize(*S_p, scalar_data, direct_blocks);
       }
 
-      // dst = P^-1 src (the sweep of the file's comment), on the Jacobian's owned DoFs.
+      // dst = P^-1 src (the sweep of fsi_iterative.cc's comment), on the Jacobian's owned
+      // DoFs.
       void
-      vmult(TrilinosWrappers::MPI::Vector &dst, const TrilinosWrappers::MPI::Vector &src) const
+      vmult(TrilinosVector &dst, const TrilinosVector &src) const
       {
-
-        const IndexSet &owned_dofs = src.locally_owned_elements();
-        for (const auto i : owned_dofs)
-          r[block_of[i]][index_in_block[i]] = src[i];
-        for (auto &v : r)
-          v.compress(VectorOperation::insert);
+        blocks.scatter(src, r);
         // u* from the displacement rows, then its effect taken from the others
-        amg_u.vmult(y[U], r[U]);
+        inverse_u.vmult(y[U], r[U]);
         block[V][U].vmult(t[V], y[U]);
         r[V] -= t[V];
         block[P][U].vmult(t[P], y[U]);
         r[P] -= t[P];
         // the velocity-pressure saddle point, SIMPLE-wise
-        amg_v.vmult(y[V], r[V]);
+        inverse_v.vmult(y[V], r[V]);
         block[P][V].vmult(t[P], y[V]);
         t[P].sadd(-1., 1., r[P]);
-        amg_p.vmult(y[P], t[P]);
+        inverse_p.vmult(y[P], t[P]);
         block[V][P].vmult(t[V], y[P]);
         t[V].sadd(-1., 1., r[V]);
-        amg_v.vmult(y[V], t[V]);
+        inverse_v.vmult(y[V], t[V]);
         // u again, now with the velocity
         block[U][V].vmult(t[U], y[V]);
         // r[U] was used for u* only: it is the displacement rows' right-hand side still
         t[U].sadd(-1., 1., r[U]);
-        amg_u.vmult(y[U], t[U]);
-        for (const auto i : owned_dofs)
-          dst[i] = y[block_of[i]][index_in_block[i]];
-        dst.compress(VectorOperation::insert);
+        inverse_u.vmult(y[U], t[U]);
+        blocks.gather(y, dst);
       }
     };
   } // namespace internal

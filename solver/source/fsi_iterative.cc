@@ -11,18 +11,26 @@
 //
 // In the solid the wall's stiffness sits in A_vu, not on the diagonal, and A_uv = -theta M
 // couples it back: a preconditioner that ignored the coupling would miss the solid's
-// whole elastic response. Eliminating u through the kinematic rows with A_uu ~ its
-// diagonal D_u gives the velocity Schur complement
-//   S_v = A_vv - A_vu D_u^-1 A_uv   (the solid's mass / dt plus theta^2 dt times stiffness),
-// and the pressure's, in the SIMPLE way,
+// whole elastic response. In the solid's kinematic rows M u / dt - theta M v, A_uu^-1 A_uv
+// = -theta dt I exactly, so u is eliminated without approximation there:
+//   S_v = A_vv - A_vu diag(e) Pi   (the solid's mass / dt plus theta dt times A_vu),
+// Pi pairing each displacement DoF with the velocity DoF of its support point, e = -theta
+// dt on the solid's rows and 0 on the fluid's (where the mesh motion does not see v). (An
+// earlier version used A_vu diag(A_uu)^-1 A_uv, which is not the solid's stiffness for Q2:
+// with exact blocks it took 40-130 iterations per Newton step where this takes 27-33.)
+// The pressure's Schur complement, in the SIMPLE way:
 //   S_p = A_pp - A_pv diag(S_v)^-1 A_vp.
 // One application of the preconditioner, to r = (r_v, r_u, r_p):
-//   u* = AMG(A_uu) r_u;   r_v -= A_vu u*;  r_p -= A_pu u*
-//   v* = AMG(S_v) r_v;    p = AMG(S_p) (r_p - A_pv v*);  v = AMG(S_v) (r_v - A_vp p)
-//   u  = AMG(A_uu) (r_u - A_uv v)
+//   u* = A_uu^-1 r_u;   r_v -= A_vu u*;  r_p -= A_pu u*
+//   v* = S_v^-1 r_v;    p = S_p^-1 (r_p - A_pv v*);  v = S_v^-1 (r_v - A_vp p)
+//   u  = A_uu^-1 (r_u - A_uv v)
 // a block Gauss-Seidel sweep over (u, v, p) with the Schur complements in place of the
-// diagonal blocks, each block inverted by one AMG V-cycle. It is rebuilt with every new
-// Jacobian and kept while Newton reuses the Jacobian, as a factorization is.
+// diagonal blocks. S_p^-1 is one AMG V-cycle. S_v^-1 and A_uu^-1 split their DoFs into the
+// wall's (the solid cells') and the lumen's, with the wall's block solved by MUMPS and the
+// lumen's by one AMG V-cycle (WallLumenInverse says why: AMG on the whole block does not
+// converge). Linear solver/Block solves = MUMPS solves every block directly instead: the
+// block structure's own quality. The preconditioner is rebuilt with every new Jacobian and
+// kept while Newton reuses the Jacobian, as a factorization is.
 #include "fsi_block_preconditioner.h"
 
 #include <deal.II/lac/solver_control.h>
@@ -38,22 +46,49 @@ namespace aortic
       {
         // the block of every DoF from its component: v (0..dim-1), u (dim..2dim-1), p
         std::vector<unsigned char> blocks(dof_handler.n_dofs(), 0), components(dof_handler.n_dofs(), 0);
+        // each displacement DoF's velocity DoF: the same component and support point (v and
+        // u have the same element, so the same index within their scalar element)
+        std::vector<types::global_dof_index> partner(dof_handler.n_dofs(), 0);
+        // the pressure's constant shape function in each cell (FE_DGP's first: the constant
+        // pressure, its Schur complement's near-null space, is 1 on these and 0 on the
+        // linear ones)
+        std::vector<bool> constant_pressure(dof_handler.n_dofs(), false);
         std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+        std::map<std::pair<unsigned int, unsigned int>, unsigned int> local_velocity;
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          if (fe.system_to_component_index(i).first < dim)
+            local_velocity[fe.system_to_component_index(i)] = i;
         for (const auto &cell : dof_handler.active_cell_iterators())
           {
             cell->get_dof_indices(dofs);
             for (unsigned int i = 0; i < dofs.size(); ++i)
               {
-                const unsigned int c = fe.system_to_component_index(i).first;
+                const auto [c, index] = fe.system_to_component_index(i);
                 blocks[dofs[i]]      = c < dim ? 0 : (c < 2 * dim ? 1 : 2);
                 components[dofs[i]]  = c;
+                if (c >= dim && c < 2 * dim)
+                  partner[dofs[i]] = dofs[local_velocity.at({c - dim, index})];
+                constant_pressure[dofs[i]] = c == 2 * dim && index == 0;
               }
           }
         block_preconditioner = std::make_unique<internal::BlockPreconditioner>();
-        block_preconditioner->number(blocks, components, dim, locally_owned_dofs, mpi_communicator);
+        block_preconditioner->number(blocks, components, partner, constant_pressure, dim,
+                                     locally_owned_dofs, mpi_communicator);
         block_preconditioner->direct_blocks = prm.linear_solver.block_solves == "MUMPS";
       }
-    block_preconditioner->initialize(trilinos_matrix);
+    // the wall's velocity and displacement DoFs: those of the solid cells now (cells
+    // convert)
+    std::vector<bool>                    in_wall(dof_handler.n_dofs(), false);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (!is_fluid_cell(cell))
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            if (fe.system_to_component_index(i).first < 2 * dim)
+              in_wall[dofs[i]] = true;
+        }
+    block_preconditioner->initialize(trilinos_matrix, in_wall);
   }
 
   template <int dim>

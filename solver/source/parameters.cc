@@ -946,15 +946,18 @@ namespace aortic
                         "Sparse direct solver: MUMPS (Trilinos Amesos; on any number of MPI "
                         "processes), UMFPACK (deal.II), KLU (Trilinos Amesos, slow); or FGMRES, "
                         "flexible GMRES with the block preconditioner of fsi_iterative.cc "
-                        "(algebraic multigrid on the velocity, displacement and pressure "
-                        "blocks), for meshes too large to factorise.");
+                        "(algebraic multigrid on the lumen's velocity, displacement and the "
+                        "pressure, a direct solve on the wall's), for meshes too large to "
+                        "factorise whole.");
       prm.declare_entry("Tolerance", "1e-8", Patterns::Double(0, 1),
                         "FGMRES: a linear solve ends when |b - A x| <= this |b| [1].");
       prm.declare_entry("Block solves", "AMG", Patterns::Selection("AMG|MUMPS"),
                         "FGMRES: how the preconditioner inverts each block (displacement, the "
-                        "velocity's and the pressure's Schur complements): one AMG V-cycle "
-                        "(Trilinos ML), or a MUMPS factorization of the block, which measures "
-                        "the block structure alone.");
+                        "velocity's and the pressure's Schur complements): AMG, one AMG "
+                        "V-cycle (Trilinos ML) on the pressure and on the lumen's velocity and "
+                        "displacement, a MUMPS factorization of the wall's (the solid cells') "
+                        "velocity and displacement blocks; or MUMPS, a factorization of every "
+                        "block, which measures the block structure alone.");
       prm.declare_entry("Max iterations", "1000", Patterns::Integer(1),
                         "FGMRES: iterations of one linear solve at most [1]; Newton judges "
                         "the direction a solve that reaches them gives.");

@@ -1,0 +1,73 @@
+"""The iterative linear solver (Linear solver/Solver = FGMRES, with the block
+preconditioner of solver/source/fsi_iterative.cc) against the direct one (MUMPS).
+
+FGMRES ends a linear solve at |b - A x| <= 1e-8 |b|, and Newton iterates on to its own
+tolerance whichever solver gives it the directions: the converged steps are the same
+solution. So the per-step tables must agree: the counts (Newton iterations, Jacobians,
+conversions, cuts) equal, every other column to AGREEMENT of its largest value (measured:
+identical in all 10 printed digits), the final residual of the same size.
+
+The preconditioner must also work: every linear solve converged, in at most
+ITERATIONS_PER_NEWTON_STEP FGMRES iterations per Newton step on average over a step
+(measured on this mesh: 27-33). A preconditioner that failed (AMG on the whole velocity
+block, as in an earlier version) runs into Linear solver/Max iterations instead.
+
+The case is the paper's on a tiny mesh with a moving failure front (cells convert, the
+wall-lumen split of the preconditioner changes), serially and on two processes.
+"""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+
+from solver_runs import run_channel
+from test_mpi import CASE, ONE_THREAD, mpi_environment, mpirun, table
+
+AGREEMENT = 1e-7
+ITERATIONS_PER_NEWTON_STEP = 60
+FGMRES = ("--set", "Linear solver/Solver=FGMRES", "--set", "Linear solver/Max iterations=300")
+
+
+def assert_same_solution(direct, iterative):
+    header, a = table(direct)
+    header_b, b = table(iterative)
+    assert a.shape[0] == b.shape[0]
+    for k, name in enumerate(header):
+        if name.startswith("wall_time"):
+            continue
+        j = header_b.index(name)
+        if name.startswith(("newton_iterations", "jacobian_builds", "converted_cells",
+                            "time_step_cuts")):
+            assert np.array_equal(a[:, k], b[:, j]), f"{name}: {a[:, k]} != {b[:, j]}"
+        elif name.startswith("residual_l2"):
+            ratio = b[:, j] / a[:, k]
+            assert np.all((ratio > 0.1) & (ratio < 10)), f"{name}: {a[:, k]} vs {b[:, j]}"
+        else:
+            scale = max(np.abs(a[:, k]).max(), 1e-300)
+            worst = np.abs(a[:, k] - b[:, j]).max() / scale
+            assert worst <= AGREEMENT, f"{name}: differs by {worst:.2e} of its largest value"
+
+
+def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
+    direct = run_channel(tmp_path / "direct", solver_args=ONE_THREAD, **CASE)
+    assert direct.returncode == 0, direct.stderr
+    serial = run_channel(tmp_path / "fgmres", solver_args=(*ONE_THREAD, *FGMRES), **CASE)
+    assert serial.returncode == 0, serial.stderr
+    (tmp_path / "fgmres_np2").mkdir()
+    shutil.copy(tmp_path / "direct" / "mesh.msh", tmp_path / "fgmres_np2" / "mesh.msh")
+    parallel = run_channel(tmp_path / "fgmres_np2", solver_args=(*ONE_THREAD, *FGMRES),
+                           launcher=mpirun(2), env=mpi_environment(), **CASE)
+    assert parallel.returncode == 0, parallel.stderr
+
+    header, rows = table(tmp_path / "fgmres" / "out")
+    converted = rows[:, header.index("converted_cells[1]")]
+    assert converted[-1] > converted[0], "cells convert during the run"
+    linear = rows[:, header.index("linear_iterations[1]")]
+    newton = rows[:, header.index("newton_iterations[1]")]
+    per_step = linear / newton
+    assert np.all(per_step <= ITERATIONS_PER_NEWTON_STEP), per_step
+    assert np.all(linear > 0)
+    for run in ("fgmres", "fgmres_np2"):
+        assert_same_solution(tmp_path / "direct" / "out", tmp_path / run / "out")
