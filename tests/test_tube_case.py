@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import re
+import subprocess
 import sys
 
 import numpy as np
@@ -20,7 +21,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from conftest import ROOT
+from conftest import BUILD_DIR, ROOT
 from meshing import EntryError, MeshConfigError, load_params, write_mesh
 from test_workflow import make_workdir, snakemake
 
@@ -118,3 +119,51 @@ def test_the_3d_case_runs_from_the_workflow(tmp_path):
     # impulsive start) and its peak
     peak = 1.8 * 0.5 * (1 - math.cos(math.pi * 0.003 / 0.1))  # m/s
     assert 0.5 * peak < float(ds.v_max.values[-1]) <= 1.02 * peak
+
+
+# An outlet Windkessel in 3D units and physiological size (0.075, 1.33 and 1 in mmHg and
+# mL): R_p [Pa s/m^3], C [m^3/Pa], R_d [Pa s/m^3]
+WINDKESSEL_3D = {"proximal_resistance": 1.0e7, "compliance": 1.0e-8,
+                 "distal_resistance": 1.3e8}
+
+
+def test_the_tube_takes_the_physiological_outlet_and_support(tmp_path):
+    """The physiological scene's boundary conditions on the tube: a Windkessel on the
+    lumen's outlet and the tissue's spring-dashpot support on the outer surface. Run by the
+    solver directly on the straight-sided mesh (three steps of the ramp): the outlet's flow
+    is the volume flux [m^3/s], at most what the Poiseuille inflow brings in, and the
+    Windkessel's pressures obey its own ODE, integrated here from the table's flows."""
+    case = tiny_tube_case()
+    case["outlet"] = {"windkessel": WINDKESSEL_3D}
+    case["support"] = {"stiffness": 1.0e6, "damping": 1.0e4}  # Pa/m, Pa s/m
+    case["output"] = {"times": []}
+    mesh = tmp_path / "mesh.msh"
+    write_mesh("tube", load_params("tube", case["mesh"]), mesh)
+    prm = solver_parameters.case_prm(case, mesh, tmp_path / "out")
+    assert "outlet: 10000000, 1e-08, 130000000, 0, 0" in prm
+    assert "outer_surface: 1000000, 10000" in prm
+    (tmp_path / "case.prm").write_text(prm)
+    run = subprocess.run([str(BUILD_DIR / "aortic_solver"), str(tmp_path / "case.prm")],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    lines = (tmp_path / "out" / "statistics.txt").read_text().splitlines()
+    header = lines[0].split()
+    rows = np.array([[float(v) for v in line.split()] for line in lines[1:]])
+    col = {name.split("[")[0]: rows[:, k] for k, name in enumerate(header)}
+    assert "outlet_flow_outlet[m^3/s]" in header and "outlet_pressure_outlet[Pa]" in header
+    t, q = col["time"], col["outlet_flow_outlet"]
+    p_c, p_out = col["distal_pressure_outlet"], col["outlet_pressure_outlet"]
+    # the inflow: the ramped Poiseuille profile's flux, peak * pi R^2 / 2 [m^3/s]
+    inflow = 1.8 * math.pi * 0.01275 ** 2 / 2 * 0.5 * (1 - np.cos(np.pi * t / 0.1))
+    assert np.all(q > 0) and np.all(q <= 1.001 * inflow)
+    assert p_out == pytest.approx(p_c + WINDKESSEL_3D["proximal_resistance"] * q, rel=1e-9)
+    # C (P - P_o)/dt = theta (Q - P/R_d) + (1 - theta)(Q_o - P_o/R_d), shifted CN, from rest
+    c, r_d, dt = WINDKESSEL_3D["compliance"], WINDKESSEL_3D["distal_resistance"], 1e-3
+    theta = 0.5 + dt
+    expected, p, q_old = [], 0.0, 0.0
+    for q_new in q:
+        p = ((c / dt - (1 - theta) / r_d) * p + theta * q_new + (1 - theta) * q_old) / (
+            c / dt + theta / r_d)
+        expected.append(p)
+        q_old = q_new
+    assert p_c == pytest.approx(expected, rel=1e-6)
