@@ -189,4 +189,4 @@ scaling_3d:
     mumps_np2: {processes: 2}
     fgmres_np2:
       processes: 2
-      settings: {Linear solver/Solver: FGMRES, Linear solver/Block solves: MUMPS}
+      settings: {Linear solver/Solver: FGMRES}   # AMG blocks, the wall by MUMPS

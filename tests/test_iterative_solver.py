@@ -23,31 +23,11 @@ import shutil
 import numpy as np
 
 from solver_runs import run_channel
-from test_mpi import CASE, ONE_THREAD, mpi_environment, mpirun, table
+from test_mpi import CASE, ONE_THREAD, assert_equal_tables, mpi_environment, mpirun, table
 
 AGREEMENT = 1e-7
 ITERATIONS_PER_NEWTON_STEP = 60
 FGMRES = ("--set", "Linear solver/Solver=FGMRES", "--set", "Linear solver/Max iterations=300")
-
-
-def assert_same_solution(direct, iterative):
-    header, a = table(direct)
-    header_b, b = table(iterative)
-    assert a.shape[0] == b.shape[0]
-    for k, name in enumerate(header):
-        if name.startswith("wall_time"):
-            continue
-        j = header_b.index(name)
-        if name.startswith(("newton_iterations", "jacobian_builds", "converted_cells",
-                            "time_step_cuts")):
-            assert np.array_equal(a[:, k], b[:, j]), f"{name}: {a[:, k]} != {b[:, j]}"
-        elif name.startswith("residual_l2"):
-            ratio = b[:, j] / a[:, k]
-            assert np.all((ratio > 0.1) & (ratio < 10)), f"{name}: {a[:, k]} vs {b[:, j]}"
-        else:
-            scale = max(np.abs(a[:, k]).max(), 1e-300)
-            worst = np.abs(a[:, k] - b[:, j]).max() / scale
-            assert worst <= AGREEMENT, f"{name}: differs by {worst:.2e} of its largest value"
 
 
 def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
@@ -70,4 +50,5 @@ def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
     assert np.all(per_step <= ITERATIONS_PER_NEWTON_STEP), per_step
     assert np.all(linear > 0)
     for run in ("fgmres", "fgmres_np2"):
-        assert_same_solution(tmp_path / "direct" / "out", tmp_path / run / "out")
+        assert_equal_tables(tmp_path / "direct" / "out", tmp_path / run / "out",
+                            tolerance=AGREEMENT, same_columns=False)

@@ -55,23 +55,27 @@ def table(folder):
     return header, rows
 
 
-def assert_equal_tables(serial, parallel):
+def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True):
+    """The tables of two runs the same: counts equal, the residuals of one size, every
+    other column of the first to tolerance of its largest value in the second (which has
+    the same columns, or with same_columns=False at least these)."""
     header, a = table(serial)
     header_b, b = table(parallel)
-    assert header_b == header
-    assert a.shape == b.shape
+    assert header_b == header if same_columns else set(header) <= set(header_b)
+    assert a.shape[0] == b.shape[0]
     for k, name in enumerate(header):
+        j = header_b.index(name)
         if name.startswith("wall_time"):
             continue
         if name in COUNTS:
-            assert np.array_equal(a[:, k], b[:, k]), f"{name}: {a[:, k]} != {b[:, k]}"
+            assert np.array_equal(a[:, k], b[:, j]), f"{name}: {a[:, k]} != {b[:, j]}"
         elif name.startswith("residual_l2"):
-            ratio = b[:, k] / a[:, k]
-            assert np.all((ratio > 0.1) & (ratio < 10)), f"{name}: {a[:, k]} vs {b[:, k]}"
+            ratio = b[:, j] / a[:, k]
+            assert np.all((ratio > 0.1) & (ratio < 10)), f"{name}: {a[:, k]} vs {b[:, j]}"
         else:
             scale = max(np.abs(a[:, k]).max(), 1e-300)
-            worst = np.abs(a[:, k] - b[:, k]).max() / scale
-            assert worst <= ROUND_OFF, f"{name}: differs by {worst:.2e} of its largest value"
+            worst = np.abs(a[:, k] - b[:, j]).max() / scale
+            assert worst <= tolerance, f"{name}: differs by {worst:.2e} of its largest value"
 
 
 def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):

@@ -265,7 +265,9 @@ namespace aortic
       // each velocity and displacement DoF's component (block numbering), for the AMG's
       // translations
       std::vector<unsigned char>     components_in_block[2];
-      // the pressure block's near-null space: the constant pressure (owned DoFs, in order)
+      // the pressure block's near-null space, one mode per shape function of a cell (owned
+      // DoFs, in order): ML then aggregates whole cells, with the constant pressure (the
+      // first mode) in every aggregate
       std::vector<std::vector<bool>> pressure_modes;
       TrilinosWrappers::SparseMatrix block[3][3];
       // Pi: each displacement DoF (row) to the velocity DoF of its support point and
@@ -283,7 +285,8 @@ namespace aortic
       void
       number(const std::vector<unsigned char> &block_of, const std::vector<unsigned char> &components,
              const std::vector<types::global_dof_index> &velocity_partner,
-             const std::vector<bool> &constant_pressure, const unsigned int dim_in,
+             const std::vector<unsigned char> &pressure_shape,
+             const unsigned int pressure_shapes, const unsigned int dim_in,
              const IndexSet &owned_dofs, MPI_Comm c)
       {
         comm = c;
@@ -292,10 +295,11 @@ namespace aortic
         for (unsigned int b = 0; b < 3; ++b)
           for (auto *v : {&r[b], &y[b], &t[b]})
             v->reinit(blocks.owned[b], comm);
-        pressure_modes.assign(1, std::vector<bool>());
+        pressure_modes.assign(pressure_shapes, std::vector<bool>());
         for (const auto i : owned_dofs)
           if (block_of[i] == P)
-            pressure_modes[0].push_back(constant_pressure[i]);
+            for (unsigned int j = 0; j < pressure_shapes; ++j)
+              pressure_modes[j].push_back(pressure_shape[i] == j);
         for (const unsigned int b : {V, U})
           components_in_block[b].assign(blocks.owned[b].size(), 0);
         for (types::global_dof_index i = 0; i < block_of.size(); ++i)
@@ -407,10 +411,13 @@ namespace aortic
           }
         // The pressure's Schur complement is a diffusion (negative definite, its diagonal
         // too, so that the smoother's D^-1 S_p is positive): smoothed aggregation with
-        // Chebyshev smoothing, the constant pressure as near-null space (the default, ones
-        // on every DoF, is not a constant for the discontinuous P1's linear modes). Measured
-        // on the 2D case, level 1: 169 FGMRES iterations per Newton step with the default
-        // modes and nonsymmetric settings, 95 with these.
+        // Chebyshev smoothing. Its near-null space: the default, ones on every DoF, is not
+        // a constant for the discontinuous P1's linear shape functions (about 280 FGMRES
+        // iterations per Newton step on the 2D case's level 1); the constant alone (1 on
+        // each cell's constant shape function) gives 169 but NaN in 3D, where ML forms
+        // aggregates of linear shape functions only; one mode per shape function, with
+        // aggregates of whole cells, 171; with Chebyshev and 4 sweeps here and 4 sweeps on
+        // the mesh motion, 98.
         TrilinosWrappers::PreconditionAMG::AdditionalData scalar_data = vector_data;
         scalar_data.constant_modes  = pressure_modes;
         scalar_data.elliptic        = true;

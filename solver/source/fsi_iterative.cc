@@ -49,10 +49,9 @@ namespace aortic
         // each displacement DoF's velocity DoF: the same component and support point (v and
         // u have the same element, so the same index within their scalar element)
         std::vector<types::global_dof_index> partner(dof_handler.n_dofs(), 0);
-        // the pressure's constant shape function in each cell (FE_DGP's first: the constant
-        // pressure, its Schur complement's near-null space, is 1 on these and 0 on the
-        // linear ones)
-        std::vector<bool> constant_pressure(dof_handler.n_dofs(), false);
+        // each pressure DoF's shape function in its cell (FE_DGP's: 0 the constant, then
+        // the linear ones)
+        std::vector<unsigned char> pressure_shape(dof_handler.n_dofs(), 0);
         std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
         std::map<std::pair<unsigned int, unsigned int>, unsigned int> local_velocity;
         for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
@@ -68,11 +67,13 @@ namespace aortic
                 components[dofs[i]]  = c;
                 if (c >= dim && c < 2 * dim)
                   partner[dofs[i]] = dofs[local_velocity.at({c - dim, index})];
-                constant_pressure[dofs[i]] = c == 2 * dim && index == 0;
+                if (c == 2 * dim)
+                  pressure_shape[dofs[i]] = index;
               }
           }
         block_preconditioner = std::make_unique<internal::BlockPreconditioner>();
-        block_preconditioner->number(blocks, components, partner, constant_pressure, dim,
+        block_preconditioner->number(blocks, components, partner, pressure_shape,
+                                     fe.base_element(2).n_dofs_per_cell(), dim,
                                      locally_owned_dofs, mpi_communicator);
         block_preconditioner->direct_blocks = prm.linear_solver.block_solves == "MUMPS";
       }
@@ -118,6 +119,8 @@ namespace aortic
                     << std::endl;
       }
     linear_iterations += control.last_step();
+    if (getenv("AORTIC_DEBUG"))
+      std::cout << "      FGMRES: " << control.last_step() << " iterations" << std::endl;
     x.reinit(rhs.size());
     for (const auto i : locally_owned_dofs)
       x[i] = y[i];

@@ -336,6 +336,9 @@ end
     CHECK(refused("rupturable_layer: max_principal_stress, 1e3", "Rupture/Damage time",
                   "subsection Rupture\n  set Damage time = -1\nend\n"),
           "a negative damage time");
+    CHECK(refused("rupturable_layer: max_principal_stress, 1e3", "Rupture/Vessel axis",
+                  "subsection Rupture\n  set Vessel axis = z\nend\n"),
+          "a vessel along z in 2D");
     CHECK(refused("rupturable_layer: max_principal_stress, 1e3", criteria,
                   "subsection Time\n  set Steady = true\nend\n"),
           "a criterion in a steady run");
