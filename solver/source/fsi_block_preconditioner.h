@@ -178,7 +178,6 @@ namespace aortic
       static constexpr unsigned int W = 0, L = 1;
       Partition<2>                  partition;
       TrilinosWrappers::SparseMatrix S[2][2];
-      const Epetra_CrsMatrix       *A = nullptr;
       BlockInverse                  wall, lumen;
       bool                          present[2] = {false, false};
       mutable TrilinosVector        r[2], x[2], t[2];
@@ -198,7 +197,6 @@ namespace aortic
                  TrilinosWrappers::PreconditionAMG::AdditionalData data)
       {
         clear();
-        A = &A_in;
         std::vector<unsigned char> parts(in_wall.size());
         for (std::size_t i = 0; i < parts.size(); ++i)
           parts[i] = in_wall[i] ? W : L;
@@ -223,8 +221,9 @@ namespace aortic
           }
       }
 
+      // dst = the sweep applied to src
       void
-      sweep(TrilinosVector &dst, const TrilinosVector &src) const
+      vmult(TrilinosVector &dst, const TrilinosVector &src) const
       {
         partition.scatter(src, r);
         if (present[W])
@@ -246,12 +245,6 @@ namespace aortic
               }
           }
         partition.gather(x, dst);
-      }
-
-      void
-      vmult(TrilinosVector &dst, const TrilinosVector &src) const
-      {
-        sweep(dst, src);
       }
     };
 

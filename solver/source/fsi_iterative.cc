@@ -109,18 +109,15 @@ namespace aortic
       {
         fgmres.solve(trilinos_matrix, y, b, *block_preconditioner);
       }
-    catch (const SolverControl::NoConvergence &e)
+    catch (const SolverControl::NoConvergence &)
       {
         // Newton judges the step by the residual it gives: a poor direction is rejected
         // there (line search, a fresh Jacobian) like any other.
-        if (getenv("AORTIC_DEBUG"))
-          std::cout << "      FGMRES: no convergence in " << e.last_step
-                    << " iterations, |b - A x| / |b| = " << e.last_residual / b.l2_norm()
-                    << std::endl;
       }
     linear_iterations += control.last_step();
     if (getenv("AORTIC_DEBUG"))
-      std::cout << "      FGMRES: " << control.last_step() << " iterations" << std::endl;
+      std::cout << "      FGMRES: " << control.last_step() << " iterations, |b - A x| / |b| = "
+                << control.last_value() / b.l2_norm() << std::endl;
     x.reinit(rhs.size());
     for (const auto i : locally_owned_dofs)
       x[i] = y[i];
