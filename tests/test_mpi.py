@@ -22,10 +22,11 @@ import subprocess
 
 import numpy as np
 import pytest
+import yaml
 
-from conftest import BUILD_DIR, TUREK_HRON_CASES
+from conftest import BUILD_DIR, ROOT, TUREK_HRON_CASES
 from meshing import load_params, write_mesh
-from solver_runs import run_channel
+from solver_runs import TINY_MESH, run_channel, solver_parameters
 
 ROUND_OFF = 1e-9
 COUNTS = ("newton_iterations[1]", "jacobian_builds[1]", "converted_cells[1]",
@@ -129,6 +130,41 @@ def test_a_checkpoint_of_two_processes_continues_on_one(tmp_path):
     assert again.returncode == 0, again.stderr
     assert "after step 5" in again.stdout
     assert_equal_tables(tmp_path / "whole" / "out", cut / "out")
+
+
+def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path):
+    """The tear grown by the computed stress (config/cases/dissection_tear_growth.yaml) with
+    a nonlocal measure and damage, and the energy balance: each process measures its own
+    cells and sums its own part of the energies, and both must still decide the same
+    conversions at the same steps as one process. A strength of 100 Pa and a damage time
+    of 2 ms (instead of 1 kPa, 20 ms) make cells fail within the 12 steps of the tiny
+    mesh (measured: 1 -> 14 converted cells)."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_tear_growth.yaml").read_text())
+    case["mesh"].update(TINY_MESH)
+    case["inflow"]["ramp_time"] = 0.01  # s
+    case["time"]["end"] = 0.012  # s
+    case["rupture"]["criteria"][0]["strength"] = 100.0  # Pa
+    case["rupture"].update(nonlocal_length=0.006, damage_time=0.002)  # m, s
+    case["output"] = {"times": [0.012]}
+    mesh = tmp_path / "mesh.msh"
+    write_mesh("channel", load_params("channel", case["mesh"]), mesh)
+    outputs = {}
+    for processes in (1, 2):
+        out = tmp_path / f"np{processes}"
+        prm = tmp_path / f"np{processes}.prm"
+        prm.write_text(solver_parameters.channel_prm(case, mesh, out))
+        launcher = mpirun(processes) if processes > 1 else []
+        run = subprocess.run([*launcher, str(BUILD_DIR / "aortic_solver"), str(prm),
+                              "--set", "Output/Energy balance=true", *ONE_THREAD],
+                             capture_output=True, text=True, env=mpi_environment(),
+                             timeout=600)  # s; measured 7 s: processes that part ways hang
+        assert run.returncode == 0, run.stderr
+        outputs[processes] = out
+    header, rows = table(outputs[1])
+    converted = rows[:, header.index("converted_cells[1]")]
+    assert converted[-1] >= converted[0] + 5, f"the stress converts cells: {converted}"
+    assert "kinetic_energy[J/m]" in header
+    assert_equal_tables(outputs[1], outputs[2])
 
 
 @pytest.fixture(scope="module")

@@ -9,6 +9,7 @@
 #include "fsi_internal.h"
 
 #include <algorithm>
+#include <array>
 
 namespace aortic
 {
@@ -31,9 +32,10 @@ namespace aortic
     const double rho_s = prm.solid.density, mu_s = prm.solid.mu(), lambda_s = prm.solid.lambda();
     const double kappa = prm.solid.foundation_stiffness, eta = prm.solid.foundation_damping;
     PointState<dim, double> st;
+    // each process its own cells, the sums then over the processes
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        if (!is_active(cell->material_id()))
+        if (!is_active(cell->material_id()) || !cell->is_locally_owned())
           continue;
         const bool fluid = is_fluid_cell(cell);
         fv.reinit(cell);
@@ -110,6 +112,13 @@ namespace aortic
               }
           }
       }
+    std::array<double, 5> terms{{e.kinetic, e.elastic, e.dissipation, e.inlet_power, e.outlet_power}};
+    Utilities::MPI::sum(ArrayView<const double>(terms), mpi_communicator, ArrayView<double>(terms));
+    e.kinetic      = terms[0];
+    e.elastic      = terms[1];
+    e.dissipation  = terms[2];
+    e.inlet_power  = terms[3];
+    e.outlet_power = terms[4];
     return e;
   }
 

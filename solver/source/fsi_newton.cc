@@ -49,6 +49,11 @@ namespace aortic
             fresh = true;
           }
         solve_linear(residual, update);
+        // A breakdown of the linear solver (a preconditioner's NaN, a singular pivot) said
+        // as such, not later as a line search that finds no admissible step.
+        if (!std::isfinite(update.l2_norm()))
+          throw NewtonFailure(report("the linear solver (Linear solver/Solver = " +
+                                     prm.linear_solver.solver + ") returned a non-finite update"));
 
         const LineSearch ls        = line_search(update, norm, trial, trial_residual);
         const bool       decreased = ls.decreased;

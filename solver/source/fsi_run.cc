@@ -4,6 +4,8 @@
 // checkpoints.
 #include "fsi_internal.h"
 
+#include <cstdint>
+
 namespace aortic
 {
   namespace fs = std::filesystem;
@@ -33,6 +35,25 @@ namespace aortic
       table.close();
       fs::rename(table_path(directory).string() + ".tmp", table_path(directory));
     }
+    // Every process holds every cell's state and must convert the same cells, or their
+    // systems part ways and the next collective call waits forever: checked by a checksum
+    // of the cells decided, the same on all processes or the same error on all of them.
+    void
+    require_same_on_all_processes(const std::vector<unsigned int> &cells, const double t,
+                                  const char *cause, const MPI_Comm communicator)
+    {
+      if (Utilities::MPI::n_mpi_processes(communicator) == 1)
+        return;
+      std::uint64_t checksum = cells.size();
+      for (const unsigned int i : cells)
+        checksum = checksum * 1000003u + i;
+      const double mine = static_cast<double>(checksum % (std::uint64_t(1) << 52)); // exact
+      if (Utilities::MPI::min(mine, communicator) != Utilities::MPI::max(mine, communicator))
+        throw std::runtime_error(std::string("the MPI processes decided different cells to "
+                                             "convert by the ") +
+                                 cause + " at t = " + std::to_string(t) +
+                                 " s: a bug, please report it");
+    }
   } // namespace
 
   // ------------------------------------------------------------------ rupture (branch)
@@ -45,6 +66,7 @@ namespace aortic
       return 0; // a scene without failure zones pays nothing
     TimerOutput::Scope timer_scope(timer, "rupture: conversion");
     const std::vector<unsigned int> converted = cell_states.convert(triangulation, t);
+    require_same_on_all_processes(converted, t, "indicator", mpi_communicator);
     if (converted.empty())
       return 0;
     started_conversion(converted, t, "indicator");
@@ -96,6 +118,7 @@ namespace aortic
     const auto field = failure_field(solution);
     failure_criteria.accumulate_damage(cell_states, field, h);
     std::vector<unsigned int> failing = failure_criteria.failing(triangulation, cell_states, field);
+    require_same_on_all_processes(failing, t, "failure criteria", mpi_communicator);
     const unsigned int        limit   = prm.rupture.max_conversions_per_step;
     if (failing.size() <= limit)
       return failing;

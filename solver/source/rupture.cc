@@ -5,12 +5,15 @@
 #include <aortic/rupture.h>
 #include <aortic/tags.h>
 
+#include <deal.II/base/bounding_box.h>
 #include <deal.II/base/exceptions.h>
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/full_matrix.h>
+#include <deal.II/numerics/rtree.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -453,16 +456,40 @@ namespace aortic
     if (l <= 0.)
       return;
     // The bell-shaped weight of nonlocal damage models (Bazant and Jirasek 2002), in the
-    // reference configuration: the neighbourhoods are fixed, computed once.
+    // reference configuration: the neighbourhoods are fixed, computed once. The cells
+    // within l of a centre come from an R-tree of the centres (O(N log N), where comparing
+    // every pair of a layer of 10^5 cells would take 10^10 distances), in the order of
+    // their index, so that the weighted sums do not depend on the tree.
     for (const auto &cells : members)
-      for (const unsigned int i : cells)
-        for (const unsigned int j : cells)
+      {
+        std::vector<Point<dim>> points;
+        points.reserve(cells.size());
+        for (const unsigned int i : cells)
+          points.push_back(centre[i]);
+        const auto              tree = pack_rtree_of_indices(points);
+        std::vector<std::size_t> hits;
+        for (const unsigned int i : cells)
           {
-            const double r2 = centre[i].distance_square(centre[j]);
-            if (r2 < l * l)
-              neighbours[i].emplace_back(j, Utilities::fixed_power<2>(1. - r2 / (l * l)) *
-                                              volume[j]);
+            Point<dim> lower = centre[i], upper = centre[i];
+            for (unsigned int d = 0; d < dim; ++d)
+              {
+                lower[d] -= l;
+                upper[d] += l;
+              }
+            hits.clear();
+            tree.query(boost::geometry::index::intersects(BoundingBox<dim>({lower, upper})),
+                       std::back_inserter(hits));
+            std::sort(hits.begin(), hits.end());
+            for (const std::size_t h : hits)
+              {
+                const unsigned int j  = cells[h];
+                const double       r2 = centre[i].distance_square(centre[j]);
+                if (r2 < l * l)
+                  neighbours[i].emplace_back(j, Utilities::fixed_power<2>(1. - r2 / (l * l)) *
+                                                  volume[j]);
+              }
           }
+      }
   }
 
   template <int dim>
@@ -483,11 +510,15 @@ namespace aortic
     FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     const double                         mu = solid.mu(), lambda = solid.lambda();
+    // Each process measures its own cells; the sum over the processes then gives every
+    // process every cell's measure (one term non-zero per cell: exactly the serial values),
+    // so that all decide the same conversions.
     std::vector<double>                  local(n_cells, 0.);
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         const unsigned int i = cell->active_cell_index();
-        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid)
+        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid ||
+            !cell->is_locally_owned())
           continue;
         const auto measure = rupture.criteria[criterion_of[i]].measure;
         fev.reinit(cell);
@@ -513,6 +544,9 @@ namespace aortic
           }
         local[i] = rupture.quadrature_maximum ? largest : sum / volume;
       }
+    const MPI_Comm communicator = dof_handler.get_triangulation().get_communicator();
+    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+      Utilities::MPI::sum(ArrayView<const double>(local), communicator, ArrayView<double>(local));
     for (unsigned int i = 0; i < n_cells; ++i)
       {
         if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid)

@@ -35,7 +35,7 @@ foreach(mode whole closed tear cuts)
 endforeach()
 
 # Failure computed from the solution on the same channel, against the analytic wall stress.
-foreach(mode step below limit damage refusals)
+foreach(mode step below limit damage refusals nonlocal)
   add_test(NAME solver.rupture_criteria.${mode} COMMAND test_rupture_criteria ${mode})
   set_tests_properties(solver.rupture_criteria.${mode} PROPERTIES TIMEOUT 300)
 endforeach()

@@ -18,10 +18,22 @@
 //   test_rupture_criteria damage    rate-limited failure: the damage is the analytic history
 //                                   of the index, and the cell fails where it reaches 1
 //   test_rupture_criteria refusals  bad criteria refused, naming the entry
+//   test_rupture_criteria nonlocal  the nonlocal measure of every cell is the weighted mean
+//                                   of its neighbours' cell measures, summed here over all
+//                                   pairs of cells (the solver finds them by an R-tree)
 #include "common.h"
 #include "layered_channel.h"
 
+#include <aortic/rupture.h>
 #include <aortic/statistics_table.h>
+
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_dgp.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/numerics/vector_tools.h>
 
 #include <cmath>
 #include <map>
@@ -347,6 +359,75 @@ end
           "a criterion on a material that is not in the mesh");
     return 0;
   }
+  // --------------------------------------------------------------------------------------
+  // A layer of 40 x 4 cells (1 mm, 0.04 x 0.004 m) stretched non-uniformly, u_y = c X^2 Y
+  // (strain c X^2 up to 1 %), so that the cell measures differ from cell to cell. The
+  // nonlocal measure with l = 5 mm must be sum_j w_ij |K_j| m_j / sum_j w_ij |K_j| over
+  // every cell j with |X_i - X_j| < l, w = (1 - r^2/l^2)^2 (Bazant and Jirasek 2002): here
+  // by comparing all pairs, to round-off (1e-12 of the largest measure).
+  int
+  nonlocal()
+  {
+    Triangulation<2> tria;
+    GridGenerator::subdivided_hyper_rectangle(tria, {40, 4}, Point<2>(0, 0), Point<2>(0.04, 0.004));
+    for (const auto &cell : tria.active_cell_iterators())
+      cell->set_material_id(material::rupturable_layer);
+    const FESystem<2> fe(FE_Q<2>(2), 2, FE_Q<2>(2), 2, FE_DGP<2>(1), 1);
+    DoFHandler<2>     dof_handler(tria);
+    dof_handler.distribute_dofs(fe);
+    const MappingQ<2> mapping(2);
+    const double      c = 0.01 / (0.04 * 0.04); // 1/m^2
+    Vector<double>    state(dof_handler.n_dofs());
+    VectorTools::interpolate(mapping, dof_handler,
+                             VectorFunctionFromScalarFunctionObject<2>(
+                               [c](const Point<2> &X) { return c * X[0] * X[0] * X[1]; },
+                               3, fe.n_components()), // u_y
+                             state);
+    aortic::CellStates<2> states;
+    states.initialize(tria, [](const types::material_id) { return false; });
+    aortic::parameters::Solid solid{};
+    solid.density        = 1200;  // kg/m^3
+    solid.youngs_modulus = 4e5;   // Pa
+    solid.poisson_ratio  = 0.48;  // 1
+    aortic::parameters::Rupture rupture;
+    rupture.criteria = {{{material::rupturable_layer},
+                         aortic::parameters::FailureCriterion::Measure::max_principal_stress,
+                         1e3}};
+    auto field = [&](const double l) {
+      rupture.nonlocal_length = l;
+      aortic::FailureCriteria<2> criteria;
+      criteria.set(rupture);
+      criteria.initialize(tria);
+      return criteria.evaluate(mapping, dof_handler, states, solid, state).measure;
+    };
+    const double              l = 0.005; // m
+    const std::vector<double> local = field(0.), averaged = field(l);
+    double                    largest = 0, worst = 0, smoothed = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        double weighted = 0, weight = 0;
+        for (const auto &other : tria.active_cell_iterators())
+          {
+            const double r2 = cell->center().distance_square(other->center());
+            if (r2 < l * l)
+              {
+                const double w = std::pow(1 - r2 / (l * l), 2) * other->measure();
+                weighted += w * local[other->active_cell_index()];
+                weight += w;
+              }
+          }
+        const unsigned int i = cell->active_cell_index();
+        largest              = std::max(largest, std::abs(local[i]));
+        worst                = std::max(worst, std::abs(averaged[i] - weighted / weight));
+        smoothed             = std::max(smoothed, std::abs(averaged[i] - local[i]));
+      }
+    std::cout << "  largest cell measure " << largest << " Pa, nonlocal vs all pairs "
+              << worst << " Pa, nonlocal vs local up to " << smoothed << " Pa" << std::endl;
+    CHECK(largest > 1e3, "the stretched layer is loaded (sigma_1 of kPa)");
+    CHECK(smoothed > 1e-2 * largest, "the nonlocal measure differs from the cell's own");
+    CHECK(worst <= 1e-12 * largest, "the nonlocal measure is the weighted mean over all pairs");
+    return 0;
+  }
 } // namespace
 
 int
@@ -364,6 +445,9 @@ main(int argc, char **argv)
     return damage();
   if (mode == "refusals")
     return refusals();
-  std::cerr << "usage: test_rupture_criteria step|below|limit|damage|refusals" << std::endl;
+  if (mode == "nonlocal")
+    return nonlocal();
+  std::cerr << "usage: test_rupture_criteria step|below|limit|damage|refusals|nonlocal"
+            << std::endl;
   return 2;
 }
