@@ -52,3 +52,20 @@ def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
     for run in ("fgmres", "fgmres_np2"):
         assert_equal_tables(tmp_path / "direct" / "out", tmp_path / run / "out",
                             tolerance=AGREEMENT, same_columns=False)
+
+
+def test_a_newton_failure_says_how_far_fgmres_fell_short(tmp_path):
+    """FGMRES stopped by Linear solver/Max iterations before its tolerance gives Newton a
+    poor direction; when Newton then fails, its report says so, with the solve's relative
+    residual and the entries that bound it (one FGMRES iteration, one Newton iteration:
+    measured, the run fails after 6 cuts with |b - A x| / |b| = 0.086)."""
+    run = run_channel(tmp_path, end_time=0.002,
+                      solver_args=(*ONE_THREAD, "--set", "Linear solver/Solver=FGMRES",
+                                   "--set", "Linear solver/Max iterations=1",
+                                   "--set", "Newton/Max iterations=1"))
+    assert run.returncode == 2, run.stderr
+    assert "Newton failed" in run.stderr
+    assert "the last FGMRES solve stopped at |b - A x| / |b| = " in run.stderr
+    assert "after 1 iterations (Linear solver/Tolerance = 1.00e-08, Max iterations = 1)" \
+        in run.stderr
+    assert not (tmp_path / "out" / "statistics.txt").with_suffix(".txt.tmp").exists()

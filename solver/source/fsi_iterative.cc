@@ -105,6 +105,7 @@ namespace aortic
     SolverControl control(prm.linear_solver.max_iterations, target, false, false);
     SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
       control, SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100));
+    linear_shortfall.clear();
     try
       {
         fgmres.solve(trilinos_matrix, y, b, *block_preconditioner);
@@ -112,7 +113,14 @@ namespace aortic
     catch (const SolverControl::NoConvergence &)
       {
         // Newton judges the step by the residual it gives: a poor direction is rejected
-        // there (line search, a fresh Jacobian) like any other.
+        // there (line search, a fresh Jacobian) like any other, and its report says this.
+        std::ostringstream why;
+        why << "the last FGMRES solve stopped at |b - A x| / |b| = " << std::scientific
+            << std::setprecision(2) << control.last_value() / b.l2_norm() << " after "
+            << control.last_step() << " iterations (Linear solver/Tolerance = "
+            << prm.linear_solver.tolerance << ", Max iterations = "
+            << prm.linear_solver.max_iterations << ")";
+        linear_shortfall = why.str();
       }
     linear_iterations += control.last_step();
     if (getenv("AORTIC_DEBUG"))

@@ -23,6 +23,8 @@ namespace aortic
           << ". Residual history:";
       for (const double r : info.history)
         msg << " " << std::scientific << std::setprecision(3) << r;
+      if (!linear_shortfall.empty())
+        msg << "; " << linear_shortfall;
       return msg.str();
     };
     if (!std::isfinite(norm))

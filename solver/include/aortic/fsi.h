@@ -445,6 +445,9 @@ namespace aortic
     std::unique_ptr<internal::BlockPreconditioner> block_preconditioner;
     /** Krylov iterations of all FGMRES solves so far [1]. */
     unsigned long linear_iterations = 0;
+    /** How far the last FGMRES solve fell short of Linear solver/Tolerance (empty: it
+     *  reached it), for Newton's failure report: a poor direction then names its cause. */
+    std::string linear_shortfall;
     /** The preconditioner of the current Jacobian (in place of its factorization). */
     void
     build_block_preconditioner();
