@@ -101,7 +101,8 @@ namespace aortic
     for (const auto i : locally_owned_dofs)
       b[i] = rhs[i];
     b.compress(VectorOperation::insert);
-    const double target = prm.linear_solver.tolerance * b.l2_norm();
+    const double b_norm = b.l2_norm();
+    const double target = prm.linear_solver.tolerance * b_norm;
     SolverControl control(prm.linear_solver.max_iterations, target, false, false);
     SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
       control, SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100));
@@ -116,7 +117,7 @@ namespace aortic
         // there (line search, a fresh Jacobian) like any other, and its report says this.
         std::ostringstream why;
         why << "the last FGMRES solve stopped at |b - A x| / |b| = " << std::scientific
-            << std::setprecision(2) << control.last_value() / b.l2_norm() << " after "
+            << std::setprecision(2) << control.last_value() / b_norm << " after "
             << control.last_step() << " iterations (Linear solver/Tolerance = "
             << prm.linear_solver.tolerance << ", Max iterations = "
             << prm.linear_solver.max_iterations << ")";
@@ -125,7 +126,7 @@ namespace aortic
     linear_iterations += control.last_step();
     if (getenv("AORTIC_DEBUG"))
       std::cout << "      FGMRES: " << control.last_step() << " iterations, |b - A x| / |b| = "
-                << control.last_value() / b.l2_norm() << std::endl;
+                << control.last_value() / b_norm << std::endl;
     x.reinit(rhs.size());
     for (const auto i : locally_owned_dofs)
       x[i] = y[i];

@@ -47,8 +47,7 @@ namespace aortic
       std::uint64_t checksum = cells.size();
       for (const unsigned int i : cells)
         checksum = checksum * 1000003u + i;
-      const double mine = static_cast<double>(checksum % (std::uint64_t(1) << 52)); // exact
-      if (Utilities::MPI::min(mine, communicator) != Utilities::MPI::max(mine, communicator))
+      if (Utilities::MPI::min(checksum, communicator) != Utilities::MPI::max(checksum, communicator))
         throw std::runtime_error(std::string("the MPI processes decided different cells to "
                                              "convert by the ") +
                                  cause + " at t = " + std::to_string(t) +
