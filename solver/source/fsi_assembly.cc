@@ -61,7 +61,7 @@ namespace aortic
     };
     const auto cells = owned_cells(dof_handler);
     WorkStream::run(cells.first, cells.second, worker, copier,
-                    ScratchData(mapping, fe, quad, face_quad), CopyData());
+                    ScratchData(mapping, fe, quad, face_quad, prm.fluid.supg), CopyData());
     if (n_ranks > 1)
       {
         // Every process gets the whole residual, and the smallest det F of all of them
@@ -130,7 +130,7 @@ namespace aortic
     };
     const auto cells = owned_cells(dof_handler);
     WorkStream::run(cells.first, cells.second, worker, copier,
-                    ScratchData(mapping, fe, quad, face_quad), CopyData());
+                    ScratchData(mapping, fe, quad, face_quad, prm.fluid.supg), CopyData());
     add_outlet_coupling(state);
     if (!use_umfpack)
       trilinos_matrix.compress(VectorOperation::add);

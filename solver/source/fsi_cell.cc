@@ -190,7 +190,10 @@ namespace aortic
                                     alpha_u * s.motion_stiffness,
                                     !prm.time.steady,
                                     prm.mesh_motion.jacobian_stiffening,
-                                    prm.mesh_motion.lobatto_quadrature};
+                                    prm.mesh_motion.lobatto_quadrature,
+                                    prm.fluid.supg,
+                                    prm.fluid.kinematic_viscosity,
+                                    double(fe.degree)};
     const bool           transient   = c.transient;
     const double         u_row_scale = c.rho_nu / alpha_u; // Pa s / alpha_u
 
@@ -228,6 +231,8 @@ namespace aortic
 
         if (sources.momentum || sources.mass || sources.displacement)
           add_sources(X, s.fluid, c, r);
+        if (s.fluid && c.supg)
+          streamline_stabilization(s, q, local, c, st, so, F, J, f_new, f_old, r);
 
         // The displacement rows form one equation, (du/dt - v, psi_u)_s + (alpha_u J^-1 grad u,
         // grad psi_u)_f = 0, so scaling all of them by one constant leaves the solution alone.
@@ -249,6 +254,137 @@ namespace aortic
     // Boundary terms: the do-nothing correction and prescribed tractions.
     if (s.cell->at_boundary())
       boundary_terms(s, local, R, c);
+  }
+
+  template <int dim>
+  template <typename Number>
+  void
+  FSIProblem<dim>::streamline_stabilization(ScratchData &s, const unsigned int q,
+                                            const std::vector<Number> &local,
+                                            const CellCoefficients &c,
+                                            const PointState<dim, Number> &st,
+                                            const PointState<dim, double> &so,
+                                            const Tensor<2, dim, Number> &F, const Number &J,
+                                            const Vector<double> &f_new, const Vector<double> &f_old,
+                                            PointResidual<dim, Number> &r) const
+  {
+    // SUPG: + (tau (a . grad_x) psi_v, R)_{Omega_t} with a = v - w, R the momentum
+    // equation's strong residual. Pulled back to the reference cell it is
+    // (tau (F^-1 a) . grad_X psi_v, R_X) with R_X = J R, the strong form of exactly the
+    // weak form's theta-weighted terms (so that the discrete exact solution of a
+    // manufactured problem satisfies it): J_theta rho (v - v_old)/dt
+    // + theta rho J grad_x v (v - w) + (1 - theta) rho J_old grad_x_old v_old (v_old - w)
+    // + (theta J F^-T + (1 - theta) J_old F_old^-T) grad_X p - theta J div_x(2 mu eps(v))
+    // - (1 - theta) J_old div_x_old(2 mu eps(v_old)) - rho (theta J f + (1 - theta) J_old f_old)
+    // - the manufactured momentum source. It is a flux term, P_v += tau R_X (F^-1 a)^T.
+    const FEValues<dim> &fev       = s.fe_values;
+    const bool           transient = c.transient;
+    const double         th = transient ? c.th : 1., rho = c.rho_f, mu = c.rho_nu;
+    const Point<dim>    &X  = fev.quadrature_point(q);
+
+    // div_x(2 eps(v)) [1/(m s)] from the reference derivatives: grad_x v = grad_X v F^-1,
+    // and its derivative d/dX_l (grad_X v F^-1) = hess_v[., ., l] F^-1 + grad_X v dF^-1/dX_l
+    // with dF^-1/dX_l = -F^-1 (dF/dX_l) F^-1, dF/dX_l = hess_u[., ., l]: exact on the
+    // moving mesh, not only where F is uniform.
+    auto viscous_divergence = [](const auto &grad_v, const auto &sd, const auto &F_inv) {
+      using N = std::decay_t<decltype(F_inv[0][0])>;
+      Tensor<3, dim, N> D; // D[i][k][m] = d(grad_x v)_ik / dx_m
+      for (unsigned int l = 0; l < dim; ++l)
+        {
+          Tensor<2, dim, N> dF, H;
+          for (unsigned int a = 0; a < dim; ++a)
+            for (unsigned int b = 0; b < dim; ++b)
+              {
+                dF[a][b] = sd.hess_u[a][b][l];
+                H[a][b]  = sd.hess_v[a][b][l];
+              }
+          const Tensor<2, dim, N> dF_inv = -(F_inv * dF * F_inv);
+          const Tensor<2, dim, N> dL     = H * F_inv + grad_v * dF_inv; // d(grad_x v)/dX_l
+          for (unsigned int i = 0; i < dim; ++i)
+            for (unsigned int k = 0; k < dim; ++k)
+              for (unsigned int m = 0; m < dim; ++m)
+                D[i][k][m] += dL[i][k] * F_inv[l][m];
+        }
+      Tensor<1, dim, N> div;
+      for (unsigned int i = 0; i < dim; ++i)
+        for (unsigned int k = 0; k < dim; ++k)
+          div[i] += D[i][k][k] + D[k][i][k];
+      return div;
+    };
+
+    PointSecondDerivatives<dim, Number> sd;
+    evaluate_second_derivatives(fev, q, s.component, local, sd);
+    const Tensor<2, dim, Number> F_inv  = invert(F);
+    const Tensor<2, dim, Number> grad_x = st.grad_v * F_inv;
+    Tensor<1, dim, Number>       a      = st.v; // the convective velocity v - w [m/s]
+    if (transient)
+      for (unsigned int d = 0; d < dim; ++d)
+        a[d] -= (st.u[d] - so.u[d]) / c.dt;
+
+    const Tensor<1, dim, Number> conv = grad_x * a;
+    const Tensor<1, dim, Number> pres = transpose(F_inv) * sd.grad_p;
+    const Tensor<1, dim, Number> visc = viscous_divergence(st.grad_v, sd, F_inv);
+    Tensor<1, dim, Number>       R;
+    for (unsigned int d = 0; d < dim; ++d)
+      R[d] = th * J * (rho * conv[d] + pres[d] - mu * visc[d] - rho * f_new[d]);
+    if (transient)
+      {
+        PointSecondDerivatives<dim, double> sdo;
+        evaluate_second_derivatives(fev, q, s.component, s.old_local, sdo);
+        const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
+        const double         J_o     = determinant(F_o);
+        const Tensor<2, dim> F_inv_o = invert(F_o);
+        const Tensor<1, dim> visc_o  = viscous_divergence(so.grad_v, sdo, F_inv_o);
+        const Tensor<2, dim> grad_xo = so.grad_v * F_inv_o;
+        const Number J_theta = th * J + (1. - th) * J_o;
+        Tensor<1, dim, Number> a_o;
+        for (unsigned int d = 0; d < dim; ++d)
+          a_o[d] = so.v[d] - (st.u[d] - so.u[d]) / c.dt;
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            Number conv_o = Number(0.), pres_o = Number(0.);
+            for (unsigned int j = 0; j < dim; ++j)
+              {
+                conv_o += grad_xo[d][j] * a_o[j];
+                pres_o += F_inv_o[j][d] * sd.grad_p[j]; // the new pressure, old geometry
+              }
+            R[d] += J_theta * rho * (st.v[d] - so.v[d]) / c.dt +
+                    (1. - th) * (rho * J_o * conv_o + J_o * pres_o - mu * J_o * visc_o[d] -
+                                 rho * J_o * f_old[d]);
+          }
+      }
+    if (sources.momentum)
+      {
+        Tensor<1, dim> f = th * sources.momentum(X, time);
+        if (transient && th < 1)
+          f += (1. - th) * sources.momentum(X, time_old);
+        for (unsigned int d = 0; d < dim; ++d)
+          R[d] -= f[d];
+      }
+
+    // tau [s] from the metric of the current cell: dxi/dx = (dxi/dX) F^-1 on the unit
+    // cell, G = (dxi/dx)^T (dxi/dx) ~ 1/h^2, with h/k for degree k: (2|a|/h)^2 is
+    // 4 k^2 a.G.a, along the flow, so a thin cell is thin only across it.
+    const DerivativeForm<1, dim, dim> &dxi_dX = fev.inverse_jacobian(q);
+    Tensor<2, dim, Number>             dxi_dx;
+    for (unsigned int i = 0; i < dim; ++i)
+      for (unsigned int k = 0; k < dim; ++k)
+        for (unsigned int j = 0; j < dim; ++j)
+          dxi_dx[i][k] += dxi_dX[i][j] * F_inv[j][k];
+    const Tensor<2, dim, Number> G      = transpose(dxi_dx) * dxi_dx;
+    const Tensor<1, dim, Number> dxi_a  = dxi_dx * a;
+    const double                 k2     = c.degree * c.degree;
+    Number tau_inv2 = Number(4. * k2) * (dxi_a * dxi_a) +
+                      Number(16. * k2 * k2 * c.nu * c.nu) * scalar_product(G, G);
+    if (transient)
+      tau_inv2 += 4. / (c.dt * c.dt);
+    using std::sqrt;
+    const Number tau = 1. / sqrt(tau_inv2);
+
+    const Tensor<1, dim, Number> streamline = F_inv * a; // (F^-1 a) . grad_X psi = a . grad_x psi
+    for (unsigned int d = 0; d < dim; ++d)
+      for (unsigned int j = 0; j < dim; ++j)
+        r.P_v[d][j] += tau * R[d] * streamline[j];
   }
 
   template <int dim>

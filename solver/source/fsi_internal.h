@@ -124,6 +124,9 @@ namespace aortic
       bool   transient;
       bool   jacobian_stiffening;      // the J^-1 factor of the mesh motion
       bool   motion_at_lobatto_points; // the mesh motion at the Gauss-Lobatto points instead
+      bool   supg;                     // Fluid/Convection stabilization = SUPG
+      double nu;                       // m^2/s, nu_f
+      double degree;                   // 1, the velocity's polynomial degree k
     };
 
     /** The vector component (v: 0..dim-1, u: dim..2dim-1, p: 2dim) of each of a cell's
@@ -183,6 +186,44 @@ namespace aortic
             }
           else
             s.p += local[i] * fe_values.shape_value(i, q);
+        }
+    }
+
+    /** What the strong residual of the momentum equation needs beyond a point's state (the
+     *  SUPG stabilisation): the second reference derivatives of v and u,
+     *  hess[i][j][l] = d^2(.)_i / dX_j dX_l, and the pressure's reference gradient. */
+    template <int dim, typename Number>
+    struct PointSecondDerivatives
+    {
+      Tensor<3, dim, Number> hess_v, hess_u;
+      Tensor<1, dim, Number> grad_p;
+    };
+
+    template <int dim, typename Number>
+    void
+    evaluate_second_derivatives(const FEValuesBase<dim> &fe_values, const unsigned int q,
+                                const std::vector<unsigned int> &component,
+                                const std::vector<Number> &local, PointSecondDerivatives<dim, Number> &s)
+    {
+      s = PointSecondDerivatives<dim, Number>();
+      for (unsigned int i = 0; i < local.size(); ++i)
+        {
+          const unsigned int c = component[i];
+          if (c < 2 * dim)
+            {
+              const Tensor<2, dim> h = fe_values.shape_hessian(i, q);
+              Tensor<3, dim, Number> &target = c < dim ? s.hess_v : s.hess_u;
+              const unsigned int       row    = c < dim ? c : c - dim;
+              for (unsigned int j = 0; j < dim; ++j)
+                for (unsigned int l = 0; l < dim; ++l)
+                  target[row][j][l] += local[i] * h[j][l];
+            }
+          else
+            {
+              const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                s.grad_p[j] += local[i] * g[j];
+            }
         }
     }
 
@@ -333,11 +374,15 @@ namespace aortic
   template <int dim>
   struct FSIProblem<dim>::ScratchData
   {
+    /** @p supg: the cell values also give the shape functions' second derivatives and
+     *  the inverse Jacobians of the mapping (the SUPG term's strong residual and cell size). */
     ScratchData(const Mapping<dim> &mapping, const FiniteElement<dim> &fe,
-                const Quadrature<dim> &quad, const Quadrature<dim - 1> &face_quad)
+                const Quadrature<dim> &quad, const Quadrature<dim - 1> &face_quad,
+                const bool supg)
       : fe_values(mapping, fe, quad,
                   update_values | update_gradients | update_quadrature_points |
-                    update_JxW_values)
+                    update_JxW_values |
+                    (supg ? update_hessians | update_inverse_jacobians : update_default))
       , fe_face_values(mapping, fe, face_quad,
                        update_values | update_gradients | update_quadrature_points |
                          update_JxW_values | update_normal_vectors)

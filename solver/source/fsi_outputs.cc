@@ -18,7 +18,7 @@ namespace aortic
 
     const QGauss<dim>     quad(fe.degree + 1);
     const QGauss<dim - 1> face_quad(fe.degree + 1);
-    ScratchData           s(mapping, fe, quad, face_quad);
+    ScratchData           s(mapping, fe, quad, face_quad, prm.fluid.supg);
     const unsigned int    n = fe.n_dofs_per_cell();
     std::vector<types::global_dof_index> dofs(n);
     std::vector<double>                  local(n), R(n);

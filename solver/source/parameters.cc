@@ -468,6 +468,16 @@ namespace aortic
                         "Body force per unit mass f_f [m/s^2], one muparser expression of "
                         "x,y,(z) [m] and t [s] per component, comma-separated; a single 0 "
                         "is zero in every component.");
+      prm.declare_entry(
+        "Convection stabilization", "none", Patterns::Selection("none|SUPG"),
+        "none: the Galerkin form. SUPG: streamline-upwind Petrov-Galerkin, the momentum "
+        "equation's strong residual (time derivative, ALE convection, pressure gradient, "
+        "viscous term, body force) tested with tau (v - w) . grad psi in every fluid cell, "
+        "tau = [(2/dt)^2 + (2|v - w|/h)^2 + (4 nu/h^2)^2]^(-1/2) [s] with h the cell's "
+        "length along the flow divided by the polynomial degree (current configuration). "
+        "Consistent (the exact solution satisfies it); needed where the cell Reynolds "
+        "number |v - w| h / nu is much larger than 1, where the Galerkin form grows "
+        "node-to-node oscillations of the velocity.");
       prm.leave_subsection();
     }
 
@@ -479,6 +489,7 @@ namespace aortic
       kinematic_viscosity = prm.get_double("Kinematic viscosity");
       material_ids        = parse_material_list(prm.get("Material ids"), "Fluid/Material ids");
       body_force          = split_top_level(prm.get("Body force"), ',');
+      supg                = prm.get("Convection stabilization") == "SUPG";
       prm.leave_subsection();
       require_positive(density, "Fluid/Density");
       require_positive(kinematic_viscosity, "Fluid/Kinematic viscosity");

@@ -78,6 +78,7 @@ namespace
   {
     fluid_traction,
     fluid_do_nothing,
+    fluid_supg,
     solid
   };
 
@@ -86,11 +87,15 @@ namespace
   {
     const bool fluid = which != Case::solid;
     const bool do_nothing = which == Case::fluid_do_nothing;
-    const std::string material = fluid ? "fluid" : "bar";
-    std::string       text     = R"(
+    const bool supg = which == Case::fluid_supg;
+    // The SUPG case at a tenth of the viscosity: cell Reynolds numbers |v| h / nu of 4 to 30,
+    // where the stabilisation term is of the size of the Galerkin terms.
+    const double nu = supg ? 0.01 : 0.1; // m^2/s
+    std::string  text = std::string(R"(
 subsection Fluid
   set Density = 1
-  set Kinematic viscosity = 0.1
+  set Kinematic viscosity = )") + std::to_string(nu) + R"(
+  set Convection stabilization = )" + (supg ? "SUPG" : "none") + R"(
   set Material ids = fluid
 end
 subsection Solid
@@ -129,7 +134,7 @@ subsection Boundary conditions
     static SolidExact solid_exact;
     const mms::ExactSolution &ex = fluid ? static_cast<const mms::ExactSolution &>(fluid_exact) :
                                            static_cast<const mms::ExactSolution &>(solid_exact);
-    const mms::FluidData fd{1., 0.1, 1.};
+    const mms::FluidData fd{1., nu, 1.};
     aortic::ExtraSources<2> sources;
     const mms::SolidData sd{1., prm.solid.mu(), prm.solid.lambda()};
     if (fluid)
@@ -190,6 +195,8 @@ subsection Boundary conditions
     std::cout << "\n"
               << (which == Case::fluid_traction ?
                     "Fluid (ALE Navier-Stokes + mesh motion), traction outlet" :
+                  which == Case::fluid_supg ?
+                    "Fluid (ALE Navier-Stokes + mesh motion, SUPG, nu = 0.01), traction outlet" :
                   which == Case::fluid_do_nothing ?
                     "Fluid (ALE Navier-Stokes + mesh motion), do-nothing outlet" :
                     "Solid (SVK)")
@@ -217,6 +224,7 @@ subsection Boundary conditions
       }
     const auto &a = e[e.size() - 2], &b = e.back();
     const std::string what = which == Case::fluid_traction ? "fluid/traction" :
+                             which == Case::fluid_supg ? "fluid/SUPG" :
                              which == Case::fluid_do_nothing ? "fluid/do-nothing" : "solid";
     CHECK(std::abs(std::log2(a.u / b.u) - 3) < 0.3, what + ": L2 order of u is 3 +- 0.3");
     if (which == Case::fluid_do_nothing)
@@ -248,6 +256,7 @@ main(int argc, char **argv)
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   study(Case::fluid_traction);
   study(Case::fluid_do_nothing);
+  study(Case::fluid_supg);
   study(Case::solid);
   return 0;
 }

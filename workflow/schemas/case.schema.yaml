@@ -41,6 +41,12 @@ properties:
         properties:
           density: {$ref: "#/$defs/positive", description: "kg/m^3"}
           kinematic_viscosity: {$ref: "#/$defs/positive", description: "m^2/s"}
+          convection_stabilization:
+            enum: [none, SUPG]
+            default: none
+            description: >-
+              none: the Galerkin form; SUPG: streamline-upwind Petrov-Galerkin (Fluid/Convection
+              stabilization), for cell Reynolds numbers |v| h / nu much larger than 1
       solid:
         type: object
         additionalProperties: false

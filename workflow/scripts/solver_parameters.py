@@ -211,6 +211,7 @@ end
 subsection Fluid
   set Density = {fluid['density']:.12g}
   set Kinematic viscosity = {fluid['kinematic_viscosity']:.12g}
+  set Convection stabilization = {fluid.get('convection_stabilization', 'none')}
   set Material ids = {', '.join(fluids)}
 end
 subsection Solid

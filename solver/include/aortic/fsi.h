@@ -117,6 +117,8 @@ namespace aortic
     struct BlockPreconditioner; // fsi_iterative.cc
     template <int dim, typename Number>
     struct PointResidual;
+    template <int dim, typename Number>
+    struct PointState;
   } // namespace internal
 
   template <int dim>
@@ -401,6 +403,17 @@ namespace aortic
     mesh_motion_at_lobatto_points(ScratchData &scratch, const std::vector<Number> &local,
                                   std::vector<Number> &residual,
                                   const internal::CellCoefficients &c, double u_row_scale) const;
+    /** cell_residual's SUPG term at quadrature point @p q of a fluid cell (Fluid/Convection
+     *  stabilization), added to the point's residual @p r. */
+    template <typename Number>
+    void
+    streamline_stabilization(ScratchData &scratch, unsigned int q, const std::vector<Number> &local,
+                             const internal::CellCoefficients &c,
+                             const internal::PointState<dim, Number> &st,
+                             const internal::PointState<dim, double> &so,
+                             const dealii::Tensor<2, dim, Number> &F, const Number &J,
+                             const dealii::Vector<double> &f_new, const dealii::Vector<double> &f_old,
+                             internal::PointResidual<dim, Number> &r) const;
     /** cell_residual's manufactured sources at the reference point X [m]. */
     template <typename Number>
     void

@@ -75,6 +75,10 @@ namespace aortic
       double                                  kinematic_viscosity; // m^2/s
       std::vector<dealii::types::material_id> material_ids;
       std::vector<std::string>                body_force; // m/s^2, expressions of x,y,(z),t
+      /** Streamline-upwind Petrov-Galerkin stabilisation of the momentum equation (Fluid/
+       *  Convection stabilization = SUPG): for cell Reynolds numbers |v - w| h / nu >> 1,
+       *  where the Galerkin form oscillates from node to node. */
+      bool                                    supg = false;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
