@@ -2,7 +2,8 @@
 // differences of the residual, on a small mesh with fluid and solid cells, a do-nothing
 // boundary, random states and both steady and transient (theta = 0.6) forms, with and
 // without a Windkessel (RCR) on the outlet, whose pressure depends on the flux through the
-// whole outlet (a dense block the cells' AD does not see). Both are the
+// whole outlet (a dense block the cells' AD does not see), and with the SUPG term (second
+// derivatives of v and u, tau a function of the state). Both are the
 // assembled ones Newton solves with, compared on the unconstrained rows and columns (the
 // constrained rows of the residual are zero, their Jacobian rows the identity). Central
 // differences with step h have error O(h^2 |R'''|) + O(eps |R| / h); with h ~ 1e-6 of each
@@ -22,12 +23,13 @@ using namespace dealii;
 namespace
 {
   double
-  check(const bool steady, const bool windkessel)
+  check(const bool steady, const bool windkessel, const bool supg = false)
   {
     const std::string text = std::string(R"(
 subsection Fluid
   set Density = 1.3
   set Kinematic viscosity = 0.07
+  set Convection stabilization = )") + (supg ? "SUPG" : "none") + std::string(R"(
   set Material ids = fluid
   set Body force = 0.3, -1
 end
@@ -125,7 +127,8 @@ end
     // Constrained: v and u at the inlet's 5 Q2 nodes (Dirichlet), 20 DoFs; a row that is
     // zero for another reason would be a term lost, and is caught here.
     CHECK(n - n_free == 20, "the 20 Dirichlet DoFs of the inlet are the only zero rows");
-    std::cout << (steady ? "steady" : "transient") << (windkessel ? ", Windkessel" : "") << ": " << n << " DoFs, " << n_free
+    std::cout << (steady ? "steady" : "transient") << (windkessel ? ", Windkessel" : "")
+              << (supg ? ", SUPG" : "") << ": " << n << " DoFs, " << n_free
               << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
     return worst;
   }
@@ -139,5 +142,7 @@ main(int argc, char **argv)
   CHECK(check(false, false) < 1e-6, "transient Jacobian matches finite differences");
   CHECK(check(true, true) < 1e-6, "steady Jacobian with a Windkessel outlet matches finite differences");
   CHECK(check(false, true) < 1e-6, "transient Jacobian with a Windkessel outlet matches finite differences");
+  CHECK(check(true, false, true) < 1e-6, "steady Jacobian with SUPG matches finite differences");
+  CHECK(check(false, false, true) < 1e-6, "transient Jacobian with SUPG matches finite differences");
   return 0;
 }

@@ -84,12 +84,15 @@ namespace
   {
     solid,
     fluid,
-    fluid_moving_mesh
+    fluid_moving_mesh,
+    fluid_moving_mesh_supg
   };
   const char *
   name(const Case c)
   {
-    return c == Case::solid ? "solid" : c == Case::fluid ? "fluid" : "fluid on a moving mesh";
+    return c == Case::solid ? "solid" : c == Case::fluid ? "fluid" :
+           c == Case::fluid_moving_mesh ? "fluid on a moving mesh" :
+                                          "fluid on a moving mesh with SUPG";
   }
 
   // Largest error in v (and u) over (0, T], T = 1 s, with n steps of the given scheme.
@@ -97,13 +100,15 @@ namespace
   run(const Case which, const std::string &scheme, const unsigned int n_steps)
   {
     const bool   fluid = which != Case::solid;
-    const bool   moving = which == Case::fluid_moving_mesh;
+    const bool   moving = which == Case::fluid_moving_mesh || which == Case::fluid_moving_mesh_supg;
+    const bool   supg   = which == Case::fluid_moving_mesh_supg;
     const double T  = 1.;
     const double dt = T / n_steps;
     std::string  text = R"(
 subsection Fluid
   set Density = 1
   set Kinematic viscosity = 0.1
+  set Convection stabilization = )" + std::string(supg ? "SUPG" : "none") + R"(
   set Material ids = fluid
 end
 subsection Solid
@@ -207,7 +212,8 @@ subsection Boundary conditions
     return max_error;
   }
 
-  void
+  /** The largest errors (v, u) at each step size, the orders checked. */
+  std::vector<std::pair<double, double>>
   study(const Case which, const std::string &scheme, const double expected)
   {
     const bool fluid = which != Case::solid;
@@ -242,6 +248,7 @@ subsection Boundary conditions
               std::string(name(which)) + ", " + scheme + ": order in time of u is " + std::to_string(expected).substr(0, 3) +
                 " +- 0.2 (observed " + std::to_string(order_u) + ")");
       }
+    return e;
   }
 } // namespace
 
@@ -249,11 +256,23 @@ int
 main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  std::vector<std::pair<double, double>> galerkin; // the moving mesh's, Crank-Nicolson
   for (const Case which : {Case::solid, Case::fluid, Case::fluid_moving_mesh})
     {
       study(which, "backward Euler", 1.);
-      study(which, "Crank-Nicolson", 2.);
+      const auto crank_nicolson = study(which, "Crank-Nicolson", 2.);
+      if (which == Case::fluid_moving_mesh)
+        galerkin = crank_nicolson;
       study(which, "shifted Crank-Nicolson", 2.);
     }
+  // SUPG on the same moving mesh: its strong residual carries the weak form's theta
+  // weights, so it adds no time error of its own. Its order alone cannot show that (tau
+  // ~ dt/2 makes an O(dt) inconsistency O(dt^2)); its error against the Galerkin one can:
+  // measured, within 0.3 % at every step, where the new level's residual alone gives 3.4-5x.
+  const auto supg = study(Case::fluid_moving_mesh_supg, "Crank-Nicolson", 2.);
+  for (unsigned int i = 0; i < supg.size(); ++i)
+    CHECK(supg[i].first < 1.1 * galerkin[i].first,
+          "fluid on a moving mesh, Crank-Nicolson: SUPG's error in v is within 10 % of the "
+          "Galerkin form's at dt = 1/" + std::to_string(20u << i) + " s");
   return 0;
 }
