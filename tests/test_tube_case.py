@@ -157,13 +157,56 @@ def test_the_tube_takes_the_physiological_outlet_and_support(tmp_path):
     inflow = 1.8 * math.pi * 0.01275 ** 2 / 2 * 0.5 * (1 - np.cos(np.pi * t / 0.1))
     assert np.all(q > 0) and np.all(q <= 1.001 * inflow)
     assert p_out == pytest.approx(p_c + WINDKESSEL_3D["proximal_resistance"] * q, rel=1e-9)
-    # C (P - P_o)/dt = theta (Q - P/R_d) + (1 - theta)(Q_o - P_o/R_d), shifted CN, from rest
-    c, r_d, dt = WINDKESSEL_3D["compliance"], WINDKESSEL_3D["distal_resistance"], 1e-3
+    assert p_c == pytest.approx(distal_pressures(WINDKESSEL_3D, q, dt=1e-3), rel=1e-6)
+
+
+def distal_pressures(windkessel: dict, flows, dt: float) -> list[float]:
+    """P_c [Pa] after each step of dt [s] of shifted Crank-Nicolson, integrated from the
+    outlet's flows [m^3/s] from rest (Q = 0) and its initial pressure:
+    C (P - P_o)/dt = theta (Q - P/R_d) + (1 - theta)(Q_o - P_o/R_d) with P_ref = 0."""
+    c, r_d = windkessel["compliance"], windkessel["distal_resistance"]
     theta = 0.5 + dt
-    expected, p, q_old = [], 0.0, 0.0
-    for q_new in q:
+    expected, p, q_old = [], float(windkessel.get("initial_pressure", 0.0)), 0.0
+    for q_new in flows:
         p = ((c / dt - (1 - theta) / r_d) * p + theta * q_new + (1 - theta) * q_old) / (
             c / dt + theta / r_d)
         expected.append(p)
         q_old = q_new
-    assert p_c == pytest.approx(expected, rel=1e-6)
+    return expected
+
+
+PHYSIOLOGICAL_3D = ROOT / "config" / "cases" / "dissection_physiological_3d.yaml"
+
+
+def test_the_physiological_tube_runs_with_supg_and_an_open_false_lumen(tmp_path):
+    """config/cases/dissection_physiological_3d.yaml, the physiological scene on the tube,
+    for three steps of 2 ms: the false lumen's materials are fluid from the start, the
+    momentum equation is SUPG-stabilised, and the outlet pressure is the Windkessel's
+    P_c + R_p Q times its start-up ramp, P_c starting at the end-diastolic 80 mmHg."""
+    case = yaml.safe_load(PHYSIOLOGICAL_3D.read_text())
+    case["time"]["end"] = 0.006
+    case["output"] = {"times": [], "probes": case["output"]["probes"]}
+    mesh = tmp_path / "mesh.msh"
+    write_mesh("tube", load_params("tube", case["mesh"]), mesh)
+    prm = solver_parameters.case_prm(case, mesh, tmp_path / "out")
+    assert re.search(r"set Material ids = fluid, rupturable_layer, entry_tear\n", prm)
+    assert "set Convection stabilization = SUPG" in prm
+    (tmp_path / "case.prm").write_text(prm)
+    run = subprocess.run([str(BUILD_DIR / "aortic_solver"), str(tmp_path / "case.prm")],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "680 cells" in run.stdout
+    lines = (tmp_path / "out" / "statistics.txt").read_text().splitlines()
+    header = lines[0].split()
+    rows = np.array([[float(v) for v in line.split()] for line in lines[1:]])
+    col = {name.split("[")[0]: rows[:, k] for k, name in enumerate(header)}
+    wk = case["outlet"]["windkessel"]
+    t, q = col["time"], col["outlet_flow_outlet"]
+    p_c, p_out = col["distal_pressure_outlet"], col["outlet_pressure_outlet"]
+    assert t == pytest.approx([0.002, 0.004, 0.006])
+    # P_c falls from 80 mmHg by the Windkessel's own ODE (12 Pa per step while Q ~ 0)
+    assert p_c == pytest.approx(distal_pressures(wk, q, dt=2e-3), rel=1e-6)
+    ramp_time = case["outlet"]["pressure_ramp_time"]
+    ramp = 0.5 * (1 - np.cos(np.pi * t / ramp_time))
+    assert p_out == pytest.approx(ramp * (p_c + wk["proximal_resistance"] * q), rel=1e-6)
+    assert np.all(col["min_J_fluid"] > 0.95) and np.all(col["min_J_solid"] > 0.95)
