@@ -4,8 +4,9 @@ the pressure difference across the flap, the flap's motion, the flow split betwe
 lumens), and how much each changes from one cycle to the next: the periodicity, which says
 how far the run is from its periodic state.
 
-Pressures in Pa (and mmHg where printed), flows per unit depth in m^2/s (the channel is
-2D), displacements in m.
+Pressures in Pa (and mmHg where printed), displacements in m; flows in m^2/s per unit
+depth in 2D (the channel), in m^3/s in 3D (the tube). The flap's motion is u_y in 2D and
+the radial displacement u_r at the probe's reference position in 3D.
 """
 
 from __future__ import annotations
@@ -42,6 +43,25 @@ def _outlets(ds: xr.Dataset) -> list[str]:
                   and f"outlet_pressure_{name[len('outlet_flow_'):]}" in ds)
 
 
+def _is_3d(ds: xr.Dataset) -> bool:
+    return "probe_uz" in ds
+
+
+def flap_motion(ds: xr.Dataset, probe: int) -> tuple[np.ndarray, str, str]:
+    """The flap's displacement across itself at the probe [m], its column stem and its
+    symbol: u_y in 2D (the flap lies along x), the radial u_r in 3D (the tube's flap is a
+    cylinder about z), at the probe's reference position."""
+    if not _is_3d(ds):
+        return ds.probe_uy.sel(probe=probe).values, "flap_uy", "u_y"
+    x, y = float(ds.probe_x.sel(probe=probe)), float(ds.probe_y.sel(probe=probe))
+    r = np.hypot(x, y)
+    if r == 0:
+        raise FigureError(f"probe {probe} (the flap's) lies on the tube's axis, where the "
+                          "radial direction is not defined")
+    u_r = (x * ds.probe_ux.sel(probe=probe).values + y * ds.probe_uy.sel(probe=probe).values) / r
+    return u_r, "flap_ur", "u_r"
+
+
 def cycle_quantities(ds: xr.Dataset, period: float, probes: Probes) -> list[dict]:
     """One row per complete cycle: its number (1 for the first), and each quantity [SI]."""
     t = ds.time.values
@@ -49,7 +69,7 @@ def cycle_quantities(ds: xr.Dataset, period: float, probes: Probes) -> list[dict
     if n_cycles < 1:
         raise FigureError(f"the run ends at {t[-1]:g} s, before one cycle of {period:g} s")
     p = ds.probe_pressure
-    uy = ds.probe_uy.sel(probe=probes.flap).values
+    flap, stem, _ = flap_motion(ds, probes.flap)
     p_tl = p.sel(probe=probes.true_lumen).values
     p_fl = p.sel(probe=probes.false_lumen).values
     outlets = _outlets(ds)
@@ -67,9 +87,9 @@ def cycle_quantities(ds: xr.Dataset, period: float, probes: Probes) -> list[dict
         dp = (p_tl - p_fl)[inside]
         row["lumen_pressure_difference_mean"] = float(dp.mean())
         row["lumen_pressure_difference_largest"] = float(dp[np.argmax(np.abs(dp))])
-        u = uy[inside]
-        row["flap_uy_mean"] = float(u.mean())
-        row["flap_uy_peak_to_peak"] = float(u.max() - u.min())
+        u = flap[inside]
+        row[f"{stem}_mean"] = float(u.mean())
+        row[f"{stem}_peak_to_peak"] = float(u.max() - u.min())
         flows = {}
         for outlet in outlets:
             q = ds[f"outlet_flow_{outlet}"].values[inside]
@@ -94,7 +114,8 @@ def energy_balance(ds: xr.Dataset, start: float, end: float, outlets: list[str])
     work in through the inlet + work through the outlets (< 0: out) = dissipated energy +
     change of kinetic and elastic energy, the residual relative to the inlet's work; and
     the work done on the Windkessels, sum p_out Q, which is most of the outlets' part (the
-    rest is the kinetic energy carried out and the viscous traction there). In J/m (2D)."""
+    rest is the kinetic energy carried out and the viscous traction there). In J/m (2D)
+    or J (3D)."""
     t = np.concatenate([[0.0], ds.time.values])
 
     def series(name):
@@ -123,17 +144,17 @@ def energy_balance(ds: xr.Dataset, start: float, end: float, outlets: list[str])
 UNITS = {"cycle": "1", "false_lumen_flow_fraction": "1", "energy_balance_residual": "1"}
 
 
-def _unit(name: str) -> str:
+def _unit(name: str, three_d: bool = False) -> str:
     if name in UNITS:
         return UNITS[name]
     if "pressure" in name:
         return "Pa"
     if name.startswith("outlet_flow"):
-        return "m^2/s"
-    if name.startswith("flap_uy"):
+        return "m^3/s" if three_d else "m^2/s"
+    if name.startswith("flap_u"):
         return "m"
     if name.endswith(("_work", "_energy", "energy_change")):
-        return "J/m"
+        return "J" if three_d else "J/m"
     return "1"
 
 
@@ -152,8 +173,9 @@ def periodicity(rows: list[dict]) -> dict[str, float]:
             continue
         if name.startswith("lumen_pressure_difference"):
             scale = abs(last["lumen_pressure_difference_largest"])
-        elif name.startswith("flap_uy"):
-            scale = last["flap_uy_peak_to_peak"]
+        elif name.startswith("flap_u"):
+            stem = "flap_ur" if name.startswith("flap_ur") else "flap_uy"
+            scale = last[f"{stem}_peak_to_peak"]
         elif name.endswith(("_work", "_energy", "energy_change")):
             scale = abs(last["inlet_work"])  # every energy read against the work put in
         elif name == "energy_balance_residual":
@@ -179,7 +201,7 @@ def write_cycles(dataset: str | Path | xr.Dataset, period: float, probes: Probes
     names = list(rows[0])
     with output.open("w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow([f"{n}[{_unit(n)}]" for n in names])
+        writer.writerow([f"{n}[{_unit(n, _is_3d(ds))}]" for n in names])
         for row in rows:
             writer.writerow([f"{row[n]:.6g}" for n in names])
         if change:
@@ -193,8 +215,9 @@ def write_cycles(dataset: str | Path | xr.Dataset, period: float, probes: Probes
             f"{last[f'{lumen}_pressure_mean'] / MMHG:5.1f} mmHg")
     lines.append(f"  TL - FL pressure: mean {last['lumen_pressure_difference_mean']:.4g} Pa, "
                  f"largest {last['lumen_pressure_difference_largest']:.4g} Pa")
-    lines.append(f"  flap: mean uy {last['flap_uy_mean'] * 1e3:.4g} mm, peak to peak "
-                 f"{last['flap_uy_peak_to_peak'] * 1e3:.4g} mm")
+    _, stem, symbol = flap_motion(ds, probes.flap)
+    lines.append(f"  flap: mean {symbol} {last[f'{stem}_mean'] * 1e3:.4g} mm, peak to peak "
+                 f"{last[f'{stem}_peak_to_peak'] * 1e3:.4g} mm")
     if "false_lumen_flow_fraction" in last:
         lines.append(f"  false lumen's share of the outflow: "
                      f"{100 * last['false_lumen_flow_fraction']:.3g} %")
@@ -236,13 +259,17 @@ def cycles_figure(dataset: str | Path | xr.Dataset, probes: Probes,
         ax.axhline(0, color="0.6", lw=0.5)
         ax.set_ylabel("TL - FL pressure [Pa]")
         ax = axes[2]
-        ax.plot(t, 1e3 * ds.probe_uy.sel(probe=probes.flap))
-        ax.set_ylabel("flap displacement $u_y$ [mm]")
+        flap, _, symbol = flap_motion(ds, probes.flap)
+        ax.plot(t, 1e3 * flap)
+        ax.set_ylabel(f"flap displacement ${symbol}$ [mm]")
         ax = axes[3]
+        # 2D: per unit depth in 10^-3 m^2/s; 3D: in mL/s (10^-6 m^3/s)
+        flow_scale, flow_label = ((1e6, "outflow [mL/s]") if _is_3d(ds) else
+                                  (1e3, "outflow [10$^{-3}$ m$^2$/s]"))
         for outlet in outlets:
-            ax.plot(t, 1e3 * ds[f"outlet_flow_{outlet}"], label=names.get(outlet, outlet))
+            ax.plot(t, flow_scale * ds[f"outlet_flow_{outlet}"], label=names.get(outlet, outlet))
         ax.axhline(0, color="0.6", lw=0.5)
-        ax.set_ylabel("outflow [10$^{-3}$ m$^2$/s]")
+        ax.set_ylabel(flow_label)
         ax.legend(fontsize=7)
         ax.set_xlabel("time [s]")
         return _save(fig, output)

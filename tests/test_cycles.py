@@ -104,3 +104,23 @@ def test_a_run_shorter_than_a_cycle_is_refused():
     short = dataset().isel(time=slice(0, STEPS // 2))
     with pytest.raises(ValueError, match="before one cycle"):
         cycle_quantities(short, PERIOD, PROBES)
+
+
+def test_in_3d_the_flap_moves_radially_and_flows_are_volume_fluxes(tmp_path):
+    """A tube's flap probe at 45 degrees, its wall moving outward by 1 mm +- 0.2 mm along
+    the radius (u_x = u_y = u_r / sqrt 2, u_z unrelated): the cycles read u_r, not u_y, and
+    the flows are in m^3/s."""
+    ds = dataset()
+    u_r = ds.probe_uy.values.copy()
+    ds = ds.assign_coords(probe_x=("probe", [0.01, 0.0, 0.0]), probe_y=("probe", [0.01, 0.0, 0.02]))
+    ds["probe_ux"] = (("probe", "time"), u_r / np.sqrt(2))
+    ds["probe_uy"] = (("probe", "time"), u_r / np.sqrt(2))
+    ds["probe_uz"] = (("probe", "time"), 5 * u_r)
+    last = cycle_quantities(ds, PERIOD, PROBES)[-1]
+    assert "flap_uy_mean" not in last
+    assert last["flap_ur_mean"] == pytest.approx(1e-3, rel=1e-9)
+    assert last["flap_ur_peak_to_peak"] == pytest.approx(4e-4, rel=1e-4)
+    table, summary = write_cycles(ds, PERIOD, PROBES, tmp_path / "cycles.csv")
+    header = table.read_text().splitlines()[0].split(",")
+    assert "flap_ur_peak_to_peak[m]" in header and "outlet_flow_outlet_mean[m^3/s]" in header
+    assert "flap: mean u_r 1 mm" in summary
