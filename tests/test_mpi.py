@@ -17,6 +17,7 @@ so that conversions happen on both processes' cells.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 
@@ -59,7 +60,9 @@ def table(folder):
 def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True):
     """The tables of two runs the same: counts equal, the residuals of one size, every
     other column of the first to tolerance of its largest value in the second (which has
-    the same columns, or with same_columns=False at least these)."""
+    the same columns, or with same_columns=False at least these). A probe's displacement
+    components are read against the probe's largest one: a component that vanishes by
+    symmetry (u_y on the tube's axis) is round-off of the others, 1e-17 m against 1e-7 m."""
     header, a = table(serial)
     header_b, b = table(parallel)
     assert header_b == header if same_columns else set(header) <= set(header_b)
@@ -74,7 +77,11 @@ def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True
             ratio = b[:, j] / a[:, k]
             assert np.all((ratio > 0.1) & (ratio < 10)), f"{name}: {a[:, k]} vs {b[:, j]}"
         else:
-            scale = max(np.abs(a[:, k]).max(), 1e-300)
+            columns = [k]
+            if probe := re.fullmatch(r"(probe\d+_u)[xyz]\[m\]", name):
+                columns = [header.index(f"{probe[1]}{c}[m]") for c in "xyz"
+                           if f"{probe[1]}{c}[m]" in header]
+            scale = max(np.abs(a[:, columns]).max(), 1e-300)
             worst = np.abs(a[:, k] - b[:, j]).max() / scale
             assert worst <= tolerance, f"{name}: differs by {worst:.2e} of its largest value"
 
@@ -164,6 +171,34 @@ def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path)
     converted = rows[:, header.index("converted_cells[1]")]
     assert converted[-1] >= converted[0] + 5, f"the stress converts cells: {converted}"
     assert "kinetic_energy[J/m]" in header
+    assert_equal_tables(outputs[1], outputs[2])
+
+
+def test_the_physiological_tube_on_two_processes_equals_the_serial_run(tmp_path):
+    """The 3D physiological scene (config/cases/dissection_physiological_3d.yaml) for three
+    steps: hexahedra split over the processes, the SUPG term, the Windkessel outlet (its
+    flux summed over both processes' faces), the support of the outer surface and the
+    probes, each owned by one process. Measured: every column equal to all printed digits
+    but the axis probe's u_y, which is round-off in both (1e-17 m, against 1e-7 m of u_z)."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_physiological_3d.yaml")
+                          .read_text())
+    case["time"]["end"] = 0.006  # s
+    case["output"] = {"times": [], "probes": case["output"]["probes"]}
+    mesh = tmp_path / "mesh.msh"
+    write_mesh("tube", load_params("tube", case["mesh"]), mesh)
+    outputs = {}
+    for processes in (1, 2):
+        out = tmp_path / f"np{processes}"
+        prm = tmp_path / f"np{processes}.prm"
+        prm.write_text(solver_parameters.tube_prm(case, mesh, out))
+        launcher = mpirun(processes) if processes > 1 else []
+        run = subprocess.run([*launcher, str(BUILD_DIR / "aortic_solver"), str(prm),
+                              *ONE_THREAD], capture_output=True, text=True,
+                             env=mpi_environment(), timeout=900)  # s; measured 40 s
+        assert run.returncode == 0, run.stderr
+        outputs[processes] = out
+    header, _ = table(outputs[1])
+    assert "outlet_flow_outlet[m^3/s]" in header
     assert_equal_tables(outputs[1], outputs[2])
 
 
