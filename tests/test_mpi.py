@@ -86,6 +86,26 @@ def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True
             assert worst <= tolerance, f"{name}: differs by {worst:.2e} of its largest value"
 
 
+def run_on_one_and_two(case: dict, folder, solver_args=(), timeout=600):
+    """A workflow case file's run on 1 and on 2 processes of one thread each, in
+    folder/np1 and folder/np2 (the mesh written once); the timeout [s] ends processes that
+    part ways, which would otherwise wait for each other forever."""
+    mesh = folder / "mesh.msh"
+    write_mesh(case["geometry"], load_params(case["geometry"], case["mesh"]), mesh)
+    outputs = {}
+    for processes in (1, 2):
+        out = folder / f"np{processes}"
+        prm = folder / f"np{processes}.prm"
+        prm.write_text(solver_parameters.case_prm(case, mesh, out))
+        launcher = mpirun(processes) if processes > 1 else []
+        run = subprocess.run([*launcher, str(BUILD_DIR / "aortic_solver"), str(prm),
+                              *solver_args, *ONE_THREAD], capture_output=True, text=True,
+                             env=mpi_environment(), timeout=timeout)
+        assert run.returncode == 0, run.stderr
+        outputs[processes] = out
+    return outputs
+
+
 def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):
     serial = run_channel(tmp_path / "one", solver_args=ONE_THREAD, **CASE)
     assert serial.returncode == 0, serial.stderr
@@ -153,20 +173,7 @@ def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path)
     case["rupture"]["criteria"][0]["strength"] = 100.0  # Pa
     case["rupture"].update(nonlocal_length=0.006, damage_time=0.002)  # m, s
     case["output"] = {"times": [0.012]}
-    mesh = tmp_path / "mesh.msh"
-    write_mesh("channel", load_params("channel", case["mesh"]), mesh)
-    outputs = {}
-    for processes in (1, 2):
-        out = tmp_path / f"np{processes}"
-        prm = tmp_path / f"np{processes}.prm"
-        prm.write_text(solver_parameters.channel_prm(case, mesh, out))
-        launcher = mpirun(processes) if processes > 1 else []
-        run = subprocess.run([*launcher, str(BUILD_DIR / "aortic_solver"), str(prm),
-                              "--set", "Output/Energy balance=true", *ONE_THREAD],
-                             capture_output=True, text=True, env=mpi_environment(),
-                             timeout=600)  # s; measured 7 s: processes that part ways hang
-        assert run.returncode == 0, run.stderr
-        outputs[processes] = out
+    outputs = run_on_one_and_two(case, tmp_path, ("--set", "Output/Energy balance=true"))
     header, rows = table(outputs[1])
     converted = rows[:, header.index("converted_cells[1]")]
     assert converted[-1] >= converted[0] + 5, f"the stress converts cells: {converted}"
@@ -184,19 +191,7 @@ def test_the_physiological_tube_on_two_processes_equals_the_serial_run(tmp_path)
                           .read_text())
     case["time"]["end"] = 0.006  # s
     case["output"] = {"times": [], "probes": case["output"]["probes"]}
-    mesh = tmp_path / "mesh.msh"
-    write_mesh("tube", load_params("tube", case["mesh"]), mesh)
-    outputs = {}
-    for processes in (1, 2):
-        out = tmp_path / f"np{processes}"
-        prm = tmp_path / f"np{processes}.prm"
-        prm.write_text(solver_parameters.tube_prm(case, mesh, out))
-        launcher = mpirun(processes) if processes > 1 else []
-        run = subprocess.run([*launcher, str(BUILD_DIR / "aortic_solver"), str(prm),
-                              *ONE_THREAD], capture_output=True, text=True,
-                             env=mpi_environment(), timeout=900)  # s; measured 40 s
-        assert run.returncode == 0, run.stderr
-        outputs[processes] = out
+    outputs = run_on_one_and_two(case, tmp_path, timeout=900)  # s; measured 37 s
     header, _ = table(outputs[1])
     assert "outlet_flow_outlet[m^3/s]" in header
     assert_equal_tables(outputs[1], outputs[2])
