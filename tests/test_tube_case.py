@@ -121,6 +121,15 @@ def test_the_3d_case_runs_from_the_workflow(tmp_path):
     assert 0.5 * peak < float(ds.v_max.values[-1]) <= 1.02 * peak
 
 
+def table_columns(folder) -> tuple[list[str], dict[str, np.ndarray]]:
+    """The solver's per-step table in folder: its header, and each column by its name
+    without the unit."""
+    lines = (folder / "statistics.txt").read_text().splitlines()
+    header = lines[0].split()
+    rows = np.array([[float(v) for v in line.split()] for line in lines[1:]])
+    return header, {name.split("[")[0]: rows[:, k] for k, name in enumerate(header)}
+
+
 # An outlet Windkessel in 3D units and physiological size (0.075, 1.33 and 1 in mmHg and
 # mL): R_p [Pa s/m^3], C [m^3/Pa], R_d [Pa s/m^3]
 WINDKESSEL_3D = {"proximal_resistance": 1.0e7, "compliance": 1.0e-8,
@@ -146,10 +155,7 @@ def test_the_tube_takes_the_physiological_outlet_and_support(tmp_path):
     run = subprocess.run([str(BUILD_DIR / "aortic_solver"), str(tmp_path / "case.prm")],
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
-    lines = (tmp_path / "out" / "statistics.txt").read_text().splitlines()
-    header = lines[0].split()
-    rows = np.array([[float(v) for v in line.split()] for line in lines[1:]])
-    col = {name.split("[")[0]: rows[:, k] for k, name in enumerate(header)}
+    header, col = table_columns(tmp_path / "out")
     assert "outlet_flow_outlet[m^3/s]" in header and "outlet_pressure_outlet[Pa]" in header
     t, q = col["time"], col["outlet_flow_outlet"]
     p_c, p_out = col["distal_pressure_outlet"], col["outlet_pressure_outlet"]
@@ -196,10 +202,7 @@ def test_the_physiological_tube_runs_with_supg_and_an_open_false_lumen(tmp_path)
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert "680 cells" in run.stdout
-    lines = (tmp_path / "out" / "statistics.txt").read_text().splitlines()
-    header = lines[0].split()
-    rows = np.array([[float(v) for v in line.split()] for line in lines[1:]])
-    col = {name.split("[")[0]: rows[:, k] for k, name in enumerate(header)}
+    _, col = table_columns(tmp_path / "out")
     wk = case["outlet"]["windkessel"]
     t, q = col["time"], col["outlet_flow_outlet"]
     p_c, p_out = col["distal_pressure_outlet"], col["outlet_pressure_outlet"]
