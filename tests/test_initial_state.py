@@ -21,6 +21,7 @@ import pytest
 from conftest import BUILD_DIR, ROOT
 from meshing import load_params, write_mesh
 from solver_runs import run_channel
+from test_mpi import mpi_environment, mpirun
 
 CHECKPOINT_EVERY_5 = ("--set", "Output/Checkpoint interval=5")
 # As in test_restart: the failure front converts a cell in step 7, after the checkpoint of
@@ -124,26 +125,30 @@ def test_a_missing_initial_state_is_refused_before_the_mesh_is_read(tmp_path):
 
 def test_a_finer_mesh_starts_from_the_coarse_state_interpolated(tmp_path):
     """FSI3 on level 0 to 20 ms, then on level 0 refined once (level 1's DoF count) from
-    its checkpoint: the refined run's first row holds the coarse state, so the displacement
-    at point A, a point value of the same function, agrees to round-off."""
+    its checkpoint, on two processes: the refined run's first row holds the coarse state,
+    so the displacement at point A, a point value of the same function, agrees to
+    round-off. (Each process interpolates the whole state and keeps its own DoFs.)"""
     mesh = tmp_path / "turek_hron.msh"
     write_mesh("turek-hron", load_params("turek-hron", {}), mesh)
     exe, prm = BUILD_DIR / "aortic_solver", ROOT / "solver" / "cases" / "turek_hron" / "FSI3.prm"
 
-    def solve(out, *settings):
-        args = [str(exe), str(prm), "--set", f"Mesh/File={mesh}",
+    def solve(out, *settings, launcher=()):
+        args = [*launcher, str(exe), str(prm), "--set", f"Mesh/File={mesh}",
                 "--set", f"Output/Directory={tmp_path / out}",
                 "--set", "Output/Checkpoint interval=10"]
         for s in settings:
             args += ["--set", s]
-        return subprocess.run(args, capture_output=True, text=True, cwd=tmp_path)
+        return subprocess.run(args, capture_output=True, text=True, cwd=tmp_path,
+                              env=mpi_environment())
 
     coarse = solve("coarse", "Time/End time=0.02")
     assert coarse.returncode == 0, coarse.stderr
     fine = solve("fine", "Time/End time=0.021", "Mesh/Global refinements=1",
-                 f"Time/Initial state={tmp_path / 'coarse' / 'checkpoint.bin'}")
+                 f"Time/Initial state={tmp_path / 'coarse' / 'checkpoint.bin'}", "Output/Threads=1",
+                 launcher=mpirun(2))
     assert fine.returncode == 0, fine.stderr
-    assert "interpolated from 17984 to 70624 DoFs" in fine.stdout
+    assert "on 2 MPI processes" in fine.stdout
+    assert fine.stdout.count("interpolated from 17984 to 70624 DoFs") == 1
 
     def table(out):
         lines = (tmp_path / out / "statistics.txt").read_text().splitlines()

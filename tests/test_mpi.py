@@ -57,10 +57,11 @@ def table(folder):
     return header, rows
 
 
-def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True):
+def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True, loose=None):
     """The tables of two runs the same: counts equal, the residuals of one size, every
     other column of the first to tolerance of its largest value in the second (which has
-    the same columns, or with same_columns=False at least these). A probe's displacement
+    the same columns, or with same_columns=False at least these), the columns named in
+    loose to the tolerance given there. A probe's displacement
     components are read against the probe's largest one: a component that vanishes by
     symmetry (u_y on the tube's axis) is round-off of the others, 1e-17 m against 1e-7 m."""
     header, a = table(serial)
@@ -83,7 +84,8 @@ def assert_equal_tables(serial, parallel, tolerance=ROUND_OFF, same_columns=True
                            if f"{probe[1]}{c}[m]" in header]
             scale = max(np.abs(a[:, columns]).max(), 1e-300)
             worst = np.abs(a[:, k] - b[:, j]).max() / scale
-            assert worst <= tolerance, f"{name}: differs by {worst:.2e} of its largest value"
+            allowed = (loose or {}).get(name, tolerance)
+            assert worst <= allowed, f"{name}: differs by {worst:.2e} of its largest value"
 
 
 def run_on_one_and_two(case: dict, folder, solver_args=(), timeout=600):
@@ -157,6 +159,31 @@ def test_a_checkpoint_of_two_processes_continues_on_one(tmp_path):
     assert again.returncode == 0, again.stderr
     assert "after step 5" in again.stdout
     assert_equal_tables(tmp_path / "whole" / "out", cut / "out")
+
+
+def test_adaptive_steps_on_two_processes_equal_the_serial_run(tmp_path):
+    """The paper's case with error-controlled steps (Time/Adaptive): each process
+    estimates the error of its own DoFs and the largest over both decides, so both take
+    the same steps, reject the same ones and convert cells at the same times as one
+    process. Measured over 104 steps: every column equal to all printed digits (1e-10) but
+    the error estimate, 8e-9 apart: it is the difference of the new level and its
+    extrapolation from the three before, which carries their round-off magnified by how
+    nearly they agree; 1e-7 is allowed there."""
+    adaptive = ("--set", "Time/Adaptive=true", *ONE_THREAD)
+    runs = {}
+    for processes in (1, 2):
+        folder = tmp_path / f"np{processes}"
+        folder.mkdir()
+        if processes == 2:
+            shutil.copy(tmp_path / "np1" / "mesh.msh", folder / "mesh.msh")
+        launch = dict(launcher=mpirun(2), env=mpi_environment()) if processes == 2 else {}
+        runs[processes] = run_channel(folder, solver_args=adaptive, **launch, **CASE)
+        assert runs[processes].returncode == 0, runs[processes].stderr
+    header, rows = table(tmp_path / "np1" / "out")
+    steps = rows[:, header.index("time_step[s]")]
+    assert steps.max() > 1.5 * steps[1:].min(), f"the control changes the step: {steps}"
+    assert_equal_tables(tmp_path / "np1" / "out", tmp_path / "np2" / "out",
+                        loose={"error_estimate[1]": 1e-7})
 
 
 def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path):

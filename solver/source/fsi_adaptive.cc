@@ -10,11 +10,10 @@ namespace aortic
   void
   FSIProblem<dim>::init_error_control()
   {
-    const unsigned int n = dof_handler.n_dofs();
-    previous_level.reinit(n);
-    level_before.reinit(n);
+    previous_level.reinit(partitioner);
+    level_before.reinit(partitioner);
     previous_step = step_before = 0.; // no steps yet
-    error_weight.reinit(n);
+    error_weight.reinit(partitioner);
     if (!prm.time.adaptive)
       return;
     const FEValuesExtractors::Vector velocity(0), displacement(dim);
@@ -23,7 +22,7 @@ namespace aortic
           std::make_pair(displacement, prm.time.displacement_tolerance)})
       {
         const IndexSet dofs = DoFTools::extract_dofs(dof_handler, fe.component_mask(extractor));
-        for (const auto i : dofs)
+        for (const auto i : dofs) // this process's own
           error_weight[i] = 1. / tolerance;
       }
   }
@@ -46,14 +45,17 @@ namespace aortic
     const double l2 = (h + h1 + h2) * (h + h1) / ((h1 + h2) * h1);
     const double share = h * h / (h * h + 2. * (h + h1) * (h + h1 + h2));
     double       error = 0.;
-    for (unsigned int i = 0; i < solution.size(); ++i)
-      if (error_weight[i] != 0.)
+    // over this process's own DoFs (local indices, the same layout in all four vectors),
+    // then the largest over the processes
+    for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
+      if (const double w = error_weight.local_element(i); w != 0.)
         {
-          const double extrapolated =
-            l2 * old_solution[i] + l1 * previous_level[i] + l0 * level_before[i];
-          error = std::max(error, error_weight[i] * share * std::abs(solution[i] - extrapolated));
+          const double extrapolated = l2 * old_solution.local_element(i) +
+                                      l1 * previous_level.local_element(i) +
+                                      l0 * level_before.local_element(i);
+          error = std::max(error, w * share * std::abs(solution.local_element(i) - extrapolated));
         }
-    return error;
+    return Utilities::MPI::max(error, mpi_communicator);
   }
 
   template <int dim>
@@ -96,7 +98,7 @@ namespace aortic
     // What a rejected or failed attempt restores: both levels (with the Windkessel
     // pressures), the predictor's step, the
     // cell states (conversion is evaluated again at the retry's end time).
-    const Vector<double> start_solution = solution, start_old = old_solution;
+    const StateVector  start_solution = solution, start_old = old_solution;
     const double         start_last_step = last_step_size;
     const bool           start_converted = converted_since_step;
     const WindkesselLevels start_windkessel = windkessel_levels;

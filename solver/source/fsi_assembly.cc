@@ -20,11 +20,12 @@ namespace aortic
   // ------------------------------------------------------------------ assembly
   template <int dim>
   double
-  FSIProblem<dim>::assemble_residual(const Vector<double> &state, Vector<double> &residual)
+  FSIProblem<dim>::assemble_residual(const StateVector &state, StateVector &residual)
   {
     TimerOutput::Scope timer_scope(timer, "assembly: residual");
     update_outlet_pressures(state); // serially, before the threads read them
-    residual.reinit(dof_handler.n_dofs());
+    require_ghosts(state, "assemble_residual");
+    residual.reinit(partitioner); // not ghosted: its ghost entries collect the other processes' shares
     const QGauss<dim>     quad(fe.degree + 1);
     const QGauss<dim - 1> face_quad(fe.degree + 1);
     double                min_J = std::numeric_limits<double>::max();
@@ -62,12 +63,12 @@ namespace aortic
     const auto cells = owned_cells(dof_handler);
     WorkStream::run(cells.first, cells.second, worker, copier,
                     ScratchData(mapping, fe, quad, face_quad, prm.fluid.supg), CopyData());
+    // Each process's rows summed with the other processes' contributions to them.
+    residual.compress(VectorOperation::add);
     if (n_ranks > 1)
       {
-        // Every process gets the whole residual, and the smallest det F of all of them
-        // (with where it is, from the process that found it): all then go on, or throw, alike.
-        Utilities::MPI::sum(ArrayView<const double>(residual.begin(), residual.size()),
-                            mpi_communicator, ArrayView<double>(residual.begin(), residual.size()));
+        // The smallest det F of all processes (with where it is, from the process that
+        // found it): all then go on, or throw, alike.
         struct
         {
           double value;
@@ -85,9 +86,10 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::assemble_jacobian(const Vector<double> &state)
+  FSIProblem<dim>::assemble_jacobian(const StateVector &state)
   {
     TimerOutput::Scope timer_scope(timer, "assembly: Jacobian");
+    require_ghosts(state, "assemble_jacobian");
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
     if (use_umfpack)
       umfpack_matrix = 0;
@@ -139,8 +141,8 @@ namespace aortic
   }
 
 
-  template double FSIProblem<2>::assemble_residual(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<2>::assemble_jacobian(const Vector<double> &);
-  template double FSIProblem<3>::assemble_residual(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<3>::assemble_jacobian(const Vector<double> &);
+  template double FSIProblem<2>::assemble_residual(const StateVector &, StateVector &);
+  template void FSIProblem<2>::assemble_jacobian(const StateVector &);
+  template double FSIProblem<3>::assemble_residual(const StateVector &, StateVector &);
+  template void FSIProblem<3>::assemble_jacobian(const StateVector &);
 } // namespace aortic

@@ -16,17 +16,21 @@ namespace aortic
   FSIProblem<dim>::write_checkpoint(const RunState &state)
   {
     jacobian_is_current = false; // on every process, as below
+    // The DoF vectors whole, in the canonical order: a run on another number of processes
+    // reads them. Gathered on every process (collective); the first writes them.
+    std::vector<Vector<double>> vectors;
+    for (const StateVector *v : {&solution, &old_solution, &previous_level, &level_before})
+      vectors.push_back(to_canonical(whole(*v)));
     if (!is_root())
-      return; // every process has the state; the first writes it
+      return;
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
     const fs::path tmp = checkpoint_path.string() + ".tmp";
     {
       std::ofstream out(tmp, std::ios::binary);
       put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
                                   state.largest_step_residual, last_step_size});
-      // DoF vectors in the canonical order: a run on another number of processes reads them
-      put_vector(out, to_canonical(solution));
-      put_vector(out, to_canonical(old_solution));
+      put_vector(out, vectors[0]);
+      put_vector(out, vectors[1]);
       put_doubles(out, windkessel_levels.at_solution);
       put_doubles(out, windkessel_levels.at_old);
       cell_states.save(out);
@@ -45,8 +49,8 @@ namespace aortic
       // the error control (Time/Adaptive): its history and next step size
       for (const double h : {previous_step, step_before, state.next_step})
         out.write(reinterpret_cast<const char *>(&h), sizeof h);
-      put_vector(out, to_canonical(previous_level));
-      put_vector(out, to_canonical(level_before));
+      put_vector(out, vectors[2]);
+      put_vector(out, vectors[3]);
       out.write(reinterpret_cast<const char *>(&state.implicit_steps), sizeof state.implicit_steps);
       if (!out)
         throw std::runtime_error("cannot write " + tmp.string());
@@ -175,22 +179,25 @@ namespace aortic
         get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
         get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
         // Each active cell of the source is a cell of this mesh or the parent of some: its
-        // values, interpolated onto it or its children. All cells, on every process (the
-        // state is replicated; deal.II's interpolate_to_different_mesh sets owned cells only).
+        // values, interpolated onto it or its children. All cells, on every process, from
+        // and into whole vectors (deal.II's interpolate_to_different_mesh sets owned cells
+        // only); each process then keeps its own DoFs and ghosts.
         InterGridMap<DoFHandler<dim>> source_to_this;
         source_to_this.make_mapping(source.dof_handler, dof_handler);
-        auto interpolate = [&](const Vector<double> &from, Vector<double> &to) {
-          Vector<double> values(fe.n_dofs_per_cell());
-          to.reinit(dof_handler.n_dofs());
+        auto interpolate = [&](const StateVector &from, StateVector &to) {
+          const Vector<double> from_whole = source.whole(from);
+          Vector<double>       to_whole(dof_handler.n_dofs()), values(fe.n_dofs_per_cell());
           for (const auto &cell : source.dof_handler.active_cell_iterators())
             {
-              cell->get_dof_values(from, values);
-              source_to_this[cell]->set_dof_values_by_interpolation(values, to);
+              cell->get_dof_values(from_whole, values);
+              source_to_this[cell]->set_dof_values_by_interpolation(values, to_whole);
             }
+          assign_whole(to_whole, to);
         };
         interpolate(source.solution, solution);
         interpolate(source.old_solution, old_solution);
-        std::cout << "Initial state: interpolated from " << source.dof_handler.n_dofs()
+        if (is_root())
+          std::cout << "Initial state: interpolated from " << source.dof_handler.n_dofs()
                   << " to " << dof_handler.n_dofs() << " DoFs" << std::endl;
         // The residual's scale is the mesh's: its largest value is found again, as from t = 0.
         state.largest_step_residual = 0.;
@@ -203,11 +210,11 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::get_canonical_vector(std::istream &in, Vector<double> &v) const
+  FSIProblem<dim>::get_canonical_vector(std::istream &in, StateVector &v) const
   {
-    Vector<double> canonical(v.size());
+    Vector<double> canonical(dof_handler.n_dofs());
     get_vector(in, canonical);
-    from_canonical(canonical, v);
+    assign_whole(from_canonical(canonical), v);
   }
 
   double
@@ -223,9 +230,9 @@ namespace aortic
   template void FSIProblem<2>::write_checkpoint(const RunState &);
   template void FSIProblem<2>::read_checkpoint(RunState &);
   template double FSIProblem<2>::read_initial_state(const std::string &, RunState &);
-  template void FSIProblem<2>::get_canonical_vector(std::istream &, Vector<double> &) const;
+  template void FSIProblem<2>::get_canonical_vector(std::istream &, StateVector &) const;
   template void FSIProblem<3>::write_checkpoint(const RunState &);
   template void FSIProblem<3>::read_checkpoint(RunState &);
   template double FSIProblem<3>::read_initial_state(const std::string &, RunState &);
-  template void FSIProblem<3>::get_canonical_vector(std::istream &, Vector<double> &) const;
+  template void FSIProblem<3>::get_canonical_vector(std::istream &, StateVector &) const;
 } // namespace aortic

@@ -15,8 +15,9 @@ namespace aortic
 {
   template <int dim>
   EnergyTerms
-  FSIProblem<dim>::compute_energy(const Vector<double> &state) const
+  FSIProblem<dim>::compute_energy(const StateVector &state) const
   {
+    require_ghosts(state, "compute_energy");
     EnergyTerms          e;
     const QGauss<dim>     quad(fe.degree + 1);
     const QGauss<dim - 1> face_quad(fe.degree + 1);
@@ -122,6 +123,6 @@ namespace aortic
     return e;
   }
 
-  template EnergyTerms FSIProblem<2>::compute_energy(const Vector<double> &) const;
-  template EnergyTerms FSIProblem<3>::compute_energy(const Vector<double> &) const;
+  template EnergyTerms FSIProblem<2>::compute_energy(const StateVector &) const;
+  template EnergyTerms FSIProblem<3>::compute_energy(const StateVector &) const;
 } // namespace aortic

@@ -94,7 +94,7 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::solve_iterative(const Vector<double> &rhs, Vector<double> &x)
+  FSIProblem<dim>::solve_iterative(const StateVector &rhs, StateVector &x)
   {
     TrilinosWrappers::MPI::Vector b(locally_owned_dofs, mpi_communicator),
       y(locally_owned_dofs, mpi_communicator);
@@ -127,15 +127,14 @@ namespace aortic
     if (getenv("AORTIC_DEBUG"))
       std::cout << "      FGMRES: " << control.last_step() << " iterations, |b - A x| / |b| = "
                 << control.last_value() / b_norm << std::endl;
-    x.reinit(rhs.size());
+    x.reinit(partitioner);
     for (const auto i : locally_owned_dofs)
       x[i] = y[i];
-    gather_owned(x);
     zero_constraints.distribute(x);
   }
 
   template void FSIProblem<2>::build_block_preconditioner();
-  template void FSIProblem<2>::solve_iterative(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<2>::solve_iterative(const StateVector &, StateVector &);
   template void FSIProblem<3>::build_block_preconditioner();
-  template void FSIProblem<3>::solve_iterative(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<3>::solve_iterative(const StateVector &, StateVector &);
 } // namespace aortic

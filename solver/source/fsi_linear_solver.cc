@@ -1,6 +1,6 @@
 // The linear solves of Newton's method: a direct factorization (MUMPS through Trilinos, or
 // UMFPACK) of the Jacobian, reused while it is current. On N processes the matrix's rows and
-// the solves' vectors are distributed (each process its own DoFs) and the result gathered.
+// the solves' vectors are distributed, each process its own DoFs.
 #include "fsi_internal.h"
 
 namespace aortic
@@ -42,28 +42,30 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::solve_linear(const Vector<double> &rhs, Vector<double> &x)
+  FSIProblem<dim>::solve_linear(const StateVector &rhs, StateVector &x)
   {
     TimerOutput::Scope timer_scope(timer, "linear: solve");
     if (prm.linear_solver.solver == "FGMRES")
       return solve_iterative(rhs, x);
-    const unsigned int n = rhs.size();
-    x.reinit(n);
+    x.reinit(partitioner);
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
     // The Trilinos matrix's maps number the DoFs as deal.II does, each process owning a
-    // contiguous range: the direct solver and the matrix work on views of that range of
-    // deal.II's vectors, without copies, and the rest comes from the other processes.
-    const int first = owned_offsets[this_rank];
-    auto view = [&](const Vector<double> &v) {
+    // contiguous range, which a state vector stores first: the direct solver and the matrix
+    // work on views of it, without copies. (UMFPACK runs on one process, which owns all.)
+    auto view = [&](const StateVector &v) {
       return Epetra_Vector(View, trilinos_matrix.trilinos_matrix().DomainMap(),
-                           const_cast<double *>(v.begin()) + first);
+                           const_cast<double *>(v.begin()));
     };
     // x = A^-1 r with the factorization at hand.
-    auto apply_inverse = [&](const Vector<double> &r, Vector<double> &out) {
+    auto apply_inverse = [&](const StateVector &r, StateVector &out) {
       // timed apart: one of these per Newton iteration is the floor of a step's cost
       TimerOutput::Scope back_substitution(timer, "linear: back-substitution");
       if (use_umfpack)
-        umfpack.vmult(out, r);
+        {
+          Vector<double> in(r.begin(), r.begin() + r.locally_owned_size()), y(in.size());
+          umfpack.vmult(y, in);
+          std::copy(y.begin(), y.end(), out.begin());
+        }
       else
         {
           Epetra_Vector b = view(r), y = view(out);
@@ -71,19 +73,10 @@ namespace aortic
           direct_problem->SetRHS(&b);
           AssertThrow(direct_solver->Solve() == 0,
                       ExcMessage("the direct solver's back-substitution failed"));
-          gather_owned(out);
         }
     };
-    auto residual_norm = [&](const Vector<double> &x_now, Vector<double> &r) {
-      if (use_umfpack)
-        umfpack_matrix.vmult(r, x_now);
-      else
-        {
-          const Epetra_Vector in = view(x_now);
-          Epetra_Vector       out = view(r);
-          trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
-          gather_owned(r);
-        }
+    auto residual_norm = [&](const StateVector &x_now, StateVector &r) {
+      jacobian_vmult(x_now, r);
       r.sadd(-1., 1., rhs);
       return r.l2_norm();
     };
@@ -95,16 +88,17 @@ namespace aortic
     // (about 1e-12 |b| on the Turek-Hron meshes), and further ones would only cost.
     if (jacobian_is_current)
       {
-        Vector<double> r(n), correction(n), x_trial(n), r_trial(n);
-        const double   b_norm = rhs.l2_norm();
-        double         r_norm = residual_norm(x, r);
+        StateVector  r(partitioner), correction(partitioner), x_trial(partitioner),
+          r_trial(partitioner);
+        const double b_norm = rhs.l2_norm();
+        double       r_norm = residual_norm(x, r);
         for (unsigned int k = 0; k < 4 && r_norm > 1e-12 * b_norm; ++k)
           {
             apply_inverse(r, correction);
             x_trial = x;
             x_trial += correction;
             const double trial_norm = residual_norm(x_trial, r_trial);
-            if (getenv("AORTIC_DEBUG"))
+            if (getenv("AORTIC_DEBUG") && is_root())
               std::cout << "      refinement " << k << ": |b - A x|/|b| = " << r_norm / b_norm
                         << " -> " << trial_norm / b_norm << std::endl;
             if (trial_norm < r_norm)
@@ -122,27 +116,30 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::jacobian_vmult(const Vector<double> &src, Vector<double> &dst) const
+  FSIProblem<dim>::jacobian_vmult(const StateVector &src, StateVector &dst) const
   {
     Assert(&src != &dst, ExcMessage("jacobian_vmult: src and dst must differ"));
-    dst.reinit(src.size());
+    dst.reinit(partitioner);
     if (prm.linear_solver.solver == "UMFPACK")
-      umfpack_matrix.vmult(dst, src);
+      {
+        const Vector<double> in(src.begin(), src.begin() + src.locally_owned_size());
+        Vector<double>       out(in.size());
+        umfpack_matrix.vmult(out, in);
+        std::copy(out.begin(), out.end(), dst.begin());
+      }
     else
       {
-        const Epetra_Map   &map   = trilinos_matrix.trilinos_matrix().DomainMap();
-        const int           first = owned_offsets[this_rank];
-        const Epetra_Vector in(View, map, const_cast<double *>(src.begin()) + first);
-        Epetra_Vector       out(View, map, dst.begin() + first);
+        const Epetra_Map   &map = trilinos_matrix.trilinos_matrix().DomainMap();
+        const Epetra_Vector in(View, map, const_cast<double *>(src.begin()));
+        Epetra_Vector       out(View, map, dst.begin());
         trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
-        gather_owned(dst);
       }
   }
 
   template void FSIProblem<2>::factorize();
-  template void FSIProblem<2>::solve_linear(const Vector<double> &, Vector<double> &);
-  template void FSIProblem<2>::jacobian_vmult(const Vector<double> &, Vector<double> &) const;
+  template void FSIProblem<2>::solve_linear(const StateVector &, StateVector &);
+  template void FSIProblem<2>::jacobian_vmult(const StateVector &, StateVector &) const;
   template void FSIProblem<3>::factorize();
-  template void FSIProblem<3>::jacobian_vmult(const Vector<double> &, Vector<double> &) const;
-  template void FSIProblem<3>::solve_linear(const Vector<double> &, Vector<double> &);
+  template void FSIProblem<3>::jacobian_vmult(const StateVector &, StateVector &) const;
+  template void FSIProblem<3>::solve_linear(const StateVector &, StateVector &);
 } // namespace aortic

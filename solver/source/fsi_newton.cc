@@ -12,7 +12,7 @@ namespace aortic
   {
     const auto    &np = prm.newton;
     NewtonInfo     info;
-    Vector<double> residual, update, trial, trial_residual;
+    StateVector residual, update, trial, trial_residual;
     double         norm = assemble_residual(solution, residual);
     const auto     linear_iterations_before = linear_iterations;
     info.initial_residual = norm;
@@ -126,8 +126,8 @@ namespace aortic
 
   template <int dim>
   typename FSIProblem<dim>::LineSearch
-  FSIProblem<dim>::line_search(const Vector<double> &update, const double norm,
-                               Vector<double> &trial, Vector<double> &trial_residual)
+  FSIProblem<dim>::line_search(const StateVector &update, const double norm,
+                               StateVector &trial, StateVector &trial_residual)
   {
     const auto &np = prm.newton;
     // Backtracking line search; a step that inverts the mesh or gives a non-finite
@@ -143,11 +143,11 @@ namespace aortic
     // it is small. If no step length passes with a fresh Jacobian, take the longest
     // admissible step, i.e. plain Newton, and let the iteration limit and the divergence
     // limit guard it.
-    Vector<double> simplified_update;
+    StateVector simplified_update;
     const double   update_l2 = update.l2_norm();
     double       step = 1., trial_norm = std::numeric_limits<double>::infinity();
     double       longest_admissible_step = 0.;
-    Vector<double> admissible, admissible_residual;
+    StateVector admissible, admissible_residual;
     double         admissible_norm = std::numeric_limits<double>::infinity();
     bool           decreased       = false;
     std::string    inversion; // the last trial's, where it inverted the mesh
@@ -211,7 +211,7 @@ namespace aortic
     // the increment after each failure and growing it after each success.
     NewtonInfo     total;
     double         lambda = 0., increment = 1., full_load_residual = 0.;
-    Vector<double> converged = solution;
+    StateVector converged = solution;
     unsigned int   load_steps = 0;
     while (lambda < 1.)
       {
@@ -222,7 +222,7 @@ namespace aortic
         jacobian_is_current = false;
         if (target == 1. && lambda == 0.)
           {
-            Vector<double> r;
+            StateVector r;
             full_load_residual = assemble_residual(solution, r);
           }
         try
@@ -316,11 +316,11 @@ namespace aortic
 
 
   template NewtonInfo FSIProblem<2>::solve_newton(const std::string &, double);
-  template FSIProblem<2>::LineSearch FSIProblem<2>::line_search(const Vector<double> &, double, Vector<double> &, Vector<double> &);
+  template FSIProblem<2>::LineSearch FSIProblem<2>::line_search(const StateVector &, double, StateVector &, StateVector &);
   template NewtonInfo FSIProblem<2>::solve_steady();
   template NewtonInfo FSIProblem<2>::do_time_step(double, double, double, double);
   template NewtonInfo FSIProblem<3>::solve_newton(const std::string &, double);
-  template FSIProblem<3>::LineSearch FSIProblem<3>::line_search(const Vector<double> &, double, Vector<double> &, Vector<double> &);
+  template FSIProblem<3>::LineSearch FSIProblem<3>::line_search(const StateVector &, double, StateVector &, StateVector &);
   template NewtonInfo FSIProblem<3>::solve_steady();
   template NewtonInfo FSIProblem<3>::do_time_step(double, double, double, double);
 } // namespace aortic

@@ -9,8 +9,9 @@ namespace aortic
 
   template <int dim>
   Functionals<dim>
-  FSIProblem<dim>::compute_functionals(const Vector<double> &state) const
+  FSIProblem<dim>::compute_functionals(const StateVector &state) const
   {
+    require_ghosts(state, "compute_functionals");
     Functionals<dim> out;
     out.min_J_fluid = out.min_J_solid = std::numeric_limits<double>::max();
     out.p_min                         = std::numeric_limits<double>::max();
@@ -106,21 +107,27 @@ namespace aortic
         Point<dim> X;
         for (unsigned int d = 0; d < dim; ++d)
           X[d] = pp[d];
-        // The cell around X and the state there, on every process alike: the state is
-        // replicated (VectorTools::point_value would refuse a cell another one owns).
+        // The cell around X (the same on every process: the mesh is whole on each), the
+        // state there from the process that owns it, and then on every process.
         const auto found = GridTools::find_active_cell_around_point(mapping, dof_handler, X);
-        FEValues<dim> at_point(mapping, fe,
-                               Quadrature<dim>(GeometryInfo<dim>::project_to_unit_cell(found.second)),
-                               update_values);
-        at_point.reinit(found.first);
-        std::vector<Vector<double>> values(1, Vector<double>(2 * dim + 1));
-        at_point.get_function_values(state, values);
-        const Vector<double> &value = values[0];
+        std::array<double, dim + 1> value{}; // u [m], p [Pa]
+        if (found.first->is_locally_owned())
+          {
+            FEValues<dim> at_point(mapping, fe,
+                                   Quadrature<dim>(GeometryInfo<dim>::project_to_unit_cell(found.second)),
+                                   update_values);
+            at_point.reinit(found.first);
+            std::vector<Vector<double>> values(1, Vector<double>(2 * dim + 1));
+            at_point.get_function_values(state, values);
+            for (unsigned int c = 0; c <= dim; ++c)
+              value[c] = values[0][dim + c];
+          }
+        Utilities::MPI::sum(ArrayView<const double>(value), mpi_communicator, ArrayView<double>(value));
         Tensor<1, dim> u;
         for (unsigned int d = 0; d < dim; ++d)
-          u[d] = value[dim + d];
+          u[d] = value[d];
         out.probe_displacement.push_back(u);
-        out.probe_pressure.push_back(value[2 * dim]);
+        out.probe_pressure.push_back(value[dim]);
       }
     return out;
   }
@@ -211,14 +218,16 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::write_snapshot(const Vector<double> &state, const double t,
+  FSIProblem<dim>::write_snapshot(const StateVector &state, const double t,
                                   const std::string &name)
   {
     TimerOutput::Scope timer_scope(timer, "output");
-    for (unsigned int i = 0; i < state.size(); ++i)
-      if (!std::isfinite(state[i]))
-        throw NewtonFailure("refusing to write snapshot '" + name +
-                            "': the state holds non-finite values");
+    require_ghosts(state, "write_snapshot");
+    const bool finite = std::all_of(state.begin(), state.begin() + state.locally_owned_size(),
+                                    [](const double x) { return std::isfinite(x); });
+    if (Utilities::MPI::min(finite ? 1 : 0, mpi_communicator) == 0)
+      throw NewtonFailure("refusing to write snapshot '" + name +
+                          "': the state holds non-finite values");
     namespace fs = std::filesystem;
     fs::create_directories(prm.output.directory);
 
@@ -414,10 +423,10 @@ namespace aortic
   }
 
 
-  template Functionals<2> FSIProblem<2>::compute_functionals(const Vector<double> &) const;
-  template void FSIProblem<2>::write_snapshot(const Vector<double> &, double, const std::string &);
-  template Functionals<3> FSIProblem<3>::compute_functionals(const Vector<double> &) const;
-  template void FSIProblem<3>::write_snapshot(const Vector<double> &, double, const std::string &);
+  template Functionals<2> FSIProblem<2>::compute_functionals(const StateVector &) const;
+  template void FSIProblem<2>::write_snapshot(const StateVector &, double, const std::string &);
+  template Functionals<3> FSIProblem<3>::compute_functionals(const StateVector &) const;
+  template void FSIProblem<3>::write_snapshot(const StateVector &, double, const std::string &);
   template void FSIProblem<2>::write_timing() const;
   template void FSIProblem<3>::write_timing() const;
   template std::string FSIProblem<2>::table_header() const;

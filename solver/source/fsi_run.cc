@@ -74,7 +74,7 @@ namespace aortic
 
   template <int dim>
   typename FailureCriteria<dim>::Field
-  FSIProblem<dim>::failure_field(const Vector<double> &state) const
+  FSIProblem<dim>::failure_field(const StateVector &state) const
   {
     return failure_criteria.evaluate(mapping, dof_handler, cell_states, prm.solid, state);
   }
@@ -236,6 +236,7 @@ namespace aortic
     const double       dt      = prm.time.time_step;
     const unsigned int n_steps = prm.time.n_steps();
     solution                   = 0;
+    solution.update_ghost_values();
     apply_dirichlet(solution, 0.);
     convert_failed_cells(0.);
     old_solution = solution;
@@ -341,7 +342,7 @@ namespace aortic
     while (t_old < t_end - 1e-9 * dt)
       {
         const double          t           = (t_end - (t_old + h) < 1e-9 * dt) ? t_end : t_old + h;
-        const Vector<double>  start_state = solution;
+        const StateVector     start_state = solution;
         const WindkesselLevels start_windkessel = windkessel_levels;
         CellStates<dim>       start_cells; // copied only where conversion can change it
         if (cell_states.has_failure_zones())
@@ -429,9 +430,9 @@ namespace aortic
   }
 
   template unsigned int FSIProblem<2>::convert_failed_cells(double);
-  template typename FailureCriteria<2>::Field FSIProblem<2>::failure_field(const Vector<double> &) const;
+  template typename FailureCriteria<2>::Field FSIProblem<2>::failure_field(const StateVector &) const;
   template void FSIProblem<2>::convert_cells(const std::vector<unsigned int> &, double);
-  template typename FailureCriteria<3>::Field FSIProblem<3>::failure_field(const Vector<double> &) const;
+  template typename FailureCriteria<3>::Field FSIProblem<3>::failure_field(const StateVector &) const;
   template void FSIProblem<3>::convert_cells(const std::vector<unsigned int> &, double);
   template std::vector<unsigned int> FSIProblem<2>::admitted_failures(double, double, bool &);
   template std::vector<unsigned int> FSIProblem<3>::admitted_failures(double, double, bool &);

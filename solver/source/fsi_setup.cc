@@ -61,12 +61,14 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::set_state(const Vector<double> &new_solution, const Vector<double> &new_old)
+  FSIProblem<dim>::set_state(const StateVector &new_solution, const StateVector &new_old)
   {
     AssertDimension(new_solution.size(), dof_handler.n_dofs());
     AssertDimension(new_old.size(), dof_handler.n_dofs());
     solution            = new_solution;
     old_solution        = new_old;
+    solution.update_ghost_values();
+    old_solution.update_ghost_values();
     jacobian_is_current = false;
     last_step_size      = 0.;
   }
@@ -239,22 +241,28 @@ namespace aortic
     for (const auto &cell : triangulation.active_cell_iterators())
       smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
     dof_handler.distribute_dofs(fe);
-    solution.reinit(dof_handler.n_dofs());
-    old_solution.reinit(dof_handler.n_dofs());
-    init_error_control();
-    make_constraints();
-
     // The DoFs this process owns: a contiguous range (the shared triangulation numbers them
-    // subdomain by subdomain), and where every process's range starts.
+    // subdomain by subdomain), and where every process's range starts; the state vectors
+    // hold them and the ghosts of the cells this process owns.
     locally_owned_dofs = dof_handler.locally_owned_dofs();
     AssertThrow(locally_owned_dofs.is_contiguous(),
                 ExcMessage("the DoFs a process owns must be a contiguous range"));
+    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant_dofs);
+    partitioner = std::make_shared<const Utilities::MPI::Partitioner>(
+      locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
     {
       const int first = locally_owned_dofs.n_elements() ? locally_owned_dofs.nth_index_in_set(0) : 0;
       owned_offsets = Utilities::MPI::all_gather(mpi_communicator, first);
       owned_counts  = Utilities::MPI::all_gather(mpi_communicator,
                                                 static_cast<int>(locally_owned_dofs.n_elements()));
     }
+    solution.reinit(partitioner);
+    old_solution.reinit(partitioner);
+    solution.update_ghost_values();
+    old_solution.update_ghost_values();
+    init_error_control();
+    make_constraints();
+
     canonical_index.assign(dof_handler.n_dofs(), numbers::invalid_dof_index);
     {
       types::global_dof_index              next = 0;
@@ -351,7 +359,7 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::apply_dirichlet(Vector<double> &state, const double t) const
+  FSIProblem<dim>::apply_dirichlet(StateVector &state, const double t) const
   {
     const FEValuesExtractors::Vector velocity(0), displacement(dim);
     std::map<types::global_dof_index, double> values;
@@ -369,11 +377,14 @@ namespace aortic
         VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id, *f, values,
                                                  fe.component_mask(displacement));
       }
+    // Owned and ghost entries alike, each process those it holds: the same values, so the
+    // ghosts stay current.
     for (const auto &[i, v] : values)
-      state[i] = load_factor * v;
+      if (locally_relevant_dofs.is_element(i))
+        state[i] = load_factor * v;
     // Rigid materials (and any other homogeneous constraint without boundary data) stay zero.
     for (const auto &line : zero_constraints.get_lines())
-      if (values.count(line.index) == 0)
+      if (values.count(line.index) == 0 && locally_relevant_dofs.is_element(line.index))
         state[line.index] = 0.;
   }
 
@@ -394,16 +405,28 @@ namespace aortic
 
 
   template <int dim>
-  void
-  FSIProblem<dim>::gather_owned(Vector<double> &v) const
+  Vector<double>
+  FSIProblem<dim>::whole(const StateVector &v) const
   {
-    if (n_ranks == 1)
-      return;
-    AssertDimension(v.size(), dof_handler.n_dofs());
-    const int ierr = MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, v.begin(),
+    Vector<double> values(dof_handler.n_dofs());
+    std::copy(v.begin(), v.begin() + locally_owned_dofs.n_elements(),
+              values.begin() + owned_offsets[this_rank]);
+    if (n_ranks > 1)
+      AssertThrowMPI(MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, values.begin(),
                                     owned_counts.data(), owned_offsets.data(), MPI_DOUBLE,
-                                    mpi_communicator);
-    AssertThrowMPI(ierr);
+                                    mpi_communicator));
+    return values;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::assign_whole(const Vector<double> &values, StateVector &v) const
+  {
+    AssertDimension(values.size(), dof_handler.n_dofs());
+    v.reinit(partitioner);
+    for (const auto i : locally_relevant_dofs)
+      v[i] = values[i];
+    v.update_ghost_values();
   }
 
   template <int dim>
@@ -417,34 +440,37 @@ namespace aortic
   }
 
   template <int dim>
-  void
-  FSIProblem<dim>::from_canonical(const Vector<double> &canonical, Vector<double> &v) const
+  Vector<double>
+  FSIProblem<dim>::from_canonical(const Vector<double> &canonical) const
   {
-    v.reinit(canonical.size());
+    Vector<double> v(canonical.size());
     for (types::global_dof_index i = 0; i < v.size(); ++i)
       v[i] = canonical[canonical_index[i]];
+    return v;
   }
 
   template FSIProblem<2>::FSIProblem(const parameters::All &, ExtraSources<2>);
-  template void FSIProblem<2>::set_state(const Vector<double> &, const Vector<double> &);
+  template void FSIProblem<2>::set_state(const StateVector &, const StateVector &);
   template FSIProblem<2>::~FSIProblem();
   template void FSIProblem<2>::read_mesh();
   template void FSIProblem<2>::setup();
   template void FSIProblem<2>::make_constraints();
-  template void FSIProblem<2>::apply_dirichlet(Vector<double> &, double) const;
+  template void FSIProblem<2>::apply_dirichlet(StateVector &, double) const;
   template void FSIProblem<2>::set_time(double, double, double);
-  template void FSIProblem<2>::gather_owned(Vector<double> &) const;
+  template Vector<double> FSIProblem<2>::whole(const StateVector &) const;
+  template void FSIProblem<2>::assign_whole(const Vector<double> &, StateVector &) const;
   template Vector<double> FSIProblem<2>::to_canonical(const Vector<double> &) const;
-  template void FSIProblem<2>::from_canonical(const Vector<double> &, Vector<double> &) const;
+  template Vector<double> FSIProblem<2>::from_canonical(const Vector<double> &) const;
   template FSIProblem<3>::FSIProblem(const parameters::All &, ExtraSources<3>);
-  template void FSIProblem<3>::set_state(const Vector<double> &, const Vector<double> &);
+  template void FSIProblem<3>::set_state(const StateVector &, const StateVector &);
   template FSIProblem<3>::~FSIProblem();
   template void FSIProblem<3>::read_mesh();
   template void FSIProblem<3>::setup();
   template void FSIProblem<3>::make_constraints();
-  template void FSIProblem<3>::apply_dirichlet(Vector<double> &, double) const;
+  template void FSIProblem<3>::apply_dirichlet(StateVector &, double) const;
   template void FSIProblem<3>::set_time(double, double, double);
-  template void FSIProblem<3>::gather_owned(Vector<double> &) const;
+  template Vector<double> FSIProblem<3>::whole(const StateVector &) const;
+  template void FSIProblem<3>::assign_whole(const Vector<double> &, StateVector &) const;
   template Vector<double> FSIProblem<3>::to_canonical(const Vector<double> &) const;
-  template void FSIProblem<3>::from_canonical(const Vector<double> &, Vector<double> &) const;
+  template Vector<double> FSIProblem<3>::from_canonical(const Vector<double> &) const;
 } // namespace aortic

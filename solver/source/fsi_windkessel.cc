@@ -47,13 +47,15 @@ namespace aortic
 
   template <int dim>
   double
-  FSIProblem<dim>::outlet_flux(const unsigned int k, const Vector<double> &state,
+  FSIProblem<dim>::outlet_flux(const unsigned int k, const StateVector &state,
                                std::vector<double> *gradient,
                                std::vector<double> *load) const
   {
     // Q = int v . n da over the outlet's fluid faces, n da = J F^-T N dA (Nanson) on the
     // configuration of the state; the load int psi_v . n_theta dA that p_out multiplies
     // has the geometry of the pressure terms, theta J F^-T N + (1 - theta) J_o F_o^-T N.
+    require_ghosts(state, "outlet_flux");
+    require_ghosts(old_solution, "outlet_flux");
     const QGauss<dim - 1>    face_quad(fe.degree + 1);
     FEFaceValues<dim>        fv(mapping, fe, face_quad,
                                 update_values | update_gradients | update_JxW_values |
@@ -72,9 +74,10 @@ namespace aortic
     const bool   transient = !prm.time.steady;
     const double th        = prm.time.steady ? 1. : theta;
     double       flux      = 0.;
+    // Each process its own faces, the sums then over the processes (collective).
     for (const auto &[cell, f] : outlet_faces[k])
       {
-        if (!is_fluid_cell(cell))
+        if (!is_fluid_cell(cell) || !cell->is_locally_owned())
           continue;
         fv.reinit(cell, f);
         cell->get_dof_indices(dofs);
@@ -119,6 +122,13 @@ namespace aortic
             if (fe.has_support_on_face(j, f))
               (*gradient)[position(dofs[j])] += face_flux.dx(j);
       }
+    if (n_ranks > 1)
+      {
+        flux = Utilities::MPI::sum(flux, mpi_communicator);
+        for (std::vector<double> *v : {gradient, load})
+          if (v)
+            Utilities::MPI::sum(ArrayView<const double>(*v), mpi_communicator, ArrayView<double>(*v));
+      }
     return flux;
   }
 
@@ -152,7 +162,7 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::update_outlet_pressures(const Vector<double> &state)
+  FSIProblem<dim>::update_outlet_pressures(const StateVector &state)
   {
     const double r = prm.time.steady ? 1. : ramp(time, prm.bc.windkessel_ramp_time);
     for (unsigned int k = 0; k < prm.bc.windkessel.size(); ++k)
@@ -183,15 +193,15 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::add_outlet_coupling(const Vector<double> &state)
+  FSIProblem<dim>::add_outlet_coupling(const StateVector &state)
   {
     const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
-    if (!is_root())
-      return; // every process has the state; the first adds the blocks, once
     for (unsigned int k = 0; k < prm.bc.windkessel.size(); ++k)
       {
         std::vector<double> gradient, load;
-        outlet_flux(k, state, &gradient, &load);
+        outlet_flux(k, state, &gradient, &load); // on every process (collective)
+        if (!is_root())
+          continue; // the first adds the blocks, once; the rows go to their owners
         const unsigned int n = outlet_dofs[k].size();
         FullMatrix<double> block(n, n);
         for (unsigned int i = 0; i < n; ++i)
@@ -222,17 +232,17 @@ namespace aortic
   }
 
   template void FSIProblem<2>::setup_outlets(DynamicSparsityPattern &);
-  template double FSIProblem<2>::outlet_flux(unsigned int, const Vector<double> &, std::vector<double> *, std::vector<double> *) const;
+  template double FSIProblem<2>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<2>::distal_pressure(unsigned int, double, double) const;
-  template void FSIProblem<2>::update_outlet_pressures(const Vector<double> &);
+  template void FSIProblem<2>::update_outlet_pressures(const StateVector &);
   template void FSIProblem<2>::advance_windkessel();
-  template void FSIProblem<2>::add_outlet_coupling(const Vector<double> &);
+  template void FSIProblem<2>::add_outlet_coupling(const StateVector &);
   template std::vector<FSIProblem<2>::OutletState> FSIProblem<2>::outlet_states() const;
   template void FSIProblem<3>::setup_outlets(DynamicSparsityPattern &);
-  template double FSIProblem<3>::outlet_flux(unsigned int, const Vector<double> &, std::vector<double> *, std::vector<double> *) const;
+  template double FSIProblem<3>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<3>::distal_pressure(unsigned int, double, double) const;
-  template void FSIProblem<3>::update_outlet_pressures(const Vector<double> &);
+  template void FSIProblem<3>::update_outlet_pressures(const StateVector &);
   template void FSIProblem<3>::advance_windkessel();
-  template void FSIProblem<3>::add_outlet_coupling(const Vector<double> &);
+  template void FSIProblem<3>::add_outlet_coupling(const StateVector &);
   template std::vector<FSIProblem<3>::OutletState> FSIProblem<3>::outlet_states() const;
 } // namespace aortic

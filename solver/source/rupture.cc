@@ -496,8 +496,9 @@ namespace aortic
   typename FailureCriteria<dim>::Field
   FailureCriteria<dim>::evaluate(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
                                  const CellStates<dim> &cell_states, const parameters::Solid &solid,
-                                 const Vector<double> &state) const
+                                 const StateVector &state) const
   {
+    require_ghosts(state, "the failure criteria");
     const unsigned int n_cells = dof_handler.get_triangulation().n_active_cells();
     Field              field;
     field.measure.assign(n_cells, 0.);
@@ -672,7 +673,7 @@ namespace aortic
 
       /** (1/|K|) int_K p dX [Pa]. */
       double
-      mean(const typename DoFHandler<dim>::active_cell_iterator &cell, const Vector<double> &state)
+      mean(const typename DoFHandler<dim>::active_cell_iterator &cell, const StateVector &state)
       {
         return cell_mean(cell, [&](const unsigned int q) {
           double p = 0;
@@ -685,7 +686,7 @@ namespace aortic
       /** The solid state's mean normal stress -tr(sigma)/dim [Pa], cell mean, with the
        *  St. Venant-Kirchhoff Cauchy stress sigma (aortic/constitutive.h). */
       double
-      solid(const typename DoFHandler<dim>::active_cell_iterator &cell, const Vector<double> &state,
+      solid(const typename DoFHandler<dim>::active_cell_iterator &cell, const StateVector &state,
             const parameters::Solid &material)
       {
         const double mu = material.mu(), lambda = material.lambda();
@@ -699,7 +700,7 @@ namespace aortic
        *  holds the constants, so that it is exact: M c = int p0 phi_a. */
       void
       set(const typename DoFHandler<dim>::active_cell_iterator &cell, const double p0,
-          Vector<double> &state)
+          StateVector &state)
       {
         fev.reinit(cell);
         cell->get_dof_indices(dofs);
@@ -751,13 +752,14 @@ namespace aortic
   initialize_converted_pressure(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
                                 const CellStates<dim>           &cell_states,
                                 const std::vector<unsigned int> &converted,
-                                const parameters::Solid &solid, Vector<double> &state)
+                                const parameters::Solid &solid, StateVector &state)
   {
     if (converted.empty())
       return;
+    require_ghosts(state, "the converted cells' start pressure");
     CellPressure<dim> pressure(mapping, dof_handler.get_fe());
-    std::vector<typename DoFHandler<dim>::active_cell_iterator> cell_of(
-      dof_handler.get_triangulation().n_active_cells());
+    const unsigned int n_cells = dof_handler.get_triangulation().n_active_cells();
+    std::vector<typename DoFHandler<dim>::active_cell_iterator> cell_of(n_cells);
     for (const auto &cell : dof_handler.active_cell_iterators())
       cell_of[cell->active_cell_index()] = cell;
 
@@ -765,6 +767,29 @@ namespace aortic
     std::vector<char> fresh(cell_states.size(), 0);
     for (const unsigned int i : converted)
       fresh[i] = 1;
+    // What the sweeps below read of the state: the mean pressure of the fluid cells beside
+    // the fresh ones, and the solid's pressure in the fresh ones, each from the process
+    // that owns the cell, then on every process (one non-zero term per cell in the sum), so
+    // that all run the sweeps alike. Two numbers per cell, once per conversion.
+    std::vector<double> mean_of(n_cells, 0.), solid_of(n_cells, 0.);
+    for (const unsigned int i : converted)
+      {
+        const auto &cell = cell_of[i];
+        if (cell->is_locally_owned())
+          solid_of[i] = pressure.solid(cell, state, solid);
+        for (const unsigned int f : cell->face_indices())
+          if (!cell->at_boundary(f) && cell->neighbor(f)->is_active())
+            {
+              const unsigned int j = cell->neighbor(f)->active_cell_index();
+              if (cell_states.is_fluid(j) && !fresh[j] && cell_of[j]->is_locally_owned())
+                mean_of[j] = pressure.mean(cell_of[j], state);
+            }
+      }
+    const MPI_Comm communicator = dof_handler.get_triangulation().get_communicator();
+    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+      for (std::vector<double> *v : {&mean_of, &solid_of})
+        Utilities::MPI::sum(ArrayView<const double>(*v), communicator, ArrayView<double>(*v));
+
     std::map<unsigned int, double> known_fresh; // freshly converted cells with a value
     auto neighbour_value = [&](const unsigned int i, double &value) {
       // Face-weighted mean over the neighbours whose pressure is known:
@@ -780,7 +805,7 @@ namespace aortic
             continue;
           double pj;
           if (!fresh[j])
-            pj = pressure.mean(cell_of[j], state);
+            pj = mean_of[j];
           else if (known_fresh.count(j))
             pj = known_fresh[j];
           else
@@ -816,10 +841,14 @@ namespace aortic
       }
     // A region cut off from the lumen starts from the solid's own pressure.
     for (const unsigned int i : pending)
-      known_fresh[i] = pressure.solid(cell_of[i], state, solid);
+      known_fresh[i] = solid_of[i];
 
+    // Each process its own cells' pressure unknowns (a cell's own: the pressure is
+    // discontinuous), then the ghosts.
     for (const auto &[i, p0] : known_fresh)
-      pressure.set(cell_of[i], p0, state);
+      if (cell_of[i]->is_locally_owned())
+        pressure.set(cell_of[i], p0, state);
+    state.update_ghost_values();
   }
 
   template <int dim>
@@ -856,10 +885,11 @@ namespace aortic
   template <int dim>
   RuptureFunctionals
   compute_rupture_functionals(const Mapping<dim> &mapping, const DoFHandler<dim> &dof_handler,
-                              const CellStates<dim> &cell_states, const Vector<double> &state,
+                              const CellStates<dim> &cell_states, const StateVector &state,
                               const unsigned int vessel_axis)
   {
     AssertIndexRange(vessel_axis, dim);
+    require_ghosts(state, "the rupture functionals");
     RuptureFunctionals out;
     out.converted_cells = cell_states.n_converted();
     if (out.converted_cells == 0)
@@ -878,6 +908,8 @@ namespace aortic
     double                               min_J = std::numeric_limits<double>::max();
     std::vector<std::pair<double, double>> ranges; // along the axis, of the converted cells [m]
     out.front_position = -std::numeric_limits<double>::max();
+    // The geometry from every converted cell (the mesh is whole on each process), the
+    // state's share from this process's own, then over the processes.
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         if (cell_states.state(cell->active_cell_index()) != CellState::converted)
@@ -892,6 +924,8 @@ namespace aortic
             range.second = std::max(range.second, cell->vertex(v)[vessel_axis]);
           }
         ranges.push_back(range);
+        if (!cell->is_locally_owned())
+          continue;
         fev.reinit(cell);
         fev_J.reinit(cell);
         cell->get_dof_indices(dofs);
@@ -904,6 +938,13 @@ namespace aortic
           }
         for (unsigned int q = 0; q < samples.size(); ++q)
           min_J = std::min(min_J, determinant(deformation_gradient_at(fe, fev_J, q, state, dofs)));
+      }
+    const MPI_Comm communicator = dof_handler.get_triangulation().get_communicator();
+    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
+      {
+        out.area_reference = Utilities::MPI::sum(out.area_reference, communicator);
+        out.area_current   = Utilities::MPI::sum(out.area_current, communicator);
+        min_J              = Utilities::MPI::min(min_J, communicator);
       }
     out.min_J_converted = min_J;
     // The union of the ranges: sorted by start, overlapping ranges merged.
@@ -924,15 +965,15 @@ namespace aortic
   template void
   initialize_converted_pressure<2>(const Mapping<2> &, const DoFHandler<2> &, const CellStates<2> &,
                                    const std::vector<unsigned int> &, const parameters::Solid &,
-                                   Vector<double> &);
+                                   StateVector &);
   template void
   initialize_converted_pressure<3>(const Mapping<3> &, const DoFHandler<3> &, const CellStates<3> &,
                                    const std::vector<unsigned int> &, const parameters::Solid &,
-                                   Vector<double> &);
+                                   StateVector &);
   template RuptureFunctionals
   compute_rupture_functionals<2>(const Mapping<2> &, const DoFHandler<2> &, const CellStates<2> &,
-                                 const Vector<double> &, unsigned int);
+                                 const StateVector &, unsigned int);
   template RuptureFunctionals
   compute_rupture_functionals<3>(const Mapping<3> &, const DoFHandler<3> &, const CellStates<3> &,
-                                 const Vector<double> &, unsigned int);
+                                 const StateVector &, unsigned int);
 } // namespace aortic

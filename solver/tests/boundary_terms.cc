@@ -97,10 +97,10 @@ end
     problem.setup();
     set_nodal_velocity_displacement(problem, Functions::ConstantFunction<2>({vx, 0., 0., 0., 0.}),
                                     [](const Point<2> &) { return 1.; });
-    Vector<double> residual;
+    aortic::StateVector residual;
     problem.assemble_residual(problem.get_solution(), residual);
     // the nodal values of v alone: zero the displacement and pressure entries
-    Vector<double> v       = problem.get_solution();
+    aortic::StateVector v  = problem.get_solution();
     const auto    &fe      = problem.get_fe();
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     for (const auto &cell : problem.get_dof_handler().active_cell_iterators())

@@ -49,7 +49,7 @@ set_nodal_velocity_displacement(aortic::FSIProblem<2> &problem, const dealii::Fu
   dealii::FEValues<2> fv(problem.get_mapping(), fe, nodes, dealii::update_quadrature_points);
   std::vector<dealii::types::global_dof_index> dofs(fe.n_dofs_per_cell());
   dealii::Vector<double>                       value(5);
-  dealii::Vector<double>                       state = problem.get_solution();
+  aortic::StateVector                          state = problem.get_solution();
   for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
     {
       fv.reinit(cell);

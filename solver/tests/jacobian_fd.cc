@@ -83,16 +83,18 @@ end
             }
         }
     }
-    Vector<double> state(n), old(n);
+    aortic::StateVector state = problem.make_state_vector(), old = state;
     for (unsigned int i = 0; i < n; ++i)
       {
         state[i] = scale[i] * uni(gen);
         old[i]   = scale[i] * uni(gen);
       }
+    state.update_ghost_values(); // one process: no ghosts, but read as current
     problem.set_state(state, old);
     problem.assemble_jacobian(state);
 
-    Vector<double> r0, rp, rm, column, unit(n), s = state;
+    aortic::StateVector r0, rp, rm, column, unit = problem.make_state_vector(), s = state;
+    s.update_ghost_values(); // a copy holds the owned values only
     problem.assemble_residual(state, r0);
     std::vector<bool> free(n); // the constrained rows are exactly zero
     for (unsigned int i = 0; i < n; ++i)

@@ -26,12 +26,12 @@ end
 )";
 
   // The state u = (-c x y, 0) [m] at the nodes of the displacement components, v = p = 0.
-  Vector<double>
+  aortic::StateVector
   shear(const aortic::FSIProblem<2> &problem, const double c)
   {
     const FiniteElement<2>              &fe = problem.get_fe();
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    Vector<double>                       state(problem.n_dofs());
+    aortic::StateVector                  state = problem.make_state_vector();
     for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
       {
         cell->get_dof_indices(dofs);
@@ -43,6 +43,7 @@ end
               state[dofs[i]] = -c * X[0] * X[1];
             }
       }
+    state.update_ghost_values();
     return state;
   }
 } // namespace
@@ -55,14 +56,14 @@ main(int argc, char **argv)
   aortic::FSIProblem<2> problem(parameters_from(parameters_text));
   GridGenerator::hyper_cube(problem.get_triangulation(), 0., 1.);
   problem.setup();
-  Vector<double> residual;
+  aortic::StateVector residual;
 
   const double y_gauss_top = 0.5 * (1. + std::sqrt(0.6)); // highest of 3 Gauss points
   const double c_inverted  = 1.05;
   CHECK(1. - c_inverted * y_gauss_top > 0.05, "the Gauss points alone see J > 0 at c = 1.05");
 
   // A sound cell: J = 1 - 0.95 = 0.05 at the top, reported as such.
-  Vector<double> state = shear(problem, 0.95);
+  aortic::StateVector state = shear(problem, 0.95);
   bool thrown = false;
   try
     {

@@ -69,7 +69,7 @@ end
   struct Result
   {
     aortic::NewtonInfo info;
-    Vector<double>     state;
+    aortic::StateVector state;
     double             tip_uy = 0; // m, the vertical displacement of the free corner (1, 1)
   };
 
@@ -137,7 +137,7 @@ main(int argc, char **argv)
   print("Jacobian reuse", reused);
   CHECK(reused.info.jacobian_builds < reused.info.iterations,
         "reuse builds fewer Jacobians than it iterates");
-  Vector<double> diff = reused.state;
+  aortic::StateVector diff = reused.state;
   diff -= exact.state;
   const double rel = diff.l2_norm() / exact.state.l2_norm();
   std::cout << "  |x_reuse - x_exact| / |x_exact| = " << rel << std::endl;

@@ -116,7 +116,7 @@ main(int argc, char **argv)
   const FiniteElement<2>              &fe = problem.get_fe();
   std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
   {
-    Vector<double> state(problem.n_dofs());
+    aortic::StateVector state = problem.make_state_vector();
     for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
       if (cell->material_id() == material::fluid)
         {
@@ -218,7 +218,7 @@ main(int argc, char **argv)
     make_mesh(closed.get_triangulation());
     closed.setup();
     const double   eps = 0.01; // 1
-    Vector<double> stretched(closed.n_dofs());
+    aortic::StateVector stretched = closed.make_state_vector();
     for (const auto &cell : closed.get_dof_handler().active_cell_iterators())
       {
         cell->get_dof_indices(dofs);

@@ -377,12 +377,13 @@ end
     dof_handler.distribute_dofs(fe);
     const MappingQ<2> mapping(2);
     const double      c = 0.01 / (0.04 * 0.04); // 1/m^2
-    Vector<double>    state(dof_handler.n_dofs());
+    aortic::StateVector state(dof_handler.n_dofs()); // one process, all DoFs its own
     VectorTools::interpolate(mapping, dof_handler,
                              VectorFunctionFromScalarFunctionObject<2>(
                                [c](const Point<2> &X) { return c * X[0] * X[0] * X[1]; },
                                3, fe.n_components()), // u_y
                              state);
+    state.update_ghost_values();
     aortic::CellStates<2> states;
     states.initialize(tria, [](const types::material_id) { return false; });
     aortic::parameters::Solid solid{};

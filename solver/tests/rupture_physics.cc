@@ -52,7 +52,7 @@ namespace
   void
   start_at_rest(aortic::FSIProblem<2> &p)
   {
-    Vector<double> rest(p.n_dofs());
+    aortic::StateVector rest = p.make_state_vector();
     p.apply_dirichlet(rest, 0.);
     p.set_state(rest, rest);
     p.convert_failed_cells(0.);
@@ -85,7 +85,7 @@ namespace
     fluid->run();
     partial->run();
     CHECK(converted->get_cell_states().n_converted() == 25 * 4, "all 100 wall cells converted");
-    Vector<double> diff = converted->get_solution();
+    aortic::StateVector diff = converted->get_solution();
     diff -= fluid->get_solution();
     const double rel = diff.l2_norm() / fluid->get_solution().l2_norm();
     std::cout << "  |x_converted - x_fluid| / |x_fluid| = " << rel << std::endl;
@@ -197,8 +197,8 @@ namespace
     CHECK(r0.converted_cells == 13 && std::abs(r0.area_reference - 13 * 0.002 * 1e-4) < 1e-15,
           "13 layer cells converted, reference area 2.6e-6 m^2");
     double         swept = 0, drift = 0, worst_flux = 0, max_uy = 0;
-    Vector<double> residual;
-    Vector<double> probe(5);
+    aortic::StateVector residual;
+    Vector<double>      probe(5);
     for (unsigned int k = 1; k <= 10; ++k)
       {
         const double t = k * dt;
@@ -348,7 +348,7 @@ namespace
     for (const double c : small_cuts)
       total += c;
     CHECK(total == 0, "the run with dt = " + std::to_string(h) + " s needs no cut");
-    Vector<double> diff = cut->get_solution();
+    aortic::StateVector diff = cut->get_solution();
     diff -= small->get_solution();
     const double rel = diff.l2_norm() / small->get_solution().l2_norm();
     std::cout << "  |x_cut - x_small| / |x_small| = " << rel << std::endl;

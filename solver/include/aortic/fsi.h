@@ -5,10 +5,12 @@
 
 #include <aortic/parameters.h>
 #include <aortic/rupture.h> // rupture branch
+#include <aortic/state_vector.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/base/index_set.h>
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/partitioner.h>
 #include <deal.II/base/timer.h>
 #include <deal.II/distributed/shared_tria.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -149,9 +151,10 @@ namespace aortic
      *
      * On N MPI processes (mpirun -np N) the mesh is partitioned (METIS), each process
      * assembles its own cells and owns a contiguous range of the DoFs, and the Jacobian is a
-     * distributed matrix factorised by MUMPS on all processes. The mesh and the state vectors
-     * are replicated: every process holds the whole state after each linear solve, so that
-     * functionals, rupture and the time loop's decisions are the same on all of them.
+     * distributed matrix factorised by MUMPS on all processes. The state vectors are
+     * distributed too: each process holds its own DoFs and, as ghosts, those its cells share
+     * with the others'. What decides the run (norms, functionals, rupture) is reduced over
+     * the processes, so that all take the same decisions. The mesh is whole on every process.
      */
     void
     setup();
@@ -186,27 +189,27 @@ namespace aortic
 
     /** Residual (constrained rows zeroed), returns its l2 norm. Throws MeshInversion. */
     double
-    assemble_residual(const dealii::Vector<double> &state, dealii::Vector<double> &residual);
+    assemble_residual(const StateVector &state, StateVector &residual);
 
     /** Jacobian of the residual at @p state by automatic differentiation (Sacado). */
     void
-    assemble_jacobian(const dealii::Vector<double> &state);
+    assemble_jacobian(const StateVector &state);
 
     /** dst = J src with the Jacobian of the last assemble_jacobian() (constrained rows and
      *  columns zero but for the diagonal), as a Krylov solver or a check applies it. */
     void
-    jacobian_vmult(const dealii::Vector<double> &src, dealii::Vector<double> &dst) const;
+    jacobian_vmult(const StateVector &src, StateVector &dst) const;
 
     Functionals<dim>
-    compute_functionals(const dealii::Vector<double> &state) const;
+    compute_functionals(const StateVector &state) const;
     /** The energy terms of @p state (fsi_energy.cc): its energy balance, d/dt (kinetic +
      *  elastic) = inlet_power + outlet_power - dissipation, up to the discretisation. */
     EnergyTerms
-    compute_energy(const dealii::Vector<double> &state) const;
+    compute_energy(const StateVector &state) const;
 
     /** Snapshot of @p state into the output directory (VTU + entry in the PVD). */
     void
-    write_snapshot(const dealii::Vector<double> &state, double time, const std::string &name);
+    write_snapshot(const StateVector &state, double time, const std::string &name);
 
     /** Set the time levels: the new step runs from t_old to t with implicitness theta. */
     void
@@ -214,7 +217,7 @@ namespace aortic
 
     /** Set Dirichlet values of time t in @p state. */
     void
-    apply_dirichlet(dealii::Vector<double> &state, double t) const;
+    apply_dirichlet(StateVector &state, double t) const;
 
     /**
      * One theta-scheme step from t_old (the current solution) to t. Newton starts from the
@@ -248,19 +251,25 @@ namespace aortic
     }
 
     /** The state at t (current iterate during Newton) and at t_old. */
-    const dealii::Vector<double> &
+    const StateVector &
     get_solution() const
     {
       return solution;
     }
-    const dealii::Vector<double> &
+    const StateVector &
     get_old_solution() const
     {
       return old_solution;
     }
+    /** A vector in the layout of the states, zero (ghosts included). */
+    StateVector
+    make_state_vector() const
+    {
+      return StateVector(partitioner);
+    }
     /** Replace both time levels (a prescribed initial state); the Jacobian is invalidated. */
     void
-    set_state(const dealii::Vector<double> &new_solution, const dealii::Vector<double> &new_old);
+    set_state(const StateVector &new_solution, const StateVector &new_old);
 
     const parameters::All &
     get_parameters() const
@@ -306,7 +315,7 @@ namespace aortic
 
     /** The failure measure and index of every cell at @p state (Rupture/Failure criteria). */
     typename FailureCriteria<dim>::Field
-    failure_field(const dealii::Vector<double> &state) const;
+    failure_field(const StateVector &state) const;
     /** Rupture computed from the solution: convert @p cells at time t [s], start their
      *  pressure unknowns in @p solution and invalidate the Jacobian. */
     void
@@ -334,27 +343,33 @@ namespace aortic
     dealii::FESystem<dim>                fe;
     dealii::MappingQ<dim>                mapping;
     dealii::DoFHandler<dim>              dof_handler;
-    dealii::Vector<double>               solution;     // current iterate / state at t
-    dealii::Vector<double>               old_solution; // state at t_old
+    StateVector                          solution;     // current iterate / state at t, ghosted
+    StateVector                          old_solution; // state at t_old, ghosted
     dealii::TimerOutput                  timer;
-    /** The DoFs this process owns (a contiguous range) and, per process, the first DoF and
-     *  number it owns: the pieces a distributed solve's result is gathered from. */
-    dealii::IndexSet                     locally_owned_dofs;
+    /** The DoFs this process owns (a contiguous range), those its cells touch (owned and
+     *  ghosts), the layout of the state vectors over them, and per process the first DoF and
+     *  number it owns: the pieces a whole vector is gathered from. */
+    dealii::IndexSet                     locally_owned_dofs, locally_relevant_dofs;
+    std::shared_ptr<const dealii::Utilities::MPI::Partitioner> partitioner;
     std::vector<int>                     owned_offsets, owned_counts;
     /** Each DoF's index in the order of the cells and their local DoFs (first appearance),
      *  which does not depend on the process count: the order of checkpoints. */
     std::vector<dealii::types::global_dof_index> canonical_index;
-    /** @p v, of which this process holds its own DoFs' values, complete on all processes. */
+    /** Every DoF's value of @p v, on every process (checkpoints, the interpolation from
+     *  another mesh): collective. */
+    dealii::Vector<double>
+    whole(const StateVector &v) const;
+    /** @p v (in the state layout, ghosts updated) from every DoF's value @p values. */
     void
-    gather_owned(dealii::Vector<double> &v) const;
-    /** @p v in the canonical order (checkpoints), and back. */
+    assign_whole(const dealii::Vector<double> &values, StateVector &v) const;
+    /** A whole vector in the canonical order (checkpoints), and back. */
     dealii::Vector<double>
     to_canonical(const dealii::Vector<double> &v) const;
-    void
-    from_canonical(const dealii::Vector<double> &canonical, dealii::Vector<double> &v) const;
+    dealii::Vector<double>
+    from_canonical(const dealii::Vector<double> &canonical) const;
     /** A vector of a checkpoint (canonical order) into @p v, its size checked. */
     void
-    get_canonical_vector(std::istream &in, dealii::Vector<double> &v) const;
+    get_canonical_vector(std::istream &in, StateVector &v) const;
     std::set<dealii::types::material_id> fluid_materials, solid_materials, inactive_materials;
     /** Fluid, solid or converted, per active cell. */
     CellStates<dim>                      cell_states;
@@ -447,13 +462,13 @@ namespace aortic
     /** Backtracking along -@p update from the solution, whose residual norm is @p norm: the
      *  step's state and residual in @p trial and @p trial_residual. */
     LineSearch
-    line_search(const dealii::Vector<double> &update, double norm, dealii::Vector<double> &trial,
-                dealii::Vector<double> &trial_residual);
+    line_search(const StateVector &update, double norm, StateVector &trial,
+                StateVector &trial_residual);
 
     void
     factorize();
     void
-    solve_linear(const dealii::Vector<double> &rhs, dealii::Vector<double> &x);
+    solve_linear(const StateVector &rhs, StateVector &x);
     // --- the iterative solver (fsi_iterative.cc), Linear solver/Solver = FGMRES ---
     std::unique_ptr<internal::BlockPreconditioner> block_preconditioner;
     /** Krylov iterations of all FGMRES solves so far [1]. */
@@ -466,7 +481,7 @@ namespace aortic
     build_block_preconditioner();
     /** x = J^-1 rhs by FGMRES to Linear solver/Tolerance. */
     void
-    solve_iterative(const dealii::Vector<double> &rhs, dealii::Vector<double> &x);
+    solve_iterative(const StateVector &rhs, StateVector &x);
 
     void
     make_constraints();
@@ -494,7 +509,7 @@ namespace aortic
      *  multiplies in the residual, its old geometry old_solution's (both in the order of
      *  outlet_dofs[k]). */
     double
-    outlet_flux(unsigned int k, const dealii::Vector<double> &state,
+    outlet_flux(unsigned int k, const StateVector &state,
                 std::vector<double> *gradient = nullptr, std::vector<double> *load = nullptr) const;
     /** P_c at the new level from the old one and the fluxes of both levels (theta scheme;
      *  the steady balance P_c = P_ref + R_d Q in a steady run). */
@@ -502,14 +517,14 @@ namespace aortic
     distal_pressure(unsigned int k, double flux_new, double flux_old) const;
     /** outlet_pressure and its slope for @p state at the new level. */
     void
-    update_outlet_pressures(const dealii::Vector<double> &state);
+    update_outlet_pressures(const StateVector &state);
     /** windkessel_levels.at_solution from the converted solution of a step (or steady solve). */
     void
     advance_windkessel();
     /** The coupling of each outlet into the Jacobian at @p state: p_out's dependence on the
      *  flux, slope * (int psi . n_theta dA) (dQ/dx)^T, a dense block over outlet_dofs[k]. */
     void
-    add_outlet_coupling(const dealii::Vector<double> &state);
+    add_outlet_coupling(const StateVector &state);
     /** The DoFs of each outlet into outlet_dofs and the coupling into @p dsp (setup). */
     void
     setup_outlets(dealii::DynamicSparsityPattern &dsp);
@@ -538,7 +553,7 @@ namespace aortic
     // The error control of adaptive steps (Time/Adaptive): the two levels before the old
     // one and the sizes [s] of the steps from them (0: no such step yet), and per DoF
     // 1 / its tolerance (velocity [s/m], displacement [1/m]; 0 for pressure).
-    dealii::Vector<double>                 previous_level, level_before, error_weight;
+    StateVector                 previous_level, level_before, error_weight;
     double                                 previous_step = 0., step_before = 0.;
 
     std::vector<std::pair<double, std::string>> pvd_records;

@@ -13,12 +13,13 @@ namespace aortic
 {
   /**
    * F = I + grad u [1] at quadrature point q of @p fev (cell or face values), from the
-   * displacement components (dim .. 2 dim - 1) of the global @p state.
+   * displacement components (dim .. 2 dim - 1) of the global @p state (a deal.II vector
+   * holding the values of @p dofs).
    */
-  template <int dim>
+  template <int dim, typename VectorType>
   dealii::Tensor<2, dim>
   deformation_gradient_at(const dealii::FiniteElement<dim> &fe, const dealii::FEValuesBase<dim> &fev,
-                          const unsigned int q, const dealii::Vector<double> &state,
+                          const unsigned int q, const VectorType &state,
                           const std::vector<dealii::types::global_dof_index> &dofs)
   {
     dealii::Tensor<2, dim> F;

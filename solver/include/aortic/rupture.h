@@ -8,6 +8,7 @@
 
 #include <aortic/mesh.h>
 #include <aortic/parameters.h>
+#include <aortic/state_vector.h>
 
 #include <deal.II/base/function_parser.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -215,7 +216,7 @@ namespace aortic
     Field
     evaluate(const dealii::Mapping<dim> &mapping, const dealii::DoFHandler<dim> &dof_handler,
              const CellStates<dim> &cell_states, const parameters::Solid &solid,
-             const dealii::Vector<double> &state) const;
+             const StateVector &state) const;
     /** The damage of a step of size h [s] at @p field (Rupture/Damage time > 0): d += h
      *  (index - 1) / tau where the index exceeds 1, at most 1. */
     void
@@ -264,7 +265,7 @@ namespace aortic
                                 const CellStates<dim>            &cell_states,
                                 const std::vector<unsigned int>  &converted,
                                 const parameters::Solid          &solid,
-                                dealii::Vector<double>           &state);
+                                StateVector           &state);
 
   /** Converted cells, their measure (reference and current), their smallest J, and how far
    *  they reach along the coordinate axis (0: x, 1: y, 2: z) of the vessel. */
@@ -273,6 +274,6 @@ namespace aortic
   compute_rupture_functionals(const dealii::Mapping<dim>    &mapping,
                               const dealii::DoFHandler<dim> &dof_handler,
                               const CellStates<dim>         &cell_states,
-                              const dealii::Vector<double>  &state,
+                              const StateVector  &state,
                               unsigned int                   vessel_axis = 0);
 } // namespace aortic
