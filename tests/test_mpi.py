@@ -39,10 +39,12 @@ ONE_THREAD = ("--set", "Output/Threads=1")  # 2 processes x 1 thread on 2 cores
 
 def mpirun(processes: int) -> list[str]:
     """The launcher of N processes (Open MPI, which libdeal.ii-dev brings); as root too,
-    as in a container."""
+    as in a container. Processes that part ways wait for each other forever: mpirun ends
+    them all after 900 s (exit 110, its message on stderr), 5-10 times the longest of
+    these runs, so that such a test fails instead of holding CI until its limit."""
     exe = shutil.which("mpirun")
     assert exe, "mpirun is missing: install openmpi-bin (make setup does)"
-    return [exe, "-np", str(processes), "--oversubscribe"]
+    return [exe, "-np", str(processes), "--oversubscribe", "--timeout", "900"]
 
 
 def mpi_environment() -> dict:
@@ -165,10 +167,12 @@ def test_adaptive_steps_on_two_processes_equal_the_serial_run(tmp_path):
     """The paper's case with error-controlled steps (Time/Adaptive): each process
     estimates the error of its own DoFs and the largest over both decides, so both take
     the same steps, reject the same ones and convert cells at the same times as one
-    process. Measured over 104 steps: every column equal to all printed digits (1e-10) but
-    the error estimate, 8e-9 apart: it is the difference of the new level and its
-    extrapolation from the three before, which carries their round-off magnified by how
-    nearly they agree; 1e-7 is allowed there."""
+    process. The error estimate is the difference of the new level and its extrapolation
+    from the three before, which carries their round-off magnified by how nearly they
+    agree: measured over 104 steps, 2e-8 apart (1e-7 allowed). The step follows it (as its
+    cube root), and the step's round-off adds up in the time: the steps 3e-10 apart, the
+    times 8e-10, and every state column, sampled at those times, up to 1.6e-9 (p_min);
+    1e-8 is allowed there, the counts (steps, rejections, conversions) are equal."""
     adaptive = ("--set", "Time/Adaptive=true", *ONE_THREAD)
     runs = {}
     for processes in (1, 2):
@@ -182,7 +186,7 @@ def test_adaptive_steps_on_two_processes_equal_the_serial_run(tmp_path):
     header, rows = table(tmp_path / "np1" / "out")
     steps = rows[:, header.index("time_step[s]")]
     assert steps.max() > 1.5 * steps[1:].min(), f"the control changes the step: {steps}"
-    assert_equal_tables(tmp_path / "np1" / "out", tmp_path / "np2" / "out",
+    assert_equal_tables(tmp_path / "np1" / "out", tmp_path / "np2" / "out", tolerance=1e-8,
                         loose={"error_estimate[1]": 1e-7})
 
 

@@ -365,7 +365,7 @@ namespace aortic
       // J: the Jacobian; in_wall: per DoF, whether it is a velocity or displacement DoF of
       // a solid cell (the same on every process)
       void
-      initialize(const TrilinosWrappers::SparseMatrix &J, const std::vector<bool> &in_wall)
+      initialize(const TrilinosWrappers::SparseMatrix &J, const std::vector<unsigned char> &in_wall)
       {
         inverse_p.clear();
         inverse_u.clear();

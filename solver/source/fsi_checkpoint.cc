@@ -5,7 +5,6 @@
 // Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
 #include "fsi_internal.h"
 
-#include <deal.II/grid/intergrid_map.h>
 
 namespace aortic
 {
@@ -17,10 +16,10 @@ namespace aortic
   {
     jacobian_is_current = false; // on every process, as below
     // The DoF vectors whole, in the canonical order: a run on another number of processes
-    // reads them. Gathered on every process (collective); the first writes them.
+    // reads them. Gathered on the first process (collective), which writes them.
     std::vector<Vector<double>> vectors;
     for (const StateVector *v : {&solution, &old_solution, &previous_level, &level_before})
-      vectors.push_back(to_canonical(whole(*v)));
+      vectors.push_back(gather_canonical(*v));
     if (!is_root())
       return;
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
@@ -166,39 +165,85 @@ namespace aortic
           throw std::runtime_error("with failure zones a run starts only from a checkpoint on "
                                    "its own mesh, and this one has " + mesh_entry + " = " +
                                    std::to_string(source_refinements));
-        // The source's mesh and DoFs, rebuilt from the same file; each of its cells is the
-        // parent of cells of this mesh, so interpolation represents the same functions,
-        // exactly but next to curved boundaries (there the children follow the manifold).
-        parameters::All source_prm = prm;
-        source_prm.mesh.global_refinements = source_refinements;
-        FSIProblem<dim> source(source_prm);
-        source.read_mesh();
-        source.setup();
-        source.get_canonical_vector(in, source.solution);
-        source.get_canonical_vector(in, source.old_solution);
+        // The source's mesh and DoFs, rebuilt from the same file on each process (it is the
+        // coarser one); each of its cells is the parent of cells of this mesh, so that
+        // prolongation represents the same functions, exactly but next to curved boundaries
+        // (there the children follow the manifold).
+        Triangulation<dim> hierarchy;
+        aortic::read_mesh<dim>(prm.mesh.file, hierarchy);
+        if (source_refinements > 0)
+          hierarchy.refine_global(source_refinements);
+        std::vector<std::vector<Vector<double>>> source_values(2); // per level, per source cell
+        {
+          DoFHandler<dim> source_dofs(hierarchy);
+          source_dofs.distribute_dofs(fe);
+          // the canonical order of the source: first appearance over its cells' local DoFs
+          std::vector<types::global_dof_index> canonical(source_dofs.n_dofs(),
+                                                         numbers::invalid_dof_index),
+            dofs(fe.n_dofs_per_cell());
+          types::global_dof_index next = 0;
+          for (const auto &cell : source_dofs.active_cell_iterators())
+            {
+              cell->get_dof_indices(dofs);
+              for (const auto d : dofs)
+                if (canonical[d] == numbers::invalid_dof_index)
+                  canonical[d] = next++;
+            }
+          for (auto &values : source_values)
+            {
+              Vector<double> in_canonical(source_dofs.n_dofs());
+              get_vector(in, in_canonical);
+              for (const auto &cell : source_dofs.active_cell_iterators())
+                {
+                  cell->get_dof_indices(dofs);
+                  Vector<double> local(dofs.size());
+                  for (unsigned int i = 0; i < dofs.size(); ++i)
+                    local[i] = in_canonical[canonical[dofs[i]]];
+                  values.push_back(local);
+                }
+            }
+          if (is_root())
+            std::cout << "Initial state: interpolated from " << source_dofs.n_dofs() << " to "
+                      << dof_handler.n_dofs() << " DoFs" << std::endl;
+        }
         get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
         get_doubles(in, windkessel_levels.at_old, "Windkessel outlets");
-        // Each active cell of the source is a cell of this mesh or the parent of some: its
-        // values, interpolated onto it or its children. All cells, on every process, from
-        // and into whole vectors (deal.II's interpolate_to_different_mesh sets owned cells
-        // only); each process then keeps its own DoFs and ghosts.
-        InterGridMap<DoFHandler<dim>> source_to_this;
-        source_to_this.make_mapping(source.dof_handler, dof_handler);
-        auto interpolate = [&](const StateVector &from, StateVector &to) {
-          const Vector<double> from_whole = source.whole(from);
-          Vector<double>       to_whole(dof_handler.n_dofs()), values(fe.n_dofs_per_cell());
-          for (const auto &cell : source.dof_handler.active_cell_iterators())
-            {
-              cell->get_dof_values(from_whole, values);
-              source_to_this[cell]->set_dof_values_by_interpolation(values, to_whole);
-            }
-          assign_whole(to_whole, to);
-        };
-        interpolate(source.solution, solution);
-        interpolate(source.old_solution, old_solution);
-        if (is_root())
-          std::cout << "Initial state: interpolated from " << source.dof_handler.n_dofs()
-                  << " to " << dof_handler.n_dofs() << " DoFs" << std::endl;
+        // Refined as this mesh was, its active cells are this mesh's in the same order; each
+        // one's values are its source ancestor's, prolongated down the children between.
+        hierarchy.refine_global(prm.mesh.global_refinements - source_refinements);
+        AssertThrow(hierarchy.n_active_cells() == triangulation.n_active_cells(),
+                    ExcMessage("the refined source mesh is not this mesh"));
+        StateVector *targets[2] = {&solution, &old_solution};
+        for (StateVector *v : targets)
+          v->reinit(partitioner);
+        Vector<double> local(fe.n_dofs_per_cell()), child(fe.n_dofs_per_cell());
+        for (const auto &fine : hierarchy.active_cell_iterators())
+          {
+            const typename DoFHandler<dim>::active_cell_iterator cell(
+              &triangulation, 0, fine->active_cell_index(), &dof_handler);
+            if (cell->is_artificial())
+              continue;
+            std::vector<unsigned int> path; // child numbers, from the source cell down
+            typename Triangulation<dim>::cell_iterator ancestor = fine;
+            while (ancestor->level() > static_cast<int>(source_refinements))
+              {
+                const auto parent = ancestor->parent();
+                path.push_back(parent->child_iterator_to_index(ancestor));
+                ancestor = parent;
+              }
+            for (unsigned int level = 0; level < 2; ++level)
+              {
+                local = source_values[level][ancestor->index()];
+                for (auto c = path.rbegin(); c != path.rend(); ++c)
+                  {
+                    fe.get_prolongation_matrix(*c).vmult(child, local);
+                    local = child;
+                  }
+                cell->set_dof_values(local, *targets[level]);
+              }
+          }
+        for (StateVector *v : targets)
+          v->update_ghost_values(); // the owners' values, as rounded on their cells
         // The residual's scale is the mesh's: its largest value is found again, as from t = 0.
         state.largest_step_residual = 0.;
       }
@@ -214,7 +259,7 @@ namespace aortic
   {
     Vector<double> canonical(dof_handler.n_dofs());
     get_vector(in, canonical);
-    assign_whole(from_canonical(canonical), v);
+    scatter_canonical(canonical, v);
   }
 
   double

@@ -59,6 +59,8 @@ namespace aortic
             local_velocity[fe.system_to_component_index(i)] = i;
         for (const auto &cell : dof_handler.active_cell_iterators())
           {
+            if (cell->is_artificial()) // no DoFs here: those of the owned and ghost cells
+              continue;
             cell->get_dof_indices(dofs);
             for (unsigned int i = 0; i < dofs.size(); ++i)
               {
@@ -71,6 +73,10 @@ namespace aortic
                   pressure_shape[dofs[i]] = index;
               }
           }
+        // Known here for the DoFs of this process's own and ghost cells; the numbering of
+        // the blocks needs every DoF's, alike on every process: from the DoFs' owners.
+        share_owned_entries(blocks);
+        share_owned_entries(components);
         block_preconditioner = std::make_unique<internal::BlockPreconditioner>();
         block_preconditioner->number(blocks, components, partner, pressure_shape,
                                      fe.base_element(2).n_dofs_per_cell(), dim,
@@ -79,16 +85,17 @@ namespace aortic
       }
     // the wall's velocity and displacement DoFs: those of the solid cells now (cells
     // convert)
-    std::vector<bool>                    in_wall(dof_handler.n_dofs(), false);
+    std::vector<unsigned char>           in_wall(dof_handler.n_dofs(), 0);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     for (const auto &cell : dof_handler.active_cell_iterators())
-      if (!is_fluid_cell(cell))
+      if (!cell->is_artificial() && !is_fluid_cell(cell))
         {
           cell->get_dof_indices(dofs);
           for (unsigned int i = 0; i < dofs.size(); ++i)
             if (fe.system_to_component_index(i).first < 2 * dim)
-              in_wall[dofs[i]] = true;
+              in_wall[dofs[i]] = 1;
         }
+    share_owned_entries(in_wall); // it numbers the wall's and the lumen's DoFs, as above
     block_preconditioner->initialize(trilinos_matrix, in_wall);
   }
 

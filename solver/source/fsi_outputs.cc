@@ -33,6 +33,8 @@ namespace aortic
                                                prm.output.force_materials.end());
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
+        if (cell->is_artificial()) // no DoFs; the owned cells' neighbours are all here
+          continue;
         cell->get_dof_indices(dofs);
         if (force_m.count(cell->material_id()))
           for (unsigned int i = 0; i < n; ++i)
@@ -102,21 +104,16 @@ namespace aortic
         out.p_min = out.p_max = std::numeric_limits<double>::quiet_NaN();
       }
 
-    for (const auto &pp : prm.output.probe_points)
+    // The state at each probe from the process that owns its cell, then on every process.
+    for (const auto &[index, unit] : probe_cells)
       {
-        Point<dim> X;
-        for (unsigned int d = 0; d < dim; ++d)
-          X[d] = pp[d];
-        // The cell around X (the same on every process: the mesh is whole on each), the
-        // state there from the process that owns it, and then on every process.
-        const auto found = GridTools::find_active_cell_around_point(mapping, dof_handler, X);
+        const typename DoFHandler<dim>::active_cell_iterator cell(&triangulation, 0, index,
+                                                                  &dof_handler);
         std::array<double, dim + 1> value{}; // u [m], p [Pa]
-        if (found.first->is_locally_owned())
+        if (cell->is_locally_owned())
           {
-            FEValues<dim> at_point(mapping, fe,
-                                   Quadrature<dim>(GeometryInfo<dim>::project_to_unit_cell(found.second)),
-                                   update_values);
-            at_point.reinit(found.first);
+            FEValues<dim> at_point(mapping, fe, Quadrature<dim>(unit), update_values);
+            at_point.reinit(cell);
             std::vector<Vector<double>> values(1, Vector<double>(2 * dim + 1));
             at_point.get_function_values(state, values);
             for (unsigned int c = 0; c <= dim; ++c)

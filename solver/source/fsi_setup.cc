@@ -31,8 +31,7 @@ namespace aortic
     , mpi_communicator(MPI_COMM_WORLD)
     , n_ranks(Utilities::MPI::n_mpi_processes(mpi_communicator))
     , this_rank(Utilities::MPI::this_mpi_process(mpi_communicator))
-    , triangulation(mpi_communicator, Triangulation<dim>::none, false,
-                    parallel::shared::Triangulation<dim>::Settings::partition_metis)
+    , triangulation(mpi_communicator)
     , fe(FE_Q<dim>(prm_in.fe.degree), dim, FE_Q<dim>(prm_in.fe.degree), dim,
          FE_DGP<dim>(prm_in.fe.degree - 1), 1)
     , mapping(prm_in.fe.mapping_degree)
@@ -78,7 +77,7 @@ namespace aortic
   FSIProblem<dim>::read_mesh()
   {
     TimerOutput::Scope t(timer, "mesh read");
-    aortic::read_mesh<dim>(prm.mesh.file, triangulation);
+    aortic::read_mesh<dim>(prm.mesh.file, reference_mesh);
   }
 
   template <int dim>
@@ -91,7 +90,8 @@ namespace aortic
                            prm.linear_solver.solver + " factorises on one process; with " +
                              std::to_string(n_ranks) + " MPI processes use MUMPS (or FGMRES)");
     // --- the parameters must describe this mesh ---
-    const MeshCensus census = take_census(triangulation);
+    const Triangulation<dim> &mesh = get_triangulation(); // the reference mesh, once
+    const MeshCensus census = take_census(mesh);
     for (const auto &[m, n] : census.cells_per_material)
       if (!is_fluid(m) && solid_materials.count(m) == 0 && is_active(m))
         throw ParameterError("Fluid/Material ids, Solid/Material ids",
@@ -120,7 +120,7 @@ namespace aortic
       {
         require_boundary(support.boundary_id, "Boundary conditions/Robin support");
         bool bounds_a_solid = false;
-        for (const auto &cell : triangulation.active_cell_iterators())
+        for (const auto &cell : mesh.active_cell_iterators())
           if (solid_materials.count(cell->material_id()))
             for (const auto &face : cell->face_iterators())
               bounds_a_solid |= face->at_boundary() && face->boundary_id() == support.boundary_id;
@@ -136,6 +136,88 @@ namespace aortic
     cell_states.check_against_mesh(census); // rupture branch
     failure_criteria.check_against_mesh(census);
 
+    // --- the mesh refined, then distributed: its cells the coarse cells of the forest ---
+    if (!distributed)
+      {
+        attach_manifolds(reference_mesh); // refinement follows them
+        if (prm.mesh.global_refinements > 0)
+          reference_mesh.refine_global(prm.mesh.global_refinements);
+        flatten_mesh(reference_mesh, triangulation);
+        attach_manifolds(triangulation); // the mapping follows them
+        reference_mesh.clear();
+        distributed = true;
+      }
+
+    // Every probe point must lie in the mesh (the reference configuration), or each step's
+    // point evaluation would fail after all the work before it.
+    locate_probes();
+
+    // rupture branch: the per-cell state starts from the material ids
+    cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
+    failure_criteria.initialize(triangulation);
+    smallest_cell_measure = std::numeric_limits<double>::max();
+    for (const auto &cell : triangulation.active_cell_iterators())
+      smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
+    dof_handler.distribute_dofs(fe);
+    // The DoFs this process owns: a contiguous range (the distributed triangulation numbers
+    // them process by process), and where every process's range starts; the state vectors
+    // hold them and the ghosts of the cells this process owns.
+    locally_owned_dofs = dof_handler.locally_owned_dofs();
+    AssertThrow(locally_owned_dofs.is_contiguous(),
+                ExcMessage("the DoFs a process owns must be a contiguous range"));
+    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant_dofs);
+    partitioner = std::make_shared<const Utilities::MPI::Partitioner>(
+      locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
+    {
+      const int first = locally_owned_dofs.n_elements() ? locally_owned_dofs.nth_index_in_set(0) : 0;
+      owned_offsets = Utilities::MPI::all_gather(mpi_communicator, first);
+      owned_counts  = Utilities::MPI::all_gather(mpi_communicator,
+                                                static_cast<int>(locally_owned_dofs.n_elements()));
+    }
+    solution.reinit(partitioner);
+    old_solution.reinit(partitioner);
+    solution.update_ghost_values();
+    old_solution.update_ghost_values();
+    init_error_control();
+    make_constraints();
+
+    number_canonically();
+
+    // Each process enters the couplings of its own cells (the Windkessel blocks on the first
+    // one) into the rows it holds; the rows go to the processes that own them.
+    setup_outlets();
+    IndexSet rows = locally_relevant_dofs;
+    if (is_root())
+      for (const auto &dofs : outlet_dofs)
+        rows.add_indices(dofs.begin(), dofs.end());
+    DynamicSparsityPattern dsp(dof_handler.n_dofs(), dof_handler.n_dofs(), rows);
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
+    if (is_root())
+      for (const auto &dofs : outlet_dofs)
+        zero_constraints.add_entries_local_to_global(dofs, dsp, false);
+    if (prm.linear_solver.solver == "UMFPACK")
+      {
+        sparsity_pattern.copy_from(dsp);
+        umfpack_matrix.reinit(sparsity_pattern);
+      }
+    else
+      {
+        if (n_ranks > 1)
+          SparsityTools::distribute_sparsity_pattern(dsp, locally_owned_dofs, mpi_communicator,
+                                                     rows);
+        trilinos_matrix.reinit(locally_owned_dofs, locally_owned_dofs, dsp, mpi_communicator);
+      }
+    // A new pattern: the direct solver's symbolic analysis is for the old one.
+    direct_solver.reset();
+    direct_problem.reset();
+    block_preconditioner.reset(); // its blocks' numbering and patterns are the old DoFs'
+    have_factorization = false;
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::attach_manifolds(Triangulation<dim> &tria) const
+  {
     // --- curved boundaries: faces on the cylinder follow a circle, also under refinement ---
     if (!prm.mesh.spherical_manifold_boundaries.empty())
       {
@@ -144,11 +226,11 @@ namespace aortic
           center[d] = prm.mesh.spherical_manifold_center[d];
         const std::set<types::boundary_id> curved(prm.mesh.spherical_manifold_boundaries.begin(),
                                                   prm.mesh.spherical_manifold_boundaries.end());
-        for (const auto &cell : triangulation.active_cell_iterators())
+        for (const auto &cell : tria.active_cell_iterators())
           for (const auto &face : cell->face_iterators())
             if (face->at_boundary() && curved.count(face->boundary_id()))
               face->set_all_manifold_ids(1);
-        triangulation.set_manifold(1, SphericalManifold<dim>(center));
+        tria.set_manifold(1, SphericalManifold<dim>(center));
       }
     // --- a tube: the wall's cells, and the lumen's faces on it, follow cylinders ---
     if (!prm.mesh.cylindrical_manifold_axis.empty())
@@ -177,7 +259,7 @@ namespace aortic
             };
             const double tolerance = 1e-6 * radius; // the mesh's points are exact to round-off
             unsigned int on_cylinders = 0;
-            for (const auto &cell : triangulation.active_cell_iterators())
+            for (const auto &cell : tria.active_cell_iterators())
               {
                 bool outside = true;
                 for (const unsigned int v : cell->vertex_indices())
@@ -201,28 +283,46 @@ namespace aortic
               throw ParameterError("Mesh/Cylindrical manifold radius",
                                    "no cell lies outside " + std::to_string(radius) +
                                      " m from the axis: is it the lumen's radius?");
-            triangulation.set_manifold(2, CylindricalManifold<dim>(axis, on_axis));
+            tria.set_manifold(2, CylindricalManifold<dim>(axis, on_axis));
           }
       }
-    if (prm.mesh.global_refinements > 0)
-      triangulation.refine_global(prm.mesh.global_refinements);
+  }
 
-    // Every probe point must lie in the mesh (the reference configuration), or each step's
-    // point evaluation would fail after all the work before it.
+  template <int dim>
+  void
+  FSIProblem<dim>::locate_probes()
+  {
+    // Every process alike over all cells (each has the whole mesh's geometry): the cells
+    // whose box holds the point, then the lowest index of those whose reference cell holds
+    // it, so that all name the same cell even for a point on a face or vertex.
+    probe_cells.clear();
     for (const auto &pp : prm.output.probe_points)
       {
         Point<dim> X;
         for (unsigned int d = 0; d < dim; ++d)
           X[d] = pp[d];
-        bool inside = false;
-        try
+        bool found = false;
+        for (const auto &cell : triangulation.active_cell_iterators())
           {
-            inside = GridTools::find_active_cell_around_point(mapping, triangulation, X).first.state() ==
-                     IteratorState::valid;
+            BoundingBox<dim> box = cell->bounding_box();
+            box.extend(1e-6 * box.side_length(0)); // curved faces bulge past the vertices
+            if (!box.point_inside(X))
+              continue;
+            try
+              {
+                const Point<dim> unit = mapping.transform_real_to_unit_cell(cell, X);
+                if (GeometryInfo<dim>::is_inside_unit_cell(unit, 1e-10))
+                  {
+                    probe_cells.emplace_back(cell->active_cell_index(),
+                                             GeometryInfo<dim>::project_to_unit_cell(unit));
+                    found = true;
+                    break; // the cells come in increasing index
+                  }
+              }
+            catch (const typename Mapping<dim>::ExcTransformationFailed &)
+              {} // far outside this cell
           }
-        catch (const std::exception &)
-          {} // deal.II's "point not found"
-        if (!inside)
+        if (!found)
           {
             const BoundingBox<dim> box = GridTools::compute_bounding_box(triangulation);
             std::ostringstream     msg;
@@ -233,72 +333,6 @@ namespace aortic
             throw ParameterError("Output/Probe points", msg.str());
           }
       }
-
-    // rupture branch: the per-cell state starts from the material ids
-    cell_states.initialize(triangulation, [this](const types::material_id m) { return is_fluid(m); });
-    failure_criteria.initialize(triangulation);
-    smallest_cell_measure = std::numeric_limits<double>::max();
-    for (const auto &cell : triangulation.active_cell_iterators())
-      smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
-    dof_handler.distribute_dofs(fe);
-    // The DoFs this process owns: a contiguous range (the shared triangulation numbers them
-    // subdomain by subdomain), and where every process's range starts; the state vectors
-    // hold them and the ghosts of the cells this process owns.
-    locally_owned_dofs = dof_handler.locally_owned_dofs();
-    AssertThrow(locally_owned_dofs.is_contiguous(),
-                ExcMessage("the DoFs a process owns must be a contiguous range"));
-    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant_dofs);
-    partitioner = std::make_shared<const Utilities::MPI::Partitioner>(
-      locally_owned_dofs, locally_relevant_dofs, mpi_communicator);
-    {
-      const int first = locally_owned_dofs.n_elements() ? locally_owned_dofs.nth_index_in_set(0) : 0;
-      owned_offsets = Utilities::MPI::all_gather(mpi_communicator, first);
-      owned_counts  = Utilities::MPI::all_gather(mpi_communicator,
-                                                static_cast<int>(locally_owned_dofs.n_elements()));
-    }
-    solution.reinit(partitioner);
-    old_solution.reinit(partitioner);
-    solution.update_ghost_values();
-    old_solution.update_ghost_values();
-    init_error_control();
-    make_constraints();
-
-    canonical_index.assign(dof_handler.n_dofs(), numbers::invalid_dof_index);
-    {
-      types::global_dof_index              next = 0;
-      std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-      for (const auto &cell : dof_handler.active_cell_iterators())
-        {
-          cell->get_dof_indices(dofs);
-          for (const auto d : dofs)
-            if (canonical_index[d] == numbers::invalid_dof_index)
-              canonical_index[d] = next++;
-        }
-      AssertThrow(next == dof_handler.n_dofs(), ExcMessage("a DoF on no cell"));
-    }
-
-    // Each process enters the couplings of its own cells (the Windkessel blocks on the first
-    // one); the rows go to the processes that own them.
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
-    setup_outlets(dsp);
-    if (prm.linear_solver.solver == "UMFPACK")
-      {
-        sparsity_pattern.copy_from(dsp);
-        umfpack_matrix.reinit(sparsity_pattern);
-      }
-    else
-      {
-        if (n_ranks > 1)
-          SparsityTools::distribute_sparsity_pattern(dsp, locally_owned_dofs, mpi_communicator,
-                                                     complete_index_set(dof_handler.n_dofs()));
-        trilinos_matrix.reinit(locally_owned_dofs, locally_owned_dofs, dsp, mpi_communicator);
-      }
-    // A new pattern: the direct solver's symbolic analysis is for the old one.
-    direct_solver.reset();
-    direct_problem.reset();
-    block_preconditioner.reset(); // its blocks' numbering and patterns are the old DoFs'
-    have_factorization = false;
   }
 
   template <int dim>
@@ -317,20 +351,23 @@ namespace aortic
       VectorTools::interpolate_boundary_values(mapping, dof_handler, be.boundary_id,
                                                Functions::ZeroFunction<dim>(2 * dim + 1),
                                                zero_constraints, fe.component_mask(displacement));
-    // Inactive cells: their DoFs that no active cell shares are fixed at zero.
+    // Inactive cells: their DoFs that no active cell shares are fixed at zero. Whether a
+    // DoF is on an active cell, known where all its cells are here (the DoFs this process
+    // owns) and taken from the owners for the ghosts (artificial cells have no DoFs).
     if (!inactive_materials.empty())
       {
         std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-        std::vector<bool>                    in_active(dof_handler.n_dofs(), false);
+        std::vector<unsigned char>           in_active(dof_handler.n_dofs(), 0);
         for (const auto &cell : dof_handler.active_cell_iterators())
-          if (is_active(cell->material_id()))
+          if (!cell->is_artificial() && is_active(cell->material_id()))
             {
               cell->get_dof_indices(dofs);
               for (const auto d : dofs)
-                in_active[d] = true;
+                in_active[d] = 1;
             }
+        share_owned_entries(in_active);
         for (const auto &cell : dof_handler.active_cell_iterators())
-          if (!is_active(cell->material_id()))
+          if (!cell->is_artificial() && !is_active(cell->material_id()))
             {
               cell->get_dof_indices(dofs);
               for (const auto d : dofs)
@@ -345,7 +382,7 @@ namespace aortic
                                                  prm.solid.rigid_material_ids.end());
         std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
         for (const auto &cell : dof_handler.active_cell_iterators())
-          if (rigid.count(cell->material_id()))
+          if (!cell->is_artificial() && rigid.count(cell->material_id()))
             {
               cell->get_dof_indices(dofs);
               for (unsigned int i = 0; i < dofs.size(); ++i)
@@ -405,48 +442,108 @@ namespace aortic
 
 
   template <int dim>
-  Vector<double>
-  FSIProblem<dim>::whole(const StateVector &v) const
-  {
-    Vector<double> values(dof_handler.n_dofs());
-    std::copy(v.begin(), v.begin() + locally_owned_dofs.n_elements(),
-              values.begin() + owned_offsets[this_rank]);
-    if (n_ranks > 1)
-      AssertThrowMPI(MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, values.begin(),
-                                    owned_counts.data(), owned_offsets.data(), MPI_DOUBLE,
-                                    mpi_communicator));
-    return values;
-  }
-
-  template <int dim>
   void
-  FSIProblem<dim>::assign_whole(const Vector<double> &values, StateVector &v) const
+  FSIProblem<dim>::number_canonically()
   {
-    AssertDimension(values.size(), dof_handler.n_dofs());
-    v.reinit(partitioner);
-    for (const auto i : locally_relevant_dofs)
-      v[i] = values[i];
-    v.update_ghost_values();
+    // The first appearance of each DoF this process owns, as cell * n + i for local DoF i
+    // of the cell: over the cells around it, which are all this process's own or ghosts.
+    const unsigned int      n       = fe.n_dofs_per_cell();
+    const unsigned int      n_cells = triangulation.n_active_cells();
+    const auto              n_owned = locally_owned_dofs.n_elements();
+    const auto              first   = owned_offsets[this_rank];
+    std::vector<std::uint64_t> key(n_owned, std::numeric_limits<std::uint64_t>::max());
+    std::vector<types::global_dof_index> dofs(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (!cell->is_artificial())
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < n; ++i)
+            if (locally_owned_dofs.is_element(dofs[i]))
+              {
+                std::uint64_t &k = key[dofs[i] - first];
+                k = std::min<std::uint64_t>(k, std::uint64_t(cell->active_cell_index()) * n + i);
+              }
+        }
+    // Which local DoFs of each cell are first appearances, from all processes (a bit per
+    // cell and local DoF): the canonical index is the number of first appearances before.
+    const unsigned int         bytes = (n + 7) / 8;
+    std::vector<unsigned char> is_first(std::size_t(n_cells) * bytes, 0);
+    for (const std::uint64_t k : key)
+      {
+        AssertThrow(k != std::numeric_limits<std::uint64_t>::max(), ExcMessage("a DoF on no cell"));
+        is_first[(k / n) * bytes + (k % n) / 8] |= static_cast<unsigned char>(1u << ((k % n) % 8));
+      }
+    if (n_ranks > 1)
+      AssertThrowMPI(MPI_Allreduce(MPI_IN_PLACE, is_first.data(), is_first.size(),
+                                   MPI_UNSIGNED_CHAR, MPI_BOR, mpi_communicator));
+    std::vector<std::uint64_t> before_cell(n_cells + 1, 0);
+    for (unsigned int c = 0; c < n_cells; ++c)
+      {
+        unsigned int count = 0;
+        for (unsigned int b = 0; b < bytes; ++b)
+          count += __builtin_popcount(is_first[std::size_t(c) * bytes + b]);
+        before_cell[c + 1] = before_cell[c] + count;
+      }
+    AssertThrow(before_cell[n_cells] == dof_handler.n_dofs(),
+                ExcMessage("the canonical numbering missed DoFs"));
+    // Owned DoFs numbered, then the ghosts' numbers from their owners.
+    StateVector numbers(partitioner);
+    for (std::size_t j = 0; j < n_owned; ++j)
+      {
+        const std::uint64_t c = key[j] / n, i = key[j] % n;
+        std::uint64_t       index = before_cell[c];
+        for (unsigned int l = 0; l < i; ++l)
+          index += (is_first[c * bytes + l / 8] >> (l % 8)) & 1u;
+        numbers.local_element(j) = static_cast<double>(index); // exact below 2^53
+      }
+    numbers.update_ghost_values();
+    const std::size_t n_held = n_owned + partitioner->n_ghost_indices();
+    canonical_index.resize(n_held);
+    for (std::size_t j = 0; j < n_held; ++j)
+      canonical_index[j] = static_cast<types::global_dof_index>(numbers.local_element(j));
+    // The first process writes checkpoints: it has every DoF's number.
+    std::vector<std::uint64_t> mine(canonical_index.begin(), canonical_index.begin() + n_owned),
+      all(is_root() ? dof_handler.n_dofs() : 0);
+    AssertThrowMPI(MPI_Gatherv(mine.data(), static_cast<int>(n_owned), MPI_UINT64_T, all.data(),
+                               owned_counts.data(), owned_offsets.data(), MPI_UINT64_T, 0,
+                               mpi_communicator));
+    canonical_index_of_all.assign(all.begin(), all.end());
   }
 
   template <int dim>
   Vector<double>
-  FSIProblem<dim>::to_canonical(const Vector<double> &v) const
+  FSIProblem<dim>::gather_canonical(const StateVector &v) const
   {
-    Vector<double> canonical(v.size());
-    for (types::global_dof_index i = 0; i < v.size(); ++i)
-      canonical[canonical_index[i]] = v[i];
+    Vector<double> values(is_root() ? dof_handler.n_dofs() : 0);
+    AssertThrowMPI(MPI_Gatherv(v.begin(), static_cast<int>(v.locally_owned_size()), MPI_DOUBLE,
+                               values.begin(), owned_counts.data(), owned_offsets.data(),
+                               MPI_DOUBLE, 0, mpi_communicator));
+    Vector<double> canonical(values.size());
+    for (types::global_dof_index i = 0; i < values.size(); ++i)
+      canonical[canonical_index_of_all[i]] = values[i];
     return canonical;
   }
 
   template <int dim>
-  Vector<double>
-  FSIProblem<dim>::from_canonical(const Vector<double> &canonical) const
+  void
+  FSIProblem<dim>::share_owned_entries(std::vector<unsigned char> &per_dof) const
   {
-    Vector<double> v(canonical.size());
-    for (types::global_dof_index i = 0; i < v.size(); ++i)
-      v[i] = canonical[canonical_index[i]];
-    return v;
+    AssertDimension(per_dof.size(), dof_handler.n_dofs());
+    if (n_ranks > 1)
+      AssertThrowMPI(MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, per_dof.data(),
+                                    owned_counts.data(), owned_offsets.data(),
+                                    MPI_UNSIGNED_CHAR, mpi_communicator));
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::scatter_canonical(const Vector<double> &canonical, StateVector &v) const
+  {
+    AssertDimension(canonical.size(), dof_handler.n_dofs());
+    v.reinit(partitioner);
+    for (std::size_t j = 0; j < canonical_index.size(); ++j)
+      v.local_element(j) = canonical[canonical_index[j]];
+    v.update_ghost_values();
   }
 
   template FSIProblem<2>::FSIProblem(const parameters::All &, ExtraSources<2>);
@@ -455,22 +552,26 @@ namespace aortic
   template void FSIProblem<2>::read_mesh();
   template void FSIProblem<2>::setup();
   template void FSIProblem<2>::make_constraints();
+  template void FSIProblem<2>::attach_manifolds(Triangulation<2> &) const;
+  template void FSIProblem<2>::locate_probes();
   template void FSIProblem<2>::apply_dirichlet(StateVector &, double) const;
   template void FSIProblem<2>::set_time(double, double, double);
-  template Vector<double> FSIProblem<2>::whole(const StateVector &) const;
-  template void FSIProblem<2>::assign_whole(const Vector<double> &, StateVector &) const;
-  template Vector<double> FSIProblem<2>::to_canonical(const Vector<double> &) const;
-  template Vector<double> FSIProblem<2>::from_canonical(const Vector<double> &) const;
+  template void FSIProblem<2>::number_canonically();
+  template Vector<double> FSIProblem<2>::gather_canonical(const StateVector &) const;
+  template void FSIProblem<2>::scatter_canonical(const Vector<double> &, StateVector &) const;
+  template void FSIProblem<2>::share_owned_entries(std::vector<unsigned char> &) const;
   template FSIProblem<3>::FSIProblem(const parameters::All &, ExtraSources<3>);
   template void FSIProblem<3>::set_state(const StateVector &, const StateVector &);
   template FSIProblem<3>::~FSIProblem();
   template void FSIProblem<3>::read_mesh();
   template void FSIProblem<3>::setup();
   template void FSIProblem<3>::make_constraints();
+  template void FSIProblem<3>::attach_manifolds(Triangulation<3> &) const;
+  template void FSIProblem<3>::locate_probes();
   template void FSIProblem<3>::apply_dirichlet(StateVector &, double) const;
   template void FSIProblem<3>::set_time(double, double, double);
-  template Vector<double> FSIProblem<3>::whole(const StateVector &) const;
-  template void FSIProblem<3>::assign_whole(const Vector<double> &, StateVector &) const;
-  template Vector<double> FSIProblem<3>::to_canonical(const Vector<double> &) const;
-  template Vector<double> FSIProblem<3>::from_canonical(const Vector<double> &) const;
+  template void FSIProblem<3>::number_canonically();
+  template Vector<double> FSIProblem<3>::gather_canonical(const StateVector &) const;
+  template void FSIProblem<3>::scatter_canonical(const Vector<double> &, StateVector &) const;
+  template void FSIProblem<3>::share_owned_entries(std::vector<unsigned char> &) const;
 } // namespace aortic

@@ -10,7 +10,7 @@ namespace aortic
 {
   template <int dim>
   void
-  FSIProblem<dim>::setup_outlets(DynamicSparsityPattern &dsp)
+  FSIProblem<dim>::setup_outlets()
   {
     const auto &outlets = prm.bc.windkessel;
     outlet_dofs.assign(outlets.size(), {});
@@ -25,10 +25,12 @@ namespace aortic
     for (unsigned int k = 0; k < outlets.size(); ++k)
       {
         // Every active cell on the outlet, solid ones too: a cell that converts later
-        // brings its face into the flux without a new sparsity pattern.
+        // brings its face into the flux without a new sparsity pattern. Each process its
+        // own cells' faces; the DoFs of all processes' faces in outlet_dofs, the same list
+        // on every process.
         std::set<types::global_dof_index> on_outlet;
         for (const auto &cell : dof_handler.active_cell_iterators())
-          if (is_active(cell->material_id()))
+          if (cell->is_locally_owned() && is_active(cell->material_id()))
             for (const unsigned int f : cell->face_indices())
               if (cell->face(f)->at_boundary() &&
                   cell->face(f)->boundary_id() == outlets[k].boundary_id)
@@ -39,9 +41,11 @@ namespace aortic
                     if (fe.has_support_on_face(i, f))
                       on_outlet.insert(dofs[i]);
                 }
-        outlet_dofs[k].assign(on_outlet.begin(), on_outlet.end());
-        if (is_root()) // entered once; the rows go to their owners
-          zero_constraints.add_entries_local_to_global(outlet_dofs[k], dsp, false);
+        std::set<types::global_dof_index> all;
+        for (const auto &dofs : Utilities::MPI::all_gather(
+               mpi_communicator, std::vector<types::global_dof_index>(on_outlet.begin(), on_outlet.end())))
+          all.insert(dofs.begin(), dofs.end());
+        outlet_dofs[k].assign(all.begin(), all.end());
       }
   }
 
@@ -77,7 +81,7 @@ namespace aortic
     // Each process its own faces, the sums then over the processes (collective).
     for (const auto &[cell, f] : outlet_faces[k])
       {
-        if (!is_fluid_cell(cell) || !cell->is_locally_owned())
+        if (!is_fluid_cell(cell))
           continue;
         fv.reinit(cell, f);
         cell->get_dof_indices(dofs);
@@ -231,14 +235,14 @@ namespace aortic
     return states;
   }
 
-  template void FSIProblem<2>::setup_outlets(DynamicSparsityPattern &);
+  template void FSIProblem<2>::setup_outlets();
   template double FSIProblem<2>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<2>::distal_pressure(unsigned int, double, double) const;
   template void FSIProblem<2>::update_outlet_pressures(const StateVector &);
   template void FSIProblem<2>::advance_windkessel();
   template void FSIProblem<2>::add_outlet_coupling(const StateVector &);
   template std::vector<FSIProblem<2>::OutletState> FSIProblem<2>::outlet_states() const;
-  template void FSIProblem<3>::setup_outlets(DynamicSparsityPattern &);
+  template void FSIProblem<3>::setup_outlets();
   template double FSIProblem<3>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<3>::distal_pressure(unsigned int, double, double) const;
   template void FSIProblem<3>::update_outlet_pressures(const StateVector &);

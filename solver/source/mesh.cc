@@ -3,6 +3,7 @@
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/grid/grid_in.h>
+#include <deal.II/grid/grid_tools.h>
 
 #include <fstream>
 #include <stdexcept>
@@ -145,6 +146,40 @@ namespace aortic
   }
 
   template <int dim>
+  void
+  flatten_mesh(const dealii::Triangulation<dim> &refined, dealii::Triangulation<dim> &flat)
+  {
+    std::vector<dealii::Point<dim>>    vertices = refined.get_vertices();
+    std::vector<dealii::CellData<dim>> cells;
+    dealii::SubCellData                faces;
+    cells.reserve(refined.n_active_cells());
+    for (const auto &cell : refined.active_cell_iterators())
+      {
+        dealii::CellData<dim> c(cell->n_vertices());
+        for (const unsigned int v : cell->vertex_indices())
+          c.vertices[v] = cell->vertex_index(v);
+        c.material_id = cell->material_id();
+        cells.push_back(c);
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary())
+            {
+              dealii::CellData<dim - 1> face(cell->face(f)->n_vertices());
+              for (const unsigned int v : cell->face(f)->vertex_indices())
+                face.vertices[v] = cell->face(f)->vertex_index(v);
+              face.boundary_id = cell->face(f)->boundary_id();
+              if constexpr (dim == 2)
+                faces.boundary_lines.push_back(face);
+              else
+                faces.boundary_quads.push_back(face);
+            }
+      }
+    // the vertices of coarser levels that refinement did not keep (none under global
+    // refinement), out of the list
+    dealii::GridTools::delete_unused_vertices(vertices, cells, faces);
+    flat.create_triangulation(vertices, cells, faces);
+  }
+
+  template <int dim>
   MeshCensus
   take_census(const dealii::Triangulation<dim> &tria)
   {
@@ -192,6 +227,10 @@ namespace aortic
   read_mesh<2>(const std::string &, dealii::Triangulation<2> &);
   template void
   read_mesh<3>(const std::string &, dealii::Triangulation<3> &);
+  template void
+  flatten_mesh<2>(const dealii::Triangulation<2> &, dealii::Triangulation<2> &);
+  template void
+  flatten_mesh<3>(const dealii::Triangulation<3> &, dealii::Triangulation<3> &);
   template MeshCensus
   take_census<2>(const dealii::Triangulation<2> &);
   template MeshCensus

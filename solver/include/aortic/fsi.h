@@ -12,7 +12,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/partitioner.h>
 #include <deal.II/base/timer.h>
-#include <deal.II/distributed/shared_tria.h>
+#include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_q.h>
@@ -132,16 +132,18 @@ namespace aortic
     explicit FSIProblem(const parameters::All &prm, ExtraSources<dim> sources = {});
     ~FSIProblem();
 
-    /** Read the mesh named in the parameters, refine, attach manifolds. */
+    /** Read the mesh named in the parameters into the reference mesh. */
     void
     read_mesh();
 
-    /** The reference mesh: read by read_mesh(), or filled here by the caller before setup()
-     *  (material and boundary ids from aortic/tags.h). */
+    /** Before setup(): the reference mesh, read by read_mesh() or filled here by the caller
+     *  (material and boundary ids from aortic/tags.h), whole on every process. setup()
+     *  refines it and makes its cells those of the distributed triangulation, in the same
+     *  order; from then on this is the distributed triangulation. */
     dealii::Triangulation<dim> &
     get_triangulation()
     {
-      return triangulation;
+      return distributed ? static_cast<dealii::Triangulation<dim> &>(triangulation) : reference_mesh;
     }
 
     /**
@@ -149,12 +151,14 @@ namespace aortic
      * parameters present), attach manifolds, distribute DoFs, build sparsity and the
      * constraints. Call after read_mesh() or after filling get_triangulation().
      *
-     * On N MPI processes (mpirun -np N) the mesh is partitioned (METIS), each process
-     * assembles its own cells and owns a contiguous range of the DoFs, and the Jacobian is a
-     * distributed matrix factorised by MUMPS on all processes. The state vectors are
-     * distributed too: each process holds its own DoFs and, as ghosts, those its cells share
-     * with the others'. What decides the run (norms, functionals, rupture) is reduced over
-     * the processes, so that all take the same decisions. The mesh is whole on every process.
+     * The refined mesh becomes a distributed triangulation (p4est): on N MPI processes
+     * (mpirun -np N) each owns a part of the cells in p4est's space-filling order, assembles
+     * them and owns a contiguous range of the DoFs; the Jacobian is a distributed matrix
+     * factorised by MUMPS on all processes. The state vectors hold a process's own DoFs and,
+     * as ghosts, those of the cells around its own. What decides the run (norms,
+     * functionals, rupture) is reduced over the processes, so that all take the same
+     * decisions. The cells themselves (vertices, material ids, rupture states) are on every
+     * process: p4est's coarse mesh, which is this refined mesh.
      */
     void
     setup();
@@ -338,8 +342,25 @@ namespace aortic
     const ExtraSources<dim>              sources;
     const MPI_Comm                       mpi_communicator;
     const unsigned int                   n_ranks, this_rank;
-    /** The whole mesh on every process, its cells partitioned among them (subdomain ids). */
-    dealii::parallel::shared::Triangulation<dim> triangulation;
+    /** The mesh as read (or filled by the caller), refined in setup(), and released there. */
+    dealii::Triangulation<dim>           reference_mesh;
+    /** Its refined cells as the coarse cells of a p4est forest: every cell is on every
+     *  process (the active cell index names the same cell on all), its geometry and
+     *  material id too; each process owns a part (in p4est's space-filling order) and has
+     *  the DoFs of its own cells and of the ghost layer around them only. */
+    dealii::parallel::distributed::Triangulation<dim> triangulation;
+    bool                                 distributed = false; // setup() has made it
+    /** The manifolds of the parameters on @p tria (by its geometry): curved boundaries, and
+     *  the tube's cylinders. */
+    void
+    attach_manifolds(dealii::Triangulation<dim> &tria) const;
+    /** Per probe point (Output/Probe points): the cell it lies in (active cell index; of the
+     *  cells around a point on a face, the lowest) and its position in the cell's reference
+     *  cell, the same on every process (setup()). */
+    std::vector<std::pair<unsigned int, dealii::Point<dim>>> probe_cells;
+    /** probe_cells, or a ParameterError naming a point outside the mesh. */
+    void
+    locate_probes();
     dealii::FESystem<dim>                fe;
     dealii::MappingQ<dim>                mapping;
     dealii::DoFHandler<dim>              dof_handler;
@@ -352,21 +373,27 @@ namespace aortic
     dealii::IndexSet                     locally_owned_dofs, locally_relevant_dofs;
     std::shared_ptr<const dealii::Utilities::MPI::Partitioner> partitioner;
     std::vector<int>                     owned_offsets, owned_counts;
-    /** Each DoF's index in the order of the cells and their local DoFs (first appearance),
+    /** The index of each DoF this process holds (owned, then ghosts, in the layout of the
+     *  state vectors) in the order of the cells and their local DoFs (first appearance),
      *  which does not depend on the process count: the order of checkpoints. */
     std::vector<dealii::types::global_dof_index> canonical_index;
-    /** Every DoF's value of @p v, on every process (checkpoints, the interpolation from
-     *  another mesh): collective. */
-    dealii::Vector<double>
-    whole(const StateVector &v) const;
-    /** @p v (in the state layout, ghosts updated) from every DoF's value @p values. */
+    /** On the first process, the canonical index of every DoF (empty on the others). */
+    std::vector<dealii::types::global_dof_index> canonical_index_of_all;
+    /** The canonical indices (setup()). */
     void
-    assign_whole(const dealii::Vector<double> &values, StateVector &v) const;
-    /** A whole vector in the canonical order (checkpoints), and back. */
+    number_canonically();
+    /** @p v whole in the canonical order on the first process (empty on the others):
+     *  what a checkpoint holds. Collective. */
     dealii::Vector<double>
-    to_canonical(const dealii::Vector<double> &v) const;
-    dealii::Vector<double>
-    from_canonical(const dealii::Vector<double> &canonical) const;
+    gather_canonical(const StateVector &v) const;
+    /** A flag or small number per DoF (in the DoF numbering), set by each process on its
+     *  own and ghost cells: every entry from the DoF's owner, on every process (those
+     *  that number DoFs globally need them alike). Collective. */
+    void
+    share_owned_entries(std::vector<unsigned char> &per_dof) const;
+    /** @p v (in the state layout, ghosts updated) from a whole vector in canonical order. */
+    void
+    scatter_canonical(const dealii::Vector<double> &canonical, StateVector &v) const;
     /** A vector of a checkpoint (canonical order) into @p v, its size checked. */
     void
     get_canonical_vector(std::istream &in, StateVector &v) const;
@@ -496,8 +523,8 @@ namespace aortic
     /** Per outlet, the DoFs with support on its faces: the rows and columns its coupling
      *  adds to the Jacobian (p_out depends on the flux through the whole outlet). */
     std::vector<std::vector<dealii::types::global_dof_index>> outlet_dofs;
-    /** Per outlet, its faces (cell, face number) on the mesh, fluid and solid cells alike:
-     *  the flux takes those of the cells that are fluid at the time. */
+    /** Per outlet, its faces (cell, face number) on this process's cells, fluid and solid
+     *  alike: the flux takes those of the cells that are fluid at the time. */
     std::vector<std::vector<std::pair<typename dealii::DoFHandler<dim>::active_cell_iterator,
                                       unsigned int>>>
       outlet_faces;
@@ -525,9 +552,9 @@ namespace aortic
      *  flux, slope * (int psi . n_theta dA) (dQ/dx)^T, a dense block over outlet_dofs[k]. */
     void
     add_outlet_coupling(const StateVector &state);
-    /** The DoFs of each outlet into outlet_dofs and the coupling into @p dsp (setup). */
+    /** The faces of each outlet this process owns, and the DoFs of all its faces (setup). */
     void
-    setup_outlets(dealii::DynamicSparsityPattern &dsp);
+    setup_outlets();
 
     double                              time = 0, time_old = 0, theta = 1;
     /** Scales body forces and Dirichlet data (load continuation of steady solves). */

@@ -37,6 +37,16 @@ namespace aortic
   void
   read_mesh(const std::string &msh_file, dealii::Triangulation<dim> &tria);
 
+  /**
+   * The active cells of @p refined as the coarse cells of @p flat (empty, such as a
+   * parallel::distributed triangulation), in the same order, with their material ids and
+   * the boundary ids of their boundary faces: a refined mesh whose cells all exist on every
+   * process. Manifold ids are not copied (they are set from the geometry).
+   */
+  template <int dim>
+  void
+  flatten_mesh(const dealii::Triangulation<dim> &refined, dealii::Triangulation<dim> &flat);
+
   /** How many cells, boundary faces and interface faces carry each tag. */
   struct MeshCensus
   {
