@@ -137,7 +137,7 @@ namespace aortic
     failure_criteria.check_against_mesh(census);
 
     // --- the mesh refined, then distributed: its cells the coarse cells of the forest ---
-    if (!distributed)
+    if (!distributed())
       {
         attach_manifolds(reference_mesh); // refinement follows them
         if (prm.mesh.global_refinements > 0)
@@ -145,7 +145,6 @@ namespace aortic
         flatten_mesh(reference_mesh, triangulation);
         attach_manifolds(triangulation); // the mapping follows them
         reference_mesh.clear();
-        distributed = true;
       }
 
     // Every probe point must lie in the mesh (the reference configuration), or each step's

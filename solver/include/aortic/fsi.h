@@ -143,7 +143,7 @@ namespace aortic
     dealii::Triangulation<dim> &
     get_triangulation()
     {
-      return distributed ? static_cast<dealii::Triangulation<dim> &>(triangulation) : reference_mesh;
+      return distributed() ? static_cast<dealii::Triangulation<dim> &>(triangulation) : reference_mesh;
     }
 
     /**
@@ -349,7 +349,12 @@ namespace aortic
      *  material id too; each process owns a part (in p4est's space-filling order) and has
      *  the DoFs of its own cells and of the ghost layer around them only. */
     dealii::parallel::distributed::Triangulation<dim> triangulation;
-    bool                                 distributed = false; // setup() has made it
+    /** Whether setup() has made the distributed triangulation (it is empty until then). */
+    bool
+    distributed() const
+    {
+      return triangulation.n_levels() > 0;
+    }
     /** The manifolds of the parameters on @p tria (by its geometry): curved boundaries, and
      *  the tube's cylinders. */
     void
