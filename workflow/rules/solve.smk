@@ -20,12 +20,17 @@ rule parameters:
 
 
 rule solve:
-    """A run that fails stops its job (the log says why), except in a sweep: there a run
-    that diverges or inverts the mesh (solver exit 2 or 3) is a result, kept with what
-    it wrote up to its last good step, and status.txt says how it ended (newton failed,
-    non-finite, mesh inverted, with the solver's message); a point of the stability map
-    that runs past stress.time_limit is stopped and ends as 'time limit'. A job that was
-    interrupted goes on from the solver's last checkpoint when run again. A case with
+    """How the run ended is the solver's exit code (run_solver.sh). A run that fails stops
+    its job (the log says why), except in a sweep: there a run that diverges, inverts the
+    mesh or goes non-finite (exit 2, 3, 5) is a result, kept with what it wrote up to its
+    last good step, and status.txt says how it ended (newton failed, mesh inverted,
+    non-finite, with the solver's message); a point of the stability map that runs past
+    stress.time_limit is stopped and ends as 'time limit'. A failed job's outputs are
+    deleted, so its table, status (with the exit code), log and last good state are
+    copied to results/{case}/failed/ first, removed again when a run ends well. A run
+    stopped by SIGTERM or SIGINT (profiles/slurm asks for one ahead of the time limit)
+    writes its checkpoint and exits 6: the job fails, and the next run goes on from
+    there, as does one that was killed, from its last checkpoint. A case with
     parallel.processes > 1 runs on that many MPI processes of one thread each, started by
     config's mpi_launcher (mpirun here, srun in profiles/slurm)."""
     input:
@@ -62,6 +67,8 @@ rule solve:
             threads if case_processes(wildcards.case) == 1 else 1
         ),
         launcher=lambda wildcards: mpi_launcher(wildcards.case) or "",
+    # exec: the script, which waits for the solver to stop on a SIGTERM, is the job's
+    # process, not a shell that would die at once
     shell:
-        "bash {params.script} {input.exe} {input.prm} {input.mesh} {params.solver_threads}"
+        "exec bash {params.script} {input.exe} {input.prm} {input.mesh} {params.solver_threads}"
         " {log} {output.status} {params.tolerate} {params.time_limit} {params.launcher:q}"
