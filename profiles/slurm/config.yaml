@@ -25,3 +25,14 @@ latency-wait: 30
 # job's shell. (A --config on the command line replaces this one: repeat it there.)
 config:
   mpi_launcher: "srun --mpi=pmix -n {processes}"
+# Ahead of a solve job's time limit (its rule's runtime), SLURM sends SIGTERM to every
+# process of its job steps (sbatch --signal=TERM@600: 600 s before; without "B:", which
+# would signal the batch shell alone, and reach neither the executor's srun -n1 step nor
+# the MPI solve's srun step, where the solver runs). The solver finishes its step, writes
+# its checkpoint and exits 6 (Snakemake and run_solver.sh wait for it); the job fails, and
+# the next run of the workflow goes on from the checkpoint. 600 s leaves time for a slow
+# step and the checkpoint (SLURM may signal up to 60 s early), before SLURM's own SIGTERM
+# and SIGKILL at the limit.
+set-resources:
+  solve:
+    slurm_extra: "'--signal=TERM@600'"
