@@ -2,7 +2,8 @@
 by how they ended, in one dataset with a figure per map and a text summary.
 
 Each map ``<name>`` contributes ``<name>_outcome`` (a CF flag variable: 0 finished,
-1 newton failed, 2 non-finite, 3 mesh inverted, 4 time limit, 5 ended early, 6 no output),
+1 newton failed, 2 non-finite, 3 mesh inverted, 4 time limit, 5 ended early, 6 no output;
+flags of this dataset, not the solver's exit codes, which sweep.OUTCOMES maps),
 ``<name>_outcome_detail`` (the solver's message) and ``<name>_end_time`` [s], over the
 dimensions ``<name>_<entry>`` (the map's two entries, with their units)."""
 

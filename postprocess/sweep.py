@@ -18,7 +18,10 @@ from .timeseries import CONVENTIONS, case_dataset, write_dataset
 
 FINISHED, ENDED_EARLY, NO_OUTPUT = "finished", "ended early", "no output"
 # How a run ended, as the workflow's solve step records it in status.txt beside the table
-# (workflow/scripts/run_solver.sh): finished, or the kind of failure, then the solver's words.
+# (workflow/scripts/run_solver.sh) from the solver's exit code: finished (0), newton failed
+# (2), non-finite (5), mesh inverted (3), time limit (stopped by timeout), then the solver's
+# words. Any other ending (bad input 1, error 4, interrupted 6) fails the job and is no
+# point of a sweep: its record is in the case's failed/ folder.
 OUTCOMES = (FINISHED, "newton failed", "non-finite", "mesh inverted", "time limit")
 STATUS_FILE = "status.txt"
 
