@@ -11,7 +11,10 @@
 // (aortic::restart_fingerprint).
 //
 // Exit codes: 0 success, 1 bad input (parameters, mesh), 2 Newton did not converge,
-// 3 mesh inversion (det F <= 0), 4 other error.
+// 3 mesh inversion (det F <= 0), 4 other error, 5 a state that is not finite (NaN or
+// infinite residual, update or state), 6 stopped by SIGTERM or SIGINT after finishing the
+// step under way and writing its checkpoint (run again with --restart to go on; a second
+// signal ends the run at once).
 //
 // mpirun -np N aortic_solver case.prm runs the problem distributed over N processes (see
 // FSIProblem::setup); the first one prints and writes the files, and every error is met by
@@ -53,6 +56,7 @@ namespace
         const bool met_by_all = dynamic_cast<const aortic::ParameterError *>(&e) ||
                                 dynamic_cast<const aortic::MeshError *>(&e) ||
                                 dynamic_cast<const aortic::NewtonFailure *>(&e) ||
+                                dynamic_cast<const aortic::RunInterrupted *>(&e) ||
                                 dynamic_cast<const aortic::MeshInversion *>(&e);
         if (problem.n_processes() > 1 && !met_by_all)
           {
@@ -133,6 +137,16 @@ main(int argc, char **argv)
     {
       shared_errors << "Error: mesh file: " << e.what() << std::endl;
       return 1;
+    }
+  catch (const aortic::NonFiniteState &e)
+    {
+      shared_errors << "Error: " << e.what() << std::endl;
+      return 5;
+    }
+  catch (const aortic::RunInterrupted &e)
+    {
+      shared_errors << "Error: " << e.what() << std::endl;
+      return 6;
     }
   catch (const aortic::NewtonFailure &e)
     {

@@ -22,8 +22,9 @@ namespace aortic
           std::make_pair(displacement, prm.time.displacement_tolerance)})
       {
         const IndexSet dofs = DoFTools::extract_dofs(dof_handler, fe.component_mask(extractor));
-        for (const auto i : dofs) // this process's own
-          error_weight[i] = 1. / tolerance;
+        for (const auto i : dofs) // this process's own, where the state is free: a
+          if (!zero_constraints.is_constrained(i)) // Dirichlet value is not the step's error
+            error_weight[i] = 1. / tolerance;
       }
   }
 
@@ -38,22 +39,29 @@ namespace aortic
     // trapezoidal step (theta = 1/2) by x''' h^3 / 12. So the step's local error is its
     // distance from the extrapolation times h^2 / (h^2 + 2 (h + h1) (h + h1 + h2)) (1/13
     // at constant steps). The shifted scheme's theta = 1/2 + h/s adds a local error of the
-    // same order, (theta - 1/2) h^2 x'', which the estimate leaves out.
+    // same order, c2 = (theta - 1/2) h^2 x'', with x'' the second divided difference of the
+    // three levels (O(h) off, so c2 is O(h^4) off): the step's error is c2 plus the share of
+    // the distance that is not c2. (Adaptive refuses the first-order schemes.)
     const double h1 = previous_step, h2 = step_before;
     const double l0 = h * (h + h1) / (h2 * (h1 + h2)); // the weights of the quadratic
     const double l1 = -h * (h + h1 + h2) / (h1 * h2);
     const double l2 = (h + h1 + h2) * (h + h1) / ((h1 + h2) * h1);
     const double share = h * h / (h * h + 2. * (h + h1) * (h + h1 + h2));
+    // the weights of x'' from the three levels, times (theta - 1/2) h^2
+    const double c = (theta - 0.5) * h * h * 2. / (h1 + h2);
+    const double d2 = c / h1, d1 = -c * (1. / h1 + 1. / h2), d0 = c / h2;
     double       error = 0.;
-    // over this process's own DoFs (local indices, the same layout in all four vectors),
-    // then the largest over the processes
+    // over this process's own unconstrained DoFs (local indices, the same layout in all
+    // four vectors; error_weight is zero elsewhere), then the largest over the processes
     for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
       if (const double w = error_weight.local_element(i); w != 0.)
         {
-          const double extrapolated = l2 * old_solution.local_element(i) +
-                                      l1 * previous_level.local_element(i) +
-                                      l0 * level_before.local_element(i);
-          error = std::max(error, w * share * std::abs(solution.local_element(i) - extrapolated));
+          const double x0 = old_solution.local_element(i), x1 = previous_level.local_element(i),
+                       x2 = level_before.local_element(i);
+          const double extrapolated = l2 * x0 + l1 * x1 + l0 * x2;
+          const double c2           = d2 * x0 + d1 * x1 + d0 * x2;
+          const double distance     = solution.local_element(i) - extrapolated;
+          error = std::max(error, w * std::abs(c2 + share * (distance - c2)));
         }
     return Utilities::MPI::max(error, mpi_communicator);
   }
@@ -204,6 +212,8 @@ namespace aortic
                     << " s]";
                 if (!e.inversion.empty())
                   throw MeshInversion(msg.str());
+                if (dynamic_cast<const NonFiniteState *>(&e))
+                  throw NonFiniteState(msg.str());
                 throw NewtonFailure(msg.str());
               }
             ++record.cuts;

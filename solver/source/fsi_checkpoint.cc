@@ -5,10 +5,114 @@
 // Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
 #include "fsi_internal.h"
 
+#include <boost/crc.hpp>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 namespace aortic
 {
   namespace fs = std::filesystem;
+
+  namespace internal
+  {
+    namespace
+    {
+      const char          file_tag[8]      = {'A', 'O', 'R', 'T', 'I', 'C', 'C', 'K'};
+      const std::uint32_t byte_order_mark  = 0x01020304u;
+      const std::uint32_t other_byte_order = 0x04030201u;
+
+      std::uint64_t
+      crc32(const char *data, const std::size_t n)
+      {
+        boost::crc_32_type crc;
+        crc.process_bytes(data, n);
+        return crc.checksum();
+      }
+
+      // write(2) all of @p n bytes, or say why not.
+      void
+      write_all(const int fd, const char *data, std::size_t n, const fs::path &path)
+      {
+        while (n > 0)
+          {
+            const ssize_t written = ::write(fd, data, n);
+            if (written < 0 && errno == EINTR)
+              continue; // a signal (SIGTERM asks for a checkpoint) interrupted the call
+            if (written <= 0)
+              throw std::runtime_error("cannot write " + path.string() + ": " +
+                                       std::strerror(errno));
+            data += written;
+            n -= written;
+          }
+      }
+    } // namespace
+
+    void
+    write_checkpoint_file(const fs::path &path, const std::string &contents)
+    {
+      std::string file(file_tag, sizeof file_tag);
+      file.append(reinterpret_cast<const char *>(&byte_order_mark), sizeof byte_order_mark);
+      file += contents;
+      const std::uint64_t checksum = crc32(file.data(), file.size());
+      file.append(reinterpret_cast<const char *>(&checksum), sizeof checksum);
+
+      const fs::path tmp = path.string() + ".tmp";
+      const int      fd  = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0)
+        throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+      try
+        {
+          write_all(fd, file.data(), file.size(), tmp);
+          if (::fsync(fd) != 0)
+            throw std::runtime_error("cannot flush " + tmp.string() + " to disk: " +
+                                     std::strerror(errno));
+        }
+      catch (...)
+        {
+          ::close(fd);
+          throw;
+        }
+      ::close(fd);
+      fs::rename(tmp, path);
+      // the rename itself on disk: the folder's entry
+      const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+      if (const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY); dir >= 0)
+        {
+          ::fsync(dir);
+          ::close(dir);
+        }
+    }
+
+    std::string
+    read_checkpoint_file(const fs::path &path)
+    {
+      std::ifstream in(path, std::ios::binary);
+      if (!in)
+        throw std::runtime_error("cannot read " + path.string());
+      const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::size_t head = sizeof file_tag + sizeof byte_order_mark, tail = sizeof(std::uint64_t);
+      if (file.size() < sizeof file_tag || file.compare(0, sizeof file_tag, file_tag, sizeof file_tag) != 0)
+        throw std::runtime_error("not a checkpoint of this version of the solver");
+      if (file.size() < head + tail)
+        throw std::runtime_error("the checkpoint is truncated");
+      std::uint32_t order = 0;
+      std::memcpy(&order, file.data() + sizeof file_tag, sizeof order);
+      if (order == other_byte_order)
+        throw std::runtime_error("it was written on a machine of the other byte order");
+      if (order != byte_order_mark)
+        throw std::runtime_error("not a checkpoint of this version of the solver");
+      std::uint64_t stored = 0;
+      std::memcpy(&stored, file.data() + file.size() - tail, tail);
+      if (crc32(file.data(), file.size() - tail) != stored)
+        throw std::runtime_error("its checksum does not match its contents (the file is "
+                                 "damaged or truncated)");
+      return file.substr(head, file.size() - head - tail);
+    }
+  } // namespace internal
 
   template <int dim>
   void
@@ -23,9 +127,8 @@ namespace aortic
     if (!is_root())
       return;
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
-    const fs::path tmp = checkpoint_path.string() + ".tmp";
     {
-      std::ofstream out(tmp, std::ios::binary);
+      std::ostringstream out(std::ios::binary);
       put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
                                   state.largest_step_residual, last_step_size});
       put_vector(out, vectors[0]);
@@ -51,10 +154,15 @@ namespace aortic
       put_vector(out, vectors[2]);
       put_vector(out, vectors[3]);
       out.write(reinterpret_cast<const char *>(&state.implicit_steps), sizeof state.implicit_steps);
-      if (!out)
-        throw std::runtime_error("cannot write " + tmp.string());
+      // Cells converted at the end of the step: the next step starts without the
+      // predictor (their pressure was just initialised).
+      const std::uint8_t converted = converted_since_step ? 1 : 0;
+      out.write(reinterpret_cast<const char *>(&converted), sizeof converted);
+      // The table's columns, as this run labels them (their entries are in the
+      // fingerprint; this is what a reader of the table sees).
+      put_string(out, table_header());
+      write_checkpoint_file(checkpoint_path, out.str());
     }
-    fs::rename(tmp, checkpoint_path);
     jacobian_is_current = false;
   }
 
@@ -63,7 +171,7 @@ namespace aortic
   FSIProblem<dim>::read_checkpoint(RunState &state)
   {
     const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
-    std::ifstream          in(checkpoint_path, std::ios::binary);
+    std::istringstream     in(read_checkpoint_file(checkpoint_path), std::ios::binary);
     const CheckpointHeader header      = get_checkpoint_header(in);
     const std::string     &fingerprint = header.fingerprint;
     if (fingerprint != parameter_fingerprint)
@@ -80,7 +188,6 @@ namespace aortic
     const std::uint64_t step = header.step;
     state.largest_step_residual = header.largest_step_residual;
     last_step_size           = header.last_step_size;
-    converted_since_step = false; // as at the end of every step (the t = 0 conversion is past)
     get_canonical_vector(in, solution);
     get_canonical_vector(in, old_solution);
     get_doubles(in, windkessel_levels.at_solution, "Windkessel outlets");
@@ -106,8 +213,17 @@ namespace aortic
     get_canonical_vector(in, previous_level);
     get_canonical_vector(in, level_before);
     in.read(reinterpret_cast<char *>(&state.implicit_steps), sizeof state.implicit_steps);
+    std::uint8_t converted = 0;
+    in.read(reinterpret_cast<char *>(&converted), sizeof converted);
+    converted_since_step = converted != 0;
+    const std::string header_then = get_string(in);
     if (!in)
       throw std::runtime_error("the checkpoint is truncated");
+    // The fingerprint holds the entries that label the columns; this catches the rest.
+    if (header_then != table_header())
+      throw std::runtime_error("its table has other columns (checkpoint: " +
+                               Utilities::trim(header_then) + "; now: " +
+                               Utilities::trim(table_header()) + ")");
     state.step = static_cast<unsigned int>(step);
     state.t    = header.time;
   }
@@ -116,10 +232,17 @@ namespace aortic
   double
   FSIProblem<dim>::read_initial_state(const std::string &file, RunState &state)
   {
-    std::ifstream          in(file, std::ios::binary);
+    std::istringstream     in(read_checkpoint_file(file), std::ios::binary);
     const CheckpointHeader header = get_checkpoint_header(in);
     auto              theirs = fingerprint_entries(header.fingerprint);
     auto              ours   = fingerprint_entries(parameter_fingerprint);
+    // A run from another's state starts a table of its own: the entries that label the
+    // columns are its own business.
+    for (auto *entries : {&theirs, &ours})
+      for (auto e = entries->begin(); e != entries->end();)
+        e = (e->first.rfind("Output/", 0) == 0 || e->first.rfind("Linear solver/", 0) == 0) ?
+              entries->erase(e) :
+              std::next(e);
     const std::string step_entry = "Time/Time step", mesh_entry = "Mesh/Global refinements";
     if (theirs.count(step_entry) == 0 || theirs.count(mesh_entry) == 0)
       throw std::runtime_error("it does not say its " + step_entry + " and " + mesh_entry);
@@ -265,9 +388,7 @@ namespace aortic
   double
   checkpoint_time(const std::string &file)
   {
-    std::ifstream in(file, std::ios::binary);
-    if (!in)
-      throw std::runtime_error("cannot read " + file);
+    std::istringstream in(read_checkpoint_file(file), std::ios::binary);
     return get_checkpoint_header(in).time;
   }
 

@@ -316,7 +316,19 @@ namespace aortic
     }
 
     // What a checkpoint file begins with; a new layout gets a new number.
-    inline const std::string checkpoint_magic = "aortic_solver checkpoint 6";
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 7";
+
+    // The file around a checkpoint's contents: 8 bytes "AORTICCK", the byte order mark
+    // 0x01020304 as a uint32 in the writer's byte order (the numbers that follow are in it
+    // too), the contents, and their CRC-32 as a uint64. Written under a temporary name,
+    // flushed to disk (fsync) and renamed, so that a checkpoint under its own name is whole
+    // even after a crash of the machine.
+    void
+    write_checkpoint_file(const std::filesystem::path &path, const std::string &contents);
+    // The contents of a checkpoint file, its byte order and checksum checked (a
+    // std::runtime_error that says what is wrong otherwise).
+    std::string
+    read_checkpoint_file(const std::filesystem::path &path);
 
     // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
     // the parameters it was written with (restart_fingerprint), the step it was written

@@ -28,7 +28,7 @@ namespace aortic
       return msg.str();
     };
     if (!std::isfinite(norm))
-      throw NewtonFailure(report("the initial residual is not finite"));
+      throw NonFiniteState(report("the initial residual is not finite"));
 
     // Relative to this solve's initial residual, or to a larger reference (the full load of a
     // continuation, the largest step residual of a run), so that a small increment is not
@@ -54,7 +54,7 @@ namespace aortic
         // A breakdown of the linear solver (a preconditioner's NaN, a singular pivot) said
         // as such, not later as a line search that finds no admissible step.
         if (!std::isfinite(update.l2_norm()))
-          throw NewtonFailure(report("the linear solver (Linear solver/Solver = " +
+          throw NonFiniteState(report("the linear solver (Linear solver/Solver = " +
                                      prm.linear_solver.solver + ") returned a non-finite update"));
 
         const LineSearch ls        = line_search(update, norm, trial, trial_residual);

@@ -223,7 +223,7 @@ namespace aortic
     const bool finite = std::all_of(state.begin(), state.begin() + state.locally_owned_size(),
                                     [](const double x) { return std::isfinite(x); });
     if (Utilities::MPI::min(finite ? 1 : 0, mpi_communicator) == 0)
-      throw NewtonFailure("refusing to write snapshot '" + name +
+      throw NonFiniteState("refusing to write snapshot '" + name +
                           "': the state holds non-finite values");
     namespace fs = std::filesystem;
     fs::create_directories(prm.output.directory);

@@ -4,6 +4,9 @@
 // checkpoints.
 #include "fsi_internal.h"
 
+#include <signal.h>
+
+#include <csignal>
 #include <cstdint>
 
 namespace aortic
@@ -52,6 +55,59 @@ namespace aortic
                                              "convert by the ") +
                                  cause + " at t = " + std::to_string(t) +
                                  " s: a bug, please report it");
+    }
+
+    // SIGTERM (a cluster's time limit, `kill`) and SIGINT (Ctrl-C) ask the run to stop after
+    // the step under way; a second one ends it at once (SA_RESETHAND: the default action).
+    volatile std::sig_atomic_t stop_signal = 0;
+    extern "C" void
+    request_stop(const int signal)
+    {
+      stop_signal = signal;
+    }
+    // The handlers for the time loop, and the previous ones back when it ends.
+    class StopRequests
+    {
+    public:
+      StopRequests()
+      {
+        stop_signal = 0;
+        struct sigaction action = {};
+        action.sa_handler       = request_stop;
+        action.sa_flags         = SA_RESETHAND;
+        sigemptyset(&action.sa_mask);
+        sigaction(SIGTERM, &action, &previous_term);
+        sigaction(SIGINT, &action, &previous_int);
+      }
+      ~StopRequests()
+      {
+        sigaction(SIGTERM, &previous_term, nullptr);
+        sigaction(SIGINT, &previous_int, nullptr);
+      }
+      /** The signal one of the processes received (0: none); collective. */
+      static int
+      received(const MPI_Comm communicator)
+      {
+        return Utilities::MPI::max(static_cast<int>(stop_signal), communicator);
+      }
+
+    private:
+      struct sigaction previous_term = {}, previous_int = {};
+    };
+
+    // "1 h 02 min", "3 min 20 s", "12 s": a duration [s] as a person reads it.
+    std::string
+    format_duration(const double seconds)
+    {
+      const long s = std::lround(std::max(seconds, 0.));
+      std::ostringstream out;
+      if (s >= 3600)
+        out << s / 3600 << " h " << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << " min";
+      else if (s >= 60)
+        out << s / 60 << " min " << std::setw(2) << std::setfill('0') << s % 60 << " s";
+      else
+        out << s << " s";
+      return out.str();
     }
   } // namespace
 
@@ -189,6 +245,27 @@ namespace aortic
     auto done = [&](const unsigned int step) {
       return prm.time.adaptive ? state.t >= prm.time.end_time * (1. - 1e-12) : step > n_steps;
     };
+    // How far the run is, every Output/Progress interval of wall time whatever Verbose
+    // says: a log that `tail -f` follows shows it moving, and when it will end.
+    const double t_first = state.t;
+    unsigned int steps_run = 0, newton_run = 0, cuts_run = 0;
+    double       last_progress = wall();
+    auto         progress      = [&](const unsigned int step) {
+      const double elapsed = wall(), simulated = state.t - t_first;
+      const double to_go   = simulated > 0. ?
+                               (prm.time.end_time - state.t) * (elapsed / simulated) : 0.;
+      std::ostringstream line;
+      line << "Progress: t = " << std::setprecision(6) << state.t << " s of "
+           << prm.time.end_time << " s (" << std::fixed << std::setprecision(1)
+           << 100. * state.t / prm.time.end_time << " %), step " << step << ", "
+           << std::setprecision(3) << elapsed / steps_run << " s per step, "
+           << std::setprecision(1) << static_cast<double>(newton_run) / steps_run
+           << " Newton iterations per step, " << cuts_run << " time-step cut(s), ETA "
+           << format_duration(to_go);
+      std::cout << line.str() << std::endl;
+      last_progress = elapsed;
+    };
+    const StopRequests stop_requests;
     for (unsigned int step = first; !done(step); ++step)
       {
         const double t0 = wall();
@@ -206,9 +283,19 @@ namespace aortic
           }
         catch (const std::exception &)
           {
-            // Stop loudly with the last converged state and the table up to it.
+            // Stop loudly with the last converged state and the table up to it. A state
+            // that cannot be written (not finite) is said, and the first error stays the
+            // one the run ends with.
             finish_table(table, prm.output.directory);
-            write_snapshot(solution, state.t_good, "last_good");
+            try
+              {
+                write_snapshot(solution, state.t_good, "last_good");
+              }
+            catch (const std::exception &e)
+              {
+                std::cout << "Note: the last good state was not written: " << e.what()
+                          << std::endl;
+              }
             throw;
           }
         const double t_end = state.t;
@@ -221,10 +308,39 @@ namespace aortic
                     << std::endl;
         write_due_snapshot(t_end, step, state);
         state.step = step;
-        if (!parameter_fingerprint.empty() && prm.output.checkpoint_interval > 0 &&
+        ++steps_run;
+        newton_run += info.iterations;
+        cuts_run += record.cuts;
+        const bool last = done(step + 1);
+        if (!last && wall() - last_progress >= prm.output.progress_interval)
+          progress(step);
+        const bool may_restart = !parameter_fingerprint.empty();
+        if (may_restart && prm.output.checkpoint_interval > 0 &&
             step % prm.output.checkpoint_interval == 0)
           write_checkpoint(state);
+        // A stop asked for: the step is done; its checkpoint, and the table left as the
+        // unfinished one (statistics.txt.tmp), which a restart continues.
+        if (const int signal = last ? 0 : StopRequests::received(mpi_communicator))
+          {
+            if (may_restart && !(prm.output.checkpoint_interval > 0 &&
+                                 step % prm.output.checkpoint_interval == 0))
+              write_checkpoint(state);
+            table.close();
+            std::ostringstream msg;
+            msg << "stopped by " << (signal == SIGINT ? "SIGINT" : "SIGTERM") << " after step "
+                << step << " (t = " << std::setprecision(10) << state.t << " s of "
+                << prm.time.end_time << " s); ";
+            if (may_restart)
+              msg << "its checkpoint is "
+                  << (fs::path(prm.output.directory) / "checkpoint.bin").string()
+                  << ": run again with --restart to go on";
+            else
+              msg << "no checkpoint (this program does not say which parameters it runs)";
+            throw RunInterrupted(msg.str());
+          }
       }
+    if (steps_run > 0)
+      progress(state.step);
     finish_table(table, prm.output.directory);
   }
 
@@ -396,6 +512,8 @@ namespace aortic
                 // the message locates, not a convergence failure.
                 if (!e.inversion.empty())
                   throw MeshInversion(msg.str());
+                if (dynamic_cast<const NonFiniteState *>(&e))
+                  throw NonFiniteState(msg.str());
                 throw NewtonFailure(msg.str());
               }
             ++cuts;

@@ -177,23 +177,18 @@ namespace aortic
     old_solution.reinit(partitioner);
     solution.update_ghost_values();
     old_solution.update_ghost_values();
-    init_error_control();
     make_constraints();
+    init_error_control(); // its weights leave out the constrained DoFs
 
     number_canonically();
 
-    // Each process enters the couplings of its own cells (the Windkessel blocks on the first
-    // one) into the rows it holds; the rows go to the processes that own them.
+    // Each process enters the couplings of its own cells into the rows it holds (the rows
+    // go to the processes that own them), and the Windkessel blocks' rows it owns.
     setup_outlets();
-    IndexSet rows = locally_relevant_dofs;
-    if (is_root())
-      for (const auto &dofs : outlet_dofs)
-        rows.add_indices(dofs.begin(), dofs.end());
+    const IndexSet        &rows = locally_relevant_dofs;
     DynamicSparsityPattern dsp(dof_handler.n_dofs(), dof_handler.n_dofs(), rows);
     DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
-    if (is_root())
-      for (const auto &dofs : outlet_dofs)
-        zero_constraints.add_entries_local_to_global(dofs, dsp, false);
+    add_outlet_sparsity(dsp);
     if (prm.linear_solver.solver == "UMFPACK")
       {
         sparsity_pattern.copy_from(dsp);

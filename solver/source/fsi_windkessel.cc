@@ -3,7 +3,8 @@
 // volume flux out through the outlet. p_out depends on the unknowns of the whole outlet,
 // so the residual gets it from the state before each assembly, and the Jacobian gets its
 // derivative as a dense block over the outlet's DoFs: Newton stays exact and the coupling
-// implicit, with the time scheme's theta in the ODE as in the rest of the weak form.
+// implicit, with the time scheme's theta in the ODE as in the rest of the weak form. Each
+// process adds the block's rows it owns, knowing from each DoF's owner whether it is free.
 #include "fsi_internal.h"
 
 namespace aortic
@@ -14,6 +15,7 @@ namespace aortic
   {
     const auto &outlets = prm.bc.windkessel;
     outlet_dofs.assign(outlets.size(), {});
+    outlet_dof_free.assign(outlets.size(), {});
     outlet_faces.assign(outlets.size(), {});
     outlet_pressure.assign(outlets.size(), 0.);
     outlet_pressure_slope.assign(outlets.size(), 0.);
@@ -46,6 +48,34 @@ namespace aortic
                mpi_communicator, std::vector<types::global_dof_index>(on_outlet.begin(), on_outlet.end())))
           all.insert(dofs.begin(), dofs.end());
         outlet_dofs[k].assign(all.begin(), all.end());
+        // Whether each is free, from its owner, whose constraints hold all of its own DoFs
+        // (the constraints are homogeneous and without masters: a DoF is fixed or free).
+        std::vector<unsigned char> free(outlet_dofs[k].size(), 0);
+        for (unsigned int i = 0; i < free.size(); ++i)
+          if (locally_owned_dofs.is_element(outlet_dofs[k][i]) &&
+              !zero_constraints.is_constrained(outlet_dofs[k][i]))
+            free[i] = 1;
+        if (n_ranks > 1)
+          AssertThrowMPI(MPI_Allreduce(MPI_IN_PLACE, free.data(), free.size(), MPI_UNSIGNED_CHAR,
+                                       MPI_MAX, mpi_communicator));
+        outlet_dof_free[k] = std::move(free);
+      }
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::add_outlet_sparsity(DynamicSparsityPattern &dsp) const
+  {
+    // The rows this process owns, each with every free column of the outlet.
+    for (unsigned int k = 0; k < outlet_dofs.size(); ++k)
+      {
+        std::vector<types::global_dof_index> columns;
+        for (unsigned int j = 0; j < outlet_dofs[k].size(); ++j)
+          if (outlet_dof_free[k][j])
+            columns.push_back(outlet_dofs[k][j]);
+        for (unsigned int i = 0; i < outlet_dofs[k].size(); ++i)
+          if (outlet_dof_free[k][i] && locally_owned_dofs.is_element(outlet_dofs[k][i]))
+            dsp.add_entries(outlet_dofs[k][i], columns.begin(), columns.end(), true);
       }
   }
 
@@ -204,18 +234,31 @@ namespace aortic
       {
         std::vector<double> gradient, load;
         outlet_flux(k, state, &gradient, &load); // on every process (collective)
-        if (!is_root())
-          continue; // the first adds the blocks, once; the rows go to their owners
-        const unsigned int n = outlet_dofs[k].size();
-        FullMatrix<double> block(n, n);
-        for (unsigned int i = 0; i < n; ++i)
-          if (load[i] != 0.)
-            for (unsigned int j = 0; j < n; ++j)
-              block(i, j) = outlet_pressure_slope[k] * load[i] * gradient[j];
-        if (use_umfpack)
-          zero_constraints.distribute_local_to_global(block, outlet_dofs[k], umfpack_matrix);
-        else
-          zero_constraints.distribute_local_to_global(block, outlet_dofs[k], trilinos_matrix);
+        // Each process the rows it owns, as the cells' couplings: the free rows and
+        // columns only, which is what the homogeneous constraints leave of the block (a
+        // fixed row keeps the identity the cells' assembly gave it).
+        const std::vector<types::global_dof_index> &dofs = outlet_dofs[k];
+        const std::vector<unsigned char>           &free = outlet_dof_free[k];
+        std::vector<types::global_dof_index>        columns;
+        std::vector<double>                         values;
+        for (unsigned int i = 0; i < dofs.size(); ++i)
+          {
+            if (!free[i] || load[i] == 0. || !locally_owned_dofs.is_element(dofs[i]))
+              continue;
+            columns.clear();
+            values.clear();
+            for (unsigned int j = 0; j < dofs.size(); ++j)
+              if (free[j] && gradient[j] != 0.)
+                {
+                  columns.push_back(dofs[j]);
+                  values.push_back(outlet_pressure_slope[k] * load[i] * gradient[j]);
+                }
+            if (use_umfpack)
+              for (unsigned int c = 0; c < columns.size(); ++c)
+                umfpack_matrix.add(dofs[i], columns[c], values[c]);
+            else
+              trilinos_matrix.add(dofs[i], columns.size(), columns.data(), values.data());
+          }
       }
   }
 
@@ -236,6 +279,7 @@ namespace aortic
   }
 
   template void FSIProblem<2>::setup_outlets();
+  template void FSIProblem<2>::add_outlet_sparsity(DynamicSparsityPattern &) const;
   template double FSIProblem<2>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<2>::distal_pressure(unsigned int, double, double) const;
   template void FSIProblem<2>::update_outlet_pressures(const StateVector &);
@@ -243,6 +287,7 @@ namespace aortic
   template void FSIProblem<2>::add_outlet_coupling(const StateVector &);
   template std::vector<FSIProblem<2>::OutletState> FSIProblem<2>::outlet_states() const;
   template void FSIProblem<3>::setup_outlets();
+  template void FSIProblem<3>::add_outlet_sparsity(DynamicSparsityPattern &) const;
   template double FSIProblem<3>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<3>::distal_pressure(unsigned int, double, double) const;
   template void FSIProblem<3>::update_outlet_pressures(const StateVector &);

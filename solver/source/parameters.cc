@@ -740,6 +740,11 @@ namespace aortic
           if (!(values[2] > 0))
             throw ParameterError(rcr, "item '" + item.item + "': the distal resistance R_d "
                                       "must be > 0");
+          for (const auto &earlier : windkessel)
+            if (earlier.boundary_id == item.boundary_id)
+              throw ParameterError(rcr, "item '" + item.item + "': boundary " +
+                                          std::to_string(item.boundary_id) +
+                                          " has a Windkessel already; an outlet has one");
           windkessel.push_back({item.boundary_id, values[0], values[1], values[2], values[3],
                                 values.size() == 5 ? values[4] : values[3]});
         }
@@ -844,6 +849,14 @@ namespace aortic
           if (steady)
             throw ParameterError("Time/Adaptive", "only a transient run (Steady = false) has "
                                                   "time steps to adapt");
+          // The error estimate and the step-size law are those of a second-order step,
+          // theta = 1/2 + O(dt) (fsi_adaptive.cc); a first-order scheme's error is O(dt^2).
+          if (scheme == "backward Euler" || (scheme == "theta" && theta != 0.5))
+            throw ParameterError("Time/Scheme",
+                                 "'" + scheme + (scheme == "theta" ? " = " + std::to_string(theta) : std::string()) +
+                                   "' is first order, and Time/Adaptive estimates the error of "
+                                   "a second-order step: use Crank-Nicolson or shifted "
+                                   "Crank-Nicolson, or Adaptive = false");
           require_positive(velocity_tolerance, "Time/Velocity tolerance");
           require_positive(displacement_tolerance, "Time/Displacement tolerance");
           require_fraction(safety_factor, "Time/Safety factor");
@@ -1021,6 +1034,11 @@ namespace aortic
       prm.declare_entry("Threads", "2", Patterns::Integer(1),
                         "Threads for assembly [1].");
       prm.declare_entry("Verbose", "true", Patterns::Bool(), "Print Newton iterations.");
+      prm.declare_entry("Progress interval", "10", Patterns::Double(0),
+                        "Wall time [s] between two progress lines (simulated time of End "
+                        "time, steps, wall time per step, Newton iterations per step, "
+                        "time-step cuts, the time still to go), printed whatever Verbose "
+                        "says; 0: one line per step.");
       prm.declare_entry("Checkpoint interval", "100", Patterns::Integer(0),
                         "Write the state to checkpoint.bin in the output directory every this "
                         "many time steps [1] (0: never); 'aortic_solver case.prm --restart' "
@@ -1055,6 +1073,7 @@ namespace aortic
       force_materials  = parse_material_list(prm.get("Force materials"), "Output/Force materials");
       threads          = prm.get_integer("Threads");
       verbose          = prm.get_bool("Verbose");
+      progress_interval = prm.get_double("Progress interval");
       checkpoint_interval = prm.get_integer("Checkpoint interval");
       energy_balance      = prm.get_bool("Energy balance");
       prm.leave_subsection();
@@ -1265,6 +1284,26 @@ namespace aortic
             const std::string entry = Utilities::trim(l.substr(4, l.find('=') - 4));
             const std::string top   = path.empty() ? "" : path.front();
             const std::string value = Utilities::trim(l.substr(l.find('=') + 1));
+            // The entries that label the table's columns: a restarted run continues the
+            // checkpoint's table, so they must be the same (a moved probe would otherwise
+            // be written under the old point's columns).
+            if (top == "Output" && (entry == "Probe points" || entry == "Force boundaries" ||
+                                    entry == "Force materials" || entry == "Energy balance"))
+              {
+                out += "Output/" + entry + " = " + value + "\n";
+                continue;
+              }
+            // The linear solver may change on a restart, unless it adds or drops the
+            // table's column of Krylov iterations.
+            if (top == "Linear solver" && entry == "Solver")
+              {
+                out += "Linear solver/Solver = " +
+                       std::string(value == "FGMRES" ?
+                                     "FGMRES (a table with linear_iterations[1])" :
+                                     "a direct solver (a table without linear_iterations[1])") +
+                       "\n";
+                continue;
+              }
             if (top == "Output" || top == "Newton" || top == "Linear solver" ||
                 (path.size() == 1 && top == "Time" && entry == "End time"))
               continue;

@@ -56,6 +56,22 @@ namespace aortic
     std::string inversion;
   };
 
+  /** Newton met a residual, an update or a state that is not finite (NaN or infinite):
+   *  a Newton failure (a smaller step may avoid it), said apart when the run gives up. */
+  class NonFiniteState : public NewtonFailure
+  {
+  public:
+    using NewtonFailure::NewtonFailure;
+  };
+
+  /** SIGTERM or SIGINT arrived: the run finished its step, wrote a checkpoint (when it can
+   *  restart) and stopped; the message says after which step and how to go on. */
+  class RunInterrupted : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
   /**
    * Extra source terms, used by manufactured solutions (all optional). Each is a function of
    * the reference point X [m] and time t [s]; they enter the weak form as
@@ -528,6 +544,10 @@ namespace aortic
     /** Per outlet, the DoFs with support on its faces: the rows and columns its coupling
      *  adds to the Jacobian (p_out depends on the flux through the whole outlet). */
     std::vector<std::vector<dealii::types::global_dof_index>> outlet_dofs;
+    /** Per outlet, aligned with outlet_dofs[k]: 1 where the DoF is free (not constrained),
+     *  as its owner's constraints say. A process's own constraints cover only the DoFs
+     *  near its cells, and the coupling couples every pair of the outlet's DoFs. */
+    std::vector<std::vector<unsigned char>> outlet_dof_free;
     /** Per outlet, its faces (cell, face number) on this process's cells, fluid and solid
      *  alike: the flux takes those of the cells that are fluid at the time. */
     std::vector<std::vector<std::pair<typename dealii::DoFHandler<dim>::active_cell_iterator,
@@ -560,6 +580,9 @@ namespace aortic
     /** The faces of each outlet this process owns, and the DoFs of all its faces (setup). */
     void
     setup_outlets();
+    /** The Windkessel blocks' entries in the rows this process owns (setup). */
+    void
+    add_outlet_sparsity(dealii::DynamicSparsityPattern &dsp) const;
 
     double                              time = 0, time_old = 0, theta = 1;
     /** Scales body forces and Dirichlet data (load continuation of steady solves). */

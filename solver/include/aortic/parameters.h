@@ -239,6 +239,7 @@ namespace aortic
       std::vector<dealii::types::material_id> force_materials;
       unsigned int                            threads;
       bool                                    verbose;
+      double progress_interval; // s of wall time between progress lines (0: every step)
       unsigned int                            checkpoint_interval; // steps, 0: none
       bool energy_balance; // the energy terms in the per-step table
 
