@@ -158,6 +158,61 @@ def test_failing_case_is_reported_with_its_log_and_leaves_nothing_complete(workd
     assert "Newton failed" in run.output  # the solver's log, shown by the profile
     assert not (workdir / "results" / "tiny" / "solver" / "statistics.txt").exists()
     assert not (workdir / "results" / "tiny" / "timeseries.nc").exists()
+    # what explains the failure is kept beside the deleted outputs: the table up to the
+    # last good step (one step here), the status with the exit code, the log
+    failed = workdir / "results" / "tiny" / "failed"
+    assert "kept its table, status, log and last good state in results/tiny/failed/" in run.output
+    _, table = read_table(failed / "statistics.txt")
+    assert table.shape[0] == 1 and table[0, 0] == pytest.approx(0.001)
+    # how it ended by the solver's exit code (the blow-up inverts the mesh in Newton's
+    # line search: 3 today), its message quoted
+    status = (failed / "status.txt").read_text()
+    kind, code = status.split(": ", 1)[0], int(status.rsplit("(exit ", 1)[1].split(";")[0])
+    assert {"newton failed": 2, "mesh inverted": 3, "non-finite": 5}.get(kind) == code, status
+    assert f"solve failed (exit {code}, {kind})" in run.output
+    assert "Newton failed" in (failed / "solve.log").read_text()
+    assert (failed / "used_parameters.prm").is_file() and (failed / "last_good.vtu").is_file()
+
+
+def test_an_interrupted_solve_fails_and_the_next_run_resumes_it(workdir, monkeypatch):
+    """A solver stopped by SIGTERM (exit 6, its checkpoint written; here a fake solver,
+    tests/test_run_solver.py) fails its job; Snakemake deletes the outputs but not the
+    checkpoint, and the workflow run again passes --restart and ends well."""
+    from test_run_solver import FAKE_SOLVER
+
+    (workdir / "build" / "solver").unlink()
+    (workdir / "build" / "solver").mkdir()
+    fake = workdir / "build" / "solver" / "aortic_solver"
+    fake.write_text(FAKE_SOLVER)
+    fake.chmod(0o755)
+    target = "results/tiny/solver/statistics.txt"
+    monkeypatch.setenv("FAKE_EXIT", "6")
+    run = snakemake(workdir, target)
+    assert run.returncode != 0 and "Error in rule solve" in run.output
+    assert "interrupted (exit 6)" in run.output and "run the workflow again to resume" in run.output
+    solver = workdir / "results" / "tiny" / "solver"
+    assert (solver / "checkpoint.bin").is_file() and not (solver / "status.txt").exists()
+    assert (workdir / "results" / "tiny" / "failed" / "statistics.txt").is_file()
+    monkeypatch.setenv("FAKE_EXIT", "0")
+    again = snakemake(workdir, target)
+    assert again.returncode == 0, again.output
+    assert (solver / "args.txt").read_text().splitlines()[-1].split()[1] == "--restart"
+    assert (solver / "status.txt").read_text() == "finished\n"
+    assert not (workdir / "results" / "tiny" / "failed").exists()
+
+
+def test_the_slurm_profile_signals_a_solve_ahead_of_its_time_limit(workdir):
+    """profiles/slurm parses, and its solve jobs (only they: the solver checkpoints and
+    exits 6 on SIGTERM) ask sbatch for a SIGTERM to their steps' processes 600 s before
+    the time limit (--signal without B:, which would reach the batch shell alone)."""
+    run = snakemake(workdir, "-n", "--profile", str(ROOT / "profiles" / "slurm"),
+                    "results/tiny/solver/statistics.txt")
+    assert run.returncode == 0, run.output
+    resources = {block.split("\n", 1)[0].strip(): next(
+        line for line in block.splitlines() if line.strip().startswith("resources:"))
+        for block in run.output.split("rule ")[1:] if "resources:" in block}
+    assert "slurm_extra=--signal=TERM@600" in resources["solve:"].split(", "), resources
+    assert "slurm_extra" not in resources["mesh:"]
 
 
 def test_unknown_config_key_is_refused_before_any_job(workdir):
