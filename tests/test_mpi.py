@@ -106,6 +106,7 @@ def run_on_one_and_two(case: dict, folder, solver_args=(), timeout=600):
                               *solver_args, *ONE_THREAD], capture_output=True, text=True,
                              env=mpi_environment(), timeout=timeout)
         assert run.returncode == 0, run.stderr
+        (folder / f"np{processes}.log").write_text(run.stdout)
         outputs[processes] = out
     return outputs
 
@@ -209,6 +210,29 @@ def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path)
     converted = rows[:, header.index("converted_cells[1]")]
     assert converted[-1] >= converted[0] + 5, f"the stress converts cells: {converted}"
     assert "kinetic_energy[J/m]" in header
+    assert_equal_tables(outputs[1], outputs[2])
+
+
+def test_the_physiological_channel_past_its_ramp_on_two_processes_equals_the_serial_run(tmp_path):
+    """The 2D physiological scene (config/cases/dissection_physiological.yaml) to 0.11 s,
+    past its 0.1 s Windkessel ramp, with both outlets' Jacobian rows owned by the second
+    process (the first owns the inlet's half). Each process adds the coupling's rows it
+    owns, with the owners' constraints: the Jacobian is the serial one, so Newton takes the
+    same iterations and Jacobians in every step (measured: 338 iterations and 26 Jacobians
+    in 55 steps on both; when the first process added all rows through its own constraints,
+    2 processes took 12-35 iterations and up to 31 Jacobians per step and cut a step), and
+    the states agree to round-off (measured 1e-11)."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_physiological.yaml")
+                          .read_text())
+    assert case["outlet"]["pressure_ramp_time"] < 0.11
+    case["time"]["end"] = 0.11  # s
+    case["output"]["times"] = []
+    outputs = run_on_one_and_two(case, tmp_path, ("--set", "Output/Verbose=true"))
+    owners = re.findall(r"Windkessel outlet (\w+): (\d+) DoFs, owned by the processes (\d+) (\d+)",
+                        (tmp_path / "np2.log").read_text())
+    assert len(owners) == 2, "two outlets, their owners said"
+    for name, n, first, second in owners:
+        assert int(first) == 0 and int(second) == int(n) > 0, f"{name} on the second process"
     assert_equal_tables(outputs[1], outputs[2])
 
 

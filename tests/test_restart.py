@@ -10,12 +10,16 @@ checkpoint, whether or not it is restarted from one.
 
 from __future__ import annotations
 
+import re
+import signal
 import subprocess
 
 import numpy as np
+import yaml
 
 from conftest import BUILD_DIR, ROOT
-from solver_runs import run_channel
+from meshing import load_params, write_mesh
+from solver_runs import TINY_MESH, run_channel, solver_parameters
 
 CHECKPOINT_EVERY_5 = ("--set", "Output/Checkpoint interval=5")
 # The failure front at 0.2 m/s reaches the centre x = 0.02625 m of the next layer cell of
@@ -204,3 +208,120 @@ def test_a_restarted_run_with_a_windkessel_continues_exactly(tmp_path):
     assert got == expected
     distal = [float(row[header.index("distal_pressure_outlet[Pa]")]) for row in got]
     assert distal[5] != distal[6], "the distal pressure evolves across the restart"
+
+
+def test_a_restart_with_other_probe_points_is_refused_naming_the_entry(tmp_path):
+    """The probes label the table's columns, which a restart continues: another list would
+    put its values under the old points' names (or a header above rows of another width)."""
+    first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.005})
+    assert first.returncode == 0, first.stderr
+    one_probe = ("--set", "Output/Probe points=0.025, 0.0286")
+    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5, *one_probe),
+                        **CASE)
+    assert again.returncode == 1, again.stderr
+    assert "Output/Probe points" in again.stderr and "cannot restart from" in again.stderr
+    moved = ("--set", "Output/Probe points=0.025, 0.0286; 0.02, 0.015")
+    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5, *moved), **CASE)
+    assert again.returncode == 1 and "Output/Probe points" in again.stderr, again.stderr
+    fgmres = ("--set", "Linear solver/Solver=FGMRES")
+    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5, *fgmres), **CASE)
+    assert again.returncode == 1 and "Linear solver/Solver" in again.stderr, again.stderr
+    # the finished table of the first run is untouched
+    assert len(_rows(tmp_path)[1]) == 5
+
+
+def test_a_damaged_checkpoint_is_refused(tmp_path):
+    """A checkpoint carries a CRC-32 of its contents: a flipped byte is found, not read as
+    a state (which would continue from garbage that looks fine)."""
+    first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.005})
+    assert first.returncode == 0, first.stderr
+    checkpoint = tmp_path / "out" / "checkpoint.bin"
+    data = bytearray(checkpoint.read_bytes())
+    assert data[:8] == b"AORTICCK" and int.from_bytes(data[8:12], "little") == 0x01020304
+    data[len(data) // 2] ^= 0x10
+    checkpoint.write_bytes(bytes(data))
+    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
+    assert again.returncode == 1
+    assert "checksum does not match" in again.stderr, again.stderr
+    checkpoint.write_bytes(bytes(data[: len(data) // 3]))
+    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
+    assert again.returncode == 1 and "checksum" in again.stderr, again.stderr
+
+
+def _tear_growth(folder, end, *solver_args):
+    """The stress-driven tear (config/cases/dissection_tear_growth.yaml) on the tiny mesh,
+    with a strength of 100 Pa and a damage time of 2 ms so that cells fail within a few
+    steps (as in test_mpi), a checkpoint after every step."""
+    case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_tear_growth.yaml").read_text())
+    case["mesh"].update(TINY_MESH)
+    case["inflow"]["ramp_time"] = 0.01  # s
+    case["time"]["end"] = end  # s
+    case["rupture"]["criteria"][0]["strength"] = 100.0  # Pa
+    case["rupture"].update(nonlocal_length=0.006, damage_time=0.002)  # m, s
+    case["output"] = {"times": []}
+    folder.mkdir(parents=True, exist_ok=True)
+    mesh = folder.parent / "mesh.msh"
+    if not mesh.exists():
+        write_mesh("channel", load_params("channel", case["mesh"]), mesh)
+    prm = folder / "case.prm"
+    prm.write_text(solver_parameters.case_prm(case, mesh, folder / "out"))
+    return subprocess.run([str(BUILD_DIR / "aortic_solver"), str(prm), "--set",
+                           "Output/Checkpoint interval=1", *solver_args],
+                          capture_output=True, text=True, cwd=folder)
+
+
+def test_a_restart_after_a_criterion_conversion_continues_exactly(tmp_path):
+    """Cells that the failure criterion converts at the end of a step start the next one
+    without the predictor (their pressure was just initialised). The checkpoint of that
+    step says so: the restarted run takes the very steps of the uninterrupted one."""
+    whole = _tear_growth(tmp_path / "whole", 0.012)
+    assert whole.returncode == 0, whole.stderr
+    header, expected = _rows(tmp_path / "whole")
+    converted = [int(row[header.index("converted_cells[1]")]) for row in expected]
+    steps = [k for k in range(1, len(converted) - 1) if converted[k] > converted[k - 1]]
+    assert steps, f"the criterion converts cells before the last step: {converted}"
+    k = steps[0]  # the table's row k is step k + 1
+    cut_at = float(expected[k][0])
+    first = _tear_growth(tmp_path / "cut", cut_at)
+    assert first.returncode == 0, first.stderr
+    again = _tear_growth(tmp_path / "cut", 0.012, "--restart")
+    assert again.returncode == 0, again.stderr
+    assert f"after step {k + 1}" in again.stdout, again.stdout
+    _, got = _rows(tmp_path / "cut")
+    assert got == expected  # every value, to the last digit printed (10 significant)
+
+
+def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninterrupted_run(tmp_path):
+    """SIGTERM (a cluster's time limit) in the middle of a run: the solver finishes the step
+    under way, writes its checkpoint, leaves its table unfinished (statistics.txt.tmp, no
+    statistics.txt) and exits 6; run again with --restart, it ends with the table of the
+    run that was never stopped. Both write a checkpoint after every step, as the stopped one
+    does at the signal, so that both rebuild their Jacobians at the same steps."""
+    every_step = ("--set", "Output/Checkpoint interval=1")
+    case = {**CASE, "end_time": 0.02}
+    whole = run_channel(tmp_path / "whole", solver_args=every_step, **case)
+    assert whole.returncode == 0, whole.stderr
+    folder = tmp_path / "stopped"
+    run_channel(folder, **{**case, "end_time": 0.001})  # the mesh and parameter file
+    every_step += ("--set", "Time/End time=0.02")
+    exe = BUILD_DIR / "aortic_solver"
+    solver = subprocess.Popen([str(exe), str(folder / "case.prm"), *every_step, "--set",
+                               "Output/Progress interval=0"], cwd=folder, text=True,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    for line in solver.stdout:
+        if line.startswith("Progress:") and ", step 3," in line:
+            solver.send_signal(signal.SIGTERM)
+            break
+    out, err = solver.communicate(timeout=300)
+    assert solver.returncode == 6, err
+    assert "stopped by SIGTERM after step" in err and "--restart" in err, err
+    stopped_at = int(re.search(r"after step (\d+)", err)[1])
+    assert 3 <= stopped_at < 20, "stopped part-way, after the step under way"
+    assert (folder / "out" / "checkpoint.bin").exists()
+    assert not (folder / "out" / "statistics.txt").exists(), "an unfinished table is not finished"
+    assert len((folder / "out" / "statistics.txt.tmp").read_text().splitlines()) == 1 + stopped_at
+    again = subprocess.run([str(exe), str(folder / "case.prm"), "--restart", *every_step],
+                           cwd=folder, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    assert f"after step {stopped_at}" in again.stdout
+    assert _rows(folder) == _rows(tmp_path / "whole")

@@ -208,6 +208,12 @@ namespace aortic
     std::ofstream table;
     if (is_root())
       table.open(table_path(prm.output.directory).string() + ".tmp");
+    // An earlier run's table would look like this one's if this one stops early (a restart
+    // has its rows from the checkpoint): gone once the run has its start.
+    auto remove_earlier_table = [&] {
+      if (is_root())
+        fs::remove(table_path(prm.output.directory));
+    };
     table << table_header();
     RunState state;
     state.written.assign(prm.output.output_times.size(), false);
@@ -221,6 +227,7 @@ namespace aortic
 
     if (prm.time.steady)
       {
+        remove_earlier_table();
         convert_failed_cells(prm.time.end_time); // phi at the steady time
         const double     t0   = wall();
         const NewtonInfo info = solve_steady();
@@ -238,6 +245,7 @@ namespace aortic
     const double       dt      = prm.time.time_step;
     const unsigned int n_steps = prm.time.n_steps();
     const unsigned int first   = start_transient(state, table);
+    remove_earlier_table();
     jacobian_is_current        = false;
     if (prm.time.adaptive && state.next_step <= 0.)
       state.next_step = dt; // Time step is the first step

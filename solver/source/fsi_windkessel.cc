@@ -59,6 +59,23 @@ namespace aortic
           AssertThrowMPI(MPI_Allreduce(MPI_IN_PLACE, free.data(), free.size(), MPI_UNSIGNED_CHAR,
                                        MPI_MAX, mpi_communicator));
         outlet_dof_free[k] = std::move(free);
+        if (prm.output.verbose && n_ranks > 1)
+          {
+            // which processes own the outlet's rows (the test of the coupling on several
+            // processes needs an outlet that the first does not own)
+            unsigned int owned = 0;
+            for (const auto d : outlet_dofs[k])
+              owned += locally_owned_dofs.is_element(d);
+            const auto counts = Utilities::MPI::gather(mpi_communicator, owned);
+            if (is_root())
+              {
+                std::cout << "Windkessel outlet " << boundary_name(outlets[k].boundary_id)
+                          << ": " << outlet_dofs[k].size() << " DoFs, owned by the processes";
+                for (const unsigned int c : counts)
+                  std::cout << " " << c;
+                std::cout << std::endl;
+              }
+          }
       }
   }
 
