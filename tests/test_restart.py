@@ -308,10 +308,15 @@ def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninter
     solver = subprocess.Popen([str(exe), str(folder / "case.prm"), *every_step, "--set",
                                "Output/Progress interval=0"], cwd=folder, text=True,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    for line in solver.stdout:
-        if line.startswith("Progress:") and ", step 3," in line:
-            solver.send_signal(signal.SIGTERM)
-            break
+    progress = re.compile(r"Progress: t = [\d.e-]+ s of 0\.02 s \([\d.]+ %\), step (\d+), "
+                          r"[\d.]+ s per step, [\d.]+ Newton iterations per step, \d+ "
+                          r"time-step cut\(s\), ETA \d+ (s|min)")
+    for line in solver.stdout:  # Verbose is off: the progress lines, whatever it says
+        if line.startswith("Progress:"):
+            assert progress.match(line), line
+            if progress.match(line)[1] == "3":
+                solver.send_signal(signal.SIGTERM)
+                break
     out, err = solver.communicate(timeout=300)
     assert solver.returncode == 6, err
     assert "stopped by SIGTERM after step" in err and "--restart" in err, err

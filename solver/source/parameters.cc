@@ -740,11 +740,6 @@ namespace aortic
           if (!(values[2] > 0))
             throw ParameterError(rcr, "item '" + item.item + "': the distal resistance R_d "
                                       "must be > 0");
-          for (const auto &earlier : windkessel)
-            if (earlier.boundary_id == item.boundary_id)
-              throw ParameterError(rcr, "item '" + item.item + "': boundary " +
-                                          std::to_string(item.boundary_id) +
-                                          " has a Windkessel already; an outlet has one");
           windkessel.push_back({item.boundary_id, values[0], values[1], values[2], values[3],
                                 values.size() == 5 ? values[4] : values[3]});
         }

@@ -5,7 +5,9 @@
 // whole outlet (a dense block the cells' AD does not see), and with the SUPG term (second
 // derivatives of v and u, tau a function of the state). Both are the
 // assembled ones Newton solves with, compared on the unconstrained rows and columns (the
-// constrained rows of the residual are zero, their Jacobian rows the identity). Central
+// constrained rows of the residual are zero, their Jacobian rows the identity), and with the
+// physiological scene's boundary and wall terms (backflow on both signs of v . n, foundation,
+// Robin support) together with the Windkessel. Central
 // differences with step h have error O(h^2 |R'''|) + O(eps |R| / h); with h ~ 1e-6 of each
 // unknown's scale both are ~1e-9 relative, so a tolerance of 1e-6 on the largest entry
 // difference (relative to the largest entry of its column) separates round-off from a
@@ -17,13 +19,18 @@
 #include <deal.II/grid/grid_generator.h>
 
 #include <random>
+#include <set>
 
 using namespace dealii;
 
 namespace
 {
+  // physiological: the outlet's backflow term (beta = 1, acting where v . n < 0), the
+  // solid's foundation (spring and dashpot per volume) and the Robin support (spring and
+  // dashpot) of the channel's walls, with the Windkessel: the physiological scene's terms.
   double
-  check(const bool steady, const bool windkessel, const bool supg = false)
+  check(const bool steady, const bool windkessel, const bool supg = false,
+        const bool physiological = false)
   {
     const std::string text = std::string(R"(
 subsection Fluid
@@ -39,6 +46,8 @@ subsection Solid
   set Poisson's ratio = 0.35
   set Material ids = bar
   set Body force = 0, -2
+  set Foundation stiffness = )") + (physiological ? "3" : "0") + std::string(R"(
+  set Foundation damping = )") + (physiological ? "0.5" : "0") + std::string(R"(
 end
 subsection Mesh motion
   set Alpha_u = 0.05
@@ -48,6 +57,8 @@ subsection Boundary conditions
   set Displacement = inlet: 0, 0
   set Do-nothing outflow = outlet
   set Windkessel = )") + (windkessel ? "outlet: 0.7, 0.3, 1.1, 0.2, 0.5" : "") + std::string(R"(
+  set Backflow stabilization = )") + (physiological ? "1" : "0") + std::string(R"(
+  set Robin support = )") + (physiological ? "channel_wall: 2, 0.3" : "") + std::string(R"(
 end
 subsection Output
   set Verbose = false
@@ -90,6 +101,32 @@ end
         old[i]   = scale[i] * uni(gen);
       }
     state.update_ghost_values(); // one process: no ghosts, but read as current
+    if (physiological)
+      {
+        // The backflow term has a kink at v . n = 0: the outlet's velocities get both signs,
+        // alternating from node to node, so that both of its branches are checked.
+        std::set<types::global_dof_index>    on_outlet;
+        std::vector<types::global_dof_index> dofs(problem.get_fe().n_dofs_per_cell());
+        for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+          for (const unsigned int f : cell->face_indices())
+            if (cell->face(f)->at_boundary() &&
+                cell->face(f)->boundary_id() == aortic::tags::boundary::outlet)
+              {
+                cell->get_dof_indices(dofs);
+                for (unsigned int i = 0; i < dofs.size(); ++i)
+                  if (problem.get_fe().system_to_component_index(i).first == 0 &&
+                      problem.get_fe().has_support_on_face(i, f))
+                    on_outlet.insert(dofs[i]);
+              }
+        CHECK(on_outlet.size() == 5, "the outlet's 5 Q2 nodes carry v_x");
+        double sign = 1.;
+        for (const auto d : on_outlet)
+          {
+            state[d] = sign * (0.2 + std::abs(state[d]));
+            sign     = -sign;
+          }
+        state.update_ghost_values();
+      }
     problem.set_state(state, old);
     problem.assemble_jacobian(state);
 
@@ -130,7 +167,8 @@ end
     // zero for another reason would be a term lost, and is caught here.
     CHECK(n - n_free == 20, "the 20 Dirichlet DoFs of the inlet are the only zero rows");
     std::cout << (steady ? "steady" : "transient") << (windkessel ? ", Windkessel" : "")
-              << (supg ? ", SUPG" : "") << ": " << n << " DoFs, " << n_free
+              << (supg ? ", SUPG" : "")
+              << (physiological ? ", backflow, foundation, support" : "") << ": " << n << " DoFs, " << n_free
               << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
     return worst;
   }
@@ -146,5 +184,10 @@ main(int argc, char **argv)
   CHECK(check(false, true) < 1e-6, "transient Jacobian with a Windkessel outlet matches finite differences");
   CHECK(check(true, false, true) < 1e-6, "steady Jacobian with SUPG matches finite differences");
   CHECK(check(false, false, true) < 1e-6, "transient Jacobian with SUPG matches finite differences");
+  CHECK(check(true, true, false, true) < 1e-6,
+        "steady Jacobian with backflow, foundation, support and Windkessel matches finite differences");
+  CHECK(check(false, true, true, true) < 1e-6,
+        "transient Jacobian with backflow, foundation, support, Windkessel and SUPG matches finite "
+        "differences");
   return 0;
 }

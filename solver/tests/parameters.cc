@@ -106,6 +106,16 @@ main(int argc, char **argv)
                "Time/Maximum step growth", "a step growth of 1");
   expect_error(with("Time", adaptive + "set Maximum time step = 1e-6"), "Time/Maximum time step",
                "a largest step below the smallest");
+  // the estimate and the step law are a second-order step's
+  expect_error(with("Time", adaptive + "set Scheme = backward Euler"), "Time/Scheme",
+               "adaptive steps with backward Euler");
+  expect_error(with("Time", adaptive + "set Scheme = theta\n  set Theta = 0.6"), "Time/Scheme",
+               "adaptive steps with theta = 0.6");
+  parameters_from(with("Time", adaptive + "set Scheme = theta\n  set Theta = 0.5"));
+  parameters_from(with("Time", adaptive + "set Scheme = Crank-Nicolson"));
+  // an outlet has one Windkessel: the residual would take one, the Jacobian both
+  expect_error(with("Boundary conditions", "set Windkessel = outlet: 1, 1, 1, 0; outlet: 2, 1, 1, 0"),
+               "Boundary conditions/Windkessel", "two Windkessels on one outlet");
 
   // Ids the mesh does not have are caught by setup(), before any assembly.
   {
