@@ -58,14 +58,14 @@ add_test(NAME solver.benchmark_verdict COMMAND test_benchmark_verdict ${TH_CASES
 foreach(case CFD1 CFD2 CSM1 CSM2 FSI1)
   add_test(NAME solver.turek_hron.${case}
     COMMAND test_turek_hron ${case} ${TH_CASES}/${case}.prm ${TH_MESH}
-            ${TH_CASES}/turek_hron_2006.json)
+            ${TH_CASES}/turek_hron_2006.json ${TH_CASES}/targets.json)
   set_tests_properties(solver.turek_hron.${case} PROPERTIES FIXTURES_REQUIRED turek_hron_mesh
     TIMEOUT 300)
 endforeach()
 foreach(case CFD3 CSM3 FSI2 FSI3)
   add_test(NAME solver.turek_hron.${case}.first_step
     COMMAND test_turek_hron ${case} ${TH_CASES}/${case}.prm ${TH_MESH}
-            ${TH_CASES}/turek_hron_2006.json --first-step)
+            ${TH_CASES}/turek_hron_2006.json ${TH_CASES}/targets.json --first-step)
   set_tests_properties(solver.turek_hron.${case}.first_step PROPERTIES
     FIXTURES_REQUIRED turek_hron_mesh TIMEOUT 300)
 endforeach()

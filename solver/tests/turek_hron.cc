@@ -2,8 +2,8 @@
 // cells, 17,984 DoFs), against the published values in turek_hron_2006.json, and the first
 // time step of the transient ones against what that step must give.
 //
-//   test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json
-//   test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json --first-step
+//   test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json targets.json
+//   test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json targets.json --first-step
 //
 // Steady cases:
 // Tolerances (relative to the reference): measured level-0 discretisation errors are
@@ -12,9 +12,10 @@
 // lift +3.2 % (+0.03 / +0.75 % on level 1); FSI1 ux +0.66 %,
 // uy +1.23 %, drag +0.11 %, lift +0.22 %, and all of them shrink on level 1 (CFD1 +0.07 /
 // +0.14 %, FSI1 +0.19 / +0.54 / +0.05 / +0.18 %), so they are discretisation errors. The
-// tolerances allow about twice that: drag 0.3 %, lift 1 %, displacement 2 %. A wrong term is far outside:
-// dropping the do-nothing correction or the ALE terms moves drag/lift by percents, a wrong
-// traction sign or a missing solid term by 100 %. CFD2's lift, 3.2 % off on level 0, gets 5 %.
+// tolerances, about 1.5 times these, per case and quantity, are targets.json's level_0 (one
+// place for the benchmark's claims). A wrong term is far outside: dropping the do-nothing
+// correction or the ALE terms moves drag/lift by percents, a wrong traction sign or a
+// missing solid term by 100 %.
 //
 // First step (--first-step, Delta t = 1e-3 s from rest), where the published values are of a
 // periodic state that the step does not reach, checks what the step itself must satisfy:
@@ -128,10 +129,10 @@ int
 main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  const bool one_step = argc == 6 && std::string(argv[5]) == "--first-step";
-  if (argc != 5 && !one_step)
+  const bool one_step = argc == 7 && std::string(argv[6]) == "--first-step";
+  if (argc != 6 && !one_step)
     {
-      std::cerr << "usage: test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json"
+      std::cerr << "usage: test_turek_hron CASE case.prm mesh.msh turek_hron_2006.json targets.json"
                    " [--first-step]" << std::endl;
       return 2;
     }
@@ -169,14 +170,20 @@ main(int argc, char **argv)
   };
   std::vector<Quantity> checks;
   // Displacements are reported in mm, forces in N/m.
+  // The tolerances: targets.json's level_0 (beside the reference values), one per quantity.
+  boost::property_tree::ptree targets;
+  boost::property_tree::read_json(argv[5], targets);
+  const auto tolerance = [&](const std::string &key) {
+    return targets.get_child("level_0").get_child(name).get<double>(key);
+  };
   if (r.count("ux_A"))
-    checks.push_back({"ux_A", 1e3 * f.probe_displacement.at(0)[0], 0.02});
+    checks.push_back({"ux_A", 1e3 * f.probe_displacement.at(0)[0], tolerance("ux_A")});
   if (r.count("uy_A"))
-    checks.push_back({"uy_A", 1e3 * f.probe_displacement.at(0)[1], 0.02});
+    checks.push_back({"uy_A", 1e3 * f.probe_displacement.at(0)[1], tolerance("uy_A")});
   if (r.count("drag"))
-    checks.push_back({"drag", f.force[0], 0.003});
+    checks.push_back({"drag", f.force[0], tolerance("drag")});
   if (r.count("lift"))
-    checks.push_back({"lift", f.force[1], name == "CFD2" ? 0.05 : 0.01});
+    checks.push_back({"lift", f.force[1], tolerance("lift")});
   for (const auto &q : checks)
     {
       const double reference = r.get<double>(q.key);
