@@ -77,7 +77,8 @@ rule stress:
 rule step_cost:
     """The cost of a time step (config/config.yaml's step_cost): every run's step, its
     parts and its floor, in results/step_cost/step_cost.csv and printed; fails (exit 4)
-    when a step of the judged variant costs more than the target. It has no output file,
+    when a step of the judged variant costs more than the target, or takes more Newton
+    iterations or Jacobians per step than recorded (step_cost.recorded). It has no output file,
     so it prints, and judges, every time it is asked for."""
     input:
         [
@@ -91,10 +92,17 @@ rule step_cost:
         runs=" ".join(f"{r}:{v}=results/step_cost/{r}/{v}" for r, v in step_cost_runs()),
         judged=STEP_COST["judged"] if STEP_COST else "",
         target=STEP_COST["target"] if STEP_COST else 0,
+        recorded=" ".join(
+            f"{r}={c['newton_per_step']},{c['jacobians_per_step']}"
+            for r, c in (STEP_COST or {}).get("recorded", {}).items()
+        ),
+        count_tolerance=(STEP_COST or {}).get("count_tolerance", 0.1),
     shell:
         # Snakemake's bash has pipefail: the table's exit status (4: a target missed) stands
         "python -m postprocess step-cost {params.runs} --judged {params.judged}"
-        " --target {params.target} -o results/step_cost/step_cost.csv 2>&1 | tee {log}"
+        " --target {params.target} --recorded {params.recorded}"
+        " --count-tolerance {params.count_tolerance}"
+        " -o results/step_cost/step_cost.csv 2>&1 | tee {log}"
 
 
 rule scaling_3d:

@@ -151,6 +151,12 @@ step_cost:
     tuned: {}
   judged: tuned
   target: 2.5    # 1: measured 1.94 (default) and 1.69 (paper); 2.5 leaves room for a busy machine
+  # More Newton iterations lower the ratio to the floor: the judged runs' counts per step
+  # are held to these (measured with the tuned settings), at most count_tolerance above.
+  recorded:
+    default: {newton_per_step: 5.54, jacobians_per_step: 0.29}
+    paper: {newton_per_step: 7.06, jacobians_per_step: 0.26}
+  count_tolerance: 0.1   # 1: 10 % more than recorded is a regression
 
 # The solver's verification benchmarks (target `benchmarks`), results in results/benchmarks/:
 # Turek & Hron (2006) steady cases on a sequence of meshes and transient cases at one

@@ -15,7 +15,8 @@ from .solver_output import SolverOutputError
 from .convergence import write_convergence
 from .cycles import Probes, cycles_figure, write_cycles
 from .scaling import format_scaling, scaling_run, write_scaling
-from .step_cost import format_step_costs, missed_targets, step_cost, write_step_costs
+from .step_cost import (format_step_costs, missed_counts, missed_targets, step_cost,
+                        write_step_costs)
 from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
 import xarray as xr
@@ -88,6 +89,12 @@ def main(argv: list[str] | None = None) -> int:
     cost.add_argument("--judged", required=True, help="the variant held to the target")
     cost.add_argument("--target", type=float, required=True,
                       help="1, the largest step wall time of the judged variant in floors")
+    cost.add_argument("--recorded", nargs="*", default=[],
+                      metavar="RESOLUTION=NEWTON,JACOBIANS",
+                      help="the judged variant's recorded Newton iterations and Jacobians per "
+                           "step at each resolution [1]")
+    cost.add_argument("--count-tolerance", type=float, default=0.1,
+                      help="1, how far above its record a count may be (0.1: 10 %%)")
     cost.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
     scal = sub.add_parser("scaling", help="a 3D case's cost per step, memory per DoF and "
                           "linear iterations over sizes, processes and solvers (CSV, printed)")
@@ -169,7 +176,14 @@ def main(argv: list[str] | None = None) -> int:
                      for resolution, variant, folder in _runs(args.runs)]
             print(format_step_costs(costs))
             print(write_step_costs(costs, args.output))
-            missed = missed_targets(costs, args.judged, args.target)
+            recorded = {}
+            for item in args.recorded:
+                resolution, _, counts = item.partition("=")
+                newton, _, jacobians = counts.partition(",")
+                recorded[resolution] = {"newton_per_step": float(newton),
+                                        "jacobians_per_step": float(jacobians)}
+            missed = missed_targets(costs, args.judged, args.target) + missed_counts(
+                costs, args.judged, recorded, args.count_tolerance)
             for line in missed:
                 print(f"target missed: {line}")
             if missed:

@@ -8,6 +8,9 @@ of, and the *floor*: what a step would cost if every Newton iteration were one r
 assembly and one back-substitution, i.e. with the factorization of an earlier step reused
 and nothing else, at the run's own Newton iterations. The ratio of the two says how much
 of a step is spent above that floor (Jacobians, factorizations, refinement of the solves).
+More Newton iterations raise the floor and lower the ratio, so the ratio alone cannot see a
+Newton regression: the judged runs' Newton iterations and Jacobians per step are also held
+to the values recorded for them (missed_counts).
 """
 
 from __future__ import annotations
@@ -152,3 +155,28 @@ def missed_targets(costs: list[StepCost], variant: str, target: float) -> list[s
     return [f"{c.resolution}: a step of {1e3 * c.step_wall_s:.1f} ms is {c.ratio_to_floor:.2f} "
             f"times its floor of {1e3 * c.floor_s:.1f} ms (target: at most {target:g})"
             for c in costs if c.variant == variant and c.ratio_to_floor > target]
+
+
+def missed_counts(costs: list[StepCost], variant: str, recorded: dict[str, dict[str, float]],
+                  tolerance: float) -> list[str]:
+    """Each run of ``variant`` that takes more Newton iterations or Jacobians per step than
+    recorded for its resolution (``recorded[resolution]`` with newton_per_step and
+    jacobians_per_step), by more than the fraction ``tolerance``. Once there are records, a
+    judged resolution without one is a miss too. Fewer is not a miss (an improvement, to be
+    recorded)."""
+    missed = []
+    for c in costs:
+        if c.variant != variant or not recorded:
+            continue
+        record = recorded.get(c.resolution)
+        if record is None:
+            missed.append(f"{c.resolution}: no recorded Newton iterations and Jacobians per "
+                          f"step to judge it by (step_cost.recorded)")
+            continue
+        for name, value in (("newton_per_step", c.newton_per_step),
+                            ("jacobians_per_step", c.jacobians_per_step)):
+            limit = record[name] * (1.0 + tolerance)
+            if value > limit:
+                missed.append(f"{c.resolution}: {value:.3g} {name.replace('_', ' ')}, recorded "
+                              f"{record[name]:g} (at most {limit:.3g} allowed)")
+    return missed

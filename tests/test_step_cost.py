@@ -11,7 +11,7 @@ import pytest
 
 from postprocess.__main__ import main
 from postprocess.solver_output import SolverOutputError, read_table
-from postprocess.step_cost import missed_targets, step_cost
+from postprocess.step_cost import missed_counts, missed_targets, step_cost
 from test_workflow import make_workdir, snakemake
 
 
@@ -57,6 +57,27 @@ def test_the_command_fails_when_the_target_is_missed(tmp_path, capsys):
     assert main(["step-cost", f"default:tuned={run}", "--judged", "tuned", "--target", "5",
                  "-o", str(out)]) == 4
     assert "target missed: default" in capsys.readouterr().out
+
+
+def test_a_newton_regression_misses_its_recorded_counts_though_the_ratio_improves(tmp_path, capsys):
+    """Twice the Newton iterations per step at the same wall time double the floor and halve
+    the ratio: the ratio target passes, the recorded counts catch it."""
+    good = step_cost(fake_run(tmp_path / "good"), tmp_path / "good" / "solve.log", "default", "tuned")
+    slow = fake_run(tmp_path / "slow", newton=(8, 4))
+    bad = step_cost(slow, slow / "solve.log", "default", "tuned")
+    assert bad.ratio_to_floor == pytest.approx(good.ratio_to_floor / 2)
+    recorded = {"default": {"newton_per_step": 3.0, "jacobians_per_step": 0.5}}
+    assert missed_counts([good], "tuned", recorded, 0.1) == []
+    missed = missed_counts([bad], "tuned", recorded, 0.1)
+    assert len(missed) == 1 and "6 newton per step, recorded 3" in missed[0]
+    assert missed_counts([bad], "before", recorded, 0.1) == []  # only the judged variant
+    assert "no recorded" in missed_counts([good], "tuned", {"paper": recorded["default"]}, 0.1)[0]
+    out = str(tmp_path / "x.csv")
+    assert main(["step-cost", f"default:tuned={slow}", "--judged", "tuned", "--target", "10",
+                 "--recorded", "default=3,0.5", "-o", out]) == 4
+    assert "target missed: default: 6 newton per step" in capsys.readouterr().out
+    assert main(["step-cost", f"default:tuned={slow}", "--judged", "tuned", "--target", "10",
+                 "--recorded", "default=6,0.5", "-o", out]) == 0
 
 
 def test_a_run_without_its_timing_or_with_a_part_missing_is_refused(tmp_path):

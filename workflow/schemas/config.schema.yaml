@@ -188,6 +188,22 @@ properties:
         type: number
         minimum: 1
         description: "1, the largest wall time of a step of the judged variant, in units of its floor (one residual assembly and one back-substitution per Newton iteration)"
+      recorded:
+        type: object
+        description: "per resolution, the judged variant's Newton iterations and Jacobians per step as measured [1]; a run above them by more than count_tolerance misses the target"
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [newton_per_step, jacobians_per_step]
+          properties:
+            newton_per_step: {type: number, exclusiveMinimum: 0}
+            jacobians_per_step: {type: number, minimum: 0}
+      count_tolerance:
+        type: number
+        minimum: 0
+        default: 0.1
+        description: "1, how far above its recorded value a judged run's Newton iterations or Jacobians per step may be"
   scaling_3d:
     type: object
     additionalProperties: false
