@@ -71,7 +71,16 @@ rule stress:
     """The stability map (config/config.yaml's stress): stressed variants of a case, each
     point with a wall-time limit, classified by how it ended, in results/stress/."""
     input:
-        stress_outputs() if STRESS is not None else [],
+        stress_outputs("stress"),
+
+
+rule stress_physiological:
+    """The physiological scene's stability map (config/config.yaml's
+    stress_physiological): wall stiffness x tear size x heart rate x peripheral
+    resistance, each point through the first flow reversal and the second systole,
+    classified by how it ended, in results/stress_physiological/."""
+    input:
+        stress_outputs("stress_physiological"),
 
 
 rule step_cost:

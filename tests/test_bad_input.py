@@ -321,6 +321,16 @@ BAD_CASES = [
      "outlet.windkessel: 'distal_resistance' is a required property"),
     ("pressure ramp without a Windkessel", lambda c: c.update(outlet={"pressure_ramp_time": 0.1}),
      "outlet.pressure_ramp_time: ramps Windkessel pressures, and there is none"),
+    ("resistance scale without a Windkessel", lambda c: c.update(outlet={"resistance_scale": 2.0}),
+     "outlet.resistance_scale: scales Windkessel resistances, and there is none"),
+    ("resistance scale not positive", lambda c: c.update(outlet={"resistance_scale": 0.0}),
+     "outlet.resistance_scale: 0.0 is less than or equal to the minimum of 0"),
+    ("waveform table past its table period", lambda c: c["inflow"].update(waveform={
+        "period": 0.5, "table_period": 1.0, "table": [[0.0, 0.0], [0.5, 1.0], [1.0, 0.0]]}),
+     "inflow.waveform.table: the times [0.0, 0.5, 1.0] s must increase within [0, table_period = 1 s)"),
+    ("table period without a table", lambda c: c["inflow"].update(waveform={
+        "period": 0.5, "table_period": 1.0, "mean": 1.0}),
+     "inflow.waveform.table_period: is for a table; there is none"),
     ("open false lumen that also fails", lambda c: c.update(false_lumen={"open": True}),
      "rupture.materials: lists rupturable_layer, which an open false lumen (false_lumen) makes "
      "fluid from the start"),
@@ -382,6 +392,30 @@ def test_a_waveform_table_is_fitted_by_its_fourier_series(workdir):
     assert mean == pytest.approx(1.0, abs=1e-4)
     assert cos == pytest.approx([0.5, 0.0, 0.0], abs=1e-3)
     assert sin == pytest.approx([0.0, 0.2, 0.0], abs=1e-3)
+
+
+def test_a_table_of_another_cycle_is_stretched_to_the_period(workdir):
+    """A table of a 1 s cycle at a period of 0.5 s (120 per minute) is the same waveform
+    in half the time: the same coefficients, the frequency doubled; the mean flow stays."""
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    table = [[0.0, 0.0], [0.1, 1.0], [0.35, -0.1], [0.6, 0.05]]
+    one = solver_parameters.fourier_coefficients({"period": 1.0, "table": table, "harmonics": 6})
+    half = solver_parameters.fourier_coefficients(
+        {"period": 0.5, "table_period": 1.0, "table": table, "harmonics": 6})
+    assert half[0] == pytest.approx(one[0], rel=1e-12)
+    assert half[1] == pytest.approx(one[1], rel=1e-9) and half[2] == pytest.approx(one[2], rel=1e-9)
+    assert "2*pi/0.5*t" in solver_parameters.waveform_expression(
+        {"period": 0.5, "table_period": 1.0, "table": table, "harmonics": 6})
+
+
+def test_the_resistance_scale_multiplies_both_resistances_of_every_outlet(workdir):
+    sys.path.insert(0, str(workdir / "workflow" / "scripts"))
+    import solver_parameters
+    rcr = {"proximal_resistance": 6.4e5, "compliance": 1.8e-7, "distal_resistance": 1.05e7,
+           "initial_pressure": 1.07e4}
+    assert solver_parameters.windkessel_numbers(rcr, 2.0) == "1280000, 1.8e-07, 21000000, 0, 10700"
+    assert solver_parameters.windkessel_numbers(rcr) == "640000, 1.8e-07, 10500000, 0, 10700"
 
 
 def test_waveform_support_and_backflow_reach_the_solver(workdir):

@@ -33,6 +33,11 @@
 #   foundation_damping eta = 1e6 Pa s/m^2 damps the wall (damping ratio
 #   eta / (2 sqrt(kappa rho)) = 0.2). The tissue around the aorta is the support
 #   k_s = 1e6 Pa/m, c_s = 1e4 Pa s/m of the outer surfaces (Moireau et al. 2012).
+# - SUPG: the jet through the entry tear is under-resolved on this mesh (cell Reynolds
+#   numbers |v| h / nu of order 10^3). Without it, a softer wall (E = 0.4 MPa) with a 5 mm
+#   tear grew v_max from 1.8 to 13 m/s in the systolic deceleration and inverted the mesh
+#   at the flap's free end (t = 0.28 s); with it the same case runs through the second
+#   systole with v_max <= 1.37 m/s and no step cut.
 geometry: channel
 mesh:
   length: 0.08
@@ -55,6 +60,7 @@ physics:
   fluid:
     density: 1060.0               # kg/m^3, blood
     kinematic_viscosity: 3.5e-6   # m^2/s (3.7 mPa s)
+    convection_stabilization: SUPG
   solid:
     density: 1200.0               # kg/m^3
     youngs_modulus: 8.0e+5        # Pa
@@ -67,7 +73,8 @@ inflow:
   profile: "0.9*4*(y - 0.002)*(0.018 - y)/0.016^2"  # v1 [m/s] at g = 1, y [m] across the true lumen
   ramp_time: 0.05                 # s: the first cycle starts from rest
   waveform:
-    period: 1.0                   # s
+    period: 1.0                   # s (60 per minute)
+    table_period: 1.0             # s: the table's cycle, stretched to the period
     harmonics: 16
     table:                        # [t s, g 1]
       - [0.00, 0.00]
@@ -88,6 +95,7 @@ support:
 outlet:
   backflow_stabilization: 1.0     # 1
   pressure_ramp_time: 0.1         # s
+  resistance_scale: 1.0           # 1: on both outlets' R_p and R_d (the peripheral resistance)
   windkessel:                     # the true lumen's
     proximal_resistance: 6.4e+5   # Pa s/m^2
     compliance: 1.8e-7            # m^2/Pa

@@ -70,17 +70,19 @@ def snapshot_step(t, step):
 
 def check_waveform(waveform):
     """A waveform is a Fourier series or a table of one cycle, not both; the table's times
-    increase within [0, period)."""
+    increase within [0, table_period), table_period being period unless given."""
     series = [key for key in ("mean", "cos", "sin") if key in waveform]
     if "table" in waveform and series:
         raise EntryError(
             "inflow.waveform.table",
             f"give the table or the series ({', '.join(series)}), not both",
         )
-    if "harmonics" in waveform and "table" not in waveform:
-        raise EntryError("inflow.waveform.harmonics", "is for a table; there is none")
+    for key in ("harmonics", "table_period"):
+        if key in waveform and "table" not in waveform:
+            raise EntryError(f"inflow.waveform.{key}", "is for a table; there is none")
     times = [t for t, _ in waveform.get("table", [])]
-    period = waveform["period"]
+    period = waveform.get("table_period", waveform["period"])
+    name = "table_period" if "table_period" in waveform else "period"
     if times and (
         times[0] < 0
         or times[-1] >= period
@@ -88,7 +90,7 @@ def check_waveform(waveform):
     ):
         raise EntryError(
             "inflow.waveform.table",
-            f"the times {times} s must increase within [0, period = {period:g} s)",
+            f"the times {times} s must increase within [0, {name} = {period:g} s)",
         )
 
 
@@ -103,11 +105,17 @@ def check_run(case, mesh):
     if waveform is not None:
         check_waveform(waveform)
     outlet = case.get("outlet", {})
-    if outlet.get("pressure_ramp_time", 0) > 0 and not (
-        outlet.get("windkessel") or (case.get("false_lumen") or {}).get("windkessel")
-    ):
+    has_windkessel = outlet.get("windkessel") or (case.get("false_lumen") or {}).get(
+        "windkessel"
+    )
+    if outlet.get("pressure_ramp_time", 0) > 0 and not has_windkessel:
         raise EntryError(
             "outlet.pressure_ramp_time", "ramps Windkessel pressures, and there is none"
+        )
+    if "resistance_scale" in outlet and not has_windkessel:
+        raise EntryError(
+            "outlet.resistance_scale",
+            "scales Windkessel resistances, and there is none",
         )
     support = case.get("support")
     if support is not None and not support.get("stiffness", 0) + support.get(
@@ -501,23 +509,31 @@ if CONVERGENCE is not None:
         ],
     }
     SWEEP_PLACES["convergence"] = "convergence"
-STRESS = config.get("stress")
-STRESS_MAPS = {}  # map name -> its sweep's name
-if STRESS is not None:
-    for name, stress_map in STRESS["maps"].items():
-        sweep_name = f"stress_{name}"
+# The stability maps: config's stress (the paper's case) and stress_physiological (the
+# physiological scene), each a study of maps in results/<study>/, each map a sweep named
+# <study>_<map>.
+STRESS_STUDIES = {
+    study: config[study]
+    for study in ("stress", "stress_physiological")
+    if config.get(study) is not None
+}
+STRESS_MAPS = {study: {} for study in STRESS_STUDIES}  # study -> map name -> sweep
+for study, stress in STRESS_STUDIES.items():
+    for name, stress_map in stress["maps"].items():
+        sweep_name = f"{study}_{name}"
         if sweep_name in SWEEP_DEFINITIONS:
             raise ValueError(
                 f"sweeps.{sweep_name}: the name is taken by the stability map's "
-                f"stress.maps.{name}"
+                f"{study}.maps.{name}"
             )
         SWEEP_DEFINITIONS[sweep_name] = {
-            "base": STRESS["base"],
-            "set": {**STRESS.get("set", {}), **stress_map.get("set", {})},
+            "base": stress["base"],
+            "set": {**stress.get("set", {}), **stress_map.get("set", {})},
             "vary": stress_map["vary"],
         }
-        SWEEP_PLACES[sweep_name] = f"stress.maps.{name}"
-        STRESS_MAPS[name] = sweep_name
+        SWEEP_PLACES[sweep_name] = f"{study}.maps.{name}"
+        STRESS_MAPS[study][name] = sweep_name
+STRESS = STRESS_STUDIES.get("stress")
 SWEEPS = {
     name: sweep_points(name, sweep, SWEEP_PLACES.get(name))
     for name, sweep in SWEEP_DEFINITIONS.items()
@@ -529,11 +545,13 @@ if config.get("default_sweep") is not None and config["default_sweep"] not in SW
 
 
 def point_time_limit(case):
-    """Wall-time limit [s] of a case's solve: stress.time_limit for a point of the stability
-    map, 0 (none) for any other case."""
+    """Wall-time limit [s] of a case's solve: its study's time_limit for a point of a
+    stability map, 0 (none) for any other case."""
     parts = case.split("/")
-    if len(parts) == 3 and parts[0] == "sweeps" and parts[1] in STRESS_MAPS.values():
-        return f"{STRESS['time_limit']:g}"
+    if len(parts) == 3 and parts[0] == "sweeps":
+        for study, maps in STRESS_MAPS.items():
+            if parts[1] in maps.values():
+                return f"{STRESS_STUDIES[study]['time_limit']:g}"
     return "0"
 
 
@@ -571,11 +589,12 @@ def launcher_of(processes):
     return MPI_LAUNCHER.replace("{processes}", str(processes))
 
 
-def stress_outputs():
-    """The stability map: stress.nc and one outcome map per pair of entries."""
-    return ["results/stress/stress.nc"] + [
-        f"results/stress/figures/{name}.png" for name in STRESS_MAPS
-    ]
+def stress_outputs(study):
+    """A stability study's dataset, results/<study>/stress.nc, and its figures' folder
+    (one outcome map per map, <map>.png); nothing for a study config does not have."""
+    if study not in STRESS_STUDIES:
+        return []
+    return [f"results/{study}/stress.nc", f"results/{study}/figures"]
 
 
 def swept_parameters(name):

@@ -133,25 +133,28 @@ rule sweep_figure:
 
 
 rule stress_map:
-    """The stability map (config's stress): every map's points by how they ended
-    (finished, newton failed, non-finite, mesh inverted, time limit), in one dataset and
-    one figure per map."""
+    """A stability study (config's stress or stress_physiological): every map's points by
+    how they ended (finished, newton failed, non-finite, mesh inverted, time limit), in
+    one dataset and one figure per map, in results/<study>/."""
     input:
         lambda wildcards: [
-            f"results/sweeps/{sweep}/sweep.nc" for sweep in STRESS_MAPS.values()
+            f"results/sweeps/{sweep}/sweep.nc"
+            for sweep in STRESS_MAPS[wildcards.study].values()
         ],
     output:
-        nc="results/stress/stress.nc",
-        figures=[f"results/stress/figures/{name}.png" for name in STRESS_MAPS],
+        nc="results/{study}/stress.nc",
+        figures=directory("results/{study}/figures"),
     log:
-        "results/stress/logs/stress.log",
+        "results/{study}/logs/stress.log",
+    wildcard_constraints:
+        study="|".join(STRESS_STUDIES) or "stress",
     params:
         maps=lambda wildcards: " ".join(
             f"{name}=results/sweeps/{sweep}/sweep.nc"
-            for name, sweep in STRESS_MAPS.items()
+            for name, sweep in STRESS_MAPS[wildcards.study].items()
         ),
     shell:
-        "python -m postprocess stress {params.maps} -o results/stress > {log} 2>&1"
+        "python -m postprocess stress {params.maps} -o results/{wildcards.study} > {log} 2>&1"
         " && cat {log}"
 
 

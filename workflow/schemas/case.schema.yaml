@@ -90,6 +90,7 @@ properties:
             items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
             description: "[t, g] pairs of one cycle, t [s] increasing in [0, period), g [1]; linear between them, periodic"
           harmonics: {type: integer, minimum: 1, description: "1, terms of the series fitted to a table (default 10)"}
+          table_period: {$ref: "#/$defs/positive", description: "s, the cycle the table's times are of (default: period); the table is stretched to period, so that another heart rate (60 / period per minute) keeps the waveform's shape and mean"}
   support:
     type: object
     additionalProperties: false
@@ -108,6 +109,7 @@ properties:
       backflow_stabilization: {type: number, minimum: 0, description: "1, beta of the backflow term -beta rho/2 (v.n)_- v on the outlet (Esmaily Moghadam et al. 2011); 0: off"}
       windkessel: {$ref: "#/$defs/windkessel"}
       pressure_ramp_time: {type: number, minimum: 0, description: "s; every Windkessel's p_out rises as (1 - cos(pi t / pressure_ramp_time)) / 2 over it, a start from initial_pressure that loads the walls smoothly (default 0: at once)"}
+      resistance_scale: {$ref: "#/$defs/positive", description: "1, a factor on the proximal and distal resistances of every Windkessel (the lumen's and the false lumen's outlet), the peripheral resistance of the vascular bed; the compliances stay (default 1)"}
   false_lumen:
     type: object
     additionalProperties: false

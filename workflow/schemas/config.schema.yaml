@@ -116,11 +116,11 @@ properties:
           flap: {type: integer, minimum: 0}
           true_lumen: {type: integer, minimum: 0}
           false_lumen: {type: integer, minimum: 0}
-  stress:
+  stress: &stability_map
     type: object
     additionalProperties: false
     required: [base, time_limit, maps]
-    description: the stability map (target `stress`), stressed variants of a case, each map a sweep over two entries
+    description: the stability map (targets `stress` and `stress_physiological`), stressed variants of a case, each map a sweep over two entries
     properties:
       base:
         type: string
@@ -154,6 +154,7 @@ properties:
                 type: array
                 minItems: 1
                 items: {type: number}
+  stress_physiological: *stability_map
   step_cost:
     type: object
     additionalProperties: false

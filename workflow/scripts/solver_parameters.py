@@ -93,6 +93,7 @@ def fourier_coefficients(waveform: dict) -> tuple[float, list[float], list[float
                 [float(b) for b in waveform.get("sin", [])])
     period = float(waveform["period"])
     t, g = np.array(waveform["table"], dtype=float).T
+    t = t * period / float(waveform.get("table_period", period))  # stretched to the period
     n, harmonics = 1024, int(waveform.get("harmonics", 10))
     if harmonics > n // 4:
         raise EntryError("inflow.waveform.harmonics", f"{harmonics}: at most {n // 4}")
@@ -112,12 +113,13 @@ def waveform_expression(waveform: dict) -> str:
     return "(" + "".join(terms) + ")"
 
 
-def windkessel_numbers(rcr: dict) -> str:
+def windkessel_numbers(rcr: dict, resistance_scale: float = 1.0) -> str:
     """R_p [Pa s/m^2], C [m^2/Pa], R_d [Pa s/m^2], P_ref [Pa], P_0 [Pa] of a case's
-    windkessel section, as the solver's Boundary conditions/Windkessel lists them."""
+    windkessel section, as the solver's Boundary conditions/Windkessel lists them, both
+    resistances times resistance_scale [1]."""
     reference = float(rcr.get("reference_pressure", 0.0))
-    return _list([float(rcr["proximal_resistance"]), float(rcr["compliance"]),
-                  float(rcr["distal_resistance"]), reference,
+    return _list([resistance_scale * float(rcr["proximal_resistance"]), float(rcr["compliance"]),
+                  resistance_scale * float(rcr["distal_resistance"]), reference,
                   float(rcr.get("initial_pressure", reference))])
 
 
@@ -152,7 +154,8 @@ def layered_prm(case: dict, mesh: str | Path, out_dir: str | Path, layout: Layou
     outlets = {"outlet": outlet.get("windkessel")}
     if false_lumen.get("windkessel") is not None:
         outlets["layer_outlet_end"] = false_lumen["windkessel"]
-    windkessel = "; ".join(f"{b}: {windkessel_numbers(rcr)}" for b, rcr in outlets.items()
+    scale = float(outlet.get("resistance_scale", 1.0))
+    windkessel = "; ".join(f"{b}: {windkessel_numbers(rcr, scale)}" for b, rcr in outlets.items()
                            if rcr is not None)
     do_nothing = list(outlets)
     profile = f"({inflow['profile']})"
