@@ -1,0 +1,209 @@
+"""Golden values of the shipped scenes: the numbers the README quotes, computed again from
+a run of each scene as a user gets it (the case file, meshed and translated as the workflow
+does, run by the solver), and compared with the values stored in tests/golden/values.json.
+
+    .venv/bin/python tests/golden.py            # run every scene, print against the stored
+    .venv/bin/python tests/golden.py --write    # ... and store what this run gives
+
+Each stored quantity carries its tolerance and why: a count must be equal; a smooth
+quantity (a pressure level, a minimum of det F, a mean) is held to a relative 1e-6, far
+above the round-off in which two runs of the same program on this kind of machine differ
+(none, or a flipped Newton iteration at the 1e-8 relative tolerance of its residual) and
+far below what any change of the model or its discretisation moves (SUPG moves the
+physiological scene's pressures by 0.7 %); the peak of a spiky signal (the largest TL - FL
+pressure difference, set by a few steps) is marked sensitive and held to 1e-3, and an
+average of counts (Newton iterations per step) to 1e-2. A run that
+changes one of them on purpose rewrites the file with --write, and the README with it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
+import solver_parameters  # noqa: E402
+from meshing import load_params, write_mesh  # noqa: E402
+from postprocess.cycles import Probes, cycle_quantities  # noqa: E402
+from postprocess.solver_output import read_table  # noqa: E402
+from postprocess.timeseries import case_dataset  # noqa: E402
+
+VALUES = Path(__file__).with_name("golden") / "values.json"
+SOLVER = ROOT / "build" / "solver" / "aortic_solver"
+MMHG = 133.322387415  # Pa
+
+# Each scene: its case file, the entries a golden run sets (a shorter end, no snapshots),
+# and what is read from it.
+SCENES = {
+    "dissection": {
+        "case": "dissection",
+        "set": {"output.times": []},
+        "about": "the default scene (make run), whole: 900 steps of 1 ms",
+    },
+    "dissection_physiological_cycle1": {
+        "case": "dissection_physiological",
+        "set": {"time.end": 1.0, "output.times": []},
+        "about": "the physiological scene's first cardiac cycle (500 steps of 2 ms)",
+    },
+    "dissection_tear_growth": {
+        "case": "dissection_tear_growth",
+        "set": {"time.end": 0.22, "output.times": []},
+        "about": "the tear grown by the stress, to 0.22 s, where its growth has stopped",
+    },
+    "dissection_physiological_3d": {
+        "case": "dissection_physiological_3d",
+        "set": {"time.end": 0.01, "output.times": []},
+        "about": "the 3D physiological scene's first 5 steps of 2 ms",
+    },
+}
+
+
+def set_entry(case: dict, dotted: str, value) -> None:
+    *parents, last = dotted.split(".")
+    node = case
+    for key in parents:
+        node = node[int(key)] if isinstance(node, list) else node[key]
+    node[last] = value
+
+
+def run_scene(name: str, folder: Path) -> Path:
+    """The scene run into folder/out as the workflow runs it; the output folder."""
+    scene = SCENES[name]
+    case = copy.deepcopy(yaml.safe_load(
+        (ROOT / "config" / "cases" / f"{scene['case']}.yaml").read_text()))
+    for dotted, value in scene["set"].items():
+        set_entry(case, dotted, value)
+    folder.mkdir(parents=True, exist_ok=True)
+    mesh = folder / "mesh.msh"
+    write_mesh(case["geometry"], load_params(case["geometry"], case["mesh"]), mesh)
+    prm = folder / "case.prm"
+    prm.write_text(solver_parameters.case_prm(case, mesh, folder / "out"))
+    run = subprocess.run([str(SOLVER), str(prm), "--set", "Output/Threads=2"],
+                         capture_output=True, text=True, cwd=folder)
+    if run.returncode != 0:
+        raise RuntimeError(f"{name}: the solver ended with {run.returncode}: {run.stderr}")
+    (folder / "solve.log").write_text(run.stdout)
+    return folder / "out"
+
+
+def _columns(out: Path) -> dict[str, np.ndarray]:
+    columns, rows = read_table(out / "statistics.txt")
+    return {c.name: rows[:, k] for k, c in enumerate(columns)}
+
+
+def quantities(name: str, out: Path) -> dict[str, float]:
+    """What the README quotes of the scene, in SI units (counts as numbers)."""
+    c = _columns(out)
+    t = c["time"]
+    q = {"newton_iterations_per_step": float(c["newton_iterations"].mean()),
+         "jacobians_per_step": float(c["jacobian_builds"].mean()),
+         "time_step_cuts": float(c["time_step_cuts"].sum()),
+         "min_J_fluid": float(c["min_J_fluid"].min()),
+         "min_J_solid": float(c["min_J_solid"].min()),
+         "p_max": float(c["p_max"].max()),
+         "v_max": float(c["v_max"].max())}
+    if "converted_cells" in c:
+        q["converted_cells_first_step"] = float(c["converted_cells"][0])
+        q["converted_cells_end"] = float(c["converted_cells"][-1])
+        q["false_lumen_area_end"] = float(c["false_lumen_area_cur"][-1])
+    q["time_of_min_J_fluid"] = float(t[np.argmin(c["min_J_fluid"])])
+    if "converted_length" in c:
+        q["converted_length_end"] = float(c["converted_length"][-1])
+        q["front_position_end"] = float(c["front_position"][-1])
+    if name == "dissection_physiological_cycle1":
+        case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_physiological.yaml")
+                              .read_text())
+        roles = case["output"]["probe_roles"]
+        ds = case_dataset(out)
+        row = cycle_quantities(ds, case["inflow"]["waveform"]["period"],
+                               Probes(roles["flap"], roles["true_lumen"],
+                                      roles["false_lumen"]))[0]
+        for key in ("true_lumen_pressure_systolic", "true_lumen_pressure_diastolic",
+                    "true_lumen_pressure_mean", "false_lumen_pressure_systolic",
+                    "false_lumen_pressure_mean", "lumen_pressure_difference_largest",
+                    "lumen_pressure_difference_mean", "flap_uy_peak_to_peak",
+                    "false_lumen_flow_fraction"):
+            q[key] = row[key]
+    return q
+
+
+# Counts are equal; the sensitive ones are peaks of spiky signals (see the module's text).
+COUNTS = {"time_step_cuts", "converted_cells_first_step", "converted_cells_end"}
+SENSITIVE = {"lumen_pressure_difference_largest", "v_max"}
+AVERAGE_COUNTS = {"newton_iterations_per_step", "jacobians_per_step"}
+
+
+def tolerance(quantity: str) -> tuple[float, str]:
+    if quantity in COUNTS:
+        return 0.0, "a count: equal"
+    if quantity in AVERAGE_COUNTS:
+        return 1e-2, ("an average of integer counts: a Newton iteration that one run's "
+                      "round-off flips moves it by 1/steps; a regression of a tenth of an "
+                      "iteration per step moves it by 2 %")
+    if quantity in SENSITIVE:
+        return 1e-3, "sensitive: the peak of a spiky signal, set by a few steps"
+    return 1e-6, "smooth: round-off and Newton's tolerance lie far below"
+
+
+def compare(stored: dict, got: dict) -> list[str]:
+    """The quantities that differ from their stored values by more than their tolerance."""
+    missed = []
+    for quantity, entry in stored.items():
+        value, tol = entry["value"], entry["tolerance"]
+        if quantity not in got:
+            missed.append(f"{quantity}: not computed")
+            continue
+        allowed = tol * max(abs(value), 1e-300)
+        if abs(got[quantity] - value) > allowed:
+            missed.append(f"{quantity}: {got[quantity]:.10g}, stored {value:.10g} "
+                          f"(relative tolerance {tol:g}: {entry['why']})")
+    return missed
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--write", action="store_true", help="store what this run gives")
+    parser.add_argument("--scenes", nargs="*", default=list(SCENES))
+    parser.add_argument("--folder", type=Path, default=ROOT / "results" / "golden")
+    args = parser.parse_args(argv)
+    stored = json.loads(VALUES.read_text()) if VALUES.exists() else {"scenes": {}}
+    failed = False
+    for name in args.scenes:
+        got = quantities(name, run_scene(name, args.folder / name))
+        old = stored["scenes"].get(name, {}).get("quantities", {})
+        for quantity, value in got.items():
+            before = old.get(quantity, {}).get("value")
+            print(f"{name:34s} {quantity:36s} {value:.10g}"
+                  + (f"  (stored {before:.10g})" if before is not None else ""))
+        missed = compare(old, got)
+        failed = failed or bool(missed)
+        for line in missed:
+            print(f"  differs: {line}")
+        if args.write:
+            stored["scenes"][name] = {
+                "case": SCENES[name]["case"], "set": SCENES[name]["set"],
+                "about": SCENES[name]["about"],
+                "quantities": {quantity: {"value": value, "tolerance": tolerance(quantity)[0],
+                                          "why": tolerance(quantity)[1]}
+                               for quantity, value in got.items()}}
+    if args.write:
+        stored["description"] = ("Golden values of the shipped scenes (tests/golden.py, "
+                                 "tests/test_golden.py): SI units (Pa, m, m^2, m^2/s, 1); "
+                                 "each with its relative tolerance and why.")
+        VALUES.parent.mkdir(exist_ok=True)
+        VALUES.write_text(json.dumps(stored, indent=1) + "\n")
+        print(f"wrote {VALUES}")
+    return 1 if failed and not args.write else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,34 @@
+"""The shipped scenes give the numbers the README quotes: each scene of tests/golden.py run
+as a user runs it, its quantities against tests/golden/values.json, each to the tolerance
+stored with it (a count equal, a smooth quantity to 1e-6, the peak of a spiky signal to
+1e-3; tests/golden.py says why). The default scene takes about 2 min, the physiological
+scene's first cycle 2-3 min, the tear to 0.22 s and the 3D scene's first steps under 1 min
+each."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import golden
+
+STORED = json.loads(golden.VALUES.read_text())["scenes"]
+
+
+@pytest.mark.parametrize("scene", list(golden.SCENES))
+def test_the_scene_gives_its_golden_values(scene, tmp_path):
+    assert scene in STORED, f"{scene}: no stored values (tests/golden.py --write)"
+    assert STORED[scene]["set"] == golden.SCENES[scene]["set"], "stored from another run"
+    got = golden.quantities(scene, golden.run_scene(scene, tmp_path))
+    assert golden.compare(STORED[scene]["quantities"], got) == []
+
+
+def test_a_changed_value_is_caught_and_its_tolerance_named():
+    stored = {"p_max": {"value": 100.0, "tolerance": 1e-6, "why": "smooth"},
+              "converted_cells_end": {"value": 15.0, "tolerance": 0.0, "why": "a count"}}
+    assert golden.compare(stored, {"p_max": 100.00001, "converted_cells_end": 15.0}) == []
+    missed = golden.compare(stored, {"p_max": 100.001, "converted_cells_end": 16.0})
+    assert len(missed) == 2 and "p_max: 100.001, stored 100" in missed[0]
+    assert "converted_cells_end" in missed[1]
+    assert golden.compare(stored, {"p_max": 100.0}) == ["converted_cells_end: not computed"]
