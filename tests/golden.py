@@ -4,6 +4,7 @@ does, run by the solver), and compared with the values stored in tests/golden/va
 
     .venv/bin/python tests/golden.py            # run every scene, print against the stored
     .venv/bin/python tests/golden.py --write    # ... and store what this run gives
+    .venv/bin/python tests/golden.py --markdown # the stored values as the README's table
 
 Each stored quantity carries its tolerance and why: a count must be equal; a smooth
 quantity (a pressure level, a minimum of det F, a mean) is held to a relative 1e-6, far
@@ -169,13 +170,36 @@ def compare(stored: dict, got: dict) -> list[str]:
     return missed
 
 
+UNITS = {"p_max": "Pa", "v_max": "m/s", "false_lumen_area_end": "m^2",
+         "converted_length_end": "m", "front_position_end": "m", "time_of_min_J_fluid": "s",
+         "flap_uy_peak_to_peak": "m", "lumen_pressure_difference_largest": "Pa",
+         "lumen_pressure_difference_mean": "Pa"}
+
+
+def markdown(stored: dict) -> str:
+    """The stored values as a Markdown table, one row per scene and quantity."""
+    lines = ["| scene | quantity | stored value | tolerance (relative) |", "|---|---|---|---|"]
+    for name, scene in stored["scenes"].items():
+        for quantity, entry in scene["quantities"].items():
+            unit = UNITS.get(quantity, "Pa" if quantity.endswith(
+                ("_systolic", "_diastolic", "_mean")) and "pressure" in quantity else "1")
+            tol = "equal" if entry["tolerance"] == 0 else f"{entry['tolerance']:g}"
+            lines.append(f"| {name} | {quantity} [{unit}] | {entry['value']:.6g} | {tol} |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="store what this run gives")
+    parser.add_argument("--markdown", action="store_true",
+                        help="print the stored values as a Markdown table, run nothing")
     parser.add_argument("--scenes", nargs="*", default=list(SCENES))
     parser.add_argument("--folder", type=Path, default=ROOT / "results" / "golden")
     args = parser.parse_args(argv)
     stored = json.loads(VALUES.read_text()) if VALUES.exists() else {"scenes": {}}
+    if args.markdown:
+        print(markdown(stored))
+        return 0
     failed = False
     for name in args.scenes:
         got = quantities(name, run_scene(name, args.folder / name))

@@ -32,3 +32,10 @@ def test_a_changed_value_is_caught_and_its_tolerance_named():
     assert len(missed) == 2 and "p_max: 100.001, stored 100" in missed[0]
     assert "converted_cells_end" in missed[1]
     assert golden.compare(stored, {"p_max": 100.0}) == ["converted_cells_end: not computed"]
+
+
+def test_the_readme_quotes_the_stored_values():
+    """The README's table of golden values is the stored one (tests/golden.py --markdown),
+    so its numbers cannot drift from what make test checks."""
+    readme = (golden.ROOT / "README.md").read_text()
+    assert golden.markdown(json.loads(golden.VALUES.read_text())) in readme
