@@ -330,3 +330,23 @@ def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninter
     assert again.returncode == 0, again.stderr
     assert f"after step {stopped_at}" in again.stdout
     assert _rows(folder) == _rows(tmp_path / "whole")
+
+
+def test_every_adaptive_step_after_a_conversion_is_judged(tmp_path):
+    """After a conversion the trajectory starts again at the converting step's start, so
+    the first Crank-Nicolson step after the conversion's two backward Euler steps is judged
+    from the three levels on it (before, the three steps after each conversion were not).
+    Unjudged (error_estimate 0): the run's first two steps and the two damping steps of
+    each conversion (the converting one and the next), nothing else."""
+    run = run_channel(tmp_path, solver_args=ADAPTIVE, **{**CASE, "end_time": 0.012,
+                                                         "failure_speed": 0.5})
+    assert run.returncode == 0, run.stderr
+    header, rows = _rows(tmp_path)
+    column = {name: np.array([float(row[k]) for row in rows]) for k, name in enumerate(header)}
+    converted, error = column["converted_cells[1]"], column["error_estimate[1]"]
+    converting = {k for k in range(1, len(rows)) if converted[k] > converted[k - 1]}
+    assert len(converting) >= 2, f"cells convert in several steps: {converted}"
+    unjudged = {k for k in range(len(rows)) if error[k] == 0}
+    damping = converting | {k + 1 for k in converting}
+    assert unjudged == {0, 1} | damping, (sorted(unjudged), sorted(converting))
+    assert np.all(error <= 1.0)

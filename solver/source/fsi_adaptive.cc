@@ -33,7 +33,7 @@ namespace aortic
   FSIProblem<dim>::local_error(const double h) const
   {
     if (step_before <= 0.)
-      return 0.; // fewer than three levels before the new one: not judged
+      return std::numeric_limits<double>::quiet_NaN(); // fewer than three levels: not judged
     // The quadratic through the levels at t_n - h1 - h2, t_n - h1 and t_n (old_solution),
     // evaluated at t_n + h, is off the exact x by -x''' h (h + h1) (h + h1 + h2) / 6, the
     // trapezoidal step (theta = 1/2) by x''' h^3 / 12. So the step's local error is its
@@ -150,13 +150,24 @@ namespace aortic
             info.jacobian_builds += sub.jacobian_builds;
             info.linear_iterations += sub.linear_iterations;
             info.final_residual = sub.final_residual;
-            const double error = state.implicit_steps > 0 ? 0. : local_error(h);
+            // Every step is judged that has the history for it but the two backward Euler
+            // steps of a conversion: they damp the jump's stiff modes at the step the
+            // control chose, and judged, they would be cut to where they no longer damp
+            // them (measured: the steps after a conversion then stayed at the 1e-5 s
+            // floor). After a conversion the trajectory starts again, at the start of the
+            // converting step (indicator) or at its end (criterion), so the first
+            // Crank-Nicolson step after them has its three levels on it. NaN: not judged.
+            const double error = state.implicit_steps > 0 ?
+                                   std::numeric_limits<double>::quiet_NaN() :
+                                   local_error(h);
+            const bool   judged = std::isfinite(error);
             // The size that would put the estimate at the tolerance (the error is O(h^3)),
             // with a safety factor, grown by at most Maximum step growth, shrunk by at most 10.
             const double growth = std::clamp(
-              error > 0. ? tp.safety_factor * std::cbrt(1. / error) : tp.maximum_step_growth,
+              judged && error > 0. ? tp.safety_factor * std::cbrt(1. / error) :
+                                     tp.maximum_step_growth,
               0.1, tp.maximum_step_growth);
-            if (error <= 1. || h <= tp.minimum_time_step * (1. + 1e-9))
+            if (!judged || error <= 1. || h <= tp.minimum_time_step * (1. + 1e-9))
               {
                 // Failure computed from the solution at t: more cells than the limit, the
                 // step again, smaller, so that the event is resolved in time.
@@ -170,16 +181,24 @@ namespace aortic
                     continue;
                   }
                 // Accepted (at the floor even above the tolerance: the table shows its error).
+                // The converting step's trajectory starts at its old level: that level is
+                // the history's first, the ones before the jump do not count.
+                remember_level(h);
                 if (converts)
-                  previous_step = step_before = 0.; // the levels before the jump do not count
-                else
-                  remember_level(h);
+                  step_before = 0.;
+                state.unjudged_steps = judged ? 0 : state.unjudged_steps + 1;
+                if (state.unjudged_steps == 5)
+                  std::cout << "Note: the error control has judged none of the last 5 steps "
+                               "(to t = "
+                            << t << " s): cells converted in or right before each, and the "
+                                    "two backward Euler steps of a conversion are not judged"
+                            << std::endl;
                 if (state.implicit_steps > 0)
                   --state.implicit_steps;
                 if (!failing.empty())
                   {
                     // The cells convert at t: the next two steps are backward Euler steps
-                    // (as after an indicator's conversion), the error control starts again.
+                    // (as after an indicator's conversion), and the trajectory starts at t.
                     convert_cells(failing, t);
                     previous_step = step_before = 0.;
                     state.implicit_steps        = 2;
@@ -188,7 +207,7 @@ namespace aortic
                 state.next_step =
                   std::clamp(h * growth, tp.minimum_time_step, tp.maximum_time_step);
                 record.size  = h;
-                record.error = error;
+                record.error = judged ? error : 0.; // the table's 0: not judged
                 return info;
               }
             restore();

@@ -630,6 +630,8 @@ namespace aortic
       // how many backward Euler steps are still to come after a conversion.
       double            next_step = 0;
       std::uint64_t     implicit_steps = 0;
+      // Adaptive steps in a row that the error control could not judge (said at 5).
+      unsigned int      unjudged_steps = 0;
     };
     /** How one step of the table went: Newton's step cuts, and with adaptive steps its size
      *  [s], its error estimate (1: at the tolerance) and the sizes the control rejected. */
@@ -683,8 +685,9 @@ namespace aortic
      *  time a failure-zone cell converts before that. */
     double
     adaptive_step_end(double t, double h, const RunState &state) const;
-    /** The estimated local error of the step of size h [s] just done (1: at the tolerance;
-     *  0 while fewer than two steps come before it). */
+    /** The estimated local error of the step of size h [s] just done (1: at the tolerance),
+     *  against the quadratic through the three levels before it; NaN with fewer (the first
+     *  two steps of a run, the steps right after a conversion). */
     double
     local_error(double h) const;
     /** An accepted step of size h [s]: the old level joins the error control's history. */
