@@ -7,7 +7,7 @@
 // assembled ones Newton solves with, compared on the unconstrained rows and columns (the
 // constrained rows of the residual are zero, their Jacobian rows the identity), and with the
 // physiological scene's boundary and wall terms (backflow on both signs of v . n, foundation,
-// Robin support) together with the Windkessel. Central
+// Robin support) together with the Windkessel, in 2D and on a 3D box of hexahedra. Central
 // differences with step h have error O(h^2 |R'''|) + O(eps |R| / h); with h ~ 1e-6 of each
 // unknown's scale both are ~1e-9 relative, so a tolerance of 1e-6 on the largest entry
 // difference (relative to the largest entry of its column) separates round-off from a
@@ -28,24 +28,50 @@ namespace
   // physiological: the outlet's backflow term (beta = 1, acting where v . n < 0), the
   // solid's foundation (spring and dashpot per volume) and the Robin support (spring and
   // dashpot) of the channel's walls, with the Windkessel: the physiological scene's terms.
+  // The box [0, 1.5] x [0, 1] (x [0, 0.5] in 3D), its lower half the solid bar, the inlet at
+  // x = 0, the outlet at x = 1.5, the other faces channel walls.
+  template <int dim>
+  void
+  make_box(Triangulation<dim> &tria)
+  {
+    if constexpr (dim == 2)
+      GridGenerator::subdivided_hyper_rectangle(tria, {3, 2}, Point<2>(0, 0), Point<2>(1.5, 1),
+                                                true);
+    else
+      GridGenerator::subdivided_hyper_rectangle(tria, {3, 2, 1}, Point<3>(0, 0, 0),
+                                                Point<3>(1.5, 1, 0.5), true);
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        cell->set_material_id(cell->center()[1] < 0.5 ? aortic::tags::material::bar :
+                                                        aortic::tags::material::fluid);
+        for (const auto &face : cell->face_iterators())
+          if (face->at_boundary())
+            face->set_boundary_id(face->boundary_id() == 0 ? aortic::tags::boundary::inlet :
+                                  face->boundary_id() == 1 ? aortic::tags::boundary::outlet :
+                                                             aortic::tags::boundary::channel_wall);
+      }
+  }
+
+  template <int dim>
   double
   check(const bool steady, const bool windkessel, const bool supg = false,
         const bool physiological = false)
   {
+    const std::string zero_z = dim == 3 ? ", 0" : "";
     const std::string text = std::string(R"(
 subsection Fluid
   set Density = 1.3
   set Kinematic viscosity = 0.07
   set Convection stabilization = )") + (supg ? "SUPG" : "none") + std::string(R"(
   set Material ids = fluid
-  set Body force = 0.3, -1
+  set Body force = 0.3, -1)") + zero_z + std::string(R"(
 end
 subsection Solid
   set Density = 2
   set Young's modulus = 40
   set Poisson's ratio = 0.35
   set Material ids = bar
-  set Body force = 0, -2
+  set Body force = 0, -2)") + zero_z + std::string(R"(
   set Foundation stiffness = )") + (physiological ? "3" : "0") + std::string(R"(
   set Foundation damping = )") + (physiological ? "0.5" : "0") + std::string(R"(
 end
@@ -53,8 +79,8 @@ subsection Mesh motion
   set Alpha_u = 0.05
 end
 subsection Boundary conditions
-  set Velocity = inlet: y*(1-y), 0
-  set Displacement = inlet: 0, 0
+  set Velocity = inlet: y*(1-y), 0)") + zero_z + std::string(R"(
+  set Displacement = inlet: 0, 0)") + zero_z + std::string(R"(
   set Do-nothing outflow = outlet
   set Windkessel = )") + (windkessel ? "outlet: 0.7, 0.3, 1.1, 0.2, 0.5" : "") + std::string(R"(
   set Backflow stabilization = )") + (physiological ? "1" : "0") + std::string(R"(
@@ -68,12 +94,8 @@ subsection Time
   set Time step = 0.1
 end
 )";
-    aortic::FSIProblem<2> problem(parameters_from(text));
-    GridGenerator::subdivided_hyper_rectangle(problem.get_triangulation(), {3, 2}, Point<2>(0, 0),
-                                              Point<2>(1.5, 1), true);
-    label_box(problem.get_triangulation(), [](const Point<2> &c) {
-      return c[1] < 0.5 ? aortic::tags::material::bar : aortic::tags::material::fluid;
-    });
+    aortic::FSIProblem<dim> problem(parameters_from(text, dim));
+    make_box(problem.get_triangulation());
     problem.setup();
     problem.set_time(0.5, 0.4, steady ? 1. : 0.6);
 
@@ -90,7 +112,7 @@ end
           for (unsigned int i = 0; i < dofs.size(); ++i)
             {
               const unsigned int c = problem.get_fe().system_to_component_index(i).first;
-              scale[dofs[i]]       = (c >= 2 && c < 4) ? 0.02 : 1.;
+              scale[dofs[i]]       = (c >= dim && c < 2 * dim) ? 0.02 : 1.;
             }
         }
     }
@@ -118,7 +140,8 @@ end
                       problem.get_fe().has_support_on_face(i, f))
                     on_outlet.insert(dofs[i]);
               }
-        CHECK(on_outlet.size() == 5, "the outlet's 5 Q2 nodes carry v_x");
+        // the outlet's Q2 nodes: 5 in 2D, 5 x 3 in 3D
+        CHECK(on_outlet.size() == (dim == 2 ? 5u : 15u), "the outlet's Q2 nodes carry v_x");
         double sign = 1.;
         for (const auto d : on_outlet)
           {
@@ -163,10 +186,12 @@ end
         if (col_max > 0)
           worst = std::max(worst, col_diff / col_max);
       }
-    // Constrained: v and u at the inlet's 5 Q2 nodes (Dirichlet), 20 DoFs; a row that is
-    // zero for another reason would be a term lost, and is caught here.
-    CHECK(n - n_free == 20, "the 20 Dirichlet DoFs of the inlet are the only zero rows");
-    std::cout << (steady ? "steady" : "transient") << (windkessel ? ", Windkessel" : "")
+    // Constrained: v and u at the inlet's Q2 nodes (Dirichlet), 5 x 4 DoFs in 2D and
+    // 15 x 6 in 3D; a row that is zero for another reason would be a term lost, and is
+    // caught here.
+    const unsigned int dirichlet = dim == 2 ? 20 : 90;
+    CHECK(n - n_free == dirichlet, "the inlet's Dirichlet DoFs are the only zero rows");
+    std::cout << dim << "D, " << (steady ? "steady" : "transient") << (windkessel ? ", Windkessel" : "")
               << (supg ? ", SUPG" : "")
               << (physiological ? ", backflow, foundation, support" : "") << ": " << n << " DoFs, " << n_free
               << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
@@ -178,16 +203,21 @@ int
 main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
-  CHECK(check(true, false) < 1e-6, "steady Jacobian matches finite differences");
-  CHECK(check(false, false) < 1e-6, "transient Jacobian matches finite differences");
-  CHECK(check(true, true) < 1e-6, "steady Jacobian with a Windkessel outlet matches finite differences");
-  CHECK(check(false, true) < 1e-6, "transient Jacobian with a Windkessel outlet matches finite differences");
-  CHECK(check(true, false, true) < 1e-6, "steady Jacobian with SUPG matches finite differences");
-  CHECK(check(false, false, true) < 1e-6, "transient Jacobian with SUPG matches finite differences");
-  CHECK(check(true, true, false, true) < 1e-6,
+  CHECK(check<2>(true, false) < 1e-6, "steady Jacobian matches finite differences");
+  CHECK(check<2>(false, false) < 1e-6, "transient Jacobian matches finite differences");
+  CHECK(check<2>(true, true) < 1e-6, "steady Jacobian with a Windkessel outlet matches finite differences");
+  CHECK(check<2>(false, true) < 1e-6, "transient Jacobian with a Windkessel outlet matches finite differences");
+  CHECK(check<2>(true, false, true) < 1e-6, "steady Jacobian with SUPG matches finite differences");
+  CHECK(check<2>(false, false, true) < 1e-6, "transient Jacobian with SUPG matches finite differences");
+  CHECK(check<2>(true, true, false, true) < 1e-6,
         "steady Jacobian with backflow, foundation, support and Windkessel matches finite differences");
-  CHECK(check(false, true, true, true) < 1e-6,
+  CHECK(check<2>(false, true, true, true) < 1e-6,
         "transient Jacobian with backflow, foundation, support, Windkessel and SUPG matches finite "
         "differences");
+  // 3D: hexahedra, the Windkessel's flux through a surface, the support on faces
+  CHECK(check<3>(false, true, false, true) < 1e-6,
+        "3D transient Jacobian with backflow, foundation, support and Windkessel matches finite "
+        "differences");
+  CHECK(check<3>(false, false, true) < 1e-6, "3D transient Jacobian with SUPG matches finite differences");
   return 0;
 }
