@@ -28,6 +28,16 @@ foreach(t adaptive_steps boundary_terms jacobian_fd mesh_inversion mesh_motion_s
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The Jacobian on 2 MPI processes along random directions (the Windkessel rows on the
+# processes that own them); mpirun's own timeout ends processes that part ways.
+find_program(AORTIC_MPIRUN mpirun)
+if(AORTIC_MPIRUN)
+  add_test(NAME solver.jacobian_fd.two_processes
+    COMMAND ${AORTIC_MPIRUN} -np 2 --oversubscribe --timeout 300 $<TARGET_FILE:test_jacobian_fd> directions)
+  set_tests_properties(solver.jacobian_fd.two_processes PROPERTIES TIMEOUT 320
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+endif()
+
 # Rupture physics on the paper's layered channel (a coarse deal.II mesh, layered_channel.h).
 foreach(mode whole closed tear cuts)
   add_test(NAME solver.rupture_physics.${mode} COMMAND test_rupture_physics ${mode})

@@ -52,10 +52,12 @@ namespace
       }
   }
 
+  // The case on the box: fluid and solid, the inlet's Dirichlet data, a do-nothing outlet
+  // with, as asked, a Windkessel, SUPG and the physiological terms.
   template <int dim>
-  double
-  check(const bool steady, const bool windkessel, const bool supg = false,
-        const bool physiological = false)
+  std::string
+  case_text(const bool steady, const bool windkessel, const bool supg, const bool physiological,
+            const bool no_slip = false)
   {
     const std::string zero_z = dim == 3 ? ", 0" : "";
     const std::string text = std::string(R"(
@@ -79,7 +81,7 @@ subsection Mesh motion
   set Alpha_u = 0.05
 end
 subsection Boundary conditions
-  set Velocity = inlet: y*(1-y), 0)") + zero_z + std::string(R"(
+  set Velocity = inlet: y*(1-y), 0)") + zero_z + (no_slip ? "; channel_wall: 0, 0" + zero_z : "") + std::string(R"(
   set Displacement = inlet: 0, 0)") + zero_z + std::string(R"(
   set Do-nothing outflow = outlet
   set Windkessel = )") + (windkessel ? "outlet: 0.7, 0.3, 1.1, 0.2, 0.5" : "") + std::string(R"(
@@ -94,6 +96,15 @@ subsection Time
   set Time step = 0.1
 end
 )";
+    return text;
+  }
+
+  template <int dim>
+  double
+  check(const bool steady, const bool windkessel, const bool supg = false,
+        const bool physiological = false)
+  {
+    const std::string text = case_text<dim>(steady, windkessel, supg, physiological);
     aortic::FSIProblem<dim> problem(parameters_from(text, dim));
     make_box(problem.get_triangulation());
     problem.setup();
@@ -197,12 +208,131 @@ end
               << " unconstrained, max_j max_i |J_AD - J_FD| / max_i |J_AD| = " << worst << std::endl;
     return worst;
   }
+  // On any number of processes: J w against the central difference (R(x + h w) - R(x - h w))
+  // / 2h along random directions w, on the unconstrained rows, for the box with every
+  // term of the physiological scene (12 cells, so that 2 processes each own cells and the
+  // outlet's Windkessel rows lie on one of them while the other's cells touch them). The
+  // directions are scaled as the unknowns (displacements 0.02); h = 1e-6 as above.
+  double
+  check_directions()
+  {
+    constexpr int         dim = 2;
+    // no-slip walls: the outlet's rim DoFs are constrained, as the physiological scene's
+    aortic::FSIProblem<2> problem(
+      parameters_from(case_text<dim>(false, true, true, true, true), dim));
+    GridGenerator::subdivided_hyper_rectangle(problem.get_triangulation(), {6, 2},
+                                              Point<2>(0, 0), Point<2>(1.5, 1), true);
+    label_box(problem.get_triangulation(), [](const Point<2> &c) {
+      return c[1] < 0.5 ? aortic::tags::material::bar : aortic::tags::material::fluid;
+    });
+    problem.setup();
+    problem.set_time(0.5, 0.4, 0.6);
+    const unsigned int rank = Utilities::MPI::this_mpi_process(MPI_COMM_WORLD);
+    std::mt19937                           gen(42 + rank);
+    std::uniform_real_distribution<double> uni(-1, 1);
+    // each process its own cells' DoFs, displacement-scaled; the owners' values then
+    // everywhere (a DoF on two processes' cells is set by both, its owner's is kept)
+    aortic::StateVector state = problem.make_state_vector(), old = state, scale = state;
+    std::vector<types::global_dof_index> dofs(problem.get_fe().n_dofs_per_cell());
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          cell->get_dof_indices(dofs);
+          for (unsigned int i = 0; i < dofs.size(); ++i)
+            {
+              const unsigned int c = problem.get_fe().system_to_component_index(i).first;
+              scale[dofs[i]] = (c >= dim && c < 2 * dim) ? 0.02 : 1.;
+            }
+        }
+    for (aortic::StateVector *v : {&state, &old})
+      {
+        for (unsigned int i = 0; i < v->locally_owned_size(); ++i)
+          v->local_element(i) = scale.local_element(i) * uni(gen);
+        v->update_ghost_values();
+      }
+    problem.set_state(state, old);
+    problem.assemble_jacobian(state);
+    aortic::StateVector r0 = problem.make_state_vector(), rp = r0, rm = r0, Jw = r0;
+    problem.assemble_residual(state, r0);
+    double worst = 0;
+    for (unsigned int k = 0; k < 4; ++k)
+      {
+        aortic::StateVector w = problem.make_state_vector(), s = state;
+        // free DoFs only: the Jacobian's constrained columns are eliminated
+        for (unsigned int i = 0; i < w.locally_owned_size(); ++i)
+          w.local_element(i) = r0.local_element(i) != 0. ? scale.local_element(i) * uni(gen) : 0.;
+        w.update_ghost_values();
+        problem.jacobian_vmult(w, Jw);
+        const double h = 1e-6;
+        s.add(h, w);
+        s.update_ghost_values();
+        problem.assemble_residual(s, rp);
+        s.add(-2 * h, w);
+        s.update_ghost_values();
+        problem.assemble_residual(s, rm);
+        double largest = 0, diff = 0;
+        for (unsigned int i = 0; i < r0.locally_owned_size(); ++i)
+          if (r0.local_element(i) != 0.)
+            {
+              const double fd = (rp.local_element(i) - rm.local_element(i)) / (2 * h);
+              largest         = std::max(largest, std::abs(Jw.local_element(i)));
+              diff            = std::max(diff, std::abs(Jw.local_element(i) - fd));
+            }
+        largest = Utilities::MPI::max(largest, MPI_COMM_WORLD);
+        diff    = Utilities::MPI::max(diff, MPI_COMM_WORLD);
+        worst   = std::max(worst, diff / largest);
+      }
+    // The constrained DoFs: their columns eliminated (J w = 0 on the free rows for a w that
+    // is nonzero on constrained DoFs only) and their rows diagonal ((J w)_i / w_i the same
+    // for two such w). A coupling added through constraints that miss a DoF breaks both.
+    {
+      aortic::StateVector w1 = problem.make_state_vector(), w2 = w1, J1 = w1, J2 = w1;
+      for (unsigned int i = 0; i < w1.locally_owned_size(); ++i)
+        if (r0.local_element(i) == 0.)
+          {
+            w1.local_element(i) = 1. + uni(gen) * uni(gen);
+            w2.local_element(i) = 2. + uni(gen);
+          }
+      w1.update_ghost_values();
+      w2.update_ghost_values();
+      problem.jacobian_vmult(w1, J1);
+      problem.jacobian_vmult(w2, J2);
+      double free_rows = 0, off_diagonal = 0;
+      for (unsigned int i = 0; i < r0.locally_owned_size(); ++i)
+        if (r0.local_element(i) != 0.)
+          free_rows = std::max(free_rows, std::abs(J1.local_element(i)));
+        else
+          {
+            const double d1 = J1.local_element(i) / w1.local_element(i),
+                         d2 = J2.local_element(i) / w2.local_element(i);
+            off_diagonal = std::max(off_diagonal, std::abs(d1 - d2) / std::abs(d1));
+          }
+      free_rows    = Utilities::MPI::max(free_rows, MPI_COMM_WORLD);
+      off_diagonal = Utilities::MPI::max(off_diagonal, MPI_COMM_WORLD);
+      CHECK(free_rows == 0., "the constrained columns are eliminated from every free row");
+      CHECK(off_diagonal < 1e-12, "the constrained rows are diagonal");
+    }
+    if (rank == 0)
+      std::cout << "directions on " << Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD)
+                << " process(es), Windkessel, SUPG, backflow, foundation, support: "
+                << problem.n_dofs() << " DoFs, max_i |J w - FD| / max_i |J w| = " << worst
+                << std::endl;
+    return worst;
+  }
 } // namespace
 
 int
 main(int argc, char **argv)
 {
   Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  // test_jacobian_fd directions: the directional check, for mpirun -np N
+  if (argc > 1 && std::string(argv[1]) == "directions")
+    {
+      CHECK(check_directions() < 1e-6,
+            "the distributed Jacobian with a Windkessel, SUPG, backflow, foundation and support "
+            "matches finite differences along random directions");
+      return 0;
+    }
   CHECK(check<2>(true, false) < 1e-6, "steady Jacobian matches finite differences");
   CHECK(check<2>(false, false) < 1e-6, "transient Jacobian matches finite differences");
   CHECK(check<2>(true, true) < 1e-6, "steady Jacobian with a Windkessel outlet matches finite differences");
