@@ -131,12 +131,14 @@ stress:
 
 # The physiological scene's stability map (target `stress_physiological`), results in
 # results/stress_physiological/: dissection_physiological.yaml over the wall stiffness
-# (0.2-1.6 MPa; the hoop spring E / r^2 follows E) and the entry tear (3, 5, 10, 20 mm
-# from x = 15 mm), one map per heart rate (60 and 120 per minute: the waveform's 1 s table
+# (0.2-1.6 MPa; the hoop spring E / r^2 follows E) and the entry tear (3, 10, 20 mm from
+# x = 15 mm), one map per heart rate (60, 100 and 120 per minute: the waveform's 1 s table
 # stretched to the period) and peripheral resistance (both Windkessels' R_p and R_d x0.5
-# and x2, mean pressures of about 48 and 190 mmHg), 64 points, each through the first flow
-# reversal (0.33-0.45 of a period) and the second systole (to 1.35 periods). About 1 h on
-# 2 cores.
+# and x2: mean pressures of about 48 and 190 mmHg), 72 points, each through the first flow
+# reversal (0.33-0.45 of a period) and the second systole (to 1.35 periods). Every point
+# with E >= 0.3 MPa at a heart rate of at most 100 per minute must finish (must_finish:
+# the target fails otherwise). About 75 min on 2 cores (snakemake --set-threads solve=1
+# -c2 runs two points at once).
 stress_physiological:
   base: dissection_physiological
   time_limit: 1800         # s of wall time per point
@@ -145,10 +147,20 @@ stress_physiological:
       set: {inflow.waveform.period: 1.0, time.end: 1.35, output.times: [1.35], outlet.resistance_scale: 0.5}
       vary: &stiffness_tear
         physics.solid.youngs_modulus: [2.0e+5, 4.0e+5, 8.0e+5, 1.6e+6]  # Pa
-        mesh.entry_tear.x_end: [0.018, 0.02, 0.025, 0.035]             # m: 3, 5, 10, 20 mm
+        mesh.entry_tear.x_end: [0.018, 0.025, 0.035]                   # m: 3, 10, 20 mm
+      must_finish: &stiff_walls {physics.solid.youngs_modulus: 3.0e+5}  # Pa
     hr60_resistance_double:
       set: {inflow.waveform.period: 1.0, time.end: 1.35, output.times: [1.35], outlet.resistance_scale: 2.0}
       vary: *stiffness_tear
+      must_finish: *stiff_walls
+    hr100_resistance_half:
+      set: {inflow.waveform.period: 0.6, time.end: 0.81, output.times: [0.81], outlet.resistance_scale: 0.5}
+      vary: *stiffness_tear
+      must_finish: *stiff_walls
+    hr100_resistance_double:
+      set: {inflow.waveform.period: 0.6, time.end: 0.81, output.times: [0.81], outlet.resistance_scale: 2.0}
+      vary: *stiffness_tear
+      must_finish: *stiff_walls
     hr120_resistance_half:
       set: {inflow.waveform.period: 0.5, time.end: 0.676, output.times: [0.676], outlet.resistance_scale: 0.5}
       vary: *stiffness_tear

@@ -69,6 +69,9 @@ def main(argv: list[str] | None = None) -> int:
                                            "from its maps' sweep datasets")
     stress.add_argument("maps", nargs="+", metavar="NAME=SWEEP_NC",
                         help="each map's name and its sweep.nc")
+    stress.add_argument("--must-finish", nargs="*", default=[], metavar="MAP:ENTRY>=VALUE",
+                        help="every point of MAP whose ENTRY is at least VALUE must finish; "
+                             "exit 4 when one did not")
     stress.add_argument("-o", "--output", type=Path, required=True, help="the folder")
     conv = sub.add_parser("convergence", help="orders, error estimates (CSV) and the "
                                               "work-precision figure of a convergence sweep")
@@ -198,8 +201,21 @@ def main(argv: list[str] | None = None) -> int:
             bad = [m for m, (name, eq, path) in zip(args.maps, pairs) if not (name and eq and path)]
             if bad:
                 raise SolverOutputError(f"maps must be given as NAME=SWEEP_NC, got {bad}")
-            for path in write_stress({name: path for name, _, path in pairs}, args.output):
+            required = []
+            for item in args.must_finish:
+                where, _, least = item.partition(">=")
+                name, _, entry = where.partition(":")
+                if not (name and entry and least):
+                    raise SolverOutputError(f"--must-finish takes MAP:ENTRY>=VALUE, got {item!r}")
+                required.append((name, entry, float(least)))
+            paths, missed = write_stress({name: path for name, _, path in pairs}, args.output,
+                                         required)
+            for path in paths:
                 print(path)
+            for line in missed:
+                print(f"target missed: {line}")
+            if missed:
+                return 4
         elif args.kind == "paper":
             clims = {name: tuple(r) for name, r in (("pressure", args.pressure_range),
                                                     ("velocity_magnitude", args.velocity_range))

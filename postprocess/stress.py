@@ -111,12 +111,34 @@ def stress_summary(ds: xr.Dataset) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_stress(maps: dict[str, str | Path], folder: str | Path) -> list[Path]:
-    """stress.nc, figures/<map>.png and .pdf in ``folder``; prints the summary."""
+def unfinished_where_required(ds: xr.Dataset,
+                               required: list[tuple[str, str, float]]) -> list[str]:
+    """Each point that did not finish although a requirement (map, entry, least value: every
+    point of the map whose entry is at least that must finish) covers it; the entry as
+    its last dotted part (youngs_modulus), the map's dimension's name."""
+    missed = []
+    for name, entry, least in required:
+        dim = f"{name}_{entry.split('.')[-1]}"
+        if f"{name}_outcome" not in ds or dim not in ds[f"{name}_outcome"].dims:
+            raise SolverOutputError(f"must finish: the map {name!r} has no entry {entry!r}")
+        names = outcomes(ds, name)
+        inside = names.where(ds[dim] >= least * (1 - 1e-12))
+        for index in zip(*np.nonzero((inside.values != "finished") & (inside.notnull().values))):
+            where = ", ".join(f"{d[len(name) + 1:]} = {float(ds[d].values[k]):g}"
+                              for d, k in zip(names.dims, index))
+            missed.append(f"{name}: {where} ended as {names.values[index]} "
+                          f"(every point with {entry} >= {least:g} must finish)")
+    return missed
+
+
+def write_stress(maps: dict[str, str | Path], folder: str | Path,
+                 required: list[tuple[str, str, float]] = ()) -> tuple[list[Path], list[str]]:
+    """stress.nc, figures/<map>.png and .pdf in ``folder``; prints the summary. Also the
+    points that a requirement says must finish and did not (unfinished_where_required)."""
     folder = Path(folder)
     ds = stress_dataset(maps)
     paths = [write_dataset(ds, folder / "stress.nc")]
     for name in maps:
         paths += stress_figure(ds, name, folder / "figures" / name)
     print(stress_summary(ds), end="")
-    return paths
+    return paths, unfinished_where_required(ds, list(required))

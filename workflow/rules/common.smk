@@ -520,6 +520,12 @@ STRESS_STUDIES = {
 STRESS_MAPS = {study: {} for study in STRESS_STUDIES}  # study -> map name -> sweep
 for study, stress in STRESS_STUDIES.items():
     for name, stress_map in stress["maps"].items():
+        for entry in stress_map.get("must_finish", {}):
+            if entry not in stress_map["vary"]:
+                raise ValueError(
+                    f"{study}.maps.{name}.must_finish.{entry}: not one of the map's "
+                    f"varied entries ({', '.join(stress_map['vary'])})"
+                )
         sweep_name = f"{study}_{name}"
         if sweep_name in SWEEP_DEFINITIONS:
             raise ValueError(

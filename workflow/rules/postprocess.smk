@@ -153,9 +153,16 @@ rule stress_map:
             f"{name}=results/sweeps/{sweep}/sweep.nc"
             for name, sweep in STRESS_MAPS[wildcards.study].items()
         ),
+        must_finish=lambda wildcards: " ".join(
+            f"'{name}:{entry}>={least:g}'"
+            for name, stress_map in STRESS_STUDIES[wildcards.study]["maps"].items()
+            for entry, least in stress_map.get("must_finish", {}).items()
+        ),
     shell:
-        "python -m postprocess stress {params.maps} -o results/{wildcards.study} > {log} 2>&1"
-        " && cat {log}"
+        # Snakemake's bash has pipefail: the exit status (4: a point that must finish did
+        # not) stands
+        "python -m postprocess stress {params.maps} --must-finish {params.must_finish}"
+        " -o results/{wildcards.study} 2>&1 | tee {log}"
 
 
 rule convergence:

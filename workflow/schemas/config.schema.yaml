@@ -154,6 +154,10 @@ properties:
                 type: array
                 minItems: 1
                 items: {type: number}
+            must_finish:
+              type: object
+              description: "a varied entry and its least value: every point of the map at or above it must finish, or the target fails (exit 4)"
+              additionalProperties: {type: number}
   stress_physiological: *stability_map
   step_cost:
     type: object
