@@ -25,7 +25,7 @@ DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    libxft2 libxinerama1 libudunits2-0
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: stress help setup run test test-slurm bench physiological solver clean
+.PHONY: stress stress-physiological help setup run test test-slurm bench physiological solver clean
 
 help:
 	@echo "make run    set up, then run the main job on the default scene (results/)"
@@ -33,6 +33,8 @@ help:
 	@echo "make setup  only set up (Debian packages, .venv, solver build)"
 	@echo "make bench  the solver's verification benchmarks (results/benchmarks/, long)"
 	@echo "make physiological  the physiological scene: pulsatile inflow, Windkessel outlets"
+	@echo "make stress  the paper's case's stability map (results/stress/, long)"
+	@echo "make stress-physiological  the physiological scene's stability map (long)"
 	@echo "make test-slurm  the SLURM profile against a one-node cluster on localhost (root)"
 
 setup: $(STAMPS)/debian $(VENV)/.installed solver
@@ -99,6 +101,14 @@ bench: setup
 # (about 33 runs), so not part of `make test`.
 stress: setup
 	$(WITH_VENV) snakemake stress
+
+# The physiological scene's stability map (config/config.yaml's stress_physiological): wall
+# stiffness x tear x heart rate x peripheral resistance, 72 runs through the second
+# systole, two at a time of one thread each, in results/stress_physiological/; fails when
+# a point that must finish (E >= 0.3 MPa, heart rate <= 100 per minute) does not. About 75
+# minutes on 2 cores, so not part of `make test`.
+stress-physiological: setup
+	$(WITH_VENV) snakemake --set-threads solve=1 -- stress_physiological
 
 # The workflow's SLURM profile, tested for real: a one-node cluster on localhost (Debian's
 # slurm-wlm and munge, started by the test and stopped after) runs jobs submitted through
