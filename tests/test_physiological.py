@@ -3,7 +3,10 @@ first 0.35 s of its first cycle, where the flow at the outlets reverses for the 
 (about 0.29 s, at the end of systole): with the backflow term (beta = 1, the case's) it
 runs; without it (beta = 0) the kinetic energy the re-entering flow brings in through the
 false lumen's outlet is not taken out, and the run stops with the mesh inverted there, as a
-run that fails must: exit code 3 (mesh inversion), its message naming where."""
+run that fails must: exit code 3 (mesh inversion), its message naming where. Both runs
+use the Galerkin form: the scene's SUPG (dissection_physiological.yaml) damps that
+instability too, and with it beta = 0 runs to 0.35 s as well (measured), so the backflow
+term's own effect shows without SUPG."""
 
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ def run(tmp_path, backflow: float) -> subprocess.CompletedProcess:
     case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_physiological.yaml")
                           .read_text())
     case["outlet"]["backflow_stabilization"] = backflow
+    case["physics"]["fluid"]["convection_stabilization"] = "none"
     case["time"]["end"] = END
     case["output"]["times"] = []
     folder = tmp_path / f"beta{backflow:g}"
