@@ -25,12 +25,15 @@ DEBIAN_PACKAGES := libdeal.ii-dev libopenblas0-pthread cmake ninja-build g++ \
                    libxft2 libxinerama1 libudunits2-0
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: stress stress-physiological help setup run test test-slurm bench physiological solver clean
+.PHONY: stress stress-physiological help setup run test test-slurm bench physiological solver \
+        solver-all docs list clean
 
 help:
 	@echo "make run    set up, then run the main job on the default scene (results/)"
 	@echo "make test   set up, then run all tests"
-	@echo "make setup  only set up (Debian packages, .venv, solver build)"
+	@echo "make setup  only set up (Debian packages, .venv, the solver's programs)"
+	@echo "make list   the cases, sweeps and workflow targets, one line each"
+	@echo "make docs   the manual, in docs/_build/html/ (warnings are errors)"
 	@echo "make bench  the solver's verification benchmarks (results/benchmarks/, long)"
 	@echo "make physiological  the physiological scene: pulsatile inflow, Windkessel outlets"
 	@echo "make stress  the paper's case's stability map (results/stress/, long)"
@@ -66,7 +69,13 @@ $(VENV)/.installed: pyproject.toml $(STAMPS)/debian
 $(BUILD_DIR)/build.ninja: | $(STAMPS)/debian
 	cmake -S solver -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release
 
+# What a run needs: the solver and the mesh reader. The test programs (solver/tests/) and
+# the benchmark program are built by the targets that use them (solver-all).
+SOLVER_PROGRAMS := aortic_solver mesh_info
 solver: $(BUILD_DIR)/build.ninja
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target $(SOLVER_PROGRAMS)
+
+solver-all: $(BUILD_DIR)/build.ninja
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 # The main job on the default scene (config/config.yaml's default_case), through the
@@ -78,9 +87,20 @@ run: setup
 	@cat results/$(DEFAULT_CASE)/summary.txt
 	@ls results/$(DEFAULT_CASE)/timeseries.nc results/$(DEFAULT_CASE)/figures/*.png
 
-test: setup
+test: setup solver-all docs
 	$(WITH_VENV) pytest
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# The manual (docs/, Sphinx with myst-parser): its reference pages are generated from the
+# code as it builds. Warnings are errors (-W), and every internal link must resolve
+# (conf.py's nitpicky), so a broken link or a page left out of the tree fails it.
+docs: setup
+	$(WITH_VENV) sphinx-build -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs: docs/_build/html/index.html"
+
+# Every case, sweep and workflow target, one line each.
+list: $(VENV)/.installed
+	@$(PY) workflow/scripts/list_targets.py
 
 # The physiological scene (config/config.yaml's physiological_case): three cardiac cycles
 # with Windkessel outlets, its time series, figures and cycle-by-cycle table.
@@ -93,7 +113,7 @@ physiological: setup
 # The solver's verification benchmarks (config/config.yaml's benchmarks), as workflow jobs:
 # results/benchmarks/turek_hron.csv, the manufactured-solution tables, the work-precision
 # figure. Long (the transient Turek-Hron cases), so not part of `make test`.
-bench: setup
+bench: setup solver-all
 	$(WITH_VENV) snakemake benchmarks
 
 # The stability map (config/config.yaml's stress): stressed variants of the paper's case,
@@ -120,4 +140,4 @@ test-slurm: setup
 	$(WITH_VENV) pytest -m slurm tests/test_slurm.py
 
 clean:
-	rm -rf build results .pytest_cache
+	rm -rf build results .pytest_cache docs/_build docs/_generated docs/reference/generated

@@ -21,12 +21,13 @@ release = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["versi
 version = release
 copyright = "the aortic-fsci developers"
 
-extensions = ["myst_parser", "sphinx.ext.mathjax", "reference"]
+extensions = ["myst_parser", "sphinx.ext.mathjax", "reference", "measured_tables"]
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 # Headings get anchors, so that pages can link to a section: [text](page.md#anchor).
 myst_heading_anchors = 3
 source_suffix = {".md": "markdown"}
-exclude_patterns = ["_build", "README.md"]
+# _generated/ holds tables that pages include; they are no pages of their own.
+exclude_patterns = ["_build", "_generated", "README.md"]
 # Every internal reference must resolve: a broken link is a warning, and CI makes it an error.
 nitpicky = True
 html_theme = "furo"

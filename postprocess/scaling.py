@@ -5,7 +5,7 @@ Per run: its ``statistics.txt`` (Newton iterations, and with FGMRES the Krylov i
 of each step), ``timing.txt`` (the wall time of each part) and ``resources.txt`` (cells,
 DoFs, processes and the peak resident memory of the largest process and of all). The table
 gives the wall time per step, the memory per DoF and the linear iterations per Newton
-iteration, the numbers a larger case's cost is projected from (README, "3D and MPI").
+iteration, the numbers a larger case's cost is projected from (the manual, "3D and MPI").
 """
 
 from __future__ import annotations

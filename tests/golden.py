@@ -1,10 +1,10 @@
-"""Golden values of the shipped scenes: the numbers the README quotes, computed again from
+"""Golden values of the shipped scenes: the numbers the manual quotes, computed again from
 a run of each scene as a user gets it (the case file, meshed and translated as the workflow
 does, run by the solver), and compared with the values stored in tests/golden/values.json.
 
     .venv/bin/python tests/golden.py            # run every scene, print against the stored
     .venv/bin/python tests/golden.py --write    # ... and store what this run gives
-    .venv/bin/python tests/golden.py --markdown # the stored values as the README's table
+    .venv/bin/python tests/golden.py --markdown # the stored values as the manual's table
 
 Each stored quantity carries its tolerance and why: a count must be equal; a smooth
 quantity (a pressure level, a minimum of det F, a mean) is held to a relative 1e-6, far
@@ -14,7 +14,7 @@ far below what any change of the model or its discretisation moves (SUPG moves t
 physiological scene's pressures by 0.7 %); the peak of a spiky signal (the largest TL - FL
 pressure difference, set by a few steps) is marked sensitive and held to 1e-3, and an
 average of counts (Newton iterations per step) to 1e-2. A run that
-changes one of them on purpose rewrites the file with --write, and the README with it.
+changes one of them on purpose rewrites the file with --write, and the manual with it.
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def _columns(out: Path) -> dict[str, np.ndarray]:
 
 
 def quantities(name: str, out: Path) -> dict[str, float]:
-    """What the README quotes of the scene, in SI units (counts as numbers)."""
+    """What the manual quotes of the scene, in SI units (counts as numbers)."""
     c = _columns(out)
     t = c["time"]
     q = {"newton_iterations_per_step": float(c["newton_iterations"].mean()),

@@ -20,7 +20,7 @@ from conftest import BUILD_DIR, ROOT, TUREK_HRON_CASES
 BENCH = BUILD_DIR / "aortic_turek_hron_bench"
 TABLE_SCRIPT = ROOT / "workflow" / "scripts" / "benchmark_table.py"
 # CSM3's targets (targets.json): 1 % on every frequency, mean and amplitude. Level 0 with
-# Crank-Nicolson is within 0.42 % of each (README), so 1 % leaves room for round-off and
+# Crank-Nicolson is within 0.42 % of each (the manual's Verification page), so 1 % leaves room for round-off and
 # BLAS differences but not for a damped scheme (the shifted one loses 1.3-1.5 % amplitude).
 CSM3_TARGET = 0.01
 

@@ -1,4 +1,4 @@
-"""The shipped scenes give the numbers the README quotes: each scene of tests/golden.py run
+"""The shipped scenes give the numbers the manual quotes: each scene of tests/golden.py run
 as a user runs it, its quantities against tests/golden/values.json, each to the tolerance
 stored with it (a count equal, a smooth quantity to 1e-6, the peak of a spiky signal to
 1e-3; tests/golden.py says why). The default scene takes about 2 min, the physiological
@@ -34,8 +34,19 @@ def test_a_changed_value_is_caught_and_its_tolerance_named():
     assert golden.compare(stored, {"p_max": 100.0}) == ["converted_cells_end: not computed"]
 
 
-def test_the_readme_quotes_the_stored_values():
-    """The README's table of golden values is the stored one (tests/golden.py --markdown),
-    so its numbers cannot drift from what make test checks."""
-    readme = (golden.ROOT / "README.md").read_text()
-    assert golden.markdown(json.loads(golden.VALUES.read_text())) in readme
+def test_the_manual_shows_the_stored_values():
+    """The manual's table of golden values is made from the stored ones when it is built
+    (docs/_ext/measured_tables.py, through tests/golden.py --markdown), and the page shows
+    that table, so its numbers cannot drift from what make test checks."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "measured_tables", golden.ROOT / "docs" / "_ext" / "measured_tables.py")
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    assert tables.golden_values_table().strip() == golden.markdown(
+        json.loads(golden.VALUES.read_text()))
+    page = (golden.ROOT / "docs" / "verification.md").read_text()
+    assert "```{include} _generated/golden_values.md" in page
+    # and no hand-written copy of a stored row beside it
+    assert "| dissection | p_max [Pa] |" not in page

@@ -1,5 +1,5 @@
-"""The solver's exit codes mean what the README says: 1 bad input (a parameter, the mesh
-file), 2 Newton failure at the smallest time step, 3 mesh inversion, each with a message
+"""The solver's exit codes mean what the manual's exit-code reference says: 1 bad input
+(a parameter, the mesh file), 2 Newton failure at the smallest time step, 3 mesh inversion, each with a message
 that names the entry or says where and when; and bad input stops before any assembly, with
 no table or snapshot written."""
 

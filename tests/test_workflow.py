@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -141,6 +142,8 @@ def test_solves_and_postprocesses_a_tiny_case(workdir):
     provenance = json.loads((case / "provenance.json").read_text())
     assert provenance["case"]["time"]["end"] == 0.003
     assert len(provenance["project_commit"]) == 40
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert provenance["version"] == pyproject["project"]["version"]
     assert (case / "logs" / "solve.log").read_text()
     # and a second run has nothing to do
     again = snakemake(workdir, "-n", target)

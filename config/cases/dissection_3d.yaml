@@ -16,7 +16,7 @@
 #   outlet do-nothing (p = 0 on average) as in the paper.
 # - Resolution: the coarsest the tube's grading allows (8 cells around, 4 across the
 #   lumen ring, 10 along): 600 hexahedra. mesh.refinement 1 and 2 are
-#   the sizes of the README's 3D measurements. It runs to 0.2 s, past the ramp.
+#   the sizes of the manual's 3D measurements. It runs to 0.2 s, past the ramp.
 geometry: tube
 mesh:
   length: 0.05

@@ -3,7 +3,7 @@
 # except where the flap opens.
 # Units: m.
 #
-# How the paper's inconsistent numbers are read (stated once, here and in the README):
+# How the paper's inconsistent numbers are read (stated once, here and in the manual, "The paper's case"):
 # - Channel length 0.05 m, outlet (do-nothing) at X = 0.05 m. The text also puts the
 #   outlet at X = 0.025 m, which is where the failure zone starts; we take 5 cm.
 # - The lumen is where the paper's inflow parabola is positive: its roots are

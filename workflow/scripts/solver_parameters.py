@@ -42,6 +42,7 @@ Run by the workflow (rule parameters) or as
 import json
 import subprocess
 import sys
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -288,8 +289,9 @@ def main(case_file: str, mesh: str, out_dir: str) -> str:
 
 
 def provenance(case_file: str) -> dict:
-    """What a result folder needs to say how it was made: the project's commit (and
-    whether the working tree had changes), and the case exactly as it was read."""
+    """What a result folder needs to say how it was made: the project's version
+    (pyproject.toml, the one place it is written) and commit (and whether the working tree
+    had changes), and the case exactly as it was read."""
     def git(*args: str) -> str:
         try:
             return subprocess.run(["git", *args], capture_output=True, text=True, timeout=10,
@@ -297,7 +299,10 @@ def provenance(case_file: str) -> dict:
         except (OSError, subprocess.SubprocessError):
             return ""
 
-    return {"project_commit": git("rev-parse", "HEAD") or "unknown",
+    pyproject = Path(__file__).resolve().parents[2] / "pyproject.toml"
+    version = tomllib.loads(pyproject.read_text())["project"]["version"]
+    return {"version": version,
+            "project_commit": git("rev-parse", "HEAD") or "unknown",
             "working_tree_modified": bool(git("status", "--porcelain", "--untracked-files=no")),
             "case_file": str(case_file),
             "case": read_case(case_file)}
