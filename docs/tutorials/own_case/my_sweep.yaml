@@ -1,5 +1,5 @@
-# A 2 x 2 sweep over my_tear (tutorial "Your own case"): the tear's length (2 and 6 mm,
-# its downstream end at 16 or 20 mm) against the wall's stiffness (0.4 and 0.8 MPa).
+# A 2 x 2 sweep over my_tear (tutorial "Your own case"): the tear's length (4 and 2 mm,
+# from 12 or 14 mm to 16 mm) against the wall's stiffness (0.4 and 0.8 MPa).
 # Given to Snakemake with --configfile, it is merged into config/config.yaml: it adds the
 # sweep and makes it the one `snakemake sweep` runs. Every point is a case of its own in
 # results/sweeps/my_tear_sweep/<entry>=<value>_.../.
@@ -8,5 +8,5 @@ sweeps:
   my_tear_sweep:
     base: my_tear
     vary:
-      mesh.entry_tear.x_end: [0.016, 0.02]            # m
+      mesh.entry_tear.x_start: [0.012, 0.014]         # m
       physics.solid.youngs_modulus: [4.0e+5, 8.0e+5]  # Pa
