@@ -28,22 +28,36 @@ include: "workflow/rules/benchmarks.smk"
 
 
 rule all:
+    """The default case (config/config.yaml's default_case), from mesh to figures.
+
+    In results/<default_case>/: the mesh, the solver's output, timeseries.nc,
+    summary.txt and the figures; what a plain `snakemake` (make run) makes.
+    Duration: about 4 min on 2 cores (the paper's case at its default resolution, 700
+    cells, 900 steps of 1 ms).
+    """
     default_target: True
     input:
         case_outputs(config["default_case"]),
 
 
 rule paper:
-    """The paper's case at the paper's resolution (config/config.yaml's paper), its
-    Fig. 1 and Fig. 2 and its time series."""
+    """The paper's case at the paper's resolution, with its Fig. 1 and Fig. 2.
+
+    config/config.yaml's paper: the base case with every cell count doubled, run as
+    results/paper/, its figures at paper.figure_times and its time series.
+    Duration: about 10 min on 2 cores (the solve 566 s measured, 2,800 cells).
+    """
     input:
         paper_outputs(),
 
 
 rule physiological:
-    """The physiological scene (config/config.yaml's physiological_case): pulsatile
-    inflow, Windkessel outlets, tissue support, an open false lumen; its time series,
-    figures and cycle-by-cycle table."""
+    """The physiological scene, with its cycle-by-cycle table.
+
+    config/config.yaml's physiological_case: pulsatile inflow, Windkessel outlets, tissue
+    support, an open false lumen; its time series, figures and cycles.csv.
+    Duration: about 6 min on 2 cores (measured).
+    """
     input:
         case_outputs(config["physiological_case"])
         if "physiological_case" in config
@@ -51,10 +65,14 @@ rule physiological:
 
 
 rule benchmarks:
-    """The solver's verification benchmarks (config/config.yaml's benchmarks): the
-    Turek-Hron table, the manufactured-solution convergence, the work-precision figure;
-    then the verdict, which fails (exit 4) naming every row that misses its target. It
-    has no output file, so it runs, and judges, every time it is asked for.
+    """The solver's verification benchmarks and their verdict.
+
+    config/config.yaml's benchmarks: the Turek-Hron table, the manufactured-solution
+    convergence, the work-precision figure, in results/benchmarks/; then the verdict,
+    which fails (exit 4) naming every row that misses its target. It has no output file,
+    so it runs, and judges, every time it is asked for.
+    Duration: more than 6 h on 2 cores (measured: FSI2 1.6 h and FSI3 1.85 h on level 1,
+    FSI3's continuation on level 2 1.56 h, CFD3 on level 1 1 h).
     """
     input:
         table="results/benchmarks/turek_hron.csv",
@@ -68,27 +86,40 @@ rule benchmarks:
 
 
 rule stress:
-    """The stability map (config/config.yaml's stress): stressed variants of a case, each
-    point with a wall-time limit, classified by how it ended, in results/stress/."""
+    """The paper's case's stability map: how each stressed variant ends.
+
+    config/config.yaml's stress: stressed variants of a case, each point with a wall-time
+    limit, classified by how it ended, in results/stress/.
+    Duration: about 16 min on 2 cores once meshed (33 points, measured).
+    """
     input:
         stress_outputs("stress"),
 
 
 rule stress_physiological:
-    """The physiological scene's stability map (config/config.yaml's
-    stress_physiological): wall stiffness x tear size x heart rate x peripheral
-    resistance, each point through the first flow reversal and the second systole,
-    classified by how it ended, in results/stress_physiological/."""
+    """The physiological scene's stability map: how each stressed variant ends.
+
+    config/config.yaml's stress_physiological: wall stiffness x tear size x heart rate x
+    peripheral resistance, each point through the first flow reversal and the second
+    systole, classified by how it ended, in results/stress_physiological/; fails (exit 4)
+    when a point that must finish does not.
+    Duration: about 75 min on 2 cores, two points at a time of one thread each
+    (snakemake --set-threads solve=1; 72 points).
+    """
     input:
         stress_outputs("stress_physiological"),
 
 
 rule step_cost:
-    """The cost of a time step (config/config.yaml's step_cost): every run's step, its
-    parts and its floor, in results/step_cost/step_cost.csv and printed; fails (exit 4)
-    when a step of the judged variant costs more than the target, or takes more Newton
-    iterations or Jacobians per step than recorded (step_cost.recorded). It has no output file,
-    so it prints, and judges, every time it is asked for."""
+    """The cost of a time step against its floor, judged.
+
+    config/config.yaml's step_cost: every run's step, its parts and its floor, in
+    results/step_cost/step_cost.csv and printed; fails (exit 4) when a step of the judged
+    variant costs more than the target, or takes more Newton iterations or Jacobians per
+    step than recorded (step_cost.recorded). It has no output file, so it prints, and
+    judges, every time it is asked for.
+    Duration: about 15 min on 2 cores (each run has the machine to itself).
+    """
     input:
         [
             f"results/step_cost/{r}/{v}/{name}"
@@ -115,9 +146,14 @@ rule step_cost:
 
 
 rule scaling_3d:
-    """What the 3D case costs as it grows (config/config.yaml's scaling_3d): per run the
-    wall time per step, the memory per DoF and the linear iterations, in
-    results/scaling_3d/scaling.csv and printed."""
+    """What the 3D case costs as it grows: time per step, memory per DoF.
+
+    config/config.yaml's scaling_3d: per run the wall time per step, the memory per DoF
+    and the linear iterations, in results/scaling_3d/scaling.csv and printed.
+    Duration: level 0 about 15 min on 2 cores (10 steps each: 1.15 s per step on 1
+    process and 0.94 s on 2 with MUMPS, 89 s with FGMRES, measured); level 1 needs about
+    20 GB of memory (MUMPS on 2 processes: 144 s for the first step, 7-8 s for each after).
+    """
     input:
         [
             f"results/scaling_3d/{r}/{v}/{name}"
@@ -134,7 +170,10 @@ rule scaling_3d:
 
 
 rule sweep:
-    """The default sweep (config/config.yaml's default_sweep): every point, sweep.nc and
-    its figure."""
+    """The default sweep: every point, sweep.nc and its heat maps.
+
+    config/config.yaml's default_sweep, in results/sweeps/<default_sweep>/.
+    Duration: about 10 min on 2 cores (failure_speed_stiffness, 6 points).
+    """
     input:
         sweep_outputs(config["default_sweep"]) if config.get("default_sweep") else [],

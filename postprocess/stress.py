@@ -2,8 +2,8 @@
 by how they ended, in one dataset with a figure per map and a text summary.
 
 Each map ``<name>`` contributes ``<name>_outcome`` (a CF flag variable: 0 finished,
-1 newton failed, 2 non-finite, 3 mesh inverted, 4 time limit, 5 ended early, 6 no output;
-flags of this dataset, not the solver's exit codes, which sweep.OUTCOMES maps),
+1 newton failed, 2 non-finite, 3 mesh inverted, 4 time limit, 5 ended early, 6 no output,
+the flags of outcomes.py's table; flags of this dataset, not the solver's exit codes),
 ``<name>_outcome_detail`` (the solver's message) and ``<name>_end_time`` [s], over the
 dimensions ``<name>_<entry>`` (the map's two entries, with their units)."""
 
@@ -22,10 +22,11 @@ from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 
 from .figures import PLOT_STYLE, _label, _save  # noqa: E402
 from .solver_output import SolverOutputError  # noqa: E402
-from .sweep import ENDED_EARLY, NO_OUTPUT, OUTCOMES  # noqa: E402
+from .outcomes import flagged  # noqa: E402
 from .timeseries import CONVENTIONS, write_dataset  # noqa: E402
 
-CATEGORIES = (*OUTCOMES, ENDED_EARLY, NO_OUTPUT)
+# stress.nc's flag values: outcomes.py's, finished 0 to no output 6
+CATEGORIES = flagged()
 COLOURS = ("#4daf4a", "#e41a1c", "#984ea3", "#ff7f00", "#377eb8", "#a65628", "#999999")
 
 

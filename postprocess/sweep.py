@@ -13,16 +13,20 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .outcomes import by_kind, flagged
 from .solver_output import SolverOutputError
 from .timeseries import CONVENTIONS, case_dataset, write_dataset
 
-FINISHED, ENDED_EARLY, NO_OUTPUT = "finished", "ended early", "no output"
+# by_kind: endings of outcomes.py's table, so that a name changed there fails at import
+FINISHED, ENDED_EARLY, NO_OUTPUT = (by_kind(k).kind for k in ("finished", "ended early",
+                                                              "no output"))
 # How a run ended, as the workflow's solve step records it in status.txt beside the table
-# (workflow/scripts/run_solver.sh) from the solver's exit code: finished (0), newton failed
-# (2), non-finite (5), mesh inverted (3), time limit (stopped by timeout), then the solver's
-# words. Any other ending (bad input 1, error 4, interrupted 6) fails the job and is no
-# point of a sweep: its record is in the case's failed/ folder.
-OUTCOMES = (FINISHED, "newton failed", "non-finite", "mesh inverted", "time limit")
+# (workflow/scripts/run_solver.sh) from the solver's exit code, then the solver's words:
+# the endings of outcomes.py that are a sweep's result and have an exit code (finished,
+# newton failed, non-finite, mesh inverted, time limit), in the order of their flags. Any
+# other ending (bad input, error, interrupted) fails the job and is no point of a sweep:
+# its record is in the case's failed/ folder.
+OUTCOMES = tuple(k for k in flagged() if by_kind(k).codes)
 STATUS_FILE = "status.txt"
 
 

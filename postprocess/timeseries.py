@@ -14,6 +14,7 @@ import numpy as np
 import xarray as xr
 
 from . import fields
+from .columns import describe
 from .solver_output import (PARAMETERS, PVD, TABLE, SolverOutputError, case_files,
                             read_parameters, read_snapshots, read_table)
 
@@ -21,58 +22,10 @@ CONVENTIONS = "CF-1.10"
 REFERENCE = ("Schussnig, Pacheco, Fries (2019), A concept for aortic dissection with "
              "fluid-structure-crack interaction, PAMM, doi:10.1002/pamm.201900100")
 
-# What the solver's table columns mean; a column not listed keeps its name as long_name.
-LONG_NAMES = {
-    "newton_iterations": "Newton iterations of the time step",
-    "jacobian_builds": "Jacobian assemblies and factorisations of the time step",
-    "residual_l2": "l2 norm of the final nonlinear residual",
-    # The solver's meaning: fluid = every cell that obeys the fluid equations (the ALE
-    # mesh quality of the whole fluid region), converted = those converted from solid.
-    "min_J_fluid": "minimum of det F over the fluid cells, converted cells included",
-    "min_J_solid": "minimum of det F over the solid cells",
-    "min_J_converted": "minimum of det F over the converted cells",
-    "p_min": "minimum pressure",
-    "p_max": "maximum pressure",
-    "v_max": "maximum velocity magnitude",
-    "drag": "drag force on the force boundaries (x component)",
-    "lift": "lift force on the force boundaries (y component)",
-    "wall_time": "wall-clock time of the time step",
-    "converted_cells": "number of cells converted from solid to fluid so far",
-    "false_lumen_area_ref": "false-lumen area (3D: volume), reference configuration",
-    "false_lumen_area_cur": "false-lumen area (3D: volume), current configuration",
-    "time_step_cuts": "time-step cuts needed for the step",
-    "time_step": "time step size",
-    "error_estimate": "estimated local error of the step over its tolerance (Time/Adaptive; "
-                      "at most 1 but at Time/Minimum time step, 0: the first step, not judged)",
-    "rejected_steps": "step sizes the error control rejected before this step",
-    "front_position": "coordinate along the vessel's axis (Rupture/Vessel axis: x in the "
-                      "channel, z in the tube) of the furthest converted cell's centre "
-                      "(reference configuration): the tear's front",
-    "converted_length": "length along the vessel's axis covered by the converted cells "
-                        "(reference configuration): the torn length",
-    "front_failure_index": "largest failure measure over strength of the intact cells at the "
-                           "front (beside fluid, where the tear may grow; 1: failure)",
-    "front_damage": "largest damage of the intact cells at the front (1: failure)",
-}
-
-# The Windkessel outlets' columns, one set per outlet boundary (named after its mesh tag).
-WINDKESSEL_LONG_NAMES = {
-    "outlet_flow": "volume flux out through the Windkessel outlet {} (2D: per unit depth)",
-    "outlet_pressure": "pressure p_out = P_c + R_p Q the Windkessel applies on the outlet {}",
-    "distal_pressure": "distal (capacitor) pressure P_c of the Windkessel on the outlet {}",
-}
-_WINDKESSEL_COLUMN = re.compile(r"^(?P<kind>outlet_flow|outlet_pressure|distal_pressure)_"
-                                r"(?P<boundary>.+)$")
-
-
 def long_name(column: str) -> str:
-    """The long_name of a table column."""
-    if column in LONG_NAMES:
-        return LONG_NAMES[column]
-    match = _WINDKESSEL_COLUMN.match(column)
-    if match:
-        return WINDKESSEL_LONG_NAMES[match["kind"]].format(match["boundary"])
-    return column.replace("_", " ")
+    """The long_name of a table column: what postprocess/columns.py, the table of the
+    solver's columns, says of it; a column it does not know keeps its name."""
+    return describe(column) or column.replace("_", " ")
 
 
 SNAPSHOT_VARIABLES = {
@@ -97,7 +50,8 @@ for _part, _cells in _PARTS.items():
     SNAPSHOT_VARIABLES[f"det_F_min_{_part}"] = (f"minimum of det F over {_cells}", "1", "1")
     for _q in fields.PERCENTILES:
         SNAPSHOT_VARIABLES[f"det_F_p{_q:g}_{_part}"] = (
-            f"{_q:g}th percentile of det F over the nodes of {_cells}", "1", "1")
+            f"{_q:g}{'st' if _q == 1 else 'th'} percentile of det F over the nodes of {_cells}",
+            "1", "1")
 
 _PROBE_COLUMN = re.compile(r"^probe(?P<k>\d+)_(?P<quantity>.+)$")
 
@@ -174,8 +128,11 @@ def case_dataset(folder: str | Path, title: str | None = None) -> xr.Dataset:
             raise SolverOutputError(f"{folder / TABLE}: probe columns for {quantity} do not match "
                                     f"the {len(probes)} probe points of {PARAMETERS}")
         values = np.stack([per_probe[k][0] for k in range(len(probes))], axis=0)
+        # the column table's meaning of the kind of column (probe0_ux: its displacement)
+        meaning = describe(f"probe0_{quantity}")
         ds[f"probe_{quantity}"] = (("probe", "time"), values, {
-            "units": per_probe[0][1], "long_name": f"{quantity.replace('_', ' ')} at the probe"})
+            "units": per_probe[0][1],
+            "long_name": meaning or f"{quantity.replace('_', ' ')} at the probe"})
 
     if snapshots:
         degree = params.get("Finite elements/Polynomial degree")

@@ -166,8 +166,12 @@ rule stress_map:
 
 
 rule convergence:
-    """The convergence study (config's convergence): every quantity's observed orders in
-    space and time, Richardson estimates of each run's error, the work-precision figure.
+    """The convergence study: observed orders in space and time, Richardson estimates.
+
+    config's convergence: every quantity's observed orders in space and time, Richardson
+    estimates of each run's error, the work-precision figure, in results/convergence/.
+    Duration: about 1.5 h on 2 cores (5 runs: the one on level 2 about 50 min, measured;
+    the others estimated from the paper's level-1 run, 566 s).
     """
     input:
         "results/sweeps/convergence/sweep.nc",
