@@ -131,8 +131,10 @@ def schema_entries(schema: dict) -> list[SchemaEntry]:
             children.append((sub, (*path, key), key in node.get("required", [])))
         if "properties" in items:
             children.append((items, (*path, "[]"), False))
-        elif values and ("properties" in values or "additionalProperties" in values
-                         or values.get("type") in ("object", "array")):
+        elif values and ("properties" in values
+                         or isinstance(values.get("additionalProperties"), dict)):
+            # a mapping whose values have entries of their own (a sweep, a map); values
+            # that are lists or numbers are said in the mapping's type
             children.append((values, (*path, "<name>"), False))
         if path:
             # a section: entries of its own follow, or it is free-form (the mesh section,
@@ -163,6 +165,7 @@ def unit_of(description: str) -> str:
     "s; 0 for an impulsive start": s; "Pa (...) or J/m^3 (...)": Pa or J/m^3), or the
     one in brackets of its first clause ("v1 [m/s], ..."); "" when it gives none."""
     head = re.split(r"[,;:]", " ".join(description.split()), maxsplit=1)[0]
+    head = head.split(" of ", 1)[0]  # "s of wall time per point"
     bare = re.sub(r"\s*\([^)]*\)", "", head).strip()
     parts = [p.strip() for p in bare.split(" or ")]
     if parts and all(_UNIT.match(p) for p in parts):
@@ -305,8 +308,9 @@ def sample(node: dict, root: dict, variant: int, index: int = 0):
 
 
 def _within(node, v) -> bool:
-    return (v >= node.get("minimum", -float("inf")) and v > node.get("exclusiveMinimum", -float("inf"))
-            and v <= node.get("maximum", float("inf")) and v < node.get("exclusiveMaximum", float("inf")))
+    inf = float("inf")
+    return (node.get("minimum", -inf) <= v <= node.get("maximum", inf)
+            and node.get("exclusiveMinimum", -inf) < v < node.get("exclusiveMaximum", inf))
 
 
 def put(data, path: tuple, value, node: dict, root: dict):
@@ -571,7 +575,8 @@ def _entry_anchor(prefix: str, path: tuple) -> str:
 
 
 def case_file_page(schema: dict, entries: list[SchemaEntry], uses: dict[str, SolverUse],
-                   problems: list[str], solver: dict[str, SolverEntry]) -> str:
+                   problems: list[str], solver: dict[str, SolverEntry],
+                   set_by: dict[str, list[tuple[str, str]]]) -> str:
     lines = [
         "# Case file entries\n",
         "Every entry of a case file (config/cases/*.yaml), as "
@@ -611,12 +616,19 @@ def case_file_page(schema: dict, entries: list[SchemaEntry], uses: dict[str, Sol
             elif use.entries:
                 lines.append("- solver: " + ", ".join(_solver_link(e, solver)
                                                       for e in sorted(use.entries)))
+                # what the solver gets without the entry, where that is the entry's alone:
+                # one solver entry that no other case entry (but the geometry's layout)
+                # writes; a part of a composite entry (a Windkessel's R) would show the
+                # other parts' values of whichever case it was derived in
+                own = len(use.entries) == 1 and all(
+                    name in (entry.name, "geometry") for e in use.entries
+                    for name, _ in set_by.get(e, []))
                 absent = [f"{_solver_link(k, solver)} = {code(v)}" if v is not None else
                           f"{_solver_link(k, solver)} keeps the solver's default"
                           + (f" {code(solver[k].default)}" if k in solver else "")
                           for k, v in sorted(use.absent.items())
                           if v is None or len(v) <= 60]
-                if absent and not entry.required:
+                if own and absent and not entry.required:
                     lines.append("- without it: " + "; ".join(absent))
             else:
                 lines.append("- solver: none (the workflow's own)")
@@ -703,9 +715,11 @@ def config_file_page() -> str:
         lines.append(f"({_entry_anchor('config', entry.path)})=")
         lines.append(f"{'#' * depth} {code(entry.name)}\n")
         facts = [f"type: {type_of(node, schema)}"]
-        unit = unit_of(node.get("description", ""))
-        if not entry.section and unit:
+        unit = unit_of(node.get("description", "")) if not entry.section else ""
+        if unit:
             facts.append(f"unit: {unit}")
+        elif not entry.section and _numeric(node, schema):
+            facts.append("unit: not stated in the schema")
         facts.append("required" if entry.required else "optional")
         default = default_of(node)
         if default:
@@ -980,12 +994,12 @@ def build_pages() -> tuple[dict[str, str], list[str]]:
     schema = yaml.safe_load((SCHEMAS / "case.schema.yaml").read_text())
     case_entries = schema_entries(schema)
     uses = case_to_solver(schema, case_entries)
-    pages = {"case_file": case_file_page(schema, case_entries, uses, problems, solver)}
     # solver entry -> (name, label) of each case entry that sets it
     set_by: dict[str, list[tuple[str, str]]] = {}
     for entry in case_entries:
         for e in sorted(uses[entry.name].entries) if entry.name in uses else []:
             set_by.setdefault(e, []).append((entry.name, _entry_anchor("entry", entry.path)))
+    pages = {"case_file": case_file_page(schema, case_entries, uses, problems, solver, set_by)}
     pages["config_file"] = config_file_page()
     pages["solver_parameters"] = solver_parameters_page(entries, source, problems, set_by)
     pages["targets"] = targets_page()

@@ -51,7 +51,8 @@ class Sweep:
 class Target:
     name: str
     docstring: str
-    files: list = field(default_factory=list)  # what it makes (its inputs for a target without output)
+    # what it makes: its outputs, or its inputs for a target without outputs (all, paper)
+    files: list = field(default_factory=list)
     default: bool = False  # the target of a plain `snakemake`
 
     @property
