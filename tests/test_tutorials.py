@@ -147,3 +147,38 @@ def test_your_own_case_runs_as_written(tmp_path):
     # the dry run planned the four points before they ran
     planned = next(out for cmd, out in outputs.items() if " -n " in f" {cmd} ")
     assert re.search(r"^solve\s+4$", planned, re.M), planned
+
+
+def test_every_entry_the_newcomer_sets_is_in_the_reference():
+    """The walk-through's case file and sweep set entries that the generated case-file
+    reference describes, each under its anchor, which the tutorial's links reach."""
+    import sys
+
+    import yaml
+
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    import reference
+
+    case = yaml.safe_load((TUTORIALS / "own_case" / "my_tear.yaml").read_text())
+    sweep = yaml.safe_load((TUTORIALS / "own_case" / "my_sweep.yaml").read_text())
+
+    def leaves(node, path=()):
+        if isinstance(node, dict):
+            for key, value in node.items():
+                yield from leaves(value, (*path, key))
+        else:
+            yield path
+
+    entries = {".".join(p) for p in leaves(case)}
+    entries |= set(next(iter(sweep["sweeps"].values()))["vary"])
+    pages, problems = reference.build_pages()
+    assert not problems, problems
+    page = pages["case_file"]
+    missing = []
+    for entry in sorted(entries):
+        # mesh entries are the geometry's (meshing/'s dataclasses): under the channel's anchors
+        anchors = [f"(entry-{entry.replace('.', '-')})=",
+                   f"(entry-channel-{entry.replace('.', '-')})="]
+        if not any(a in page for a in anchors):
+            missing.append(entry)
+    assert not missing, f"not in the case-file reference: {missing}"

@@ -230,9 +230,9 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      max_iterations: {type: integer, minimum: 1}
-      absolute_tolerance: {$ref: "#/$defs/positive"}
-      relative_tolerance: {$ref: "#/$defs/positive"}
+      max_iterations: {type: integer, minimum: 1, description: "1, Newton iterations per solve before the step is cut"}
+      absolute_tolerance: {$ref: "#/$defs/positive", description: "N/m, the l2 norm of the residual below which Newton has converged (N/m in the 2D momentum rows, m^2/s in the kinematic rows)"}
+      relative_tolerance: {$ref: "#/$defs/positive", description: "1, the residual norm relative to its initial value below which Newton has converged"}
   output:
     type: object
     additionalProperties: false
@@ -260,9 +260,9 @@ properties:
           false lumen's centre line: with inflow.waveform, the case's outputs then include
           its cycles (cycles.csv, figures/cycles.png)
         properties:
-          flap: {type: integer, minimum: 0}
-          true_lumen: {type: integer, minimum: 0}
-          false_lumen: {type: integer, minimum: 0}
+          flap: {type: integer, minimum: 0, description: "1, the index of the flap's probe in output.probes"}
+          true_lumen: {type: integer, minimum: 0, description: "1, the index of the true lumen's probe in output.probes"}
+          false_lumen: {type: integer, minimum: 0, description: "1, the index of the false lumen's probe in output.probes"}
   parallel:
     type: object
     additionalProperties: false

@@ -58,8 +58,8 @@ properties:
             properties:
               variable: {type: string, description: "a variable of timeseries.nc, e.g. probe_pressure"}
               reduce: {enum: [last, max, min, mean, rms], description: "over time"}
-              probe: {type: integer, minimum: 0, description: "the probe, for a quantity per probe"}
-              minus_probe: {type: integer, minimum: 0, description: "the probe whose value is subtracted (a difference between two probes)"}
+              probe: {type: integer, minimum: 0, description: "1, the probe's index, for a quantity per probe"}
+              minus_probe: {type: integer, minimum: 0, description: "1, the index of the probe whose value is subtracted (a difference between two probes)"}
               since: {type: number, minimum: 0, description: "s; only the time from here on (the last cycle of a pulsatile run)"}
   convergence:
     type: object
@@ -83,7 +83,7 @@ properties:
             type: array
             minItems: 3
             items: {type: integer, minimum: 0}
-            description: "mesh levels (each doubles every cell count), coarse to fine"
+            description: "1, mesh levels (each doubles every cell count), coarse to fine"
           time_step:
             type: number
             exclusiveMinimum: 0
@@ -102,7 +102,7 @@ properties:
           refinement:
             type: integer
             minimum: 0
-            description: "the mesh level of every run of the series; one of space.refinements"
+            description: "1, the mesh level of every run of the series; one of space.refinements"
       times:
         type: array
         items: {type: number, exclusiveMinimum: 0}
@@ -113,9 +113,9 @@ properties:
         required: [flap]
         description: "indices into the runs' output.probes"
         properties:
-          flap: {type: integer, minimum: 0}
-          true_lumen: {type: integer, minimum: 0}
-          false_lumen: {type: integer, minimum: 0}
+          flap: {type: integer, minimum: 0, description: "1, the index of the flap's probe"}
+          true_lumen: {type: integer, minimum: 0, description: "1, the index of the probe under the flap in the true lumen"}
+          false_lumen: {type: integer, minimum: 0, description: "1, the index of the probe above the flap in the false lumen"}
   stress: &stability_map
     type: object
     additionalProperties: false
@@ -202,8 +202,8 @@ properties:
           additionalProperties: false
           required: [newton_per_step, jacobians_per_step]
           properties:
-            newton_per_step: {type: number, exclusiveMinimum: 0}
-            jacobians_per_step: {type: number, minimum: 0}
+            newton_per_step: {type: number, exclusiveMinimum: 0, description: "1, Newton iterations per step"}
+            jacobians_per_step: {type: number, minimum: 0, description: "1, Jacobians assembled per step"}
       count_tolerance:
         type: number
         minimum: 0
@@ -271,7 +271,7 @@ properties:
       levels:
         type: array
         items: {type: integer, minimum: 0, maximum: 5}
-        description: mesh refinement levels of the steady cases
+        description: "1, mesh refinement levels of the steady cases"
       transient:
         type: array
         items: {enum: [CSM3, CFD3, FSI2, FSI3]}
@@ -279,7 +279,7 @@ properties:
         type: integer
         minimum: 0
         maximum: 5
-        description: mesh refinement level of the transient cases
+        description: "1, mesh refinement level of the transient cases"
       transient_levels:
         type: object
         description: per transient case, a level other than transient_level

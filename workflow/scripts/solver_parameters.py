@@ -40,10 +40,13 @@ Run by the workflow (rule parameters) or as
 """
 
 import json
+import os
+import platform
 import subprocess
 import sys
 import tomllib
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
@@ -288,6 +291,32 @@ def main(case_file: str, mesh: str, out_dir: str) -> str:
     return case_prm(read_case(case_file), mesh, out_dir)
 
 
+def machine() -> dict:
+    """The machine a run is prepared on, as a measurement's table states it: its cores,
+    memory [GB], processor and system (no host name: results travel)."""
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 1e9
+    except (ValueError, OSError):
+        memory = float("nan")
+    return {"cores": os.cpu_count(), "memory_GB": round(memory, 1), "cpu": cpu,
+            "system": f"{platform.system()} {platform.machine()}, {_distribution()}"}
+
+
+def _distribution() -> str:
+    try:
+        return platform.freedesktop_os_release().get("PRETTY_NAME", "")
+    except OSError:
+        return ""
+
+
 def provenance(case_file: str) -> dict:
     """What a result folder needs to say how it was made: the project's version
     (pyproject.toml, the one place it is written) and commit (and whether the working tree
@@ -303,6 +332,8 @@ def provenance(case_file: str) -> dict:
     version = tomllib.loads(pyproject.read_text())["project"]["version"]
     return {"version": version,
             "project_commit": git("rev-parse", "HEAD") or "unknown",
+            "date": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "machine": machine(),
             "working_tree_modified": bool(git("status", "--porcelain", "--untracked-files=no")),
             "case_file": str(case_file),
             "case": read_case(case_file)}
