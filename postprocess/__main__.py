@@ -19,6 +19,7 @@ from .step_cost import (format_step_costs, missed_counts, missed_targets, step_c
                         write_step_costs)
 from .stress import write_stress
 from .sweep import SweepCase, SweptParameter, write_sweep
+from .tables import TABLES, TableError, table
 import xarray as xr
 
 from .timeseries import run_summary, write_case
@@ -113,6 +114,11 @@ def main(argv: list[str] | None = None) -> int:
     cyc.add_argument("--false-lumen-probe", type=int, required=True)
     cyc.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
     cyc.add_argument("--figure", type=Path, help="the figure, file name without suffix")
+    tab = sub.add_parser("table", help="a measurement table for the manual (Markdown) from "
+                                       "a target's result file, with when, at which commit "
+                                       "and on which machine its runs were made")
+    tab.add_argument("kind", choices=sorted(TABLES))
+    tab.add_argument("result", type=Path, help="the target's CSV file")
     summary = sub.add_parser("summary", help="how a run went, from its time series (text)")
     summary.add_argument("dataset", type=Path, help="a case's timeseries.nc")
     fig = sub.add_parser("figures", help="figures")
@@ -161,6 +167,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.figure:
                 for figure in cycles_figure(args.dataset, probes, args.figure):
                     print(figure)
+        elif args.command == "table":
+            print(table(args.kind, args.result), end="")
         elif args.command == "summary":
             with xr.open_dataset(args.dataset) as ds:
                 print(run_summary(ds))
@@ -238,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
             for path in sweep_figure(args.dataset, args.quantity, args.output, args.reduce,
                                      args.probe, args.minus_probe, args.since):
                 print(path)
-    except (SolverOutputError, FigureError, KeyError) as e:
+    except (SolverOutputError, FigureError, TableError, KeyError) as e:
         print(f"postprocess: error: {e}", file=sys.stderr)
         return 2
     return 0
