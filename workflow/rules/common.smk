@@ -5,6 +5,7 @@
 import copy
 import dataclasses
 import itertools
+import json
 import math
 import shlex
 import typing
@@ -24,6 +25,29 @@ CASE_DIR = Path("config/cases")
 # The solver's programs, as the setup (make setup) builds them.
 SOLVER_BUILD_DIR = Path("build/solver")
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
+# Every solver entry with its default, as the solver's build writes them
+# (aortic_solver --print-parameters json): the workflow's checks take the solver's defaults
+# from here instead of repeating them.
+SOLVER_PARAMETERS = SOLVER_BUILD_DIR / "parameters.json"
+
+
+def solver_default(entry):
+    """The solver's default of "Subsection/Entry", as a number where it is one."""
+    if not SOLVER_PARAMETERS.is_file():
+        raise ValueError(
+            f"{SOLVER_PARAMETERS} is missing: build the solver first (make setup), whose "
+            "build writes it"
+        )
+    node = json.loads(SOLVER_PARAMETERS.read_text())
+    for part in entry.split("/"):
+        node = node[part]
+    value = node["default_value"]
+    try:
+        return float(value)
+    except ValueError:
+        return value
+
+
 # The solver's parameter files of the Turek-Hron benchmark cases.
 SOLVER_CASES = Path(workflow.basedir) / "solver" / "cases" / "turek_hron"
 
@@ -130,11 +154,13 @@ def check_run(case, mesh):
             )
         adaptive = time.get("adaptive")
         if adaptive is not None:
-            smallest = time.get("minimum_step", 1e-5)  # s, the solver's default
-            if adaptive.get("maximum_step", 1e-2) < smallest:
+            # s, each the solver's default unless the case sets it
+            smallest = time.get("minimum_step", solver_default("Time/Minimum time step"))
+            largest = adaptive.get("maximum_step", solver_default("Time/Maximum time step"))
+            if largest < smallest:
                 raise EntryError(
                     "time.adaptive.maximum_step",
-                    f"{adaptive.get('maximum_step', 1e-2):g} s is below the smallest step, "
+                    f"{largest:g} s is below the smallest step, "
                     f"time.minimum_step = {smallest:g} s",
                 )
         # The solver takes ceil(end / step) whole steps: a remainder would run past end.
