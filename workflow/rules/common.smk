@@ -155,8 +155,12 @@ def check_run(case, mesh):
         adaptive = time.get("adaptive")
         if adaptive is not None:
             # s, each the solver's default unless the case sets it
-            smallest = time.get("minimum_step", solver_default("Time/Minimum time step"))
-            largest = adaptive.get("maximum_step", solver_default("Time/Maximum time step"))
+            smallest = time.get(
+                "minimum_step", solver_default("Time/Minimum time step")
+            )
+            largest = adaptive.get(
+                "maximum_step", solver_default("Time/Maximum time step")
+            )
             if largest < smallest:
                 raise EntryError(
                     "time.adaptive.maximum_step",
