@@ -1,6 +1,8 @@
 #include <aortic/parameters.h>
 #include <aortic/tags.h>
 
+#include "parameter_table.h"
+
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/patterns.h>
@@ -269,49 +271,67 @@ namespace aortic
 
   namespace parameters
   {
+    using internal::Subsection;
+
     // ------------------------------------------------------------------ Mesh
+    namespace
+    {
+      const Subsection<Mesh> &
+      mesh_entries()
+      {
+        static const Subsection<Mesh> entries(
+          "Mesh",
+          {
+            {"File", &Mesh::file, "", Patterns::Anything(),
+             "ASCII Gmsh mesh (.msh, MSH 2.2 or 4.1) written by meshing/. Lengths in "
+             "m. Physical surface tags are material ids, physical curve tags boundary "
+             "ids (meshing/tags.json)."},
+            {"Global refinements", &Mesh::global_refinements, "0", Patterns::Integer(0, 10),
+             "Number of uniform refinements of the mesh read from the file [1]."},
+            {"Spherical manifold boundaries", &Mesh::spherical_manifold_boundaries_text,
+             "", Patterns::Anything(),
+             "Comma-separated boundary names/ids that lie on a circle (sphere) with "
+             "the center below; new vertices on them are placed on the circle. "
+             "Empty: the circle the mesh's sidecar (the .json that meshing/ writes "
+             "beside the .msh) records, e.g. Turek-Hron's cylinder, or none."},
+            {"Spherical manifold center", &Mesh::spherical_manifold_center_text,
+             "", Patterns::Anything(),
+             "Center of that circle, comma-separated coordinates [m]; with empty "
+             "boundaries, the sidecar's."},
+            {"Cylindrical manifold axis", &Mesh::cylindrical_manifold_axis_text,
+             "", Patterns::Anything(),
+             "3D: direction of the axis of a cylindrical manifold, 3 comma-separated "
+             "components [1]: every cell with all vertices at least the radius below "
+             "from the axis (a tube's wall) follows cylinders about it, and so do the "
+             "faces at that radius (the lumen's surface). Empty: the cylinder the "
+             "mesh's sidecar records (the tube of meshing/), or none."},
+            {"Cylindrical manifold point", &Mesh::cylindrical_manifold_point_text,
+             "", Patterns::Anything(),
+             "A point on that axis, 3 comma-separated coordinates [m]."},
+            {"Cylindrical manifold radius", &Mesh::cylindrical_manifold_radius,
+             "0", Patterns::Double(0),
+             "The radius [m] from which on the cells follow the cylinders."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Mesh::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Mesh");
-      prm.declare_entry("File", "", Patterns::Anything(),
-                        "ASCII Gmsh mesh (.msh, MSH 2.2 or 4.1) written by meshing/. Lengths in "
-                        "m. Physical surface tags are material ids, physical curve tags boundary "
-                        "ids (meshing/tags.json).");
-      prm.declare_entry("Global refinements", "0", Patterns::Integer(0, 10),
-                        "Number of uniform refinements of the mesh read from the file [1].");
-      prm.declare_entry("Spherical manifold boundaries", "", Patterns::Anything(),
-                        "Comma-separated boundary names/ids that lie on a circle (sphere) with "
-                        "the center below; new vertices on them are placed on the circle. "
-                        "Empty: the circle the mesh's sidecar (the .json that meshing/ writes "
-                        "beside the .msh) records, e.g. Turek-Hron's cylinder, or none.");
-      prm.declare_entry("Spherical manifold center", "", Patterns::Anything(),
-                        "Center of that circle, comma-separated coordinates [m]; with empty "
-                        "boundaries, the sidecar's.");
-      prm.declare_entry("Cylindrical manifold axis", "", Patterns::Anything(),
-                        "3D: direction of the axis of a cylindrical manifold, 3 comma-separated "
-                        "components [1]: every cell with all vertices at least the radius below "
-                        "from the axis (a tube's wall) follows cylinders about it, and so do the "
-                        "faces at that radius (the lumen's surface). Empty: the cylinder the "
-                        "mesh's sidecar records (the tube of meshing/), or none.");
-      prm.declare_entry("Cylindrical manifold point", "", Patterns::Anything(),
-                        "A point on that axis, 3 comma-separated coordinates [m].");
-      prm.declare_entry("Cylindrical manifold radius", "0", Patterns::Double(0),
-                        "The radius [m] from which on the cells follow the cylinders.");
-      prm.leave_subsection();
+      mesh_entries().declare(prm);
     }
 
     void
     Mesh::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Mesh");
-      file               = prm.get("File");
-      global_refinements = prm.get_integer("Global refinements");
+      const auto &entries = mesh_entries();
+      entries.read(prm, *this);
       spherical_manifold_boundaries =
-        parse_boundary_list(prm.get("Spherical manifold boundaries"),
+        parse_boundary_list(spherical_manifold_boundaries_text,
                             "Mesh/Spherical manifold boundaries");
       spherical_manifold_center =
-        parse_doubles(prm.get("Spherical manifold center"), "Mesh/Spherical manifold center");
+        parse_doubles(spherical_manifold_center_text, "Mesh/Spherical manifold center");
       // The sidecar's circle, when the file names none, written back into the entries: so
       // used_parameters.prm says what was used, and a checkpoint's fingerprint is the same
       // whether the file or the sidecar names the circle.
@@ -323,15 +343,16 @@ namespace aortic
               std::ostringstream center;
               for (std::size_t d = 0; d < spherical_manifold_center.size(); ++d)
                 center << (d ? ", " : "") << spherical_manifold_center[d];
-              prm.set("Spherical manifold boundaries", names);
-              prm.set("Spherical manifold center", center.str());
+              spherical_manifold_boundaries_text = names;
+              spherical_manifold_center_text     = center.str();
+              entries.write_back(prm, &Mesh::spherical_manifold_boundaries_text, names);
+              entries.write_back(prm, &Mesh::spherical_manifold_center_text, center.str());
             }
         }
       cylindrical_manifold_axis =
-        parse_doubles(prm.get("Cylindrical manifold axis"), "Mesh/Cylindrical manifold axis");
+        parse_doubles(cylindrical_manifold_axis_text, "Mesh/Cylindrical manifold axis");
       cylindrical_manifold_point =
-        parse_doubles(prm.get("Cylindrical manifold point"), "Mesh/Cylindrical manifold point");
-      cylindrical_manifold_radius = prm.get_double("Cylindrical manifold radius");
+        parse_doubles(cylindrical_manifold_point_text, "Mesh/Cylindrical manifold point");
       if (cylindrical_manifold_axis.empty())
         {
           read_sidecar_cylinder(); // written back, as the circle above
@@ -344,9 +365,16 @@ namespace aortic
                   out << (d ? ", " : "") << v[d];
                 return out.str();
               };
-              prm.set("Cylindrical manifold axis", list(cylindrical_manifold_axis));
-              prm.set("Cylindrical manifold point", list(cylindrical_manifold_point));
-              prm.set("Cylindrical manifold radius", list({cylindrical_manifold_radius}));
+              cylindrical_manifold_axis_text  = list(cylindrical_manifold_axis);
+              cylindrical_manifold_point_text = list(cylindrical_manifold_point);
+              entries.write_back(prm, &Mesh::cylindrical_manifold_axis_text,
+                                 cylindrical_manifold_axis_text);
+              entries.write_back(prm, &Mesh::cylindrical_manifold_point_text,
+                                 cylindrical_manifold_point_text);
+              // The member keeps the sidecar's radius to the last digit; the entry says it
+              // to 12.
+              entries.write_back(prm, &Mesh::cylindrical_manifold_radius,
+                                 list({cylindrical_manifold_radius}));
             }
         }
       if (!cylindrical_manifold_axis.empty() &&
@@ -354,7 +382,6 @@ namespace aortic
         throw ParameterError("Mesh/Cylindrical manifold axis",
                              "needs 3 components, and Mesh/Cylindrical manifold point 3 "
                              "coordinates (a cylinder is a 3D manifold)");
-      prm.leave_subsection();
     }
 
     void
@@ -428,122 +455,146 @@ namespace aortic
     }
 
     // ------------------------------------------------------------------ FE
+    namespace
+    {
+      const Subsection<FiniteElements> &
+      finite_element_entries()
+      {
+        static const Subsection<FiniteElements> entries(
+          "Finite elements",
+          {
+            {"Polynomial degree", &FiniteElements::degree, "2", Patterns::Integer(2, 5),
+             "k: continuous Q_k velocity and displacement, discontinuous P_{k-1} "
+             "pressure (inf-sup stable for k >= 2) [1]."},
+            {"Mapping degree", &FiniteElements::mapping_degree, "0", Patterns::Integer(0, 5),
+             "Degree of the polynomial mapping that represents curved boundaries; 0 "
+             "means the velocity degree k [1]."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     FiniteElements::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Finite elements");
-      prm.declare_entry("Polynomial degree", "2", Patterns::Integer(2, 5),
-                        "k: continuous Q_k velocity and displacement, discontinuous P_{k-1} "
-                        "pressure (inf-sup stable for k >= 2) [1].");
-      prm.declare_entry("Mapping degree", "0", Patterns::Integer(0, 5),
-                        "Degree of the polynomial mapping that represents curved boundaries; 0 "
-                        "means the velocity degree k [1].");
-      prm.leave_subsection();
+      finite_element_entries().declare(prm);
     }
 
     void
     FiniteElements::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Finite elements");
-      degree         = prm.get_integer("Polynomial degree");
-      mapping_degree = prm.get_integer("Mapping degree");
+      finite_element_entries().read(prm, *this);
       if (mapping_degree == 0)
         mapping_degree = degree;
-      prm.leave_subsection();
     }
 
     // ------------------------------------------------------------------ Fluid
+    namespace
+    {
+      const Subsection<Fluid> &
+      fluid_entries()
+      {
+        static const Subsection<Fluid> entries(
+          "Fluid",
+          {
+            {"Density", &Fluid::density, "1000", Patterns::Double(),
+             "Fluid density rho_f [kg/m^3], positive."},
+            {"Kinematic viscosity", &Fluid::kinematic_viscosity, "1e-3", Patterns::Double(),
+             "Kinematic viscosity nu_f [m^2/s], positive; the dynamic viscosity is "
+             "rho_f nu_f [Pa s]."},
+            {"Material ids", &Fluid::material_ids_text, "fluid", Patterns::Anything(),
+             "Comma-separated material names/ids of the cells that are fluid."},
+            {"Body force", &Fluid::body_force_text, "0", Patterns::Anything(),
+             "Body force per unit mass f_f [m/s^2], one muparser expression of "
+             "x,y,(z) [m] and t [s] per component, comma-separated; a single 0 "
+             "is zero in every component."},
+            {"Convection stabilization", &Fluid::convection_stabilization_text,
+             "none", Patterns::Selection("none|SUPG"),
+             "none: the Galerkin form. SUPG: streamline-upwind Petrov-Galerkin, the momentum "
+             "equation's strong residual (time derivative, ALE convection, pressure gradient, "
+             "viscous term, body force) tested with tau (v - w) . grad psi in every fluid cell, "
+             "tau = [(2/dt)^2 + (2|v - w|/h)^2 + (4 nu/h^2)^2]^(-1/2) [s] with h the cell's "
+             "length along the flow divided by the polynomial degree (current configuration). "
+             "Consistent (the exact solution satisfies it); needed where the cell Reynolds "
+             "number |v - w| h / nu is much larger than 1, where the Galerkin form grows "
+             "node-to-node oscillations of the velocity."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Fluid::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Fluid");
-      prm.declare_entry("Density", "1000", Patterns::Double(),
-                        "Fluid density rho_f [kg/m^3], positive.");
-      prm.declare_entry("Kinematic viscosity", "1e-3", Patterns::Double(),
-                        "Kinematic viscosity nu_f [m^2/s], positive; the dynamic viscosity is "
-                        "rho_f nu_f [Pa s].");
-      prm.declare_entry("Material ids", "fluid", Patterns::Anything(),
-                        "Comma-separated material names/ids of the cells that are fluid.");
-      prm.declare_entry("Body force", "0", Patterns::Anything(),
-                        "Body force per unit mass f_f [m/s^2], one muparser expression of "
-                        "x,y,(z) [m] and t [s] per component, comma-separated; a single 0 "
-                        "is zero in every component.");
-      prm.declare_entry(
-        "Convection stabilization", "none", Patterns::Selection("none|SUPG"),
-        "none: the Galerkin form. SUPG: streamline-upwind Petrov-Galerkin, the momentum "
-        "equation's strong residual (time derivative, ALE convection, pressure gradient, "
-        "viscous term, body force) tested with tau (v - w) . grad psi in every fluid cell, "
-        "tau = [(2/dt)^2 + (2|v - w|/h)^2 + (4 nu/h^2)^2]^(-1/2) [s] with h the cell's "
-        "length along the flow divided by the polynomial degree (current configuration). "
-        "Consistent (the exact solution satisfies it); needed where the cell Reynolds "
-        "number |v - w| h / nu is much larger than 1, where the Galerkin form grows "
-        "node-to-node oscillations of the velocity.");
-      prm.leave_subsection();
+      fluid_entries().declare(prm);
     }
 
     void
     Fluid::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Fluid");
-      density             = prm.get_double("Density");
-      kinematic_viscosity = prm.get_double("Kinematic viscosity");
-      material_ids        = parse_material_list(prm.get("Material ids"), "Fluid/Material ids");
-      body_force          = split_top_level(prm.get("Body force"), ',');
-      supg                = prm.get("Convection stabilization") == "SUPG";
-      prm.leave_subsection();
+      fluid_entries().read(prm, *this);
+      material_ids = parse_material_list(material_ids_text, "Fluid/Material ids");
+      body_force   = split_top_level(body_force_text, ',');
+      supg         = convection_stabilization_text == "SUPG";
       require_positive(density, "Fluid/Density");
       require_positive(kinematic_viscosity, "Fluid/Kinematic viscosity");
     }
 
     // ------------------------------------------------------------------ Solid
+    namespace
+    {
+      const Subsection<Solid> &
+      solid_entries()
+      {
+        static const Subsection<Solid> entries(
+          "Solid",
+          {
+            {"Density", &Solid::density, "1000", Patterns::Double(),
+             "Solid density rho_s in the reference configuration [kg/m^3], "
+             "positive."},
+            {"Young's modulus", &Solid::youngs_modulus, "1.4e6", Patterns::Double(),
+             "Young's modulus E_s of the St. Venant-Kirchhoff material [Pa], "
+             "positive. (Turek-Hron: mu_s = E/(2(1+nu)) = 0.5e6 Pa with nu = 0.4 "
+             "gives E = 1.4e6 Pa.)"},
+            {"Poisson's ratio", &Solid::poisson_ratio, "0.4", Patterns::Double(),
+             "Poisson's ratio nu_s [1], in [0, 0.5); lambda_s = 2 nu mu/(1-2 nu)."},
+            {"Material ids", &Solid::material_ids_text, "", Patterns::Anything(),
+             "Comma-separated material names/ids of the cells that are solid."},
+            {"Rigid material ids", &Solid::rigid_material_ids_text, "", Patterns::Anything(),
+             "Comma-separated solid materials that are rigid and fixed: v = u = 0 on "
+             "all their DoFs (the bar of CFD1-3). They must also be in Material ids."},
+            {"Body force", &Solid::body_force_text, "0", Patterns::Anything(),
+             "Body force per unit reference mass f_s [m/s^2] (gravity for CSM: "
+             "'0, -2'), muparser expressions of x,y,(z) [m], t [s]; a single 0 is "
+             "zero in every component."},
+            {"Foundation stiffness", &Solid::foundation_stiffness, "0", Patterns::Double(0),
+             "kappa [Pa/m^2] of a spring per volume in every solid cell, the force "
+             "-kappa u per reference volume: in 2D it stands in for the hoop "
+             "stiffness of a tube of radius r whose section the mesh is, kappa ~ "
+             "E / r^2 (a wall of thickness h then holds a pressure p with u ~ p r^2 "
+             "/ (E h), as the tube does); 0: none."},
+            {"Foundation damping", &Solid::foundation_damping, "0", Patterns::Double(0),
+             "eta [Pa s/m^2] of a dashpot per volume in every solid cell, the force "
+             "-eta du/dt per reference volume: the wall's viscous damping; 0: none."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Solid::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Solid");
-      prm.declare_entry("Density", "1000", Patterns::Double(),
-                        "Solid density rho_s in the reference configuration [kg/m^3], "
-                        "positive.");
-      prm.declare_entry("Young's modulus", "1.4e6", Patterns::Double(),
-                        "Young's modulus E_s of the St. Venant-Kirchhoff material [Pa], "
-                        "positive. (Turek-Hron: mu_s = E/(2(1+nu)) = 0.5e6 Pa with nu = 0.4 "
-                        "gives E = 1.4e6 Pa.)");
-      prm.declare_entry("Poisson's ratio", "0.4", Patterns::Double(),
-                        "Poisson's ratio nu_s [1], in [0, 0.5); lambda_s = 2 nu mu/(1-2 nu).");
-      prm.declare_entry("Material ids", "", Patterns::Anything(),
-                        "Comma-separated material names/ids of the cells that are solid.");
-      prm.declare_entry("Rigid material ids", "", Patterns::Anything(),
-                        "Comma-separated solid materials that are rigid and fixed: v = u = 0 on "
-                        "all their DoFs (the bar of CFD1-3). They must also be in Material ids.");
-      prm.declare_entry("Body force", "0", Patterns::Anything(),
-                        "Body force per unit reference mass f_s [m/s^2] (gravity for CSM: "
-                        "'0, -2'), muparser expressions of x,y,(z) [m], t [s]; a single 0 is "
-                        "zero in every component.");
-      prm.declare_entry("Foundation stiffness", "0", Patterns::Double(0),
-                        "kappa [Pa/m^2] of a spring per volume in every solid cell, the force "
-                        "-kappa u per reference volume: in 2D it stands in for the hoop "
-                        "stiffness of a tube of radius r whose section the mesh is, kappa ~ "
-                        "E / r^2 (a wall of thickness h then holds a pressure p with u ~ p r^2 "
-                        "/ (E h), as the tube does); 0: none.");
-      prm.declare_entry("Foundation damping", "0", Patterns::Double(0),
-                        "eta [Pa s/m^2] of a dashpot per volume in every solid cell, the force "
-                        "-eta du/dt per reference volume: the wall's viscous damping; 0: none.");
-      prm.leave_subsection();
+      solid_entries().declare(prm);
     }
 
     void
     Solid::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Solid");
-      density        = prm.get_double("Density");
-      youngs_modulus = prm.get_double("Young's modulus");
-      poisson_ratio  = prm.get_double("Poisson's ratio");
-      material_ids   = parse_material_list(prm.get("Material ids"), "Solid/Material ids");
+      solid_entries().read(prm, *this);
+      material_ids = parse_material_list(material_ids_text, "Solid/Material ids");
       rigid_material_ids =
-        parse_material_list(prm.get("Rigid material ids"), "Solid/Rigid material ids");
-      body_force     = split_top_level(prm.get("Body force"), ',');
-      foundation_stiffness = prm.get_double("Foundation stiffness");
-      foundation_damping   = prm.get_double("Foundation damping");
-      prm.leave_subsection();
+        parse_material_list(rigid_material_ids_text, "Solid/Rigid material ids");
+      body_force = split_top_level(body_force_text, ',');
       for (const auto r : rigid_material_ids)
         if (std::find(material_ids.begin(), material_ids.end(), r) == material_ids.end())
           throw ParameterError("Solid/Rigid material ids",
@@ -570,119 +621,153 @@ namespace aortic
     }
 
     // ------------------------------------------------------------------ Inactive
+    namespace
+    {
+      const Subsection<Inactive> &
+      inactive_entries()
+      {
+        static const Subsection<Inactive> entries(
+          "Inactive cells",
+          {
+            {"Material ids", &Inactive::material_ids_text, "", Patterns::Anything(),
+             "Comma-separated materials left out of the problem: not assembled, their "
+             "DoFs not shared with active cells fixed at zero. The CSM benchmarks "
+             "put the Turek-Hron fluid here to solve for the bar alone."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Inactive::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Inactive cells");
-      prm.declare_entry("Material ids", "", Patterns::Anything(),
-                        "Comma-separated materials left out of the problem: not assembled, their "
-                        "DoFs not shared with active cells fixed at zero. The CSM benchmarks "
-                        "put the Turek-Hron fluid here to solve for the bar alone.");
-      prm.leave_subsection();
+      inactive_entries().declare(prm);
     }
 
     void
     Inactive::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Inactive cells");
-      material_ids = parse_material_list(prm.get("Material ids"), "Inactive cells/Material ids");
-      prm.leave_subsection();
+      inactive_entries().read(prm, *this);
+      material_ids = parse_material_list(material_ids_text, "Inactive cells/Material ids");
     }
 
     // ------------------------------------------------------------------ Mesh motion
+    namespace
+    {
+      const Subsection<MeshMotion> &
+      mesh_motion_entries()
+      {
+        static const Subsection<MeshMotion> entries(
+          "Mesh motion",
+          {
+            {"Alpha_u", &MeshMotion::alpha_u, "1e-8", Patterns::Double(),
+             "alpha_u of the harmonic mesh-motion equation -div(alpha_u J^-1 grad u) = "
+             "0 in the fluid [m^2/s when compared with the solid kinematic row "
+             "(du/dt - v, psi)]: positive and small, so that mesh motion does not feed "
+             "back into the momentum balance."},
+            {"Jacobian stiffening", &MeshMotion::jacobian_stiffening, "true", Patterns::Bool(),
+             "true: -div(alpha_u J^-1 grad u) as in Schussnig et al. 2019 (compressed cells "
+             "stiffen, which protects small cells); false: linear harmonic extension."},
+            {"Cell size stiffening", &MeshMotion::cell_size_stiffening,
+             "0", Patterns::Double(0., 4.),
+             "exponent chi [1] of a second, static stiffening: alpha_u is multiplied "
+             "by (|K_min| / |K|)^chi, |K| a cell's area (volume) in the reference "
+             "configuration and |K_min| the smallest one, so small cells (near walls, "
+             "the interface, corners) move nearly rigidly and large ones take up the "
+             "deformation (Stein, Tezduyar and Benney 2003). 0 turns it off; 1 is "
+             "the usual choice for large swings of a structure."},
+            {"Quadrature", &MeshMotion::quadrature_text,
+             "Gauss", Patterns::Selection("Gauss|Gauss-Lobatto"),
+             "where the mesh-motion term is integrated: Gauss, the points of all "
+             "other terms; Gauss-Lobatto (degree + 2 points per direction), which "
+             "include the cell's vertices, so that the J^-1 stiffening also acts "
+             "where a cell inverts first, at a vertex."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     MeshMotion::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Mesh motion");
-      prm.declare_entry("Alpha_u", "1e-8", Patterns::Double(),
-                        "alpha_u of the harmonic mesh-motion equation -div(alpha_u J^-1 grad u) = "
-                        "0 in the fluid [m^2/s when compared with the solid kinematic row "
-                        "(du/dt - v, psi)]: positive and small, so that mesh motion does not feed "
-                        "back into the momentum balance.");
-      prm.declare_entry("Jacobian stiffening", "true", Patterns::Bool(),
-                        "true: -div(alpha_u J^-1 grad u) as in Schussnig et al. 2019 (compressed cells stiffen, "
-                        "which protects small cells); false: linear harmonic extension.");
-      prm.declare_entry("Cell size stiffening", "0", Patterns::Double(0., 4.),
-                        "exponent chi [1] of a second, static stiffening: alpha_u is multiplied "
-                        "by (|K_min| / |K|)^chi, |K| a cell's area (volume) in the reference "
-                        "configuration and |K_min| the smallest one, so small cells (near walls, "
-                        "the interface, corners) move nearly rigidly and large ones take up the "
-                        "deformation (Stein, Tezduyar and Benney 2003). 0 turns it off; 1 is "
-                        "the usual choice for large swings of a structure.");
-      prm.declare_entry("Quadrature", "Gauss", Patterns::Selection("Gauss|Gauss-Lobatto"),
-                        "where the mesh-motion term is integrated: Gauss, the points of all "
-                        "other terms; Gauss-Lobatto (degree + 2 points per direction), which "
-                        "include the cell's vertices, so that the J^-1 stiffening also acts "
-                        "where a cell inverts first, at a vertex.");
-      prm.leave_subsection();
+      mesh_motion_entries().declare(prm);
     }
 
     void
     MeshMotion::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Mesh motion");
-      alpha_u             = prm.get_double("Alpha_u");
-      jacobian_stiffening = prm.get_bool("Jacobian stiffening");
-      cell_size_stiffening = prm.get_double("Cell size stiffening");
-      lobatto_quadrature   = prm.get("Quadrature") == "Gauss-Lobatto";
-      prm.leave_subsection();
+      mesh_motion_entries().read(prm, *this);
+      lobatto_quadrature = quadrature_text == "Gauss-Lobatto";
       require_positive(alpha_u, "Mesh motion/Alpha_u");
     }
 
     // ------------------------------------------------------------------ BCs
+    namespace
+    {
+      const Subsection<BoundaryConditions> &
+      boundary_condition_entries()
+      {
+        static const Subsection<BoundaryConditions> entries(
+          "Boundary conditions",
+          {
+            {"Constants", &BoundaryConditions::constants_text, "", Patterns::Anything(),
+             "Named constants for all expressions, 'name=value' comma-separated, e.g. "
+             "'U=0.2, H=0.41' (the units are those of their use). pi is predefined."},
+            {"Velocity", &BoundaryConditions::velocity_text, "", Patterns::Anything(),
+             "Dirichlet velocity [m/s]: 'boundary: expr_x, expr_y; boundary: ...', "
+             "boundary a tag name or id, expressions of x,y,(z) [m], t [s] and the "
+             "constants. No-slip is 'wall: 0, 0'."},
+            {"Displacement", &BoundaryConditions::displacement_text, "", Patterns::Anything(),
+             "Dirichlet displacement [m], same format as Velocity; 'boundary: 0, 0' "
+             "fixes a boundary. Fluid boundaries normally get u = 0 (mesh fixed)."},
+            {"Do-nothing outflow", &BoundaryConditions::do_nothing_text, "", Patterns::Anything(),
+             "Comma-separated boundaries with the do-nothing outflow condition "
+             "(natural condition corrected by the Gamma_out term of the weak form). Any "
+             "boundary not listed anywhere is traction-free."},
+            {"Backflow stabilization", &BoundaryConditions::backflow_beta, "0", Patterns::Double(0),
+             "beta [1] of the term -beta rho_f/2 (v.n)_- v added to the traction of "
+             "the do-nothing boundaries (Esmaily Moghadam et al. 2011), (v.n)_- = "
+             "min(v.n, 0): where flow re-enters through an outlet it takes out the "
+             "kinetic energy the re-entering flow brings in (all of it at beta = 1); "
+             "0: off."},
+            {"Robin support", &BoundaryConditions::robin_support_text, "", Patterns::Anything(),
+             "Spring-dashpot support of solid boundaries, the tissue around a vessel "
+             "(Moireau et al. 2012): 'boundary: k_s, c_s; ...', the traction "
+             "sigma n = -k_s u - c_s du/dt per reference area, k_s [Pa/m], c_s "
+             "[Pa s/m]. In 2D it can stand in for a tube's hoop stiffness, "
+             "k_s ~ E h / r^2."},
+            {"Windkessel", &BoundaryConditions::windkessel_text, "", Patterns::Anything(),
+             "Three-element Windkessel (RCR) outlets, the vascular bed beyond an "
+             "outlet: 'boundary: R_p, C, R_d, P_ref[, P_0]; ...'. The boundary's "
+             "traction is -p_out n with p_out = P_c + R_p Q, Q the volume flux out "
+             "through it and C dP_c/dt = Q - (P_c - P_ref)/R_d, solved implicitly "
+             "with Newton and the time scheme's theta; P_c(0) = P_0 (default "
+             "P_ref). Units: Q per unit depth in 2D [m^2/s], so R_p, R_d [Pa s/m^2] "
+             "and C [m^2/Pa]; in 3D [m^3/s], [Pa s/m^3], [m^3/Pa]; P_ref, P_0 [Pa]. "
+             "The boundary must be a do-nothing outflow boundary."},
+            {"Windkessel ramp time", &BoundaryConditions::windkessel_ramp_time,
+             "0", Patterns::Double(0),
+             "T [s]: the Windkessel outlets' pressures p_out are multiplied by "
+             "(1 - cos(pi t / T)) / 2 up to t = T, so that a start from P_0 loads "
+             "the walls smoothly instead of at once; 0: no ramp."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     BoundaryConditions::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Boundary conditions");
-      prm.declare_entry("Constants", "", Patterns::Anything(),
-                        "Named constants for all expressions, 'name=value' comma-separated, e.g. "
-                        "'U=0.2, H=0.41' (the units are those of their use). pi is predefined.");
-      prm.declare_entry("Velocity", "", Patterns::Anything(),
-                        "Dirichlet velocity [m/s]: 'boundary: expr_x, expr_y; boundary: ...', "
-                        "boundary a tag name or id, expressions of x,y,(z) [m], t [s] and the "
-                        "constants. No-slip is 'wall: 0, 0'.");
-      prm.declare_entry("Displacement", "", Patterns::Anything(),
-                        "Dirichlet displacement [m], same format as Velocity; 'boundary: 0, 0' "
-                        "fixes a boundary. Fluid boundaries normally get u = 0 (mesh fixed).");
-      prm.declare_entry("Do-nothing outflow", "", Patterns::Anything(),
-                        "Comma-separated boundaries with the do-nothing outflow condition "
-                        "(natural condition corrected by the Gamma_out term of the weak form). Any "
-                        "boundary not listed anywhere is traction-free.");
-      prm.declare_entry("Backflow stabilization", "0", Patterns::Double(0),
-                        "beta [1] of the term -beta rho_f/2 (v.n)_- v added to the traction of "
-                        "the do-nothing boundaries (Esmaily Moghadam et al. 2011), (v.n)_- = "
-                        "min(v.n, 0): where flow re-enters through an outlet it takes out the "
-                        "kinetic energy the re-entering flow brings in (all of it at beta = 1); "
-                        "0: off.");
-      prm.declare_entry("Robin support", "", Patterns::Anything(),
-                        "Spring-dashpot support of solid boundaries, the tissue around a vessel "
-                        "(Moireau et al. 2012): 'boundary: k_s, c_s; ...', the traction "
-                        "sigma n = -k_s u - c_s du/dt per reference area, k_s [Pa/m], c_s "
-                        "[Pa s/m]. In 2D it can stand in for a tube's hoop stiffness, "
-                        "k_s ~ E h / r^2.");
-      prm.declare_entry("Windkessel", "", Patterns::Anything(),
-                        "Three-element Windkessel (RCR) outlets, the vascular bed beyond an "
-                        "outlet: 'boundary: R_p, C, R_d, P_ref[, P_0]; ...'. The boundary's "
-                        "traction is -p_out n with p_out = P_c + R_p Q, Q the volume flux out "
-                        "through it and C dP_c/dt = Q - (P_c - P_ref)/R_d, solved implicitly "
-                        "with Newton and the time scheme's theta; P_c(0) = P_0 (default "
-                        "P_ref). Units: Q per unit depth in 2D [m^2/s], so R_p, R_d [Pa s/m^2] "
-                        "and C [m^2/Pa]; in 3D [m^3/s], [Pa s/m^3], [m^3/Pa]; P_ref, P_0 [Pa]. "
-                        "The boundary must be a do-nothing outflow boundary.");
-      prm.declare_entry("Windkessel ramp time", "0", Patterns::Double(0),
-                        "T [s]: the Windkessel outlets' pressures p_out are multiplied by "
-                        "(1 - cos(pi t / T)) / 2 up to t = T, so that a start from P_0 loads "
-                        "the walls smoothly instead of at once; 0: no ramp.");
-      prm.leave_subsection();
+      boundary_condition_entries().declare(prm);
     }
 
     void
     BoundaryConditions::parse_parameters(ParameterHandler &prm, const unsigned int dim)
     {
-      prm.enter_subsection("Boundary conditions");
+      boundary_condition_entries().read(prm, *this);
       constants.clear();
       constants["pi"] = M_PI;
-      for (const auto &item : split_top_level(prm.get("Constants"), ','))
+      for (const auto &item : split_top_level(constants_text, ','))
         {
           const auto eq = item.find('=');
           if (eq == std::string::npos)
@@ -695,20 +780,17 @@ namespace aortic
                                  "item '" + item + "' is not of the form name=value");
           constants[name] = value[0];
         }
-      velocity = parse_boundary_expressions(prm.get("Velocity"), dim, constants,
+      velocity = parse_boundary_expressions(velocity_text, dim, constants,
                                             "Boundary conditions/Velocity");
-      displacement = parse_boundary_expressions(prm.get("Displacement"), dim, constants,
+      displacement = parse_boundary_expressions(displacement_text, dim, constants,
                                                 "Boundary conditions/Displacement");
-      do_nothing =
-        parse_boundary_list(prm.get("Do-nothing outflow"), "Boundary conditions/Do-nothing outflow");
-      backflow_beta = prm.get_double("Backflow stabilization");
+      do_nothing = parse_boundary_list(do_nothing_text, "Boundary conditions/Do-nothing outflow");
       if (backflow_beta > 0 && do_nothing.empty())
         throw ParameterError("Boundary conditions/Backflow stabilization",
                              "acts on the do-nothing boundaries, and there are none");
       robin_support.clear();
       const std::string robin = "Boundary conditions/Robin support";
-      for (const auto &item : parse_boundary_items(prm.get("Robin support"), robin,
-                                                   "boundary: k_s, c_s"))
+      for (const auto &item : parse_boundary_items(robin_support_text, robin, "boundary: k_s, c_s"))
         {
           const auto values = parse_doubles(item.rest, robin);
           if (values.size() != 2)
@@ -719,11 +801,10 @@ namespace aortic
                                         "and not both 0");
           robin_support.push_back({item.boundary_id, values[0], values[1]});
         }
-      windkessel_ramp_time = prm.get_double("Windkessel ramp time");
       windkessel.clear();
       const std::string rcr = "Boundary conditions/Windkessel";
-      for (const auto &item : parse_boundary_items(prm.get("Windkessel"), rcr,
-                                                   "boundary: R_p, C, R_d, P_ref[, P_0]"))
+      for (const auto &item :
+           parse_boundary_items(windkessel_text, rcr, "boundary: R_p, C, R_d, P_ref[, P_0]"))
         {
           const auto values = parse_doubles(item.rest, rcr);
           if (values.size() != 4 && values.size() != 5)
@@ -743,7 +824,6 @@ namespace aortic
           windkessel.push_back({item.boundary_id, values[0], values[1], values[2], values[3],
                                 values.size() == 5 ? values[4] : values[3]});
         }
-      prm.leave_subsection();
       for (const auto &outlet : windkessel)
         if (std::find(do_nothing.begin(), do_nothing.end(), outlet.boundary_id) == do_nothing.end())
           throw ParameterError(rcr, "boundary " + std::to_string(outlet.boundary_id) +
@@ -764,81 +844,82 @@ namespace aortic
     }
 
     // ------------------------------------------------------------------ Time
+    namespace
+    {
+      const Subsection<Time> &
+      time_entries()
+      {
+        static const Subsection<Time> entries(
+          "Time",
+          {
+            {"Steady", &Time::steady, "true", Patterns::Bool(),
+             "true: solve the steady equations directly with Newton (CSM1/2, CFD1/2, "
+             "FSI1); false: time-stepping with the theta scheme."},
+            {"End time", &Time::end_time, "1", Patterns::Double(0),
+             "Final time T [s]."},
+            {"Time step", &Time::time_step, "1e-3", Patterns::Double(0),
+             "Time step Delta t [s]."},
+            {"Scheme", &Time::scheme,
+             "shifted Crank-Nicolson",
+             Patterns::Selection("shifted Crank-Nicolson|Crank-Nicolson|backward Euler|theta"),
+             "One-step theta scheme: shifted CN (theta = 1/2 + Delta t/s, second "
+             "order, slightly damped), CN (theta = 1/2), backward Euler (theta = 1), "
+             "or theta (the value below)."},
+            {"Theta", &Time::theta, "0.5", Patterns::Double(0.5, 1),
+             "theta for Scheme = theta [1]."},
+            // rupture branch: time-step cuts
+            {"Step cut factor", &Time::step_cut_factor, "0.5", Patterns::Double(),
+             "When Newton fails, the time step is retried with Delta t times this "
+             "factor, in (0, 1), repeatedly; the cut steps fill the normal step, "
+             "after which the run continues with the normal Delta t [1]."},
+            {"Minimum time step", &Time::minimum_time_step, "1e-5", Patterns::Double(),
+             "Floor of the cut time step [s], positive: when a cut would go below "
+             "it, the run stops (Newton failure). A floor >= Time step disables "
+             "the cuts."},
+            {"Adaptive", &Time::adaptive, "false", Patterns::Bool(),
+             "true: the step size follows an estimate of the local error of each "
+             "step (the theta step against the quadratic extrapolation of the three "
+             "levels before it), Time step being the first; steps land on "
+             "the output times, End time and the times the failure front reaches a "
+             "cell centre. false: fixed steps of Time step."},
+            {"Velocity tolerance", &Time::velocity_tolerance, "1e-3", Patterns::Double(),
+             "Adaptive: the local error a step may make in any velocity DoF [m/s], "
+             "positive."},
+            {"Displacement tolerance", &Time::displacement_tolerance, "1e-6", Patterns::Double(),
+             "Adaptive: the local error a step may make in any displacement DoF "
+             "[m], positive."},
+            {"Maximum time step", &Time::maximum_time_step, "1e-2", Patterns::Double(),
+             "Adaptive: the largest step [s], at least Minimum time step."},
+            {"Safety factor", &Time::safety_factor, "0.9", Patterns::Double(),
+             "Adaptive: the next step is this times the size that would make the "
+             "error estimate equal to the tolerance, in (0, 1) [1]."},
+            {"Maximum step growth", &Time::maximum_step_growth, "2", Patterns::Double(),
+             "Adaptive: the next step is at most this times the last, > 1 [1]."},
+            {"Initial state", &Time::initial_state, "", Patterns::Anything(),
+             "Empty: the run starts at rest at t = 0. Otherwise the checkpoint.bin of "
+             "another run of the same case to start from, at the time it was written "
+             "[path]: a run on a mesh with more Global refinements starts from that "
+             "state interpolated (exactly but next to curved boundaries: the spaces are "
+             "nested), one with another "
+             "Time step goes on with its own. Every other entry but End time, Output, "
+             "Newton and Linear solver must be the same; with failure zones, the "
+             "mesh too. The first table row is the state it starts from."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Time::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Time");
-      prm.declare_entry("Steady", "true", Patterns::Bool(),
-                        "true: solve the steady equations directly with Newton (CSM1/2, CFD1/2, "
-                        "FSI1); false: time-stepping with the theta scheme.");
-      prm.declare_entry("End time", "1", Patterns::Double(0), "Final time T [s].");
-      prm.declare_entry("Time step", "1e-3", Patterns::Double(0), "Time step Delta t [s].");
-      prm.declare_entry("Scheme", "shifted Crank-Nicolson",
-                        Patterns::Selection(
-                          "shifted Crank-Nicolson|Crank-Nicolson|backward Euler|theta"),
-                        "One-step theta scheme: shifted CN (theta = 1/2 + Delta t/s, second "
-                        "order, slightly damped), CN (theta = 1/2), backward Euler (theta = 1), "
-                        "or theta (the value below).");
-      prm.declare_entry("Theta", "0.5", Patterns::Double(0.5, 1), "theta for Scheme = theta [1].");
-      // rupture branch: time-step cuts
-      prm.declare_entry("Step cut factor", "0.5", Patterns::Double(),
-                        "When Newton fails, the time step is retried with Delta t times this "
-                        "factor, in (0, 1), repeatedly; the cut steps fill the normal step, "
-                        "after which the run continues with the normal Delta t [1].");
-      prm.declare_entry("Minimum time step", "1e-5", Patterns::Double(),
-                        "Floor of the cut time step [s], positive: when a cut would go below "
-                        "it, the run stops (Newton failure). A floor >= Time step disables "
-                        "the cuts.");
-      prm.declare_entry("Adaptive", "false", Patterns::Bool(),
-                        "true: the step size follows an estimate of the local error of each "
-                        "step (the theta step against the quadratic extrapolation of the three "
-                        "levels before it), Time step being the first; steps land on "
-                        "the output times, End time and the times the failure front reaches a "
-                        "cell centre. false: fixed steps of Time step.");
-      prm.declare_entry("Velocity tolerance", "1e-3", Patterns::Double(),
-                        "Adaptive: the local error a step may make in any velocity DoF [m/s], "
-                        "positive.");
-      prm.declare_entry("Displacement tolerance", "1e-6", Patterns::Double(),
-                        "Adaptive: the local error a step may make in any displacement DoF "
-                        "[m], positive.");
-      prm.declare_entry("Maximum time step", "1e-2", Patterns::Double(),
-                        "Adaptive: the largest step [s], at least Minimum time step.");
-      prm.declare_entry("Safety factor", "0.9", Patterns::Double(),
-                        "Adaptive: the next step is this times the size that would make the "
-                        "error estimate equal to the tolerance, in (0, 1) [1].");
-      prm.declare_entry("Maximum step growth", "2", Patterns::Double(),
-                        "Adaptive: the next step is at most this times the last, > 1 [1].");
-      prm.declare_entry("Initial state", "", Patterns::Anything(),
-                        "Empty: the run starts at rest at t = 0. Otherwise the checkpoint.bin of "
-                        "another run of the same case to start from, at the time it was written "
-                        "[path]: a run on a mesh with more Global refinements starts from that "
-                        "state interpolated (exactly but next to curved boundaries: the spaces are "
-                        "nested), one with another "
-                        "Time step goes on with its own. Every other entry but End time, Output, "
-                        "Newton and Linear solver must be the same; with failure zones, the "
-                        "mesh too. The first table row is the state it starts from.");
-      prm.leave_subsection();
+      time_entries().declare(prm);
     }
 
     void
     Time::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Time");
-      steady    = prm.get_bool("Steady");
-      end_time  = prm.get_double("End time");
-      time_step = prm.get_double("Time step");
-      scheme    = prm.get("Scheme");
-      theta     = prm.get_double("Theta");
-      step_cut_factor   = prm.get_double("Step cut factor");   // rupture branch
-      minimum_time_step = prm.get_double("Minimum time step"); // rupture branch
-      initial_state     = Utilities::trim(prm.get("Initial state"));
-      adaptive               = prm.get_bool("Adaptive");
-      velocity_tolerance     = prm.get_double("Velocity tolerance");
-      displacement_tolerance = prm.get_double("Displacement tolerance");
-      maximum_time_step      = prm.get_double("Maximum time step");
-      safety_factor          = prm.get_double("Safety factor");
-      maximum_step_growth    = prm.get_double("Maximum step growth");
-      prm.leave_subsection();
+      time_entries().read(prm, *this);
+      initial_state = Utilities::trim(initial_state);
       if (adaptive)
         {
           if (steady)
@@ -898,165 +979,183 @@ namespace aortic
     }
 
     // ------------------------------------------------------------------ Newton
+    namespace
+    {
+      const Subsection<Newton> &
+      newton_entries()
+      {
+        static const Subsection<Newton> entries(
+          "Newton",
+          {
+            {"Max iterations", &Newton::max_iterations, "30", Patterns::Integer(1),
+             "Newton iterations per solve before it counts as not converged [1]."},
+            {"Absolute tolerance", &Newton::absolute_tolerance, "1e-12", Patterns::Double(0),
+             "Converged when the l2 norm of the residual (the rows of the weak form: "
+             "N/m for momentum in 2D, m^2/s for the kinematic rows) drops below this."},
+            {"Relative tolerance", &Newton::relative_tolerance, "1e-9", Patterns::Double(0),
+             "... or below this times the initial residual norm [1]."},
+            {"Update tolerance", &Newton::update_tolerance, "1e-10", Patterns::Double(0),
+             "... or when the Newton update changes no unknown by more than this "
+             "times the largest unknown (max norms) [1]."},
+            {"Round-off floor", &Newton::round_off_floor, "1e-4", Patterns::Double(0, 1),
+             "... or when a Newton step with a fresh Jacobian no longer decreases "
+             "a residual that has already fallen below this times the initial "
+             "residual norm [1]: with the exact Jacobian the Newton direction "
+             "descends unless round-off dominates, so the iterate is at the floor "
+             "of what the residual can resolve (0: never)."},
+            {"Max line search steps", &Newton::max_line_search_steps, "8", Patterns::Integer(0),
+             "Backtracking halvings of the Newton step while the residual does not "
+             "decrease [1]."},
+            {"Natural monotonicity test", &Newton::natural_monotonicity, "false", Patterns::Bool(),
+             "Also accept a line-search step s whose simplified Newton correction "
+             "is small, |J^-1 R(x - s dx)| <= (1 - s/4) |dx| (Deuflhard), when the "
+             "residual norm does not decrease. For slender solids (CSM2), where "
+             "|R| rises along good steps; costs one back-substitution per trial."},
+            {"Reuse Jacobian", &Newton::reuse_jacobian, "true", Patterns::Bool(),
+             "Keep the factorized Jacobian while the residual contracts well "
+             "(across iterations and time steps); false is full Newton."},
+            {"Reuse contraction", &Newton::reuse_contraction, "0.3", Patterns::Double(0, 1),
+             "Rebuild the Jacobian when |R_new|/|R_old| exceeds this [1]. A "
+             "Jacobian (assembly and factorization) costs about 15 residual "
+             "iterations with an old one; on the dissection case 0.2 to 0.5 take "
+             "the least time, 0.1 rebuilds twice as often for 12 % more."},
+            {"Divergence limit", &Newton::divergence_limit, "1e6", Patterns::Double(1),
+             "Give up when the residual grows beyond this times the initial one [1]."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Newton::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Newton");
-      prm.declare_entry("Max iterations", "30", Patterns::Integer(1),
-                        "Newton iterations per solve before it counts as not converged [1].");
-      prm.declare_entry("Absolute tolerance", "1e-12", Patterns::Double(0),
-                        "Converged when the l2 norm of the residual (the rows of the weak form: "
-                        "N/m for momentum in 2D, m^2/s for the kinematic rows) drops below this.");
-      prm.declare_entry("Relative tolerance", "1e-9", Patterns::Double(0),
-                        "... or below this times the initial residual norm [1].");
-      prm.declare_entry("Update tolerance", "1e-10", Patterns::Double(0),
-                        "... or when the Newton update changes no unknown by more than this "
-                        "times the largest unknown (max norms) [1].");
-      prm.declare_entry("Round-off floor", "1e-4", Patterns::Double(0, 1),
-                        "... or when a Newton step with a fresh Jacobian no longer decreases "
-                        "a residual that has already fallen below this times the initial "
-                        "residual norm [1]: with the exact Jacobian the Newton direction "
-                        "descends unless round-off dominates, so the iterate is at the floor "
-                        "of what the residual can resolve (0: never).");
-      prm.declare_entry("Max line search steps", "8", Patterns::Integer(0),
-                        "Backtracking halvings of the Newton step while the residual does not "
-                        "decrease [1].");
-      prm.declare_entry("Natural monotonicity test", "false", Patterns::Bool(),
-                        "Also accept a line-search step s whose simplified Newton correction "
-                        "is small, |J^-1 R(x - s dx)| <= (1 - s/4) |dx| (Deuflhard), when the "
-                        "residual norm does not decrease. For slender solids (CSM2), where "
-                        "|R| rises along good steps; costs one back-substitution per trial.");
-      prm.declare_entry("Reuse Jacobian", "true", Patterns::Bool(),
-                        "Keep the factorized Jacobian while the residual contracts well "
-                        "(across iterations and time steps); false is full Newton.");
-      prm.declare_entry("Reuse contraction", "0.3", Patterns::Double(0, 1),
-                        "Rebuild the Jacobian when |R_new|/|R_old| exceeds this [1]. A "
-                        "Jacobian (assembly and factorization) costs about 15 residual "
-                        "iterations with an old one; on the dissection case 0.2 to 0.5 take "
-                        "the least time, 0.1 rebuilds twice as often for 12 % more.");
-      prm.declare_entry("Divergence limit", "1e6", Patterns::Double(1),
-                        "Give up when the residual grows beyond this times the initial one [1].");
-      prm.leave_subsection();
+      newton_entries().declare(prm);
     }
 
     void
     Newton::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Newton");
-      max_iterations        = prm.get_integer("Max iterations");
-      absolute_tolerance    = prm.get_double("Absolute tolerance");
-      relative_tolerance    = prm.get_double("Relative tolerance");
-      update_tolerance      = prm.get_double("Update tolerance");
-      round_off_floor       = prm.get_double("Round-off floor");
-      max_line_search_steps = prm.get_integer("Max line search steps");
-      natural_monotonicity  = prm.get_bool("Natural monotonicity test");
-      reuse_jacobian        = prm.get_bool("Reuse Jacobian");
-      reuse_contraction     = prm.get_double("Reuse contraction");
-      divergence_limit      = prm.get_double("Divergence limit");
-      prm.leave_subsection();
+      newton_entries().read(prm, *this);
     }
 
     // ------------------------------------------------------------------ Linear solver
+    namespace
+    {
+      const Subsection<LinearSolver> &
+      linear_solver_entries()
+      {
+        static const Subsection<LinearSolver> entries(
+          "Linear solver",
+          {
+            {"Solver", &LinearSolver::solver,
+             "MUMPS", Patterns::Selection("MUMPS|UMFPACK|KLU|FGMRES"),
+             "Sparse direct solver: MUMPS (Trilinos Amesos; on any number of MPI "
+             "processes), UMFPACK (deal.II), KLU (Trilinos Amesos, slow); or FGMRES, "
+             "flexible GMRES with the block preconditioner of fsi_iterative.cc "
+             "(algebraic multigrid on the lumen's velocity, displacement and the "
+             "pressure, a direct solve on the wall's), for meshes too large to "
+             "factorise whole."},
+            {"Tolerance", &LinearSolver::tolerance, "1e-8", Patterns::Double(0, 1),
+             "FGMRES: a linear solve ends when |b - A x| <= this |b| [1]."},
+            {"Block solves", &LinearSolver::block_solves, "AMG", Patterns::Selection("AMG|MUMPS"),
+             "FGMRES: how the preconditioner inverts each block (displacement, the "
+             "velocity's and the pressure's Schur complements): AMG, one AMG "
+             "V-cycle (Trilinos ML) on the pressure and on the lumen's velocity and "
+             "displacement, a MUMPS factorization of the wall's (the solid cells') "
+             "velocity and displacement blocks; or MUMPS, a factorization of every "
+             "block, which measures the block structure alone."},
+            {"Max iterations", &LinearSolver::max_iterations, "1000", Patterns::Integer(1),
+             "FGMRES: iterations of one linear solve at most [1]; Newton judges "
+             "the direction a solve that reaches them gives."},
+            {"Reuse analysis", &LinearSolver::reuse_analysis, "true", Patterns::Bool(),
+             "MUMPS and KLU: keep the symbolic analysis (fill-reducing ordering, "
+             "elimination tree) of the first factorization for every later "
+             "Jacobian, which has the same sparsity pattern; false redoes it for "
+             "each one (same factors, more time)."},
+            {"BLAS threads", &LinearSolver::blas_threads, "1", Patterns::Integer(0),
+             "Threads of OpenBLAS (the dense kernels of MUMPS's factorization) [1]; "
+             "0 leaves them as OPENBLAS_NUM_THREADS says. The fronts of a 2D case "
+             "are too small to gain from more, and idle OpenBLAS threads spin and "
+             "take the cores from the assembly threads (Output/Threads)."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     LinearSolver::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Linear solver");
-      prm.declare_entry("Solver", "MUMPS", Patterns::Selection("MUMPS|UMFPACK|KLU|FGMRES"),
-                        "Sparse direct solver: MUMPS (Trilinos Amesos; on any number of MPI "
-                        "processes), UMFPACK (deal.II), KLU (Trilinos Amesos, slow); or FGMRES, "
-                        "flexible GMRES with the block preconditioner of fsi_iterative.cc "
-                        "(algebraic multigrid on the lumen's velocity, displacement and the "
-                        "pressure, a direct solve on the wall's), for meshes too large to "
-                        "factorise whole.");
-      prm.declare_entry("Tolerance", "1e-8", Patterns::Double(0, 1),
-                        "FGMRES: a linear solve ends when |b - A x| <= this |b| [1].");
-      prm.declare_entry("Block solves", "AMG", Patterns::Selection("AMG|MUMPS"),
-                        "FGMRES: how the preconditioner inverts each block (displacement, the "
-                        "velocity's and the pressure's Schur complements): AMG, one AMG "
-                        "V-cycle (Trilinos ML) on the pressure and on the lumen's velocity and "
-                        "displacement, a MUMPS factorization of the wall's (the solid cells') "
-                        "velocity and displacement blocks; or MUMPS, a factorization of every "
-                        "block, which measures the block structure alone.");
-      prm.declare_entry("Max iterations", "1000", Patterns::Integer(1),
-                        "FGMRES: iterations of one linear solve at most [1]; Newton judges "
-                        "the direction a solve that reaches them gives.");
-      prm.declare_entry("Reuse analysis", "true", Patterns::Bool(),
-                        "MUMPS and KLU: keep the symbolic analysis (fill-reducing ordering, "
-                        "elimination tree) of the first factorization for every later "
-                        "Jacobian, which has the same sparsity pattern; false redoes it for "
-                        "each one (same factors, more time).");
-      prm.declare_entry("BLAS threads", "1", Patterns::Integer(0),
-                        "Threads of OpenBLAS (the dense kernels of MUMPS's factorization) [1]; "
-                        "0 leaves them as OPENBLAS_NUM_THREADS says. The fronts of a 2D case "
-                        "are too small to gain from more, and idle OpenBLAS threads spin and "
-                        "take the cores from the assembly threads (Output/Threads).");
-      prm.leave_subsection();
+      linear_solver_entries().declare(prm);
     }
 
     void
     LinearSolver::parse_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Linear solver");
-      solver         = prm.get("Solver");
-      tolerance      = prm.get_double("Tolerance");
-      max_iterations = prm.get_integer("Max iterations");
-      block_solves   = prm.get("Block solves");
-      reuse_analysis = prm.get_bool("Reuse analysis");
-      blas_threads   = prm.get_integer("BLAS threads");
-      prm.leave_subsection();
+      linear_solver_entries().read(prm, *this);
     }
 
     // ------------------------------------------------------------------ Output
+    namespace
+    {
+      const Subsection<Output> &
+      output_entries()
+      {
+        static const Subsection<Output> entries(
+          "Output",
+          {
+            {"Directory", &Output::directory, "output", Patterns::Anything(),
+             "Folder for used_parameters.prm, statistics.txt, snapshots (created)."},
+            {"Output times", &Output::output_times_text, "", Patterns::Anything(),
+             "Comma-separated times [s] at which to write PVD/VTU snapshots (the step "
+             "nearest each). Steady runs write their solution if 'Write snapshots'."},
+            {"Write snapshots", &Output::write_snapshots, "true", Patterns::Bool(),
+             "Write VTU snapshots at all (false: only the table)."},
+            {"Probe points", &Output::probe_points_text, "", Patterns::Anything(),
+             "Reference points [m] whose displacement [m] goes into the table, "
+             "'x1, y1; x2, y2', e.g. Turek-Hron point A '0.6, 0.2'."},
+            {"Force boundaries", &Output::force_boundaries_text, "", Patterns::Anything(),
+             "Boundaries (names/ids) on which the fluid force [N/m in 2D] is "
+             "integrated, e.g. 'cylinder'."},
+            {"Force materials", &Output::force_materials_text, "", Patterns::Anything(),
+             "Solid materials whose wetted surface is added to the force, e.g. 'bar'."},
+            {"Threads", &Output::threads, "2", Patterns::Integer(1),
+             "Threads for assembly [1]."},
+            {"Verbose", &Output::verbose, "true", Patterns::Bool(),
+             "Print Newton iterations."},
+            {"Progress interval", &Output::progress_interval, "10", Patterns::Double(0),
+             "Wall time [s] between two progress lines (simulated time of End "
+             "time, steps, wall time per step, Newton iterations per step, "
+             "time-step cuts, the time still to go), printed whatever Verbose "
+             "says; 0: one line per step."},
+            {"Checkpoint interval", &Output::checkpoint_interval, "100", Patterns::Integer(0),
+             "Write the state to checkpoint.bin in the output directory every this "
+             "many time steps [1] (0: never); 'aortic_solver case.prm --restart' "
+             "continues from it exactly as if never interrupted."},
+            {"Energy balance", &Output::energy_balance, "false", Patterns::Bool(),
+             "true: the per-step table gets the energy terms of the state: "
+             "kinetic and elastic (strain, foundation, support springs) energy "
+             "[J/m in 2D, J in 3D], the dissipation rate (viscous, wall and "
+             "support dashpots) and the power through the open boundaries, the "
+             "Dirichlet-velocity ones (the inlet) and the do-nothing ones (the "
+             "outlets), (sigma n) . v - rho/2 |v|^2 v . n [W/m in 2D, W in 3D]."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Output::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Output");
-      prm.declare_entry("Directory", "output", Patterns::Anything(),
-                        "Folder for used_parameters.prm, statistics.txt, snapshots (created).");
-      prm.declare_entry("Output times", "", Patterns::Anything(),
-                        "Comma-separated times [s] at which to write PVD/VTU snapshots (the step "
-                        "nearest each). Steady runs write their solution if 'Write snapshots'.");
-      prm.declare_entry("Write snapshots", "true", Patterns::Bool(),
-                        "Write VTU snapshots at all (false: only the table).");
-      prm.declare_entry("Probe points", "", Patterns::Anything(),
-                        "Reference points [m] whose displacement [m] goes into the table, "
-                        "'x1, y1; x2, y2', e.g. Turek-Hron point A '0.6, 0.2'.");
-      prm.declare_entry("Force boundaries", "", Patterns::Anything(),
-                        "Boundaries (names/ids) on which the fluid force [N/m in 2D] is "
-                        "integrated, e.g. 'cylinder'.");
-      prm.declare_entry("Force materials", "", Patterns::Anything(),
-                        "Solid materials whose wetted surface is added to the force, e.g. 'bar'.");
-      prm.declare_entry("Threads", "2", Patterns::Integer(1),
-                        "Threads for assembly [1].");
-      prm.declare_entry("Verbose", "true", Patterns::Bool(), "Print Newton iterations.");
-      prm.declare_entry("Progress interval", "10", Patterns::Double(0),
-                        "Wall time [s] between two progress lines (simulated time of End "
-                        "time, steps, wall time per step, Newton iterations per step, "
-                        "time-step cuts, the time still to go), printed whatever Verbose "
-                        "says; 0: one line per step.");
-      prm.declare_entry("Checkpoint interval", "100", Patterns::Integer(0),
-                        "Write the state to checkpoint.bin in the output directory every this "
-                        "many time steps [1] (0: never); 'aortic_solver case.prm --restart' "
-                        "continues from it exactly as if never interrupted.");
-      prm.declare_entry("Energy balance", "false", Patterns::Bool(),
-                        "true: the per-step table gets the energy terms of the state: "
-                        "kinetic and elastic (strain, foundation, support springs) energy "
-                        "[J/m in 2D, J in 3D], the dissipation rate (viscous, wall and "
-                        "support dashpots) and the power through the open boundaries, the "
-                        "Dirichlet-velocity ones (the inlet) and the do-nothing ones (the "
-                        "outlets), (sigma n) . v - rho/2 |v|^2 v . n [W/m in 2D, W in 3D].");
-      prm.leave_subsection();
+      output_entries().declare(prm);
     }
 
     void
     Output::parse_parameters(ParameterHandler &prm, const unsigned int dim)
     {
-      prm.enter_subsection("Output");
-      directory       = prm.get("Directory");
-      output_times    = parse_doubles(prm.get("Output times"), "Output/Output times");
-      write_snapshots = prm.get_bool("Write snapshots");
+      output_entries().read(prm, *this);
+      output_times = parse_doubles(output_times_text, "Output/Output times");
       probe_points.clear();
-      for (const auto &item : split_top_level(prm.get("Probe points"), ';'))
+      for (const auto &item : split_top_level(probe_points_text, ';'))
         {
           probe_points.push_back(parse_doubles(item, "Output/Probe points"));
           if (probe_points.back().size() != dim)
@@ -1064,14 +1163,8 @@ namespace aortic
                                  "point '" + item + "' needs " + std::to_string(dim) +
                                    " coordinates");
         }
-      force_boundaries = parse_boundary_list(prm.get("Force boundaries"), "Output/Force boundaries");
-      force_materials  = parse_material_list(prm.get("Force materials"), "Output/Force materials");
-      threads          = prm.get_integer("Threads");
-      verbose          = prm.get_bool("Verbose");
-      progress_interval = prm.get_double("Progress interval");
-      checkpoint_interval = prm.get_integer("Checkpoint interval");
-      energy_balance      = prm.get_bool("Energy balance");
-      prm.leave_subsection();
+      force_boundaries = parse_boundary_list(force_boundaries_text, "Output/Force boundaries");
+      force_materials  = parse_material_list(force_materials_text, "Output/Force materials");
       if (directory.empty())
         throw ParameterError("Output/Directory", "must not be empty");
     }
@@ -1237,10 +1330,10 @@ namespace aortic
     std::ifstream    in = open_parameter_file(file);
     ParameterHandler prm;
     read_entries(in, file, is_json(file), prm, overrides);
-    prm.enter_subsection("Mesh");
-    const std::string mesh = prm.get("File");
-    prm.leave_subsection();
-    return mesh;
+    // The Mesh entries as they are, without the sidecar parse_parameters would read.
+    parameters::Mesh mesh;
+    parameters::mesh_entries().read(prm, mesh);
+    return mesh.file;
   }
 
   parameters::All

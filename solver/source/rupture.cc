@@ -5,6 +5,8 @@
 #include <aortic/rupture.h>
 #include <aortic/tags.h>
 
+#include "parameter_table.h"
+
 #include <deal.II/base/bounding_box.h>
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/mpi.h>
@@ -108,55 +110,69 @@ namespace aortic
 
   namespace parameters
   {
+    using internal::Subsection;
+
+    namespace
+    {
+      const Subsection<Rupture> &
+      rupture_entries()
+      {
+        static const Subsection<Rupture> entries(
+          "Rupture",
+          {
+            {"Failure zones", &Rupture::failure_zones_text, "", Patterns::Anything(),
+             "Failure zones: 'materials: phi; materials: phi; ...', materials a "
+             "comma-separated list of solid material names/ids (meshing/tags.json), phi a muparser "
+             "expression of the reference coordinates x, y, (z) [m], the time t [s] and the "
+             "constants of Boundary conditions/Constants. In each time step (and at t = 0) every "
+             "solid cell of a zone whose centre has phi <= 0 becomes fluid for good. The paper: "
+             "'rupturable_layer: x - 0.025 - 0.0045*t'. Empty: no rupture."},
+            {"Failure criteria", &Rupture::failure_criteria_text, "", Patterns::Anything(),
+             "Failure computed from the solution: 'materials: criterion, strength; ...', "
+             "criterion max_principal_stress (the largest eigenvalue of the in-plane Cauchy "
+             "stress, strength [Pa]) or strain_energy_density (the St. Venant-Kirchhoff energy "
+             "per reference volume, strength [J/m^3]). At the end of every step each intact solid "
+             "cell of the materials that shares a face with a fluid cell (lumen, tear or "
+             "converted) and whose measure (Failure measure, Nonlocal length) is at least the "
+             "strength becomes fluid for good, so that the tear grows from where it is. A "
+             "material may also be in Failure zones: it fails by whichever comes first. Transient "
+             "runs only. Empty: none."},
+            {"Failure measure", &Rupture::failure_measure_text,
+             "cell mean", Patterns::Selection("cell mean|quadrature maximum"),
+             "The measure of a cell from its Gauss points: their mean over the cell "
+             "(reference volume) or their largest value."},
+            {"Nonlocal length", &Rupture::nonlocal_length, "0", Patterns::Double(),
+             "l [m], >= 0: a cell's measure is the weighted mean of the measures of "
+             "the intact cells of its criterion whose centres lie within l "
+             "(reference coordinates, weight (1 - r^2/l^2)^2 times the cell's "
+             "volume), so that the failure measure does not sharpen with the mesh; "
+             "0: each cell its own."},
+            {"Damage time", &Rupture::damage_time, "0", Patterns::Double(),
+             "tau [s], >= 0: rate-limited failure. A cell's damage d in [0, 1] "
+             "grows by dt (index - 1) / tau in every step in which its failure "
+             "index (measure / strength) exceeds 1, never decreases, and the cell "
+             "fails at d = 1 (a cell at index 2 fails after tau). The wall keeps its "
+             "stiffness until then. 0: a cell fails in the step its index reaches "
+             "1."},
+            {"Vessel axis", &Rupture::vessel_axis_text, "x", Patterns::Selection("x|y|z"),
+             "The coordinate axis the vessel runs along (x in the channel, z in "
+             "the tube): the table's front_position [m] and converted_length [m] "
+             "are measured along it."},
+            {"Maximum conversions per step", &Rupture::max_conversions_per_step,
+             "4", Patterns::Integer(1),
+             "At most this many cells fail by the criteria in one step [1]; when "
+             "more would, the step is repeated with Time/Step cut factor times its "
+             "size, so that the event is resolved in time. At Time/Minimum time "
+             "step the cells with the largest measure fail and the rest wait a step."},
+          });
+        return entries;
+      }
+    } // namespace
+
     void
     Rupture::declare_parameters(ParameterHandler &prm)
     {
-      prm.enter_subsection("Rupture");
-      prm.declare_entry(
-        "Failure zones", "", Patterns::Anything(),
-        "Failure zones: 'materials: phi; materials: phi; ...', materials a "
-        "comma-separated list of solid material names/ids (meshing/tags.json), phi a muparser "
-        "expression of the reference coordinates x, y, (z) [m], the time t [s] and the "
-        "constants of Boundary conditions/Constants. In each time step (and at t = 0) every "
-        "solid cell of a zone whose centre has phi <= 0 becomes fluid for good. The paper: "
-        "'rupturable_layer: x - 0.025 - 0.0045*t'. Empty: no rupture.");
-      prm.declare_entry(
-        "Failure criteria", "", Patterns::Anything(),
-        "Failure computed from the solution: 'materials: criterion, strength; ...', criterion "
-        "max_principal_stress (the largest eigenvalue of the in-plane Cauchy stress, strength "
-        "[Pa]) or strain_energy_density (the St. Venant-Kirchhoff energy per reference volume, "
-        "strength [J/m^3]). At the end of every step each intact solid cell of the materials "
-        "that shares a face with a fluid cell (lumen, tear or converted) and whose measure "
-        "(Failure measure, Nonlocal length) is at least the strength becomes fluid for good, "
-        "so that the tear grows from where it is. A material may also be in Failure zones: it "
-        "fails by whichever comes first. Transient runs only. Empty: none.");
-      prm.declare_entry("Failure measure", "cell mean",
-                        Patterns::Selection("cell mean|quadrature maximum"),
-                        "The measure of a cell from its Gauss points: their mean over the cell "
-                        "(reference volume) or their largest value.");
-      prm.declare_entry("Nonlocal length", "0", Patterns::Double(),
-                        "l [m], >= 0: a cell's measure is the weighted mean of the measures of "
-                        "the intact cells of its criterion whose centres lie within l "
-                        "(reference coordinates, weight (1 - r^2/l^2)^2 times the cell's "
-                        "volume), so that the failure measure does not sharpen with the mesh; "
-                        "0: each cell its own.");
-      prm.declare_entry("Damage time", "0", Patterns::Double(),
-                        "tau [s], >= 0: rate-limited failure. A cell's damage d in [0, 1] "
-                        "grows by dt (index - 1) / tau in every step in which its failure "
-                        "index (measure / strength) exceeds 1, never decreases, and the cell "
-                        "fails at d = 1 (a cell at index 2 fails after tau). The wall keeps its "
-                        "stiffness until then. 0: a cell fails in the step its index reaches "
-                        "1.");
-      prm.declare_entry("Vessel axis", "x", Patterns::Selection("x|y|z"),
-                        "The coordinate axis the vessel runs along (x in the channel, z in "
-                        "the tube): the table's front_position [m] and converted_length [m] "
-                        "are measured along it.");
-      prm.declare_entry("Maximum conversions per step", "4", Patterns::Integer(1),
-                        "At most this many cells fail by the criteria in one step [1]; when "
-                        "more would, the step is repeated with Time/Step cut factor times its "
-                        "size, so that the event is resolved in time. At Time/Minimum time "
-                        "step the cells with the largest measure fail and the rest wait a step.");
-      prm.leave_subsection();
+      rupture_entries().declare(prm);
     }
 
     void
@@ -164,15 +180,9 @@ namespace aortic
                               const std::map<std::string, double> &constants, const Solid &solid,
                               const Fluid &fluid, const bool steady)
     {
-      prm.enter_subsection("Rupture");
-      const std::string value          = prm.get("Failure zones");
-      const std::string criteria_value = prm.get("Failure criteria");
-      quadrature_maximum               = prm.get("Failure measure") == "quadrature maximum";
-      nonlocal_length                  = prm.get_double("Nonlocal length");
-      max_conversions_per_step = static_cast<unsigned int>(prm.get_integer("Maximum conversions per step"));
-      damage_time              = prm.get_double("Damage time");
-      vessel_axis              = static_cast<unsigned int>(prm.get("Vessel axis")[0] - 'x');
-      prm.leave_subsection();
+      rupture_entries().read(prm, *this);
+      quadrature_maximum = failure_measure_text == "quadrature maximum";
+      vessel_axis        = static_cast<unsigned int>(vessel_axis_text[0] - 'x'); // x|y|z
       if (vessel_axis >= dim)
         throw ParameterError("Rupture/Vessel axis",
                              "is z, but the mesh is " + std::to_string(dim) + "D");
@@ -182,12 +192,12 @@ namespace aortic
       if (!(nonlocal_length >= 0.) || !std::isfinite(nonlocal_length))
         throw ParameterError("Rupture/Nonlocal length", "must be >= 0 m (0: local), not " +
                                                           prm_double_text(nonlocal_length));
-      parse_criteria(criteria_value, solid, fluid);
+      parse_criteria(failure_criteria_text, solid, fluid);
       if (!criteria.empty() && steady)
         throw ParameterError(criteria_entry, "failure computed from the solution needs a "
                                              "transient run (Time/Steady = false)");
       zones.clear();
-      for (const auto &item : split_top_level(value, ';'))
+      for (const auto &item : split_top_level(failure_zones_text, ';'))
         {
           // The first colon separates the materials from phi (phi may hold "?:" itself).
           const auto colon = item.find(':');

@@ -1,7 +1,13 @@
 // Run-time parameters of the FSI solver: one struct per subsection of the parameter file,
-// each with declare_parameters / parse_parameters (deal.II tutorial style, step-44). Every
-// entry documents its unit; parse_parameters rejects physically meaningless values with a
+// each with declare_parameters / parse_parameters (deal.II tutorial style, step-44). Each
+// subsection's entries are one table in source/ (name, member, default, pattern,
+// documentation; source/parameter_table.h) from which both functions work. Every entry
+// documents its unit; parse_parameters rejects physically meaningless values with a
 // message naming the entry, so a bad file stops before any expensive work.
+//
+// A member named *_text holds an entry's text as the file gives it (after the mesh's
+// sidecar filled it in, for Mesh); parse_parameters converts it into the member that the
+// rest of the solver uses.
 #pragma once
 
 #include <deal.II/base/parameter_handler.h>
@@ -47,6 +53,8 @@ namespace aortic
        *  follow cylinders about it (a layered tube's wall and the lumen's surface). */
       std::vector<double> cylindrical_manifold_axis, cylindrical_manifold_point;
       double              cylindrical_manifold_radius = 0.;
+      std::string spherical_manifold_boundaries_text, spherical_manifold_center_text;
+      std::string cylindrical_manifold_axis_text, cylindrical_manifold_point_text;
       /** The circle of the mesh's sidecar (meshing/'s .json beside the .msh), if it records
        *  one: fills the two members above (the parameter file left them empty) and returns
        *  the boundaries' names, comma-separated; "" without one. */
@@ -79,6 +87,8 @@ namespace aortic
        *  Convection stabilization = SUPG): for cell Reynolds numbers |v - w| h / nu >> 1,
        *  where the Galerkin form oscillates from node to node. */
       bool                                    supg = false;
+      std::string material_ids_text, body_force_text;
+      std::string convection_stabilization_text; // none|SUPG
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
@@ -99,6 +109,7 @@ namespace aortic
        *  viscous damping. */
       double foundation_stiffness = 0.; // kappa [Pa/m^2]
       double foundation_damping   = 0.; // eta [Pa s/m^2]
+      std::string material_ids_text, rigid_material_ids_text, body_force_text;
 
       /** Lamé parameters derived from E and nu (Pa). */
       double mu() const;
@@ -112,6 +123,7 @@ namespace aortic
     struct Inactive
     {
       std::vector<dealii::types::material_id> material_ids;
+      std::string                             material_ids_text;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
@@ -123,6 +135,7 @@ namespace aortic
       bool   jacobian_stiffening; // the J^-1 factor of the mesh-motion equation (true) or plain harmonic (false)
       double      cell_size_stiffening; // 1, exponent chi of (|K_min| / |K|)^chi (0: off)
       bool        lobatto_quadrature;   // the mesh-motion term at Gauss-Lobatto (true) or Gauss points
+      std::string quadrature_text;      // Gauss|Gauss-Lobatto
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
@@ -164,6 +177,8 @@ namespace aortic
       /** The outlets' pressures rise smoothly, times (1 - cos(pi t / T)) / 2, over their first
        *  T [s] (0: at once): a start-up that loads the walls gently with P_0. */
       double windkessel_ramp_time = 0.;
+      std::string constants_text, velocity_text, displacement_text, do_nothing_text;
+      std::string robin_support_text, windkessel_text;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
@@ -242,6 +257,7 @@ namespace aortic
       double progress_interval; // s of wall time between progress lines (0: every step)
       unsigned int                            checkpoint_interval; // steps, 0: none
       bool energy_balance; // the energy terms in the per-step table
+      std::string output_times_text, probe_points_text, force_boundaries_text, force_materials_text;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm, unsigned int dim);
@@ -289,6 +305,9 @@ namespace aortic
       /** The coordinate axis the vessel runs along (0: x, 1: y, 2: z): where the front and
        *  the torn length are measured. */
       unsigned int vessel_axis = 0;
+      std::string  failure_zones_text, failure_criteria_text;
+      std::string  failure_measure_text; // cell mean|quadrature maximum
+      std::string  vessel_axis_text;     // x|y|z
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       /** Needs the constants of the expressions and the solid materials (zones must be
