@@ -52,6 +52,18 @@ add_executable(aortic_solver app/aortic_solver.cc)
 target_link_libraries(aortic_solver aortic)
 deal_ii_setup_target(aortic_solver)
 
+# Every entry's default, documentation and pattern as JSON, written whenever aortic_solver
+# is rebuilt (its file is a dependency), so that the workflow and the manual can read the
+# solver's defaults and limits without running it.
+set(AORTIC_PARAMETERS_JSON ${CMAKE_CURRENT_BINARY_DIR}/parameters.json)
+add_custom_command(OUTPUT ${AORTIC_PARAMETERS_JSON}
+  COMMAND ${CMAKE_COMMAND} -DSOLVER=$<TARGET_FILE:aortic_solver> -DOUTPUT=${AORTIC_PARAMETERS_JSON}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_parameters_json.cmake
+  DEPENDS aortic_solver ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_parameters_json.cmake
+  COMMENT "Writing parameters.json (aortic_solver --print-parameters json)"
+  VERBATIM)
+add_custom_target(parameters_json ALL DEPENDS ${AORTIC_PARAMETERS_JSON})
+
 # The Turek-Hron benchmark program (not part of ctest). The workflow runs it, one job per case
 # and mesh level: `make bench` (= snakemake benchmarks) writes results/benchmarks/.
 add_executable(aortic_turek_hron_bench app/turek_hron_bench.cc)

@@ -2,7 +2,11 @@
 // runs the steady or transient monolithic ALE FSI problem.
 //
 //   aortic_solver case.prm [--restart] [--set "Subsection/Entry=value" ...]   run
-//   aortic_solver --print-parameters    print every entry with its default and documentation
+//   aortic_solver --print-parameters [prm|json]   every entry with its default and
+//                                                 documentation (json: also its pattern)
+//
+// The build writes the JSON listing to build/solver/parameters.json, so that the workflow
+// and the manual can read the defaults and limits without running the program.
 //
 // --restart continues from the checkpoint in the output directory (Output/Checkpoint
 // interval) when it was written with the same parameters, exactly as if never interrupted;
@@ -84,30 +88,39 @@ main(int argc, char **argv)
   if (!first_process)
     std::cout.rdbuf(silent.rdbuf());
   const std::string other_error = first_process ? "Error: " : "Error on MPI process " + std::to_string(rank) + ": ";
+  const std::string        arg = argc > 1 ? argv[1] : "";
   std::vector<std::string> overrides;
   bool                     restart = false, usage_error = argc < 2;
-  for (int i = 2; i < argc; ++i)
-    if (std::string(argv[i]) == "--restart")
-      restart = true;
-    else if (std::string(argv[i]) == "--set" && i + 1 < argc)
-      overrides.emplace_back(argv[++i]);
-    else
-      usage_error = true;
+  // --print-parameters takes one optional word; a run takes options.
+  const bool print_parameters = arg == "--print-parameters";
+  const std::string listing = print_parameters && argc > 2 ? argv[2] : "prm";
+  if (print_parameters)
+    usage_error = argc > 3 || (listing != "prm" && listing != "json");
+  else
+    for (int i = 2; i < argc; ++i)
+      if (std::string(argv[i]) == "--restart")
+        restart = true;
+      else if (std::string(argv[i]) == "--set" && i + 1 < argc)
+        overrides.emplace_back(argv[++i]);
+      else
+        usage_error = true;
   if (usage_error)
     {
       std::cerr << "usage: " << argv[0]
                 << " parameters.prm|parameters.json [--restart] [--set \"Subsection/Entry=value\" ...]\n"
-                << "       " << argv[0] << " --print-parameters" << std::endl;
+                << "       " << argv[0] << " --print-parameters [prm|json]" << std::endl;
       return 1;
     }
-  const std::string arg = argv[1];
   try
     {
-      if (arg == "--print-parameters")
+      if (print_parameters)
         {
           dealii::ParameterHandler prm;
           aortic::parameters::All::declare_parameters(prm);
-          prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+          // JSON: per entry value, default_value, documentation, pattern (an index) and
+          // pattern_description, the limits a program reading it can check against.
+          prm.print_parameters(std::cout, listing == "json" ? dealii::ParameterHandler::JSON :
+                                                              dealii::ParameterHandler::PRM);
           return 0;
         }
       // The mesh's dimension first; then the whole file is parsed for it.

@@ -28,6 +28,13 @@ foreach(t adaptive_steps boundary_terms jacobian_fd mesh_inversion mesh_motion_s
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The program's listing of its entries as JSON (and the build's parameters.json): a script
+# run by CMake, which parses JSON itself.
+add_test(NAME solver.parameters_json
+  COMMAND ${CMAKE_COMMAND} -DSOLVER=$<TARGET_FILE:aortic_solver>
+          -DLISTING=${AORTIC_PARAMETERS_JSON} -P ${CMAKE_CURRENT_SOURCE_DIR}/parameters_json.cmake)
+set_tests_properties(solver.parameters_json PROPERTIES TIMEOUT 60)
+
 # The Jacobian on 2 MPI processes along random directions (the Windkessel rows on the
 # processes that own them); mpirun's own timeout ends processes that part ways.
 find_program(AORTIC_MPIRUN mpirun)
