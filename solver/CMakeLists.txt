@@ -19,6 +19,14 @@ include(cmake/generate_tags.cmake)
 aortic_generate_tag_header(${AORTIC_TAG_TABLE}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/aortic/tags.h)
 
+# The version: pyproject.toml's, into a header (aortic_solver --version).
+set(AORTIC_PYPROJECT ${CMAKE_CURRENT_SOURCE_DIR}/../pyproject.toml)
+include(cmake/project_version.cmake)
+aortic_read_project_version(${AORTIC_PYPROJECT} AORTIC_VERSION)
+aortic_generate_version_header(${AORTIC_VERSION}
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/aortic/version.h)
+message(STATUS "aortic-fsci version ${AORTIC_VERSION} (pyproject.toml)")
+
 # The library, one job per file: parameters, meshes, the FSI problem's setup, the physics
 # of a cell, assembly, linear solves, Newton, outputs, checkpoints and the run, the
 # Windkessel outlets, the energy terms, adaptive steps, and rupture.

@@ -4,7 +4,9 @@
 //   aortic_solver case.prm [--restart] [--set "Subsection/Entry=value" ...]   run
 //   aortic_solver --print-parameters [prm|json]   every entry with its default and
 //                                                 documentation (json: also its pattern)
+//   aortic_solver --version                       "aortic_solver <version>" (pyproject.toml's)
 //
+// A run's first line of output and the first line of used_parameters.prm say the version.
 // The build writes the JSON listing to build/solver/parameters.json, so that the workflow
 // and the manual can read the defaults and limits without running the program.
 //
@@ -25,6 +27,7 @@
 // all processes alike (the state is the same on all), so all leave with the same code.
 #include <aortic/fsi.h>
 #include <aortic/mesh.h>
+#include <aortic/version.h>
 
 #include <deal.II/base/mpi.h>
 
@@ -89,13 +92,16 @@ main(int argc, char **argv)
     std::cout.rdbuf(silent.rdbuf());
   const std::string other_error = first_process ? "Error: " : "Error on MPI process " + std::to_string(rank) + ": ";
   const std::string        arg = argc > 1 ? argv[1] : "";
+  const std::string        name_and_version = std::string("aortic_solver ") + aortic::version;
   std::vector<std::string> overrides;
   bool                     restart = false, usage_error = argc < 2;
-  // --print-parameters takes one optional word; a run takes options.
+  // --print-parameters takes one optional word, --version none; a run takes options.
   const bool print_parameters = arg == "--print-parameters";
   const std::string listing = print_parameters && argc > 2 ? argv[2] : "prm";
   if (print_parameters)
     usage_error = argc > 3 || (listing != "prm" && listing != "json");
+  else if (arg == "--version")
+    usage_error = argc > 2;
   else
     for (int i = 2; i < argc; ++i)
       if (std::string(argv[i]) == "--restart")
@@ -108,11 +114,17 @@ main(int argc, char **argv)
     {
       std::cerr << "usage: " << argv[0]
                 << " parameters.prm|parameters.json [--restart] [--set \"Subsection/Entry=value\" ...]\n"
-                << "       " << argv[0] << " --print-parameters [prm|json]" << std::endl;
+                << "       " << argv[0] << " --print-parameters [prm|json]\n"
+                << "       " << argv[0] << " --version" << std::endl;
       return 1;
     }
   try
     {
+      if (arg == "--version")
+        {
+          std::cout << name_and_version << std::endl;
+          return 0;
+        }
       if (print_parameters)
         {
           dealii::ParameterHandler prm;
@@ -123,6 +135,8 @@ main(int argc, char **argv)
                                                               dealii::ParameterHandler::PRM);
           return 0;
         }
+      // The first line of a run's output, so that a log says which solver wrote it.
+      std::cout << name_and_version << std::endl;
       // The mesh's dimension first; then the whole file is parsed for it.
       const std::string mesh_file = aortic::read_mesh_file_entry(arg, overrides);
       if (mesh_file.empty())
@@ -134,6 +148,9 @@ main(int argc, char **argv)
       if (first_process)
         {
           std::ofstream out(std::filesystem::path(prm.output.directory) / "used_parameters.prm");
+          // A comment, which deal.II's parser and postprocess/'s reader skip like the
+          // listing's own header below it.
+          out << "# " << name_and_version << "\n";
           prm_handler.print_parameters(out, dealii::ParameterHandler::PRM);
         }
       if (dim == 2)

@@ -28,12 +28,15 @@ foreach(t adaptive_steps boundary_terms jacobian_fd mesh_inversion mesh_motion_s
   set_tests_properties(solver.${t} PROPERTIES TIMEOUT 300)
 endforeach()
 
-# The program's listing of its entries as JSON (and the build's parameters.json): a script
-# run by CMake, which parses JSON itself.
+# The program's listing of its entries as JSON (and the build's parameters.json), and its
+# version against pyproject.toml's: scripts run by CMake, which parses JSON itself.
 add_test(NAME solver.parameters_json
   COMMAND ${CMAKE_COMMAND} -DSOLVER=$<TARGET_FILE:aortic_solver>
           -DLISTING=${AORTIC_PARAMETERS_JSON} -P ${CMAKE_CURRENT_SOURCE_DIR}/parameters_json.cmake)
-set_tests_properties(solver.parameters_json PROPERTIES TIMEOUT 60)
+add_test(NAME solver.version
+  COMMAND ${CMAKE_COMMAND} -DSOLVER=$<TARGET_FILE:aortic_solver> -DPYPROJECT=${AORTIC_PYPROJECT}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake)
+set_tests_properties(solver.parameters_json solver.version PROPERTIES TIMEOUT 60)
 
 # The Jacobian on 2 MPI processes along random directions (the Windkessel rows on the
 # processes that own them); mpirun's own timeout ends processes that part ways.
