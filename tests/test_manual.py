@@ -78,3 +78,22 @@ def test_the_readme_is_the_short_overview():
         assert command in readme
     # where the manual is, and how to cite
     assert "docs/" in readme and "CITATION.cff" in readme and "10.1002/pamm.201900100" in readme
+
+
+def test_one_version_everywhere():
+    """pyproject.toml holds the version; CITATION.cff, the changelog's latest release, the
+    solver (--version) and the manual say the same."""
+    import tomllib
+
+    from conftest import BUILD_DIR
+
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert str(citation["version"]) == version
+    changelog = (ROOT / "CHANGELOG.md").read_text()
+    first_release = next(line for line in changelog.splitlines() if line.startswith("## "))
+    assert first_release.startswith(f"## {version} ")
+    solver = subprocess.run([str(BUILD_DIR / "aortic_solver"), "--version"],
+                            capture_output=True, text=True)
+    assert solver.returncode == 0 and solver.stdout.strip() == f"aortic_solver {version}"
+    assert f"version {version}" in (ROOT / "README.md").read_text()
