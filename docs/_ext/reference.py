@@ -574,6 +574,26 @@ def _entry_anchor(prefix: str, path: tuple) -> str:
     return prefix + "-" + "-".join(k.strip("<>") for k in path if k != "[]")
 
 
+def _entry_head(lines: list[str], prefix: str, entry: SchemaEntry, schema: dict) -> None:
+    """A schema entry's anchor, heading (one level deeper per level of nesting) and list of
+    facts (type, unit, required, default), appended to lines."""
+    depth = min(len([k for k in entry.path if k != "[]"]) + 1, 4)
+    node = entry.node
+    lines.append(f"({_entry_anchor(prefix, entry.path)})=")
+    lines.append(f"{'#' * depth} {code(entry.name)}\n")
+    facts = [f"type: {type_of(node, schema)}"]
+    unit = unit_of(node.get("description", "")) if not entry.section else ""
+    if unit:
+        facts.append(f"unit: {unit}")
+    elif not entry.section and _numeric(node, schema):
+        facts.append("unit: not stated in the schema")
+    facts.append("required" if entry.required else "optional")
+    default = default_of(node)
+    if default:
+        facts.append(f"default: {default}")
+    lines.append("- " + "\n- ".join(facts))
+
+
 def case_file_page(schema: dict, entries: list[SchemaEntry], uses: dict[str, SolverUse],
                    problems: list[str], solver: dict[str, SolverEntry],
                    set_by: dict[str, list[tuple[str, str]]]) -> str:
@@ -591,21 +611,8 @@ def case_file_page(schema: dict, entries: list[SchemaEntry], uses: dict[str, Sol
         "name, dots as hyphens; a list's items have no index).\n",
     ]
     for entry in entries:
-        depth = min(len([k for k in entry.path if k != "[]"]) + 1, 4)
         node = entry.node
-        lines.append(f"({_entry_anchor('entry', entry.path)})=")
-        lines.append(f"{'#' * depth} {code(entry.name)}\n")
-        facts = [f"type: {type_of(node, schema)}"]
-        unit = unit_of(node.get("description", "")) if not entry.section else ""
-        if unit:
-            facts.append(f"unit: {unit}")
-        elif not entry.section and _numeric(node, schema):
-            facts.append("unit: not stated in the schema")
-        facts.append("required" if entry.required else "optional")
-        default = default_of(node)
-        if default:
-            facts.append(f"default: {default}")
-        lines.append("- " + "\n- ".join(facts))
+        _entry_head(lines, "entry", entry, schema)
         if not entry.section:
             use = uses[entry.name]
             if use.translated == 0:
@@ -710,21 +717,8 @@ def config_file_page() -> str:
         "as hyphens, `<name>` as `name`).\n",
     ]
     for entry in schema_entries(schema):
-        depth = min(len([k for k in entry.path if k != "[]"]) + 1, 4)
         node = entry.node
-        lines.append(f"({_entry_anchor('config', entry.path)})=")
-        lines.append(f"{'#' * depth} {code(entry.name)}\n")
-        facts = [f"type: {type_of(node, schema)}"]
-        unit = unit_of(node.get("description", "")) if not entry.section else ""
-        if unit:
-            facts.append(f"unit: {unit}")
-        elif not entry.section and _numeric(node, schema):
-            facts.append("unit: not stated in the schema")
-        facts.append("required" if entry.required else "optional")
-        default = default_of(node)
-        if default:
-            facts.append(f"default: {default}")
-        lines.append("- " + "\n- ".join(facts))
+        _entry_head(lines, "config", entry, schema)
         if node.get("description"):
             lines.append(f"\n{text(node['description'])}")
         lines.append("")
