@@ -87,8 +87,10 @@ run: setup
 	@cat results/$(DEFAULT_CASE)/summary.txt
 	@ls results/$(DEFAULT_CASE)/timeseries.nc results/$(DEFAULT_CASE)/figures/*.png
 
+# pytest on every core (pytest-xdist): a worker that runs out of tests takes some of the
+# other's (worksteal), so that the long solver runs spread over both.
 test: setup solver-all docs
-	$(WITH_VENV) pytest
+	$(WITH_VENV) pytest -n $(JOBS) --dist worksteal
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
 # The manual (docs/, Sphinx with myst-parser): its reference pages are generated from the
