@@ -34,7 +34,6 @@ import dataclasses
 import json
 import os
 import re
-import subprocess
 import sys
 import tempfile
 import typing
@@ -544,28 +543,14 @@ def parse_parameters_prm(prm: str) -> list[SolverEntry]:
 
 
 def solver_parameters() -> tuple[list[SolverEntry], str]:
-    """The solver's entries and where they were read: its --print-parameters json when it
-    has that form, else its PRM listing, else build/solver/parameters.json; ([], why) when
-    none is there."""
-    exe = BUILD_DIR / "aortic_solver"
-    if exe.is_file():
-        run = subprocess.run([str(exe), "--print-parameters", "json"], capture_output=True,
-                             text=True, timeout=60)
-        if run.returncode == 0:
-            try:
-                return parse_parameters_json(json.loads(run.stdout)), \
-                    "aortic_solver --print-parameters json"
-            except json.JSONDecodeError:
-                pass
-        run = subprocess.run([str(exe), "--print-parameters"], capture_output=True, text=True,
-                             timeout=60)
-        if run.returncode == 0:
-            return parse_parameters_prm(run.stdout), "aortic_solver --print-parameters"
+    """The solver's entries and where they were read: build/solver/parameters.json, which
+    the solver's build writes from its --print-parameters json (the file the workflow
+    takes the solver's defaults from too); ([], why) when it is not there."""
     listing = BUILD_DIR / "parameters.json"
-    if listing.is_file():
-        return parse_parameters_json(json.loads(listing.read_text())), str(
-            listing.relative_to(ROOT) if listing.is_relative_to(ROOT) else listing)
-    return [], f"{exe} is not built (make setup builds it)"
+    if not listing.is_file():
+        return [], f"{listing} is missing (make setup builds the solver, which writes it)"
+    return parse_parameters_json(json.loads(listing.read_text())), str(
+        listing.relative_to(ROOT) if listing.is_relative_to(ROOT) else listing)
 
 
 # ------------------------------------------------------------------ pages
