@@ -36,7 +36,8 @@ namespace aortic
       const unsigned int n = fe.n_dofs_per_cell();
       c.dofs.resize(n);
       begin_cell(s, cell, c.dofs);
-      std::vector<double> local(n), R(n);
+      std::vector<double> &local = s.local, &R = s.R;
+      R.resize(n);
       for (unsigned int i = 0; i < n; ++i)
         local[i] = state[c.dofs[i]];
       c.vector.reinit(n);

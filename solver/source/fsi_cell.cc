@@ -28,8 +28,8 @@ namespace aortic
     template <int dim, typename Number>
     void
     fluid_point_terms(const CellCoefficients &c, const PointState<dim, Number> &st,
-                      const PointState<dim, double> &so, const Tensor<2, dim, Number> &F,
-                      const Number &J, const Vector<double> &f_new, const Vector<double> &f_old,
+                      const OldPoint<dim> &so, const Tensor<2, dim, Number> &F,
+                      const Number &J, const Tensor<1, dim> &f_new, const Tensor<1, dim> &f_old,
                       PointResidual<dim, Number> &r)
     {
       const double th = c.th, dt = c.dt, rho_f = c.rho_f, rho_nu = c.rho_nu, alpha_K = c.alpha_K;
@@ -39,10 +39,11 @@ namespace aortic
         // viscous part and the convection weighted by theta and the pressure implicit.
         const Tensor<2, dim, Number> grad_v_F_inv = st.grad_v * F_inv;
         const Tensor<1, dim, Number> conv         = Number(rho_f * J) * (grad_v_F_inv * st.v);
+        // The Piola stress J sigma F^-T, its viscous and its pressure part from one J F^-T.
+        const Tensor<2, dim, Number> JF_iT  = J * transpose(F_inv);
         const Tensor<2, dim, Number> P_visc =
-          fluid_piola_stress(J, F_inv, st.grad_v, st.p, rho_nu, false);
-        const Tensor<2, dim, Number> P_pres =
-          fluid_piola_stress(J, F_inv, st.grad_v, st.p, 0., true);
+          Number(rho_nu) * ((grad_v_F_inv + transpose(grad_v_F_inv)) * JF_iT);
+        const Tensor<2, dim, Number> P_pres = Number(-st.p) * JF_iT;
 
         r.M_v = th * conv;
         r.P_v = th * P_visc + P_pres;
@@ -51,13 +52,10 @@ namespace aortic
 
         if (transient)
           {
-            const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
-            const double         J_o     = determinant(F_o);
-            const Tensor<2, dim> F_inv_o = invert(F_o);
-            const Tensor<2, dim> gvFi_o  = so.grad_v * F_inv_o;
-            const Tensor<1, dim> conv_o  = rho_f * J_o * (gvFi_o * so.v);
-            const Tensor<2, dim> P_visc_o =
-              fluid_piola_stress(J_o, F_inv_o, so.grad_v, so.p, rho_nu, false);
+            const double          J_o      = so.J;
+            const Tensor<2, dim> &gvFi_o   = so.grad_x_v;
+            const Tensor<1, dim> &conv_o   = so.conv;
+            const Tensor<2, dim> &P_visc_o = so.P;
 
             // J_theta rho (v - v_old)/dt, and the ALE term -rho J grad v F^-1 w with the
             // mesh velocity w = (u - u_old)/dt, both levels weighted by theta.
@@ -83,7 +81,7 @@ namespace aortic
             // geometry alone, the pressure force is off by O(dt) wherever the mesh moves
             // non-uniformly, and Crank-Nicolson drops to first order on a moving mesh
             // (test mms_transient, "fluid on a moving mesh").
-            const Tensor<2, dim> JF_iT_o = J_o * transpose(F_inv_o);
+            const Tensor<2, dim> JF_iT_o = J_o * transpose(so.F_inv);
             for (unsigned int d = 0; d < dim; ++d)
               for (unsigned int j = 0; j < dim; ++j)
                 r.P_v[d][j] -= (1. - th) * (st.p * JF_iT_o[d][j] + P_pres[d][j]);
@@ -103,8 +101,8 @@ namespace aortic
     template <int dim, typename Number>
     void
     solid_point_terms(const CellCoefficients &c, const PointState<dim, Number> &st,
-                      const PointState<dim, double> &so, const Tensor<2, dim, Number> &F,
-                      const Vector<double> &f_new, const Vector<double> &f_old,
+                      const OldPoint<dim> &so, const Tensor<2, dim, Number> &F,
+                      const Tensor<1, dim> &f_new, const Tensor<1, dim> &f_old,
                       PointResidual<dim, Number> &r)
     {
       const double th = c.th, dt = c.dt, rho_s = c.rho_s, mu_s = c.mu_s, lambda_s = c.lambda_s;
@@ -118,8 +116,7 @@ namespace aortic
           r.M_v[d] = -th * rho_s * f_new[d] + th * (c.kappa_s * st.u[d] + c.eta_s * st.v[d]);
         if (transient)
           {
-            const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
-            const Tensor<2, dim> P_o = svk_piola_stress(F_o, mu_s, lambda_s);
+            const Tensor<2, dim> &P_o = so.P;
             for (unsigned int d = 0; d < dim; ++d)
               {
                 r.M_v[d] += rho_s * (st.v[d] - so.v[d]) / dt - (1. - th) * rho_s * f_old[d] +
@@ -133,6 +130,39 @@ namespace aortic
           for (unsigned int d = 0; d < dim; ++d)
             r.M_u[d] = -st.v[d];
         r.M_p = st.p;
+    }
+
+    /** div_x(2 eps(v)) [1/(m s)] from the reference derivatives: grad_x v = grad_X v F^-1,
+     *  and its derivative d/dX_l (grad_X v F^-1) = hess_v[., ., l] F^-1 + grad_X v dF^-1/dX_l
+     *  with dF^-1/dX_l = -F^-1 (dF/dX_l) F^-1, dF/dX_l = hess_u[., ., l]: exact on the
+     *  moving mesh, not only where F is uniform. */
+    template <int dim, typename N>
+    Tensor<1, dim, N>
+    viscous_divergence(const Tensor<2, dim, N> &grad_v, const PointSecondDerivatives<dim, N> &sd,
+                       const Tensor<2, dim, N> &F_inv)
+    {
+      Tensor<3, dim, N> D; // D[i][k][m] = d(grad_x v)_ik / dx_m
+      for (unsigned int l = 0; l < dim; ++l)
+        {
+          Tensor<2, dim, N> dF, H;
+          for (unsigned int a = 0; a < dim; ++a)
+            for (unsigned int b = 0; b < dim; ++b)
+              {
+                dF[a][b] = sd.hess_u[a][b][l];
+                H[a][b]  = sd.hess_v[a][b][l];
+              }
+          const Tensor<2, dim, N> dF_inv = -(F_inv * dF * F_inv);
+          const Tensor<2, dim, N> dL     = H * F_inv + grad_v * dF_inv; // d(grad_x v)/dX_l
+          for (unsigned int i = 0; i < dim; ++i)
+            for (unsigned int k = 0; k < dim; ++k)
+              for (unsigned int m = 0; m < dim; ++m)
+                D[i][k][m] += dL[i][k] * F_inv[l][m];
+        }
+      Tensor<1, dim, N> div;
+      for (unsigned int i = 0; i < dim; ++i)
+        for (unsigned int k = 0; k < dim; ++k)
+          div[i] += D[i][k][k] + D[k][i][k];
+      return div;
     }
 
     /** R_i += (M . phi_i + P : grad phi_i) dx for every shape function of the cell at
@@ -175,7 +205,7 @@ namespace aortic
   FSIProblem<dim>::cell_residual(ScratchData &s, const std::vector<Number> &local,
                                  std::vector<Number> &R, const bool force_mode) const
   {
-    const FEValues<dim> &fev    = s.fe_values;
+    const FEValues<dim> &fev    = s.values();
     const unsigned int   n_dofs = local.size();
     const double         alpha_u = prm.mesh_motion.alpha_u;
     const CellCoefficients c      = {time - time_old,
@@ -200,14 +230,14 @@ namespace aortic
     for (unsigned int i = 0; i < n_dofs; ++i)
       R[i] = Number(0.);
 
-    PointState<dim, Number> st;
-    PointState<dim, double> so;
+    PointState<dim, Number>    st;
+    static const OldPoint<dim> at_rest; // a steady run's stand-in for the old level (unread)
+    const OldPoint<dim>       *old = transient ? old_level(s).data() : nullptr;
     for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
       {
         evaluate_state(fev, q, s.component, local, st);
-        if (transient)
-          evaluate_state(fev, q, s.component, s.old_local, so);
-        const Point<dim> &X  = fev.quadrature_point(q);
+        const OldPoint<dim> &so = transient ? old[q] : at_rest;
+        const Point<dim>    &X  = fev.quadrature_point(q);
         const double      dx = fev.JxW(q);
 
         const Tensor<2, dim, Number> F     = deformation_gradient(st.grad_u);
@@ -215,15 +245,9 @@ namespace aortic
         PointResidual<dim, Number> r;
 
         // Body forces f [m/s^2] at both time levels, then the point's terms.
-        const unsigned int k = s.fluid ? 0 : 1;
-        Vector<double>     f_new(dim), f_old(dim);
-        body_force[k][0]->vector_value(X, f_new);
-        f_new *= load_factor;
-        if (transient)
-          {
-            body_force[k][1]->vector_value(X, f_old);
-            f_old *= load_factor;
-          }
+        const unsigned int   k     = s.fluid ? 0 : 1;
+        const Tensor<1, dim> f_new = load_factor * body_force_at(k, 0, X);
+        const Tensor<1, dim> f_old = transient ? load_factor * body_force_at(k, 1, X) : Tensor<1, dim>();
         if (s.fluid)
           fluid_point_terms(c, st, so, F, J, f_new, f_old, r);
         else
@@ -263,9 +287,9 @@ namespace aortic
                                             const std::vector<Number> &local,
                                             const CellCoefficients &c,
                                             const PointState<dim, Number> &st,
-                                            const PointState<dim, double> &so,
+                                            const OldPoint<dim> &so,
                                             const Tensor<2, dim, Number> &F, const Number &J,
-                                            const Vector<double> &f_new, const Vector<double> &f_old,
+                                            const Tensor<1, dim> &f_new, const Tensor<1, dim> &f_old,
                                             PointResidual<dim, Number> &r) const
   {
     // SUPG: + (tau (a . grad_x) psi_v, R)_{Omega_t} with a = v - w, R the momentum
@@ -277,40 +301,10 @@ namespace aortic
     // + (theta J F^-T + (1 - theta) J_old F_old^-T) grad_X p - theta J div_x(2 mu eps(v))
     // - (1 - theta) J_old div_x_old(2 mu eps(v_old)) - rho (theta J f + (1 - theta) J_old f_old)
     // - the manufactured momentum source. It is a flux term, P_v += tau R_X (F^-1 a)^T.
-    const FEValues<dim> &fev       = s.fe_values;
+    const FEValues<dim> &fev       = s.values();
     const bool           transient = c.transient;
     const double         th = transient ? c.th : 1., rho = c.rho_f, mu = c.rho_nu;
     const Point<dim>    &X  = fev.quadrature_point(q);
-
-    // div_x(2 eps(v)) [1/(m s)] from the reference derivatives: grad_x v = grad_X v F^-1,
-    // and its derivative d/dX_l (grad_X v F^-1) = hess_v[., ., l] F^-1 + grad_X v dF^-1/dX_l
-    // with dF^-1/dX_l = -F^-1 (dF/dX_l) F^-1, dF/dX_l = hess_u[., ., l]: exact on the
-    // moving mesh, not only where F is uniform.
-    auto viscous_divergence = [](const auto &grad_v, const auto &sd, const auto &F_inv) {
-      using N = std::decay_t<decltype(F_inv[0][0])>;
-      Tensor<3, dim, N> D; // D[i][k][m] = d(grad_x v)_ik / dx_m
-      for (unsigned int l = 0; l < dim; ++l)
-        {
-          Tensor<2, dim, N> dF, H;
-          for (unsigned int a = 0; a < dim; ++a)
-            for (unsigned int b = 0; b < dim; ++b)
-              {
-                dF[a][b] = sd.hess_u[a][b][l];
-                H[a][b]  = sd.hess_v[a][b][l];
-              }
-          const Tensor<2, dim, N> dF_inv = -(F_inv * dF * F_inv);
-          const Tensor<2, dim, N> dL     = H * F_inv + grad_v * dF_inv; // d(grad_x v)/dX_l
-          for (unsigned int i = 0; i < dim; ++i)
-            for (unsigned int k = 0; k < dim; ++k)
-              for (unsigned int m = 0; m < dim; ++m)
-                D[i][k][m] += dL[i][k] * F_inv[l][m];
-        }
-      Tensor<1, dim, N> div;
-      for (unsigned int i = 0; i < dim; ++i)
-        for (unsigned int k = 0; k < dim; ++k)
-          div[i] += D[i][k][k] + D[k][i][k];
-      return div;
-    };
 
     PointSecondDerivatives<dim, Number> sd;
     evaluate_second_derivatives(fev, q, s.component, local, sd);
@@ -329,13 +323,10 @@ namespace aortic
       R[d] = th * J * (rho * conv[d] + pres[d] - mu * visc[d] - rho * f_new[d]);
     if (transient)
       {
-        PointSecondDerivatives<dim, double> sdo;
-        evaluate_second_derivatives(fev, q, s.component, s.old_local, sdo);
-        const Tensor<2, dim> F_o     = deformation_gradient(so.grad_u);
-        const double         J_o     = determinant(F_o);
-        const Tensor<2, dim> F_inv_o = invert(F_o);
-        const Tensor<1, dim> visc_o  = viscous_divergence(so.grad_v, sdo, F_inv_o);
-        const Tensor<2, dim> grad_xo = so.grad_v * F_inv_o;
+        const double          J_o     = so.J;
+        const Tensor<2, dim> &F_inv_o = so.F_inv;
+        const Tensor<1, dim> &visc_o  = so.visc;
+        const Tensor<2, dim> &grad_xo = so.grad_x_v;
         const Number J_theta = th * J + (1. - th) * J_o;
         Tensor<1, dim, Number> a_o;
         for (unsigned int d = 0; d < dim; ++d)
@@ -567,14 +558,64 @@ namespace aortic
   }
 
   template <int dim>
+  const std::vector<OldPoint<dim>> &
+  FSIProblem<dim>::old_level(ScratchData &s) const
+  {
+    const unsigned int index = s.cell->active_cell_index();
+    AssertThrow(index < old_levels.size(),
+                ExcMessage("old_level: the cache was not sized for this mesh (setup)"));
+    OldLevel<dim>       &entry = old_levels[index];
+    const FEValues<dim> &fev   = s.values();
+    if (entry.fluid == s.fluid && entry.supg == s.supg &&
+        entry.points.size() == fev.n_quadrature_points && entry.old_local == s.old_local)
+      return entry.points;
+
+    entry.old_local = s.old_local;
+    entry.fluid     = s.fluid;
+    entry.supg      = s.supg;
+    entry.points.resize(fev.n_quadrature_points);
+    const double            rho_f  = prm.fluid.density;
+    const double            rho_nu = prm.fluid.density * prm.fluid.kinematic_viscosity;
+    PointState<dim, double> so;
+    for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
+      {
+        OldPoint<dim> &o = entry.points[q];
+        evaluate_state(fev, q, s.component, s.old_local, so);
+        const Tensor<2, dim> F_o = deformation_gradient(so.grad_u);
+        o.v     = so.v;
+        o.u     = so.u;
+        o.J     = determinant(F_o);
+        o.F_inv = invert(F_o);
+        if (s.fluid)
+          {
+            o.grad_x_v = so.grad_v * o.F_inv;
+            o.conv     = rho_f * o.J * (o.grad_x_v * so.v);
+            o.P        = fluid_piola_stress(o.J, o.F_inv, so.grad_v, so.p, rho_nu, false);
+            if (s.supg)
+              {
+                PointSecondDerivatives<dim, double> sdo;
+                evaluate_second_derivatives(fev, q, s.component, s.old_local, sdo);
+                o.visc = viscous_divergence(so.grad_v, sdo, o.F_inv);
+              }
+          }
+        else
+          o.P = svk_piola_stress(F_o, prm.solid.mu(), prm.solid.lambda());
+      }
+    return entry.points;
+  }
+
+  template <int dim>
   void
   FSIProblem<dim>::begin_cell(ScratchData &s,
                               const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
                               std::vector<types::global_dof_index> &dofs) const
   {
-    s.fe_values.reinit(cell);
     s.cell  = cell;
     s.fluid = is_fluid_cell(cell); // rupture branch
+    if (s.supg && s.fluid)
+      s.fe_values_supg->reinit(cell);
+    else
+      s.fe_values_galerkin.reinit(cell);
     s.motion_stiffness =
       prm.mesh_motion.cell_size_stiffening > 0 ?
         std::pow(smallest_cell_measure / cell->measure(), prm.mesh_motion.cell_size_stiffening) :

@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -41,6 +42,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <Sacado.hpp>
@@ -129,6 +131,35 @@ namespace aortic
       bool   supg;                     // Fluid/Convection stabilization = SUPG
       double nu;                       // m^2/s, nu_f
       double degree;                   // 1, the velocity's polynomial degree k
+    };
+
+    /** The old time level at one quadrature point: what every residual and Jacobian of a
+     *  step reads of it, computed once per step and cell (OldLevel) instead of in each of
+     *  them. Fluid cells fill all of it, solid cells v, u, J, F_inv and P. */
+    template <int dim>
+    struct OldPoint
+    {
+      Tensor<1, dim> v;        // m/s
+      Tensor<1, dim> u;        // m
+      double         J = 1.;   // 1, det F_old
+      Tensor<2, dim> F_inv;    // 1, F_old^-1
+      Tensor<2, dim> grad_x_v; // 1/s, grad_X v_old F_old^-1
+      Tensor<1, dim> conv;     // Pa/m, rho_f J_old (grad_x v_old) v_old
+      Tensor<2, dim> P;        // Pa, the viscous Piola stress (fluid) or the SVK one (solid)
+      Tensor<1, dim> visc;     // 1/(m s), div_x 2 eps(v_old) (SUPG only)
+    };
+
+    /** A cell's old level and what it was computed from: it is valid while the cell's old
+     *  coefficients, its kind (fluid or solid) and SUPG are those it holds, so that a changed
+     *  old state (a new step, a restart, a step retried at another size, a conversion) can
+     *  never be read stale. */
+    template <int dim>
+    struct OldLevel
+    {
+      std::vector<double>         old_local; // the cell's old coefficients it was made from
+      bool                        fluid = false;
+      bool                        supg  = false; // visc computed (SUPG's second derivatives)
+      std::vector<OldPoint<dim>> points;    // one per quadrature point
     };
 
     /** The vector component (v: 0..dim-1, u: dim..2dim-1, p: 2dim) of each of a cell's
@@ -241,6 +272,31 @@ namespace aortic
       auto f = std::make_unique<FunctionParser<dim>>(n_components);
       f->initialize(dim == 2 ? "x,y,t" : "x,y,z,t", expr, constants, true);
       return f;
+    }
+
+    // Whether an expression of make_parser may vary in place or time: it names x, y, z or t,
+    // or calls the parser's random numbers. Otherwise its value is a constant.
+    inline bool
+    varies(const std::vector<std::string> &components)
+    {
+      for (const std::string &expression : components)
+        for (std::size_t i = 0; i < expression.size();)
+          if (std::isalpha(static_cast<unsigned char>(expression[i])) || expression[i] == '_')
+            {
+              std::size_t end = i;
+              while (end < expression.size() &&
+                     (std::isalnum(static_cast<unsigned char>(expression[end])) ||
+                      expression[end] == '_'))
+                ++end;
+              const std::string name = expression.substr(i, end - i);
+              if (name == "x" || name == "y" || name == "z" || name == "t" || name == "rand" ||
+                  name == "rand_seed")
+                return true;
+              i = end;
+            }
+          else
+            ++i;
+      return false;
     }
 
     inline std::string
@@ -388,15 +444,13 @@ namespace aortic
   template <int dim>
   struct FSIProblem<dim>::ScratchData
   {
-    /** @p supg: the cell values also give the shape functions' second derivatives and
-     *  the inverse Jacobians of the mapping (the SUPG term's strong residual and cell size). */
+    /** @p supg: fluid cells' values also give the shape functions' second derivatives and
+     *  the inverse Jacobians of the mapping (the SUPG term's strong residual and cell size);
+     *  solid cells, which have no SUPG term, are spared computing them. */
     ScratchData(const Mapping<dim> &mapping, const FiniteElement<dim> &fe,
                 const Quadrature<dim> &quad, const Quadrature<dim - 1> &face_quad,
                 const bool supg)
-      : fe_values(mapping, fe, quad,
-                  update_values | update_gradients | update_quadrature_points |
-                    update_JxW_values |
-                    (supg ? update_hessians | update_inverse_jacobians : update_default))
+      : fe_values_galerkin(mapping, fe, quad, cell_flags)
       , fe_face_values(mapping, fe, face_quad,
                        update_values | update_gradients | update_quadrature_points |
                          update_JxW_values | update_normal_vectors)
@@ -404,28 +458,40 @@ namespace aortic
                     update_gradients | update_quadrature_points)
       , fe_values_motion(mapping, fe, QGaussLobatto<dim>(fe.degree + 2),
                          update_gradients | update_JxW_values)
+      , supg(supg)
       , component(dof_components(fe))
       , old_local(fe.n_dofs_per_cell())
-    {}
+      , local(fe.n_dofs_per_cell())
+    {
+      if (supg)
+        fe_values_supg.emplace(mapping, fe, quad,
+                               cell_flags | update_hessians | update_inverse_jacobians);
+    }
     ScratchData(const ScratchData &o)
-      : fe_values(o.fe_values.get_mapping(), o.fe_values.get_fe(), o.fe_values.get_quadrature(),
-                  o.fe_values.get_update_flags())
-      , fe_face_values(o.fe_face_values.get_mapping(), o.fe_face_values.get_fe(),
-                       o.fe_face_values.get_quadrature(), o.fe_face_values.get_update_flags())
-      , fe_values_J(o.fe_values_J.get_mapping(), o.fe_values_J.get_fe(),
-                    o.fe_values_J.get_quadrature(), o.fe_values_J.get_update_flags())
-      , fe_values_motion(o.fe_values_motion.get_mapping(), o.fe_values_motion.get_fe(),
-                         o.fe_values_motion.get_quadrature(), o.fe_values_motion.get_update_flags())
-      , component(o.component)
-      , old_local(o.old_local)
+      : ScratchData(o.fe_values_galerkin.get_mapping(), o.fe_values_galerkin.get_fe(),
+                    o.fe_values_galerkin.get_quadrature(),
+                    o.fe_face_values.get_quadrature(), o.supg)
     {}
 
-    FEValues<dim>             fe_values;
+    /** The cell values on the current cell: with second derivatives in a fluid cell when
+     *  SUPG is on. */
+    const FEValues<dim> &
+    values() const
+    {
+      return supg && fluid ? *fe_values_supg : fe_values_galerkin;
+    }
+
+    static inline const UpdateFlags cell_flags =
+      update_values | update_gradients | update_quadrature_points | update_JxW_values;
+    FEValues<dim>             fe_values_galerkin;
+    std::optional<FEValues<dim>> fe_values_supg; // on fluid cells, with SUPG
     FEFaceValues<dim>         fe_face_values;
     FEValues<dim>             fe_values_J; // at the det F sample points
     FEValues<dim>             fe_values_motion; // Gauss-Lobatto, for Mesh motion/Quadrature
+    bool                      supg;
     std::vector<unsigned int> component;
     std::vector<double>       old_local;
+    std::vector<double>       local, R; // the residual's cell coefficients and cell vector
     // Set per cell by the caller of cell_residual.
     typename DoFHandler<dim>::active_cell_iterator cell;
     bool                                           fluid = true;

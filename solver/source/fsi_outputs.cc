@@ -19,7 +19,10 @@ namespace aortic
 
     const QGauss<dim>     quad(fe.degree + 1);
     const QGauss<dim - 1> face_quad(fe.degree + 1);
-    ScratchData           s(mapping, fe, quad, face_quad, prm.fluid.supg);
+    // The extremes need values and gradients alone; the force's cell residual (on the few
+    // cells at the body) has SUPG's second derivatives too, if SUPG is on.
+    ScratchData           s(mapping, fe, quad, face_quad, false);
+    ScratchData           s_force(mapping, fe, quad, face_quad, prm.fluid.supg);
     const unsigned int    n = fe.n_dofs_per_cell();
     std::vector<types::global_dof_index> dofs(n);
     std::vector<double>                  local(n), R(n);
@@ -58,7 +61,7 @@ namespace aortic
           local[i] = state[dofs[i]];
         for (unsigned int q = 0; q < quad.size(); ++q)
           {
-            evaluate_state(s.fe_values, q, s.component, local, st);
+            evaluate_state(s.values(), q, s.component, local, st);
             if (s.fluid)
               {
                 out.p_min = std::min(out.p_min, st.p);
@@ -80,7 +83,8 @@ namespace aortic
               touches = touches || on_body[dofs[i]];
             if (touches)
               {
-                self->cell_residual(s, local, R, true);
+                begin_cell(s_force, cell, dofs);
+                self->cell_residual(s_force, local, R, true);
                 for (unsigned int i = 0; i < n; ++i)
                   if (s.component[i] < dim && on_body[dofs[i]])
                     out.force[s.component[i]] -= R[i];

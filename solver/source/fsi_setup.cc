@@ -50,6 +50,9 @@ namespace aortic
         body_force[0][level] = make_parser<dim>(prm.fluid.body_force, dim, 0, prm.bc.constants);
         body_force[1][level] = make_parser<dim>(prm.solid.body_force, dim, 0, prm.bc.constants);
       }
+    body_force_constant[0] = !varies(prm.fluid.body_force);
+    body_force_constant[1] = !varies(prm.solid.body_force);
+    set_time(time, time_old, theta);
   }
 
   template <int dim>
@@ -158,6 +161,7 @@ namespace aortic
     for (const auto &cell : triangulation.active_cell_iterators())
       smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
     dof_handler.distribute_dofs(fe);
+    old_levels.assign(triangulation.n_active_cells(), {}); // none computed on this mesh yet
     // The DoFs this process owns: a contiguous range (the distributed triangulation numbers
     // them process by process), and where every process's range starts; the state vectors
     // hold them and the ghosts of the cells this process owns.
@@ -431,7 +435,24 @@ namespace aortic
       {
         body_force[m][0]->set_time(t);
         body_force[m][1]->set_time(t_old);
+        if (body_force_constant[m])
+          for (unsigned int level = 0; level < 2; ++level)
+            for (unsigned int d = 0; d < dim; ++d)
+              body_force_value[m][level][d] = body_force[m][level]->value(Point<dim>(), d);
       }
+  }
+
+  template <int dim>
+  Tensor<1, dim>
+  FSIProblem<dim>::body_force_at(const unsigned int kind, const unsigned int level,
+                                 const Point<dim> &X) const
+  {
+    if (body_force_constant[kind])
+      return body_force_value[kind][level];
+    Tensor<1, dim> f;
+    for (unsigned int d = 0; d < dim; ++d)
+      f[d] = body_force[kind][level]->value(X, d);
+    return f;
   }
 
 
@@ -550,6 +571,7 @@ namespace aortic
   template void FSIProblem<2>::locate_probes();
   template void FSIProblem<2>::apply_dirichlet(StateVector &, double) const;
   template void FSIProblem<2>::set_time(double, double, double);
+  template Tensor<1, 2> FSIProblem<2>::body_force_at(unsigned int, unsigned int, const Point<2> &) const;
   template void FSIProblem<2>::number_canonically();
   template Vector<double> FSIProblem<2>::gather_canonical(const StateVector &) const;
   template void FSIProblem<2>::scatter_canonical(const Vector<double> &, StateVector &) const;
@@ -564,6 +586,7 @@ namespace aortic
   template void FSIProblem<3>::locate_probes();
   template void FSIProblem<3>::apply_dirichlet(StateVector &, double) const;
   template void FSIProblem<3>::set_time(double, double, double);
+  template Tensor<1, 3> FSIProblem<3>::body_force_at(unsigned int, unsigned int, const Point<3> &) const;
   template void FSIProblem<3>::number_canonically();
   template Vector<double> FSIProblem<3>::gather_canonical(const StateVector &) const;
   template void FSIProblem<3>::scatter_canonical(const Vector<double> &, StateVector &) const;

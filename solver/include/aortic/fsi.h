@@ -137,6 +137,10 @@ namespace aortic
     struct PointResidual;
     template <int dim, typename Number>
     struct PointState;
+    template <int dim>
+    struct OldPoint;
+    template <int dim>
+    struct OldLevel;
   } // namespace internal
 
   template <int dim>
@@ -473,10 +477,18 @@ namespace aortic
     streamline_stabilization(ScratchData &scratch, unsigned int q, const std::vector<Number> &local,
                              const internal::CellCoefficients &c,
                              const internal::PointState<dim, Number> &st,
-                             const internal::PointState<dim, double> &so,
+                             const internal::OldPoint<dim> &old,
                              const dealii::Tensor<2, dim, Number> &F, const Number &J,
-                             const dealii::Vector<double> &f_new, const dealii::Vector<double> &f_old,
+                             const dealii::Tensor<1, dim> &f_new, const dealii::Tensor<1, dim> &f_old,
                              internal::PointResidual<dim, Number> &r) const;
+    /** The old level at scratch.cell's quadrature points: computed once per step and cell,
+     *  and again only when the cell's old state or kind has changed since. */
+    const std::vector<internal::OldPoint<dim>> &
+    old_level(ScratchData &scratch) const;
+    /** The body force [m/s^2] of fluid (kind 0) or solid (1) cells at the reference point
+     *  @p X at time (level 0) or time_old (1), before the load factor. */
+    dealii::Tensor<1, dim>
+    body_force_at(unsigned int kind, unsigned int level, const dealii::Point<dim> &X) const;
     /** cell_residual's manufactured sources at the reference point X [m]. */
     template <typename Number>
     void
@@ -707,8 +719,15 @@ namespace aortic
       return prm.time.adaptive ? 1e-9 * prm.time.end_time : 0.5 * prm.time.time_step + 1e-12;
     }
 
-    // Body force expressions f_f, f_s [m/s^2]: [fluid, solid][at time, at time_old].
+    // Body force expressions f_f, f_s [m/s^2]: [fluid, solid][at time, at time_old]; an
+    // expression of neither the coordinates nor the time is evaluated once (set_time),
+    // not at every quadrature point.
     std::unique_ptr<dealii::Function<dim>> body_force[2][2];
+    bool                                   body_force_constant[2] = {false, false};
+    dealii::Tensor<1, dim>                 body_force_value[2][2]; // m/s^2, when constant
+    // Each cell's old level (old_level), by active cell index; written by the assembly
+    // threads, each on its own cells.
+    mutable std::vector<internal::OldLevel<dim>> old_levels;
   };
 
   /** The time [s] of the state a checkpoint.bin holds.
