@@ -63,7 +63,7 @@ namespace aortic
     };
     const auto cells = owned_cells(dof_handler);
     WorkStream::run(cells.first, cells.second, worker, copier,
-                    ScratchData(mapping, fe, quad, face_quad, prm.fluid.supg), CopyData());
+                    ScratchData(mapping, fe, face_quad, prm.fluid.supg), CopyData());
     // Each process's rows summed with the other processes' contributions to them.
     residual.compress(VectorOperation::add);
     if (n_ranks > 1)
@@ -133,7 +133,7 @@ namespace aortic
     };
     const auto cells = owned_cells(dof_handler);
     WorkStream::run(cells.first, cells.second, worker, copier,
-                    ScratchData(mapping, fe, quad, face_quad, prm.fluid.supg), CopyData());
+                    ScratchData(mapping, fe, face_quad, prm.fluid.supg), CopyData());
     add_outlet_coupling(state);
     if (!use_umfpack)
       trilinos_matrix.compress(VectorOperation::add);

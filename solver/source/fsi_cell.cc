@@ -167,9 +167,9 @@ namespace aortic
 
     /** R_i += (M . phi_i + P : grad phi_i) dx for every shape function of the cell at
      *  quadrature point q: the point's residual tested. */
-    template <int dim, typename Number>
+    template <int dim, typename Number, typename Values>
     void
-    test_with_shape_functions(const FEValues<dim> &fev, const unsigned int q,
+    test_with_shape_functions(const Values &fev, const unsigned int q,
                               const std::vector<unsigned int> &component,
                               const PointResidual<dim, Number> &r, const double dx,
                               std::vector<Number> &R)
@@ -205,7 +205,7 @@ namespace aortic
   FSIProblem<dim>::cell_residual(ScratchData &s, const std::vector<Number> &local,
                                  std::vector<Number> &R, const bool force_mode) const
   {
-    const FEValues<dim> &fev    = s.values();
+    const auto          &fev    = s.values();
     const unsigned int   n_dofs = local.size();
     const double         alpha_u = prm.mesh_motion.alpha_u;
     const CellCoefficients c      = {time - time_old,
@@ -301,7 +301,7 @@ namespace aortic
     // + (theta J F^-T + (1 - theta) J_old F_old^-T) grad_X p - theta J div_x(2 mu eps(v))
     // - (1 - theta) J_old div_x_old(2 mu eps(v_old)) - rho (theta J f + (1 - theta) J_old f_old)
     // - the manufactured momentum source. It is a flux term, P_v += tau R_X (F^-1 a)^T.
-    const FEValues<dim> &fev       = s.values();
+    const auto          &fev       = s.values();
     const bool           transient = c.transient;
     const double         th = transient ? c.th : 1., rho = c.rho_f, mu = c.rho_nu;
     const Point<dim>    &X  = fev.quadrature_point(q);
@@ -414,8 +414,7 @@ namespace aortic
   {
     const unsigned int n_dofs  = local.size();
     const double       alpha_K = c.alpha_K;
-    FEValues<dim> &fg = s.fe_values_motion;
-    fg.reinit(s.cell);
+    const auto        &fg      = s.motion_values;
     for (unsigned int q = 0; q < fg.n_quadrature_points; ++q)
       {
         const Tensor<2, dim, Number> grad_u = displacement_gradient(fg, q, s.component, local);
@@ -565,7 +564,7 @@ namespace aortic
     AssertThrow(index < old_levels.size(),
                 ExcMessage("old_level: the cache was not sized for this mesh (setup)"));
     OldLevel<dim>       &entry = old_levels[index];
-    const FEValues<dim> &fev   = s.values();
+    const auto          &fev   = s.values();
     if (entry.fluid == s.fluid && entry.supg == s.supg &&
         entry.points.size() == fev.n_quadrature_points && entry.old_local == s.old_local)
       return entry.points;
@@ -612,10 +611,10 @@ namespace aortic
   {
     s.cell  = cell;
     s.fluid = is_fluid_cell(cell); // rupture branch
-    if (s.supg && s.fluid)
-      s.fe_values_supg->reinit(cell);
-    else
-      s.fe_values_galerkin.reinit(cell);
+    s.cell_values  = cell_shapes->on(cell);
+    s.det_F_values = det_F_shapes->on(cell);
+    if (motion_shapes)
+      s.motion_values = motion_shapes->on(cell);
     s.motion_stiffness =
       prm.mesh_motion.cell_size_stiffening > 0 ?
         std::pow(smallest_cell_measure / cell->measure(), prm.mesh_motion.cell_size_stiffening) :
@@ -629,8 +628,7 @@ namespace aortic
   void
   FSIProblem<dim>::cell_min_J(ScratchData &s, const std::vector<double> &local) const
   {
-    FEValues<dim> &fev = s.fe_values_J;
-    fev.reinit(s.cell);
+    const auto &fev = s.det_F_values;
     s.min_J = std::numeric_limits<double>::max();
     for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
       {

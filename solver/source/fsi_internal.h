@@ -47,6 +47,8 @@
 
 #include <Sacado.hpp>
 
+#include "cell_shapes.h"
+
 // deal.II's tensors know Sacado's dynamic Fad numbers (DFad); the same for the static ones
 // (SFad): a scalar, whose products with double, int and itself are SFad again, not the
 // expression templates of Sacado.
@@ -176,9 +178,9 @@ namespace aortic
 
     // grad u at point q of @p fe_values from the cell's coefficients @p local: the displacement
     // alone, for the det F check and the mesh-motion term at the Gauss-Lobatto points.
-    template <int dim, typename Number>
+    template <typename Values, typename Number, int dim = int(Values::dimension)>
     Tensor<2, dim, Number>
-    displacement_gradient(const FEValuesBase<dim> &fe_values, const unsigned int q,
+    displacement_gradient(const Values &fe_values, const unsigned int q,
                           const std::vector<unsigned int> &component,
                           const std::vector<Number>       &local)
     {
@@ -193,9 +195,9 @@ namespace aortic
       return grad_u;
     }
 
-    template <int dim, typename Number>
+    template <int dim, typename Number, typename Values>
     void
-    evaluate_state(const FEValuesBase<dim> &fe_values, const unsigned int q,
+    evaluate_state(const Values &fe_values, const unsigned int q,
                    const std::vector<unsigned int> &component, const std::vector<Number> &local,
                    PointState<dim, Number> &s)
     {
@@ -232,9 +234,9 @@ namespace aortic
       Tensor<1, dim, Number> grad_p;
     };
 
-    template <int dim, typename Number>
+    template <int dim, typename Number, typename Values>
     void
-    evaluate_second_derivatives(const FEValuesBase<dim> &fe_values, const unsigned int q,
+    evaluate_second_derivatives(const Values &fe_values, const unsigned int q,
                                 const std::vector<unsigned int> &component,
                                 const std::vector<Number> &local, PointSecondDerivatives<dim, Number> &s)
     {
@@ -444,51 +446,35 @@ namespace aortic
   template <int dim>
   struct FSIProblem<dim>::ScratchData
   {
-    /** @p supg: fluid cells' values also give the shape functions' second derivatives and
-     *  the inverse Jacobians of the mapping (the SUPG term's strong residual and cell size);
-     *  solid cells, which have no SUPG term, are spared computing them. */
+    /** @p supg: the SUPG term is assembled on fluid cells (the old level then holds the
+     *  viscous term's divergence, from the second derivatives the cell shapes hold). */
     ScratchData(const Mapping<dim> &mapping, const FiniteElement<dim> &fe,
-                const Quadrature<dim> &quad, const Quadrature<dim - 1> &face_quad,
-                const bool supg)
-      : fe_values_galerkin(mapping, fe, quad, cell_flags)
-      , fe_face_values(mapping, fe, face_quad,
+                const Quadrature<dim - 1> &face_quad, const bool supg)
+      : fe_face_values(mapping, fe, face_quad,
                        update_values | update_gradients | update_quadrature_points |
                          update_JxW_values | update_normal_vectors)
-      , fe_values_J(mapping, fe, det_F_sample_points<dim>(fe.degree),
-                    update_gradients | update_quadrature_points)
-      , fe_values_motion(mapping, fe, QGaussLobatto<dim>(fe.degree + 2),
-                         update_gradients | update_JxW_values)
       , supg(supg)
       , component(dof_components(fe))
       , old_local(fe.n_dofs_per_cell())
       , local(fe.n_dofs_per_cell())
-    {
-      if (supg)
-        fe_values_supg.emplace(mapping, fe, quad,
-                               cell_flags | update_hessians | update_inverse_jacobians);
-    }
+    {}
     ScratchData(const ScratchData &o)
-      : ScratchData(o.fe_values_galerkin.get_mapping(), o.fe_values_galerkin.get_fe(),
-                    o.fe_values_galerkin.get_quadrature(),
+      : ScratchData(o.fe_face_values.get_mapping(), o.fe_face_values.get_fe(),
                     o.fe_face_values.get_quadrature(), o.supg)
     {}
 
-    /** The cell values on the current cell: with second derivatives in a fluid cell when
-     *  SUPG is on. */
-    const FEValues<dim> &
+    /** The current cell's shape functions at the cell quadrature (set by begin_cell). */
+    const typename CellShapes<dim>::View &
     values() const
     {
-      return supg && fluid ? *fe_values_supg : fe_values_galerkin;
+      return cell_values;
     }
 
-    static inline const UpdateFlags cell_flags =
-      update_values | update_gradients | update_quadrature_points | update_JxW_values;
-    FEValues<dim>             fe_values_galerkin;
-    std::optional<FEValues<dim>> fe_values_supg; // on fluid cells, with SUPG
-    FEFaceValues<dim>         fe_face_values;
-    FEValues<dim>             fe_values_J; // at the det F sample points
-    FEValues<dim>             fe_values_motion; // Gauss-Lobatto, for Mesh motion/Quadrature
-    bool                      supg;
+    typename CellShapes<dim>::View cell_values;
+    typename CellShapes<dim>::View det_F_values;  // at the det F sample points
+    typename CellShapes<dim>::View motion_values; // Gauss-Lobatto, for Mesh motion/Quadrature
+    FEFaceValues<dim>              fe_face_values;
+    bool                           supg;
     std::vector<unsigned int> component;
     std::vector<double>       old_local;
     std::vector<double>       local, R; // the residual's cell coefficients and cell vector

@@ -21,8 +21,8 @@ namespace aortic
     const QGauss<dim - 1> face_quad(fe.degree + 1);
     // The extremes need values and gradients alone; the force's cell residual (on the few
     // cells at the body) has SUPG's second derivatives too, if SUPG is on.
-    ScratchData           s(mapping, fe, quad, face_quad, false);
-    ScratchData           s_force(mapping, fe, quad, face_quad, prm.fluid.supg);
+    ScratchData           s(mapping, fe, face_quad, false);
+    ScratchData           s_force(mapping, fe, face_quad, prm.fluid.supg);
     const unsigned int    n = fe.n_dofs_per_cell();
     std::vector<types::global_dof_index> dofs(n);
     std::vector<double>                  local(n), R(n);

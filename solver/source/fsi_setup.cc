@@ -162,6 +162,23 @@ namespace aortic
       smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
     dof_handler.distribute_dofs(fe);
     old_levels.assign(triangulation.n_active_cells(), {}); // none computed on this mesh yet
+    {
+      // The shape functions on the reference cells, once per mesh (cell_shapes.h).
+      cell_shapes = std::make_unique<CellShapes<dim>>();
+      cell_shapes->reinit(mapping, dof_handler, QGauss<dim>(fe.degree + 1),
+                          prm.fluid.supg ? update_hessians | update_inverse_jacobians :
+                                           update_default);
+      det_F_shapes = std::make_unique<CellShapes<dim>>();
+      det_F_shapes->reinit(mapping, dof_handler, det_F_sample_points<dim>(fe.degree),
+                           update_default);
+      motion_shapes.reset();
+      if (prm.mesh_motion.lobatto_quadrature)
+        {
+          motion_shapes = std::make_unique<CellShapes<dim>>();
+          motion_shapes->reinit(mapping, dof_handler, QGaussLobatto<dim>(fe.degree + 2),
+                                update_default);
+        }
+    }
     // The DoFs this process owns: a contiguous range (the distributed triangulation numbers
     // them process by process), and where every process's range starts; the state vectors
     // hold them and the ghosts of the cells this process owns.

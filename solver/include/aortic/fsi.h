@@ -141,6 +141,8 @@ namespace aortic
     struct OldPoint;
     template <int dim>
     struct OldLevel;
+    template <int dim>
+    class CellShapes;
   } // namespace internal
 
   template <int dim>
@@ -728,6 +730,9 @@ namespace aortic
     // Each cell's old level (old_level), by active cell index; written by the assembly
     // threads, each on its own cells.
     mutable std::vector<internal::OldLevel<dim>> old_levels;
+    // The shape functions on every owned cell (setup): at the cell quadrature, at the det F
+    // sample points and at the Gauss-Lobatto points of Mesh motion/Quadrature (if chosen).
+    std::unique_ptr<internal::CellShapes<dim>> cell_shapes, det_F_shapes, motion_shapes;
   };
 
   /** The time [s] of the state a checkpoint.bin holds.

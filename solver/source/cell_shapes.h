@@ -1,0 +1,199 @@
+// The shape functions of the FSI element at one quadrature rule on every cell this process
+// owns, computed once per mesh. The weak form is posed on the reference configuration (ALE:
+// the mesh's motion enters through u, never through the cells' geometry), so the values,
+// gradients, Hessians and quadrature data a cell's FEValues gives are the same in every
+// assembly of a run; recomputing them (the mapping, the gradients' and Hessians' push
+// forward) in every residual and Jacobian cost a fifth of a residual.
+#pragma once
+
+#include <deal.II/base/derivative_form.h>
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/point.h>
+#include <deal.II/base/quadrature.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping.h>
+
+#include <limits>
+#include <vector>
+
+namespace aortic::internal
+{
+  using namespace dealii;
+
+  template <int dim>
+  class CellShapes
+  {
+  public:
+    /** One cell's entry, read through the part of FEValues' interface the assembly uses.
+     *  Shape functions are those of the FESystem (index i of the cell's DoFs); the copies of
+     *  one base element in the system (the 2 dim components of v and u) share their data. */
+    class View
+    {
+    public:
+      static constexpr unsigned int dimension = dim;
+
+      double
+      shape_value(const unsigned int i, const unsigned int q) const
+      {
+        return values[owner->scalar[i] * n_quadrature_points + q];
+      }
+      const Tensor<1, dim> &
+      shape_grad(const unsigned int i, const unsigned int q) const
+      {
+        return gradients[owner->scalar[i] * n_quadrature_points + q];
+      }
+      const Tensor<2, dim> &
+      shape_hessian(const unsigned int i, const unsigned int q) const
+      {
+        Assert(hessians != nullptr, ExcMessage("CellShapes: built without Hessians"));
+        return hessians[owner->scalar[i] * n_quadrature_points + q];
+      }
+      double
+      JxW(const unsigned int q) const
+      {
+        return JxW_values[q];
+      }
+      const Point<dim> &
+      quadrature_point(const unsigned int q) const
+      {
+        return points[q];
+      }
+      const DerivativeForm<1, dim, dim> &
+      inverse_jacobian(const unsigned int q) const
+      {
+        Assert(inverse_jacobians != nullptr,
+               ExcMessage("CellShapes: built without inverse Jacobians"));
+        return inverse_jacobians[q];
+      }
+
+      unsigned int n_quadrature_points = 0;
+
+    private:
+      friend class CellShapes;
+      const CellShapes                  *owner             = nullptr;
+      const double                      *values            = nullptr;
+      const Tensor<1, dim>              *gradients         = nullptr;
+      const Tensor<2, dim>              *hessians          = nullptr;
+      const double                      *JxW_values        = nullptr;
+      const Point<dim>                  *points            = nullptr;
+      const DerivativeForm<1, dim, dim> *inverse_jacobians = nullptr;
+    };
+
+    /** Computes the entries of every locally owned cell of @p dofs with @p flags (values and
+     *  gradients always; JxW, quadrature points, Hessians, inverse Jacobians as asked). */
+    void
+    reinit(const Mapping<dim> &mapping, const DoFHandler<dim> &dofs, const Quadrature<dim> &quad,
+           const UpdateFlags flags)
+    {
+      const FiniteElement<dim> &fe = dofs.get_fe();
+      // One scalar shape function per (base element, index in it), and for each the first
+      // system DoF that carries it, from which its data is read.
+      std::vector<unsigned int> base_start(fe.n_base_elements() + 1, 0);
+      for (unsigned int b = 0; b < fe.n_base_elements(); ++b)
+        base_start[b + 1] = base_start[b] + fe.base_element(b).n_dofs_per_cell();
+      n_scalar = base_start.back();
+      scalar.resize(fe.n_dofs_per_cell());
+      std::vector<unsigned int> representative(n_scalar, numbers::invalid_unsigned_int);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        {
+          AssertThrow(fe.is_primitive(i), ExcMessage("CellShapes: a non-primitive shape function"));
+          const auto index = fe.system_to_base_index(i);
+          scalar[i]        = base_start[index.first.first] + index.second;
+          if (representative[scalar[i]] == numbers::invalid_unsigned_int)
+            representative[scalar[i]] = i;
+        }
+
+      n_q            = quad.size();
+      with_hessians  = (flags & update_hessians) != update_default;
+      with_inverse_J = (flags & update_inverse_jacobians) != update_default;
+      const UpdateFlags all =
+        flags | update_values | update_gradients | update_JxW_values | update_quadrature_points;
+      FEValues<dim> fe_values(mapping, fe, quad, all);
+
+      slot.assign(dofs.get_triangulation().n_active_cells(), numbers::invalid_unsigned_int);
+      unsigned int n_cells = 0;
+      for (const auto &cell : dofs.active_cell_iterators())
+        if (cell->is_locally_owned())
+          slot[cell->active_cell_index()] = n_cells++;
+      const std::size_t per_cell = std::size_t(n_scalar) * n_q;
+      values.assign(n_cells * per_cell, 0.);
+      gradients.assign(n_cells * per_cell, Tensor<1, dim>());
+      hessians.assign(with_hessians ? n_cells * per_cell : 0, Tensor<2, dim>());
+      JxW_values.assign(std::size_t(n_cells) * n_q, 0.);
+      points.assign(std::size_t(n_cells) * n_q, Point<dim>());
+      inverse_jacobians.assign(with_inverse_J ? std::size_t(n_cells) * n_q : 0,
+                               DerivativeForm<1, dim, dim>());
+      for (const auto &cell : dofs.active_cell_iterators())
+        if (cell->is_locally_owned())
+          {
+            fe_values.reinit(cell);
+            const std::size_t c = slot[cell->active_cell_index()];
+            for (unsigned int k = 0; k < n_scalar; ++k)
+              for (unsigned int q = 0; q < n_q; ++q)
+                {
+                  const std::size_t at = c * per_cell + std::size_t(k) * n_q + q;
+                  values[at]           = fe_values.shape_value(representative[k], q);
+                  gradients[at]        = fe_values.shape_grad(representative[k], q);
+                  if (with_hessians)
+                    hessians[at] = fe_values.shape_hessian(representative[k], q);
+                }
+            for (unsigned int q = 0; q < n_q; ++q)
+              {
+                JxW_values[c * n_q + q] = fe_values.JxW(q);
+                points[c * n_q + q]     = fe_values.quadrature_point(q);
+                if (with_inverse_J)
+                  inverse_jacobians[c * n_q + q] = fe_values.inverse_jacobian(q);
+              }
+          }
+    }
+
+    /** @p cell's entry: a cell this process owns, of the mesh reinit saw. */
+    View
+    on(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+    {
+      const unsigned int index = cell->active_cell_index();
+      AssertThrow(index < slot.size() && slot[index] != numbers::invalid_unsigned_int,
+                  ExcMessage("CellShapes: no entry for this cell (not owned here, or the "
+                             "mesh changed since reinit)"));
+      const std::size_t c        = slot[index];
+      const std::size_t per_cell = std::size_t(n_scalar) * n_q;
+      View              v;
+      v.n_quadrature_points = n_q;
+      v.owner               = this;
+      v.values              = values.data() + c * per_cell;
+      v.gradients           = gradients.data() + c * per_cell;
+      v.hessians            = with_hessians ? hessians.data() + c * per_cell : nullptr;
+      v.JxW_values          = JxW_values.data() + c * n_q;
+      v.points              = points.data() + c * n_q;
+      v.inverse_jacobians   = with_inverse_J ? inverse_jacobians.data() + c * n_q : nullptr;
+      return v;
+    }
+
+    /** Bytes held. */
+    std::size_t
+    memory_consumption() const
+    {
+      return values.size() * sizeof(double) + gradients.size() * sizeof(Tensor<1, dim>) +
+             hessians.size() * sizeof(Tensor<2, dim>) + JxW_values.size() * sizeof(double) +
+             points.size() * sizeof(Point<dim>) +
+             inverse_jacobians.size() * sizeof(DerivativeForm<1, dim, dim>) +
+             (slot.size() + scalar.size()) * sizeof(unsigned int);
+    }
+
+  private:
+    unsigned int              n_q = 0, n_scalar = 0;
+    bool                      with_hessians = false, with_inverse_J = false;
+    std::vector<unsigned int> scalar; // per system DoF of a cell: its scalar shape function
+    std::vector<unsigned int> slot;   // per active cell index: its entry, or invalid
+    // Per entry, per scalar shape function, per quadrature point:
+    std::vector<double>         values;
+    std::vector<Tensor<1, dim>> gradients; // 1/m
+    std::vector<Tensor<2, dim>> hessians;  // 1/m^2
+    // Per entry, per quadrature point:
+    std::vector<double>                      JxW_values; // m^dim
+    std::vector<Point<dim>>                  points;     // m, reference coordinates
+    std::vector<DerivativeForm<1, dim, dim>> inverse_jacobians;
+  };
+} // namespace aortic::internal
