@@ -114,8 +114,13 @@ namespace aortic
         using AD = decltype(number);
         std::vector<AD> local(n), R(n);
         for (unsigned int j = 0; j < n; ++j)
-          local[j] = AD(n, j, state[c.dofs[j]]);
+          {
+            s.local[j] = state[c.dofs[j]];
+            local[j]   = AD(n, j, s.local[j]);
+          }
+        s.seeded = true;
         cell_residual(s, local, R, false);
+        s.seeded = false;
         for (unsigned int i = 0; i < n; ++i)
           for (unsigned int j = 0; j < n; ++j)
             c.matrix(i, j) = R[i].dx(j);

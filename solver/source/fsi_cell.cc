@@ -235,7 +235,12 @@ namespace aortic
     const OldPoint<dim>       *old = transient ? old_level(s).data() : nullptr;
     for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
       {
-        evaluate_state(fev, q, s.component, local, st);
+        if constexpr (std::is_same_v<Number, double>)
+          evaluate_state(fev, q, s.component, local, st);
+        else if (s.seeded)
+          evaluate_seeded_state(fev, q, s.component, s.local, st);
+        else
+          evaluate_state(fev, q, s.component, local, st);
         const OldPoint<dim> &so = transient ? old[q] : at_rest;
         const Point<dim>    &X  = fev.quadrature_point(q);
         const double      dx = fev.JxW(q);
@@ -307,7 +312,12 @@ namespace aortic
     const Point<dim>    &X  = fev.quadrature_point(q);
 
     PointSecondDerivatives<dim, Number> sd;
-    evaluate_second_derivatives(fev, q, s.component, local, sd);
+    if constexpr (std::is_same_v<Number, double>)
+      evaluate_second_derivatives(fev, q, s.component, local, sd);
+    else if (s.seeded)
+      evaluate_seeded_second_derivatives(fev, q, s.component, s.local, sd);
+    else
+      evaluate_second_derivatives(fev, q, s.component, local, sd);
     const Tensor<2, dim, Number> F_inv  = invert(F);
     const Tensor<2, dim, Number> grad_x = st.grad_v * F_inv;
     Tensor<1, dim, Number>       a      = st.v; // the convective velocity v - w [m/s]

@@ -224,6 +224,48 @@ namespace aortic
         }
     }
 
+    /** evaluate_state for a cell's linearization, where each local coefficient is the
+     *  independent variable of its own index (local[i] = Number(n, i, values[i])): the
+     *  values from the doubles @p values, and each derivative by coefficient i set to the
+     *  shape function i's value or gradient, instead of summed over all n coefficients'
+     *  n-long derivative arrays. Equal to the last bit to evaluate_state on those numbers. */
+    template <int dim, typename Number, typename Values>
+    void
+    evaluate_seeded_state(const Values &fe_values, const unsigned int q,
+                          const std::vector<unsigned int> &component,
+                          const std::vector<double> &values, PointState<dim, Number> &s)
+    {
+      PointState<dim, double> d;
+      evaluate_state(fe_values, q, component, values, d);
+      const unsigned int n = values.size();
+      for (unsigned int a = 0; a < dim; ++a)
+        {
+          s.v[a] = Number(n, d.v[a]);
+          s.u[a] = Number(n, d.u[a]);
+          for (unsigned int b = 0; b < dim; ++b)
+            {
+              s.grad_v[a][b] = Number(n, d.grad_v[a][b]);
+              s.grad_u[a][b] = Number(n, d.grad_u[a][b]);
+            }
+        }
+      s.p = Number(n, d.p);
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          const unsigned int c = component[i];
+          if (c < 2 * dim)
+            {
+              const bool         is_v = c < dim;
+              const unsigned int a    = is_v ? c : c - dim;
+              (is_v ? s.v : s.u)[a].fastAccessDx(i) = fe_values.shape_value(i, q);
+              const Tensor<1, dim> &g = fe_values.shape_grad(i, q);
+              for (unsigned int b = 0; b < dim; ++b)
+                (is_v ? s.grad_v : s.grad_u)[a][b].fastAccessDx(i) = g[b];
+            }
+          else
+            s.p.fastAccessDx(i) = fe_values.shape_value(i, q);
+        }
+    }
+
     /** What the strong residual of the momentum equation needs beyond a point's state (the
      *  SUPG stabilisation): the second reference derivatives of v and u,
      *  hess[i][j][l] = d^2(.)_i / dX_j dX_l, and the pressure's reference gradient. */
@@ -258,6 +300,48 @@ namespace aortic
               const Tensor<1, dim> g = fe_values.shape_grad(i, q);
               for (unsigned int j = 0; j < dim; ++j)
                 s.grad_p[j] += local[i] * g[j];
+            }
+        }
+    }
+
+    /** evaluate_second_derivatives for a cell's linearization (see evaluate_seeded_state). */
+    template <int dim, typename Number, typename Values>
+    void
+    evaluate_seeded_second_derivatives(const Values &fe_values, const unsigned int q,
+                                       const std::vector<unsigned int> &component,
+                                       const std::vector<double>       &values,
+                                       PointSecondDerivatives<dim, Number> &s)
+    {
+      PointSecondDerivatives<dim, double> d;
+      evaluate_second_derivatives(fe_values, q, component, values, d);
+      const unsigned int n = values.size();
+      for (unsigned int a = 0; a < dim; ++a)
+        {
+          s.grad_p[a] = Number(n, d.grad_p[a]);
+          for (unsigned int b = 0; b < dim; ++b)
+            for (unsigned int l = 0; l < dim; ++l)
+              {
+                s.hess_v[a][b][l] = Number(n, d.hess_v[a][b][l]);
+                s.hess_u[a][b][l] = Number(n, d.hess_u[a][b][l]);
+              }
+        }
+      for (unsigned int i = 0; i < n; ++i)
+        {
+          const unsigned int c = component[i];
+          if (c < 2 * dim)
+            {
+              const Tensor<2, dim> &h      = fe_values.shape_hessian(i, q);
+              auto                 &target = c < dim ? s.hess_v : s.hess_u;
+              const unsigned int    row    = c < dim ? c : c - dim;
+              for (unsigned int j = 0; j < dim; ++j)
+                for (unsigned int l = 0; l < dim; ++l)
+                  target[row][j][l].fastAccessDx(i) = h[j][l];
+            }
+          else
+            {
+              const Tensor<1, dim> &g = fe_values.shape_grad(i, q);
+              for (unsigned int j = 0; j < dim; ++j)
+                s.grad_p[j].fastAccessDx(i) = g[j];
             }
         }
     }
@@ -478,6 +562,9 @@ namespace aortic
     std::vector<unsigned int> component;
     std::vector<double>       old_local;
     std::vector<double>       local, R; // the residual's cell coefficients and cell vector
+    // Set by the Jacobian's assembly: the AD coefficients cell_residual gets are the cell's
+    // independent variables, of the values in local (evaluate_seeded_state).
+    bool seeded = false;
     // Set per cell by the caller of cell_residual.
     typename DoFHandler<dim>::active_cell_iterator cell;
     bool                                           fluid = true;
