@@ -68,6 +68,47 @@ namespace aortic::internal
         return inverse_jacobians[q];
       }
 
+      /** The scalar shape functions' data, and for each vector component of the system its
+       *  DoFs with their scalar functions, in the order of the cell's DoFs (which is that of
+       *  the base element's index): a point evaluation sums each component over its own
+       *  DoFs in registers, in the order a loop over all DoFs has, so to the last bit. */
+      double
+      scalar_value(const unsigned int k, const unsigned int q) const
+      {
+        return values[k * n_quadrature_points + q];
+      }
+      const Tensor<1, dim> &
+      scalar_grad(const unsigned int k, const unsigned int q) const
+      {
+        return gradients[k * n_quadrature_points + q];
+      }
+      const Tensor<2, dim> &
+      scalar_hessian(const unsigned int k, const unsigned int q) const
+      {
+        return hessians[k * n_quadrature_points + q];
+      }
+      unsigned int
+      component_begin(const unsigned int c) const
+      {
+        return owner->component_start[c];
+      }
+      unsigned int
+      component_end(const unsigned int c) const
+      {
+        return owner->component_start[c + 1];
+      }
+      /** Entry m of a component's list: its DoF in the cell and its scalar function. */
+      unsigned int
+      entry_dof(const unsigned int m) const
+      {
+        return owner->entry_dof[m];
+      }
+      unsigned int
+      entry_scalar(const unsigned int m) const
+      {
+        return owner->scalar[owner->entry_dof[m]];
+      }
+
       unsigned int n_quadrature_points = 0;
 
     private:
@@ -104,6 +145,19 @@ namespace aortic::internal
           if (representative[scalar[i]] == numbers::invalid_unsigned_int)
             representative[scalar[i]] = i;
         }
+
+      // Each component's DoFs, in the order of the cell's DoFs.
+      component_start.assign(fe.n_components() + 1, 0);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        ++component_start[fe.system_to_component_index(i).first + 1];
+      for (unsigned int c = 0; c < fe.n_components(); ++c)
+        component_start[c + 1] += component_start[c];
+      entry_dof.resize(fe.n_dofs_per_cell());
+      {
+        std::vector<unsigned int> next(component_start.begin(), component_start.end() - 1);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          entry_dof[next[fe.system_to_component_index(i).first]++] = i;
+      }
 
       n_q            = quad.size();
       with_hessians  = (flags & update_hessians) != update_default;
@@ -187,6 +241,7 @@ namespace aortic::internal
     bool                      with_hessians = false, with_inverse_J = false;
     std::vector<unsigned int> scalar; // per system DoF of a cell: its scalar shape function
     std::vector<unsigned int> slot;   // per active cell index: its entry, or invalid
+    std::vector<unsigned int> component_start, entry_dof; // the DoFs of each component
     // Per entry, per scalar shape function, per quadrature point:
     std::vector<double>         values;
     std::vector<Tensor<1, dim>> gradients; // 1/m

@@ -174,6 +174,28 @@ namespace aortic
                               const PointResidual<dim, Number> &r, const double dx,
                               std::vector<Number> &R)
     {
+      if constexpr (std::is_same_v<Values, typename CellShapes<dim>::View>)
+        {
+          for (unsigned int c = 0; c < 2 * dim; ++c)
+            {
+              const bool                    is_v = c < dim;
+              const unsigned int            a    = is_v ? c : c - dim;
+              const Number                 &M    = (is_v ? r.M_v : r.M_u)[a];
+              const Tensor<1, dim, Number> &P    = (is_v ? r.P_v : r.P_u)[a];
+              for (unsigned int m = fev.component_begin(c); m < fev.component_end(c); ++m)
+                {
+                  const unsigned int    k   = fev.entry_scalar(m);
+                  const Tensor<1, dim> &g   = fev.scalar_grad(k, q);
+                  Number                val = M * fev.scalar_value(k, q);
+                  for (unsigned int j = 0; j < dim; ++j)
+                    val += P[j] * g[j];
+                  R[fev.entry_dof(m)] += val * dx;
+                }
+            }
+          for (unsigned int m = fev.component_begin(2 * dim); m < fev.component_end(2 * dim); ++m)
+            R[fev.entry_dof(m)] += r.M_p * fev.scalar_value(fev.entry_scalar(m), q) * dx;
+          return;
+        }
       for (unsigned int i = 0; i < R.size(); ++i)
         {
           const unsigned int comp = component[i];

@@ -44,6 +44,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include <Sacado.hpp>
 
@@ -185,6 +186,19 @@ namespace aortic
                           const std::vector<Number>       &local)
     {
       Tensor<2, dim, Number> grad_u;
+      if constexpr (std::is_same_v<Values, typename CellShapes<dim>::View>)
+        {
+          for (unsigned int c = 0; c < dim; ++c)
+            for (unsigned int m = fe_values.component_begin(dim + c);
+                 m < fe_values.component_end(dim + c); ++m)
+              {
+                const Tensor<1, dim> &g = fe_values.scalar_grad(fe_values.entry_scalar(m), q);
+                const Number         &x = local[fe_values.entry_dof(m)];
+                for (unsigned int j = 0; j < dim; ++j)
+                  grad_u[c][j] += x * g[j];
+              }
+          return grad_u;
+        }
       for (unsigned int i = 0; i < local.size(); ++i)
         if (component[i] >= dim && component[i] < 2 * dim)
           {
@@ -202,6 +216,34 @@ namespace aortic
                    PointState<dim, Number> &s)
     {
       s = PointState<dim, Number>();
+      if constexpr (std::is_same_v<Values, typename CellShapes<dim>::View>)
+        {
+          // Component by component: v, u (value and gradient), then p.
+          for (unsigned int c = 0; c < 2 * dim; ++c)
+            {
+              Tensor<1, dim, Number> &value = c < dim ? s.v : s.u;
+              Tensor<2, dim, Number> &grad  = c < dim ? s.grad_v : s.grad_u;
+              const unsigned int      a     = c < dim ? c : c - dim;
+              Number                  val   = Number(0.);
+              Tensor<1, dim, Number>  g_sum;
+              for (unsigned int m = fe_values.component_begin(c); m < fe_values.component_end(c);
+                   ++m)
+                {
+                  const unsigned int    k = fe_values.entry_scalar(m);
+                  const Number         &x = local[fe_values.entry_dof(m)];
+                  const Tensor<1, dim> &g = fe_values.scalar_grad(k, q);
+                  val += x * fe_values.scalar_value(k, q);
+                  for (unsigned int j = 0; j < dim; ++j)
+                    g_sum[j] += x * g[j];
+                }
+              value[a] = val;
+              grad[a]  = g_sum;
+            }
+          for (unsigned int m = fe_values.component_begin(2 * dim);
+               m < fe_values.component_end(2 * dim); ++m)
+            s.p += local[fe_values.entry_dof(m)] * fe_values.scalar_value(fe_values.entry_scalar(m), q);
+          return;
+        }
       for (unsigned int i = 0; i < local.size(); ++i)
         {
           const unsigned int c = component[i];

@@ -2,7 +2,6 @@
 // UMFPACK) of the Jacobian, reused while it is current. On N processes the matrix's rows and
 // the solves' vectors are distributed, each process its own DoFs.
 #include "fsi_internal.h"
-#include <Amesos_Mumps.h>
 
 namespace aortic
 {
@@ -31,24 +30,12 @@ namespace aortic
             Amesos factory;
             direct_solver.reset(factory.Create(name.c_str(), *direct_problem));
             AssertThrow(direct_solver, ExcMessage("Amesos has no solver " + name));
-            if (const char *e = getenv("AORTIC_MUMPS"))
-              if (auto *m = dynamic_cast<Amesos_Mumps *>(direct_solver.get()))
-                {
-                  std::istringstream in(e);
-                  int pos, value; char colon, comma;
-                  while (in >> pos >> colon >> value)
-                    { m->SetICNTL(pos, value); in >> comma; }
-                }
             AssertThrow(direct_solver->SymbolicFactorization() == 0,
                         ExcMessage(name + ": the symbolic factorization failed"));
           }
         if (direct_solver->NumericFactorization() != 0)
           throw std::runtime_error(
             "the direct solver could not factorize the Jacobian (singular matrix?)");
-        if (getenv("AORTIC_MUMPS_INFO"))
-          if (auto *m = dynamic_cast<Amesos_Mumps *>(direct_solver.get()))
-            std::cout << "MUMPS ordering " << m->GetINFOG()[6] << " factor entries " << m->GetINFOG()[8]
-                      << " flops " << m->GetRINFOG()[2] << std::endl;
       }
     have_factorization = true;
   }
