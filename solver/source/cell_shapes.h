@@ -3,7 +3,10 @@
 // the mesh's motion enters through u, never through the cells' geometry), so the values,
 // gradients, Hessians and quadrature data a cell's FEValues gives are the same in every
 // assembly of a run; recomputing them (the mapping, the gradients' and Hessians' push
-// forward) in every residual and Jacobian cost a fifth of a residual.
+// forward) in every residual and Jacobian cost a fifth of a residual. The shape functions'
+// values are those of the reference cell (FE_Q and FE_DGP are defined there) and are held
+// once; the Hessians (SUPG's strong residual) only for the cells that need them, computed
+// the first time one does.
 #pragma once
 
 #include <deal.II/base/derivative_form.h>
@@ -47,7 +50,7 @@ namespace aortic::internal
       const Tensor<2, dim> &
       shape_hessian(const unsigned int i, const unsigned int q) const
       {
-        Assert(hessians != nullptr, ExcMessage("CellShapes: built without Hessians"));
+        Assert(hessians != nullptr, ExcMessage("CellShapes: no Hessians for this cell"));
         return hessians[owner->scalar[i] * n_quadrature_points + q];
       }
       double
@@ -122,8 +125,9 @@ namespace aortic::internal
       const DerivativeForm<1, dim, dim> *inverse_jacobians = nullptr;
     };
 
-    /** Computes the entries of every locally owned cell of @p dofs with @p flags (values and
-     *  gradients always; JxW, quadrature points, Hessians, inverse Jacobians as asked). */
+    /** Computes the entries of every locally owned cell of @p dofs: values, gradients, JxW and
+     *  quadrature points, and the inverse Jacobians if @p flags asks for them. With
+     *  update_hessians in @p flags, Hessians can be had per cell (hessians_for). */
     void
     reinit(const Mapping<dim> &mapping, const DoFHandler<dim> &dofs, const Quadrature<dim> &quad,
            const UpdateFlags flags)
@@ -145,6 +149,7 @@ namespace aortic::internal
           if (representative[scalar[i]] == numbers::invalid_unsigned_int)
             representative[scalar[i]] = i;
         }
+      representative_of = representative;
 
       // Each component's DoFs, in the order of the cell's DoFs.
       component_start.assign(fe.n_components() + 1, 0);
@@ -163,7 +168,8 @@ namespace aortic::internal
       with_hessians  = (flags & update_hessians) != update_default;
       with_inverse_J = (flags & update_inverse_jacobians) != update_default;
       const UpdateFlags all =
-        flags | update_values | update_gradients | update_JxW_values | update_quadrature_points;
+        update_values | update_gradients | update_JxW_values | update_quadrature_points |
+        (with_inverse_J ? update_inverse_jacobians : update_default);
       FEValues<dim> fe_values(mapping, fe, quad, all);
 
       slot.assign(dofs.get_triangulation().n_active_cells(), numbers::invalid_unsigned_int);
@@ -172,13 +178,14 @@ namespace aortic::internal
         if (cell->is_locally_owned())
           slot[cell->active_cell_index()] = n_cells++;
       const std::size_t per_cell = std::size_t(n_scalar) * n_q;
-      values.assign(n_cells * per_cell, 0.);
+      values.assign(per_cell, 0.);
       gradients.assign(n_cells * per_cell, Tensor<1, dim>());
-      hessians.assign(with_hessians ? n_cells * per_cell : 0, Tensor<2, dim>());
+      hessians.assign(with_hessians ? n_cells : 0, {});
       JxW_values.assign(std::size_t(n_cells) * n_q, 0.);
       points.assign(std::size_t(n_cells) * n_q, Point<dim>());
       inverse_jacobians.assign(with_inverse_J ? std::size_t(n_cells) * n_q : 0,
                                DerivativeForm<1, dim, dim>());
+      bool first = true;
       for (const auto &cell : dofs.active_cell_iterators())
         if (cell->is_locally_owned())
           {
@@ -187,11 +194,14 @@ namespace aortic::internal
             for (unsigned int k = 0; k < n_scalar; ++k)
               for (unsigned int q = 0; q < n_q; ++q)
                 {
-                  const std::size_t at = c * per_cell + std::size_t(k) * n_q + q;
-                  values[at]           = fe_values.shape_value(representative[k], q);
-                  gradients[at]        = fe_values.shape_grad(representative[k], q);
-                  if (with_hessians)
-                    hessians[at] = fe_values.shape_hessian(representative[k], q);
+                  const std::size_t at = std::size_t(k) * n_q + q;
+                  const double      value = fe_values.shape_value(representative[k], q);
+                  if (first)
+                    values[at] = value;
+                  AssertThrow(value == values[at],
+                              ExcMessage("CellShapes: shape values that differ from cell to "
+                                         "cell (an element not defined on the reference cell)"));
+                  gradients[c * per_cell + at] = fe_values.shape_grad(representative[k], q);
                 }
             for (unsigned int q = 0; q < n_q; ++q)
               {
@@ -200,25 +210,42 @@ namespace aortic::internal
                 if (with_inverse_J)
                   inverse_jacobians[c * n_q + q] = fe_values.inverse_jacobian(q);
               }
+            first = false;
           }
+    }
+
+    /** Makes @p cell's entry hold its Hessians, computing them the first time with
+     *  @p fe_values (of this quadrature, with update_hessians). Called by the assembly's
+     *  threads, each on cells of its own: each cell's Hessians are a vector of their own. */
+    void
+    compute_hessians(const typename DoFHandler<dim>::active_cell_iterator &cell,
+                     FEValues<dim>                                        &fe_values) const
+    {
+      AssertThrow(with_hessians && fe_values.n_quadrature_points == n_q,
+                  ExcMessage("CellShapes: built without Hessians, or another quadrature"));
+      std::vector<Tensor<2, dim>> &h = hessians[checked_slot(cell)];
+      if (!h.empty())
+        return;
+      fe_values.reinit(cell);
+      std::vector<Tensor<2, dim>> computed(std::size_t(n_scalar) * n_q);
+      for (unsigned int k = 0; k < n_scalar; ++k)
+        for (unsigned int q = 0; q < n_q; ++q)
+          computed[std::size_t(k) * n_q + q] = fe_values.shape_hessian(representative_of[k], q);
+      h.swap(computed);
     }
 
     /** @p cell's entry: a cell this process owns, of the mesh reinit saw. */
     View
     on(const typename DoFHandler<dim>::active_cell_iterator &cell) const
     {
-      const unsigned int index = cell->active_cell_index();
-      AssertThrow(index < slot.size() && slot[index] != numbers::invalid_unsigned_int,
-                  ExcMessage("CellShapes: no entry for this cell (not owned here, or the "
-                             "mesh changed since reinit)"));
-      const std::size_t c        = slot[index];
+      const std::size_t c        = checked_slot(cell);
       const std::size_t per_cell = std::size_t(n_scalar) * n_q;
       View              v;
       v.n_quadrature_points = n_q;
       v.owner               = this;
-      v.values              = values.data() + c * per_cell;
+      v.values              = values.data();
       v.gradients           = gradients.data() + c * per_cell;
-      v.hessians            = with_hessians ? hessians.data() + c * per_cell : nullptr;
+      v.hessians = with_hessians && !hessians[c].empty() ? hessians[c].data() : nullptr;
       v.JxW_values          = JxW_values.data() + c * n_q;
       v.points              = points.data() + c * n_q;
       v.inverse_jacobians   = with_inverse_J ? inverse_jacobians.data() + c * n_q : nullptr;
@@ -229,23 +256,39 @@ namespace aortic::internal
     std::size_t
     memory_consumption() const
     {
-      return values.size() * sizeof(double) + gradients.size() * sizeof(Tensor<1, dim>) +
-             hessians.size() * sizeof(Tensor<2, dim>) + JxW_values.size() * sizeof(double) +
-             points.size() * sizeof(Point<dim>) +
-             inverse_jacobians.size() * sizeof(DerivativeForm<1, dim, dim>) +
-             (slot.size() + scalar.size()) * sizeof(unsigned int);
+      std::size_t bytes = values.size() * sizeof(double) +
+                          gradients.size() * sizeof(Tensor<1, dim>) +
+                          JxW_values.size() * sizeof(double) + points.size() * sizeof(Point<dim>) +
+                          inverse_jacobians.size() * sizeof(DerivativeForm<1, dim, dim>) +
+                          (slot.size() + scalar.size()) * sizeof(unsigned int);
+      for (const auto &h : hessians)
+        bytes += h.size() * sizeof(Tensor<2, dim>);
+      return bytes;
     }
 
   private:
+    std::size_t
+    checked_slot(const typename DoFHandler<dim>::active_cell_iterator &cell) const
+    {
+      const unsigned int index = cell->active_cell_index();
+      AssertThrow(index < slot.size() && slot[index] != numbers::invalid_unsigned_int,
+                  ExcMessage("CellShapes: no entry for this cell (not owned here, or the "
+                             "mesh changed since reinit)"));
+      return slot[index];
+    }
+
     unsigned int              n_q = 0, n_scalar = 0;
     bool                      with_hessians = false, with_inverse_J = false;
     std::vector<unsigned int> scalar; // per system DoF of a cell: its scalar shape function
+    std::vector<unsigned int> representative_of; // per scalar function: a system DoF of it
     std::vector<unsigned int> slot;   // per active cell index: its entry, or invalid
     std::vector<unsigned int> component_start, entry_dof; // the DoFs of each component
+    // Per scalar shape function and quadrature point, the same on every cell:
+    std::vector<double> values;
     // Per entry, per scalar shape function, per quadrature point:
-    std::vector<double>         values;
     std::vector<Tensor<1, dim>> gradients; // 1/m
-    std::vector<Tensor<2, dim>> hessians;  // 1/m^2
+    // Per entry: its Hessians [1/m^2] (scalar function, quadrature point), or none yet.
+    mutable std::vector<std::vector<Tensor<2, dim>>> hessians;
     // Per entry, per quadrature point:
     std::vector<double>                      JxW_values; // m^dim
     std::vector<Point<dim>>                  points;     // m, reference coordinates

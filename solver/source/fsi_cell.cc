@@ -643,6 +643,8 @@ namespace aortic
   {
     s.cell  = cell;
     s.fluid = is_fluid_cell(cell); // rupture branch
+    if (s.supg && s.fluid)
+      cell_shapes->compute_hessians(cell, *s.fe_values_hessians);
     s.cell_values  = cell_shapes->on(cell);
     s.det_F_values = det_F_shapes->on(cell);
     if (motion_shapes)
@@ -660,19 +662,21 @@ namespace aortic
   void
   FSIProblem<dim>::cell_min_J(ScratchData &s, const std::vector<double> &local) const
   {
-    const auto &fev = s.det_F_values;
+    // The det F sample points (det_F_sample_points): the Gauss points, then the Gauss-Lobatto
+    // points of the same order.
     s.min_J = std::numeric_limits<double>::max();
-    for (unsigned int q = 0; q < fev.n_quadrature_points; ++q)
-      {
-        // Only the displacement's gradient: this runs in every residual assembly.
-        const double J =
-          determinant(deformation_gradient(displacement_gradient(fev, q, s.component, local)));
-        if (J < s.min_J)
-          {
-            s.min_J       = J;
-            s.min_J_point = fev.quadrature_point(q);
-          }
-      }
+    for (const auto *fev : {&s.cell_values, &s.det_F_values})
+      for (unsigned int q = 0; q < fev->n_quadrature_points; ++q)
+        {
+          // Only the displacement's gradient: this runs in every residual assembly.
+          const double J =
+            determinant(deformation_gradient(displacement_gradient(*fev, q, s.component, local)));
+          if (J < s.min_J)
+            {
+              s.min_J       = J;
+              s.min_J_point = fev->quadrature_point(q);
+            }
+        }
   }
 
 

@@ -583,7 +583,10 @@ namespace aortic
       , component(dof_components(fe))
       , old_local(fe.n_dofs_per_cell())
       , local(fe.n_dofs_per_cell())
-    {}
+    {
+      if (supg) // at the cell quadrature of the assembly and of CellShapes
+        fe_values_hessians.emplace(mapping, fe, QGauss<dim>(fe.degree + 1), update_hessians);
+    }
     ScratchData(const ScratchData &o)
       : ScratchData(o.fe_face_values.get_mapping(), o.fe_face_values.get_fe(),
                     o.fe_face_values.get_quadrature(), o.supg)
@@ -597,7 +600,9 @@ namespace aortic
     }
 
     typename CellShapes<dim>::View cell_values;
-    typename CellShapes<dim>::View det_F_values;  // at the det F sample points
+    typename CellShapes<dim>::View det_F_values;  // at the Gauss-Lobatto det F samples
+    // Computes a fluid cell's Hessians the first time SUPG needs them (CellShapes).
+    std::optional<FEValues<dim>> fe_values_hessians;
     typename CellShapes<dim>::View motion_values; // Gauss-Lobatto, for Mesh motion/Quadrature
     FEFaceValues<dim>              fe_face_values;
     bool                           supg;

@@ -169,7 +169,9 @@ namespace aortic
                           prm.fluid.supg ? update_hessians | update_inverse_jacobians :
                                            update_default);
       det_F_shapes = std::make_unique<CellShapes<dim>>();
-      det_F_shapes->reinit(mapping, dof_handler, det_F_sample_points<dim>(fe.degree),
+      // det F is sampled at the Gauss points (those of cell_shapes) and at the Gauss-Lobatto
+      // points of the same order (det_F_sample_points); these hold the second.
+      det_F_shapes->reinit(mapping, dof_handler, QGaussLobatto<dim>(fe.degree + 1),
                            update_default);
       motion_shapes.reset();
       if (prm.mesh_motion.lobatto_quadrature)
