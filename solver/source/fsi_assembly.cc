@@ -139,7 +139,7 @@ namespace aortic
     const auto cells = owned_cells(dof_handler);
     WorkStream::run(cells.first, cells.second, worker, copier,
                     ScratchData(mapping, fe, face_quad, prm.fluid.supg), CopyData());
-    add_outlet_coupling(state);
+    set_outlet_coupling(state);
     if (!use_umfpack)
       trilinos_matrix.compress(VectorOperation::add);
     jacobian_is_current = true;

@@ -116,7 +116,36 @@ namespace aortic
     linear_shortfall.clear();
     try
       {
-        fgmres.solve(trilinos_matrix, y, b, *block_preconditioner);
+        // The Jacobian: the cells' matrix and the outlets' rank-one terms (OutletCoupling),
+        // which the preconditioner, built from the matrix, leaves out.
+        const OutletCoupling                      &oc = outlet_coupling;
+        std::vector<TrilinosWrappers::MPI::Vector> load(oc.load.size()), gradient(oc.load.size());
+        for (unsigned int k = 0; k < oc.load.size(); ++k)
+          {
+            load[k].reinit(locally_owned_dofs, mpi_communicator);
+            gradient[k].reinit(locally_owned_dofs, mpi_communicator);
+            for (const auto i : locally_owned_dofs)
+              {
+                load[k][i]     = oc.load[k][i];
+                gradient[k][i] = oc.flux_gradient[k][i];
+              }
+            load[k].compress(VectorOperation::insert);
+            gradient[k].compress(VectorOperation::insert);
+          }
+        struct Jacobian
+        {
+          const TrilinosWrappers::SparseMatrix             &matrix;
+          const std::vector<double>                        &slope;
+          const std::vector<TrilinosWrappers::MPI::Vector> &load, &gradient;
+          void
+          vmult(TrilinosWrappers::MPI::Vector &dst, const TrilinosWrappers::MPI::Vector &src) const
+          {
+            matrix.vmult(dst, src);
+            for (unsigned int k = 0; k < load.size(); ++k)
+              dst.add(slope[k] * (gradient[k] * src), load[k]);
+          }
+        } jacobian{trilinos_matrix, oc.slope, load, gradient};
+        fgmres.solve(jacobian, y, b, *block_preconditioner);
       }
     catch (const SolverControl::NoConvergence &)
       {

@@ -38,6 +38,56 @@ namespace aortic
             "the direct solver could not factorize the Jacobian (singular matrix?)");
       }
     have_factorization = true;
+    if (prm.linear_solver.solver != "FGMRES")
+      factorize_outlet_coupling();
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::factorize_outlet_coupling()
+  {
+    // The Woodbury identity's pieces for J = A + L S G^T: W = A^-1 L, one back-substitution
+    // per outlet, and the capacitance matrix C = I + S G^T W, n_outlets x n_outlets.
+    OutletCoupling    &oc = outlet_coupling;
+    const unsigned int m  = oc.load.size();
+    oc.inverse_load.resize(m);
+    for (unsigned int k = 0; k < m; ++k)
+      apply_factorization(oc.load[k], oc.inverse_load[k]);
+    FullMatrix<double> capacitance(m, m);
+    for (unsigned int a = 0; a < m; ++a)
+      for (unsigned int b = 0; b < m; ++b)
+        capacitance(a, b) =
+          (a == b ? 1. : 0.) + oc.slope[a] * (oc.flux_gradient[a] * oc.inverse_load[b]);
+    oc.capacitance_inverse.reinit(m, m);
+    if (m > 0)
+      oc.capacitance_inverse.invert(capacitance);
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::apply_factorization(const StateVector &r, StateVector &out)
+  {
+    // timed apart: one of these per Newton iteration is the floor of a step's cost
+    TimerOutput::Scope back_substitution(timer, "linear: back-substitution");
+    out.reinit(partitioner);
+    if (prm.linear_solver.solver == "UMFPACK")
+      {
+        Vector<double> in(r.begin(), r.begin() + r.locally_owned_size()), y(in.size());
+        umfpack.vmult(y, in);
+        std::copy(y.begin(), y.end(), out.begin());
+      }
+    else
+      {
+        // The Trilinos matrix's maps number the DoFs as deal.II does, each process owning a
+        // contiguous range, which a state vector stores first: the direct solver works on
+        // views of it, without copies. (UMFPACK runs on one process, which owns all.)
+        const Epetra_Map &map = trilinos_matrix.trilinos_matrix().DomainMap();
+        Epetra_Vector     b(View, map, const_cast<double *>(r.begin())), y(View, map, out.begin());
+        direct_problem->SetLHS(&y);
+        direct_problem->SetRHS(&b);
+        AssertThrow(direct_solver->Solve() == 0,
+                    ExcMessage("the direct solver's back-substitution failed"));
+      }
   }
 
   template <int dim>
@@ -47,33 +97,20 @@ namespace aortic
     TimerOutput::Scope timer_scope(timer, "linear: solve");
     if (prm.linear_solver.solver == "FGMRES")
       return solve_iterative(rhs, x);
-    x.reinit(partitioner);
-    const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
-    // The Trilinos matrix's maps number the DoFs as deal.II does, each process owning a
-    // contiguous range, which a state vector stores first: the direct solver and the matrix
-    // work on views of it, without copies. (UMFPACK runs on one process, which owns all.)
-    auto view = [&](const StateVector &v) {
-      return Epetra_Vector(View, trilinos_matrix.trilinos_matrix().DomainMap(),
-                           const_cast<double *>(v.begin()));
-    };
-    // x = A^-1 r with the factorization at hand.
+    // x = J^-1 r with the factorization of A at hand: y = A^-1 r, and for the outlets'
+    // rank-one terms x = y - W C^-1 S G^T y (Woodbury).
     auto apply_inverse = [&](const StateVector &r, StateVector &out) {
-      // timed apart: one of these per Newton iteration is the floor of a step's cost
-      TimerOutput::Scope back_substitution(timer, "linear: back-substitution");
-      if (use_umfpack)
-        {
-          Vector<double> in(r.begin(), r.begin() + r.locally_owned_size()), y(in.size());
-          umfpack.vmult(y, in);
-          std::copy(y.begin(), y.end(), out.begin());
-        }
-      else
-        {
-          Epetra_Vector b = view(r), y = view(out);
-          direct_problem->SetLHS(&y);
-          direct_problem->SetRHS(&b);
-          AssertThrow(direct_solver->Solve() == 0,
-                      ExcMessage("the direct solver's back-substitution failed"));
-        }
+      apply_factorization(r, out);
+      const OutletCoupling &oc = outlet_coupling;
+      const unsigned int    m  = oc.load.size();
+      if (m == 0)
+        return;
+      Vector<double> sgy(m), c(m);
+      for (unsigned int k = 0; k < m; ++k)
+        sgy[k] = oc.slope[k] * (oc.flux_gradient[k] * out);
+      oc.capacitance_inverse.vmult(c, sgy);
+      for (unsigned int k = 0; k < m; ++k)
+        out.add(-c[k], oc.inverse_load[k]);
     };
     auto residual_norm = [&](const StateVector &x_now, StateVector &r) {
       jacobian_vmult(x_now, r);
@@ -134,12 +171,17 @@ namespace aortic
         Epetra_Vector       out(View, map, dst.begin());
         trilinos_matrix.trilinos_matrix().Multiply(false, in, out);
       }
+    add_outlet_coupling_product(src, dst);
   }
 
   template void FSIProblem<2>::factorize();
   template void FSIProblem<2>::solve_linear(const StateVector &, StateVector &);
+  template void FSIProblem<2>::apply_factorization(const StateVector &, StateVector &);
+  template void FSIProblem<2>::factorize_outlet_coupling();
   template void FSIProblem<2>::jacobian_vmult(const StateVector &, StateVector &) const;
   template void FSIProblem<3>::factorize();
   template void FSIProblem<3>::jacobian_vmult(const StateVector &, StateVector &) const;
   template void FSIProblem<3>::solve_linear(const StateVector &, StateVector &);
+  template void FSIProblem<3>::apply_factorization(const StateVector &, StateVector &);
+  template void FSIProblem<3>::factorize_outlet_coupling();
 } // namespace aortic

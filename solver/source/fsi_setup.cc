@@ -206,12 +206,12 @@ namespace aortic
     number_canonically();
 
     // Each process enters the couplings of its own cells into the rows it holds (the rows
-    // go to the processes that own them), and the Windkessel blocks' rows it owns.
+    // go to the processes that own them); the Windkessel outlets' couplings stay beside the
+    // matrix (OutletCoupling).
     setup_outlets();
     const IndexSet        &rows = locally_relevant_dofs;
     DynamicSparsityPattern dsp(dof_handler.n_dofs(), dof_handler.n_dofs(), rows);
     DoFTools::make_sparsity_pattern(dof_handler, dsp, zero_constraints, false);
-    add_outlet_sparsity(dsp);
     if (prm.linear_solver.solver == "UMFPACK")
       {
         sparsity_pattern.copy_from(dsp);

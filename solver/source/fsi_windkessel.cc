@@ -2,9 +2,11 @@
 // pressure p_out = P_c + R_p Q it applies, with C dP_c/dt = Q - (P_c - P_ref) / R_d and Q the
 // volume flux out through the outlet. p_out depends on the unknowns of the whole outlet,
 // so the residual gets it from the state before each assembly, and the Jacobian gets its
-// derivative as a dense block over the outlet's DoFs: Newton stays exact and the coupling
-// implicit, with the time scheme's theta in the ODE as in the rest of the weak form. Each
-// process adds the block's rows it owns, knowing from each DoF's owner whether it is free.
+// derivative as one rank-one term per outlet, s l g^T, kept beside the cells' matrix as two
+// vectors (OutletCoupling): Newton stays exact, the coupling implicit, with the time
+// scheme's theta in the ODE as in the rest of the weak form, and storage and work O(n).
+// Each process holds the vectors' entries it owns, knowing from each DoF's owner whether
+// it is free.
 #include "fsi_internal.h"
 
 namespace aortic
@@ -76,23 +78,6 @@ namespace aortic
                 std::cout << std::endl;
               }
           }
-      }
-  }
-
-  template <int dim>
-  void
-  FSIProblem<dim>::add_outlet_sparsity(DynamicSparsityPattern &dsp) const
-  {
-    // The rows this process owns, each with every free column of the outlet.
-    for (unsigned int k = 0; k < outlet_dofs.size(); ++k)
-      {
-        std::vector<types::global_dof_index> columns;
-        for (unsigned int j = 0; j < outlet_dofs[k].size(); ++j)
-          if (outlet_dof_free[k][j])
-            columns.push_back(outlet_dofs[k][j]);
-        for (unsigned int i = 0; i < outlet_dofs[k].size(); ++i)
-          if (outlet_dof_free[k][i] && locally_owned_dofs.is_element(outlet_dofs[k][i]))
-            dsp.add_entries(outlet_dofs[k][i], columns.begin(), columns.end(), true);
       }
   }
 
@@ -244,39 +229,40 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::add_outlet_coupling(const StateVector &state)
+  FSIProblem<dim>::set_outlet_coupling(const StateVector &state)
   {
-    const bool use_umfpack = prm.linear_solver.solver == "UMFPACK";
-    for (unsigned int k = 0; k < prm.bc.windkessel.size(); ++k)
+    const unsigned int n_outlets = prm.bc.windkessel.size();
+    OutletCoupling    &oc        = outlet_coupling;
+    oc.slope.assign(outlet_pressure_slope.begin(), outlet_pressure_slope.end());
+    oc.load.resize(n_outlets);
+    oc.flux_gradient.resize(n_outlets);
+    oc.inverse_load.clear(); // of the last factorization's Jacobian
+    for (unsigned int k = 0; k < n_outlets; ++k)
       {
         std::vector<double> gradient, load;
         outlet_flux(k, state, &gradient, &load); // on every process (collective)
-        // Each process the rows it owns, as the cells' couplings: the free rows and
-        // columns only, which is what the homogeneous constraints leave of the block (a
-        // fixed row keeps the identity the cells' assembly gave it).
+        // The free rows and columns only, which is what the homogeneous constraints leave
+        // of the term (a fixed row keeps the identity the cells' assembly gave it); each
+        // process the entries it owns.
+        oc.load[k].reinit(partitioner);
+        oc.flux_gradient[k].reinit(partitioner);
         const std::vector<types::global_dof_index> &dofs = outlet_dofs[k];
-        const std::vector<unsigned char>           &free = outlet_dof_free[k];
-        std::vector<types::global_dof_index>        columns;
-        std::vector<double>                         values;
         for (unsigned int i = 0; i < dofs.size(); ++i)
-          {
-            if (!free[i] || load[i] == 0. || !locally_owned_dofs.is_element(dofs[i]))
-              continue;
-            columns.clear();
-            values.clear();
-            for (unsigned int j = 0; j < dofs.size(); ++j)
-              if (free[j] && gradient[j] != 0.)
-                {
-                  columns.push_back(dofs[j]);
-                  values.push_back(outlet_pressure_slope[k] * load[i] * gradient[j]);
-                }
-            if (use_umfpack)
-              for (unsigned int c = 0; c < columns.size(); ++c)
-                umfpack_matrix.add(dofs[i], columns[c], values[c]);
-            else
-              trilinos_matrix.add(dofs[i], columns.size(), columns.data(), values.data());
-          }
+          if (outlet_dof_free[k][i] && locally_owned_dofs.is_element(dofs[i]))
+            {
+              oc.load[k][dofs[i]]          = load[i];
+              oc.flux_gradient[k][dofs[i]] = gradient[i];
+            }
       }
+  }
+
+  template <int dim>
+  void
+  FSIProblem<dim>::add_outlet_coupling_product(const StateVector &src, StateVector &dst) const
+  {
+    const OutletCoupling &oc = outlet_coupling;
+    for (unsigned int k = 0; k < oc.load.size(); ++k)
+      dst.add(oc.slope[k] * (oc.flux_gradient[k] * src), oc.load[k]);
   }
 
   template <int dim>
@@ -296,19 +282,19 @@ namespace aortic
   }
 
   template void FSIProblem<2>::setup_outlets();
-  template void FSIProblem<2>::add_outlet_sparsity(DynamicSparsityPattern &) const;
   template double FSIProblem<2>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<2>::distal_pressure(unsigned int, double, double) const;
   template void FSIProblem<2>::update_outlet_pressures(const StateVector &);
   template void FSIProblem<2>::advance_windkessel();
-  template void FSIProblem<2>::add_outlet_coupling(const StateVector &);
+  template void FSIProblem<2>::set_outlet_coupling(const StateVector &);
+  template void FSIProblem<2>::add_outlet_coupling_product(const StateVector &, StateVector &) const;
   template std::vector<FSIProblem<2>::OutletState> FSIProblem<2>::outlet_states() const;
   template void FSIProblem<3>::setup_outlets();
-  template void FSIProblem<3>::add_outlet_sparsity(DynamicSparsityPattern &) const;
   template double FSIProblem<3>::outlet_flux(unsigned int, const StateVector &, std::vector<double> *, std::vector<double> *) const;
   template double FSIProblem<3>::distal_pressure(unsigned int, double, double) const;
   template void FSIProblem<3>::update_outlet_pressures(const StateVector &);
   template void FSIProblem<3>::advance_windkessel();
-  template void FSIProblem<3>::add_outlet_coupling(const StateVector &);
+  template void FSIProblem<3>::set_outlet_coupling(const StateVector &);
+  template void FSIProblem<3>::add_outlet_coupling_product(const StateVector &, StateVector &) const;
   template std::vector<FSIProblem<3>::OutletState> FSIProblem<3>::outlet_states() const;
 } // namespace aortic

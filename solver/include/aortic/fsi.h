@@ -17,6 +17,7 @@
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparse_direct.h>
@@ -222,7 +223,8 @@ namespace aortic
     assemble_jacobian(const StateVector &state);
 
     /** dst = J src with the Jacobian of the last assemble_jacobian() (constrained rows and
-     *  columns zero but for the diagonal), as a Krylov solver or a check applies it. */
+     *  columns zero but for the diagonal), as a Krylov solver or a check applies it: the
+     *  cells' matrix and the Windkessel outlets' rank-one couplings. Collective. */
     void
     jacobian_vmult(const StateVector &src, StateVector &dst) const;
 
@@ -527,10 +529,21 @@ namespace aortic
     line_search(const StateVector &update, double norm, StateVector &trial,
                 StateVector &trial_residual);
 
+    /** Factorizes the cells' matrix A of the Jacobian (or builds its preconditioner), and
+     *  with Windkessel outlets A^-1 of each outlet's load and the capacitance matrix of the
+     *  Woodbury identity (OutletCoupling). */
     void
     factorize();
+    /** x = J^-1 rhs: A's factorization with the Woodbury correction for the outlets, and
+     *  iterative refinement; or FGMRES. */
     void
     solve_linear(const StateVector &rhs, StateVector &x);
+    /** out = A^-1 r with the factorization at hand (A: the cells' matrix alone). */
+    void
+    apply_factorization(const StateVector &r, StateVector &out);
+    /** outlet_coupling's A^-1 l_k and C^-1, after A's factorization. */
+    void
+    factorize_outlet_coupling();
     // --- the iterative solver (fsi_iterative.cc), Linear solver/Solver = FGMRES ---
     std::unique_ptr<internal::BlockPreconditioner> block_preconditioner;
     /** Krylov iterations of all FGMRES solves so far [1]. */
@@ -555,12 +568,12 @@ namespace aortic
       std::vector<double> at_solution, at_old;
     };
     WindkesselLevels windkessel_levels;
-    /** Per outlet, the DoFs with support on its faces: the rows and columns its coupling
-     *  adds to the Jacobian (p_out depends on the flux through the whole outlet). */
+    /** Per outlet, the DoFs with support on its faces, on every process alike: where its
+     *  flux gradient and load live (p_out depends on the flux through the whole outlet). */
     std::vector<std::vector<dealii::types::global_dof_index>> outlet_dofs;
     /** Per outlet, aligned with outlet_dofs[k]: 1 where the DoF is free (not constrained),
-     *  as its owner's constraints say. A process's own constraints cover only the DoFs
-     *  near its cells, and the coupling couples every pair of the outlet's DoFs. */
+     *  as its owner's constraints say (a process's own constraints cover only the DoFs near
+     *  its cells). The coupling's vectors are zero on the others. */
     std::vector<std::vector<unsigned char>> outlet_dof_free;
     /** Per outlet, its faces (cell, face number) on this process's cells, fluid and solid
      *  alike: the flux takes those of the cells that are fluid at the time. */
@@ -587,16 +600,30 @@ namespace aortic
     /** windkessel_levels.at_solution from the converted solution of a step (or steady solve). */
     void
     advance_windkessel();
-    /** The coupling of each outlet into the Jacobian at @p state: p_out's dependence on the
-     *  flux, slope * (int psi . n_theta dA) (dQ/dx)^T, a dense block over outlet_dofs[k]. */
+    /** The Jacobian's outlet terms, frozen with it: J = A + sum_k s_k l_k g_k^T, with A the
+     *  matrix of the cells, and per Windkessel outlet k the rank-one term of p_out's
+     *  dependence on the flux: s_k = dp_out/dQ [Pa s/m^2 in 2D], l_k = int psi . n_theta dA
+     *  (the load p_out multiplies), g_k = dQ/dx, both over the outlet's free DoFs. O(n)
+     *  storage and work where the block l_k g_k^T in the matrix had one entry per pair of
+     *  the outlet's DoFs (5.8e8 for a 3D outlet of 1,000 faces). The direct solvers solve
+     *  with J by the Woodbury identity: J^-1 = A^-1 - W C^-1 S G^T A^-1, W = A^-1 L and the
+     *  capacitance C = I + S G^T W, one back-substitution per outlet per factorization. */
+    struct OutletCoupling
+    {
+      std::vector<double>      slope;        // s_k
+      std::vector<StateVector> load, flux_gradient, inverse_load; // l_k, g_k, A^-1 l_k
+      dealii::FullMatrix<double> capacitance_inverse; // C^-1
+    };
+    OutletCoupling outlet_coupling;
+    /** The outlets' terms of the Jacobian at @p state into outlet_coupling. Collective. */
     void
-    add_outlet_coupling(const StateVector &state);
+    set_outlet_coupling(const StateVector &state);
+    /** dst += sum_k s_k l_k (g_k . src). Collective. */
+    void
+    add_outlet_coupling_product(const StateVector &src, StateVector &dst) const;
     /** The faces of each outlet this process owns, and the DoFs of all its faces (setup). */
     void
     setup_outlets();
-    /** The Windkessel blocks' entries in the rows this process owns (setup). */
-    void
-    add_outlet_sparsity(dealii::DynamicSparsityPattern &dsp) const;
 
     double                              time = 0, time_old = 0, theta = 1;
     /** Scales body forces and Dirichlet data (load continuation of steady solves). */
