@@ -96,3 +96,21 @@ def test_mesh_inversion_inside_the_line_search_exits_3_with_its_location(mesh, t
     # its header, no step
     assert (out / "last_good.vtu").is_file() and "last_good.vtu" in (out / "solution.pvd").read_text()
     assert len((out / "statistics.txt").read_text().splitlines()) == 1
+
+
+def test_a_state_turned_non_finite_exits_5_with_the_first_error(mesh, tmp_path):
+    """A body force that turns NaN at t = 0.015 s makes the residual of the step to 0.02 s
+    non-finite: the step is cut to its floor, and the run ends with exit 5 and that first
+    error (where and when, and the cuts), not with the snapshot writer's refusal of a
+    non-finite state that the error path would meet next. The last good state (t = 0.01 s)
+    and the table's row of it are kept."""
+    out = tmp_path / "out"
+    run = solve("CSM3", mesh, out, "Solid/Body force=0, t > 0.015 ? sqrt(-1) : -2",
+                "Time/Time step=1e-2", "Time/End time=0.04", "Time/Minimum time step=6e-3")
+    assert run.returncode == 5, run.stdout + run.stderr
+    assert "the initial residual is not finite" in run.stderr, run.stderr
+    assert "in the step to t = 0.02 s" in run.stderr and "Minimum time step" in run.stderr
+    assert "refusing to write snapshot" not in run.stdout + run.stderr
+    assert (out / "last_good.vtu").is_file() and "last_good.vtu" in (out / "solution.pvd").read_text()
+    rows = (out / "statistics.txt").read_text().splitlines()[1:]
+    assert [float(r.split()[0]) for r in rows] == [0.01]
