@@ -188,7 +188,7 @@ def test_an_adaptive_run_restarts_exactly_and_lands_on_its_events(tmp_path):
     column = {name: np.array([float(row[k]) for row in got]) for k, name in enumerate(header)}
     t, steps = column["time[s]"], column["time_step[s]"]
     assert len(t) > 12 and np.ptp(steps[2:]) > 0, "the steps differ from fixed ones"
-    assert np.all(column["error_estimate[1]"] <= 1.0)
+    assert_within_tolerance_above_the_floor(column)
     for event in (0.004, 0.00625, 0.012):
         assert np.isclose(t, event, rtol=0, atol=1e-12).any(), f"no step ends at {event} s"
     k = int(np.flatnonzero(np.isclose(t, 0.00625, rtol=0, atol=1e-12))[0])
@@ -332,12 +332,23 @@ def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninter
     assert _rows(folder) == _rows(tmp_path / "whole")
 
 
+def assert_within_tolerance_above_the_floor(column):
+    """Every step's error estimate is within the tolerance (at most 1) but where the step
+    is at Time/Minimum time step (1e-5 s here), which the control accepts whatever its
+    estimate, the table showing it."""
+    error, step = column["error_estimate[1]"], column["time_step[s]"]
+    above_floor = step > 1e-5 * (1 + 1e-9)
+    assert np.all(error[above_floor] <= 1.0), (error[above_floor].max(), step[above_floor])
+
+
 def test_every_adaptive_step_after_a_conversion_is_judged(tmp_path):
-    """After a conversion the trajectory starts again at the converting step's start, so
-    the first Crank-Nicolson step after the conversion's two backward Euler steps is judged
-    from the three levels on it (before, the three steps after each conversion were not).
-    Unjudged (error_estimate 0): the run's first two steps and the two damping steps of
-    each conversion (the converting one and the next), nothing else."""
+    """After a conversion the trajectory starts again at the converting step's start. The
+    converting step, the trajectory's first, has no level before it on it, as the run's
+    first step; the next, backward Euler, is judged at first order from the line through
+    two levels; the Crank-Nicolson steps from the quadratic through three. Unjudged
+    (error_estimate 0): the run's first two steps and each converting step, nothing else;
+    the step after a conversion is judged, and rejected (here at least once) where its
+    error is above the tolerance."""
     run = run_channel(tmp_path, solver_args=ADAPTIVE, **{**CASE, "end_time": 0.012,
                                                          "failure_speed": 0.5})
     assert run.returncode == 0, run.stderr
@@ -347,6 +358,10 @@ def test_every_adaptive_step_after_a_conversion_is_judged(tmp_path):
     converting = {k for k in range(1, len(rows)) if converted[k] > converted[k - 1]}
     assert len(converting) >= 2, f"cells convert in several steps: {converted}"
     unjudged = {k for k in range(len(rows)) if error[k] == 0}
-    damping = converting | {k + 1 for k in converting}
-    assert unjudged == {0, 1} | damping, (sorted(unjudged), sorted(converting))
-    assert np.all(error <= 1.0)
+    assert unjudged == {0, 1} | converting, (sorted(unjudged), sorted(converting))
+    after = [k + 1 for k in sorted(converting) if k + 1 < len(rows)]
+    assert column["rejected_steps[1]"][after].sum() > 0, "a damping step was judged too large"
+    assert_within_tolerance_above_the_floor(column)
+    # a step accepted at the floor above the tolerance is said, not only tabled
+    at_floor = (column["time_step[s]"] <= 1e-5 * (1 + 1e-9)) & (error > 1.0)
+    assert ("is accepted at Time/Minimum time step" in run.stdout) == bool(at_floor.any())

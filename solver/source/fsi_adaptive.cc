@@ -32,8 +32,12 @@ namespace aortic
   double
   FSIProblem<dim>::local_error(const double h) const
   {
+    if (previous_step <= 0.)
+      return std::numeric_limits<double>::quiet_NaN(); // one level: nothing to judge by
+    if (theta == 1.)
+      return backward_euler_error(h);
     if (step_before <= 0.)
-      return std::numeric_limits<double>::quiet_NaN(); // fewer than three levels: not judged
+      return std::numeric_limits<double>::quiet_NaN(); // two levels: not for an O(h^3) error
     // The quadratic through the levels at t_n - h1 - h2, t_n - h1 and t_n (old_solution),
     // evaluated at t_n + h, is off the exact x by -x''' h (h + h1) (h + h1 + h2) / 6, the
     // trapezoidal step (theta = 1/2) by x''' h^3 / 12. So the step's local error is its
@@ -62,6 +66,29 @@ namespace aortic
           const double c2           = d2 * x0 + d1 * x1 + d0 * x2;
           const double distance     = solution.local_element(i) - extrapolated;
           error = std::max(error, w * std::abs(c2 + share * (distance - c2)));
+        }
+    return Utilities::MPI::max(error, mpi_communicator);
+  }
+
+  template <int dim>
+  double
+  FSIProblem<dim>::backward_euler_error(const double h) const
+  {
+    // A backward Euler step (the damping steps of a conversion) is first order: its local
+    // error is x'' h^2 / 2, judged at that order from the two levels before it, on the
+    // trajectory that starts at the conversion. The line through them, extrapolated to
+    // t_n + h, is off the backward Euler step by x'' h^2 (to leading order, the level
+    // before being a backward Euler step too: for x' = lambda x both are 1 + lambda (h1 +
+    // h) + lambda^2 (...) and differ by lambda^2 h^2): the step's error is half the
+    // distance, whatever the earlier step h1 was.
+    const double h1 = previous_step;
+    double       error = 0.;
+    for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
+      if (const double w = error_weight.local_element(i); w != 0.)
+        {
+          const double x0 = old_solution.local_element(i), x1 = previous_level.local_element(i);
+          const double extrapolated = x0 + (h / h1) * (x0 - x1);
+          error = std::max(error, w * 0.5 * std::abs(solution.local_element(i) - extrapolated));
         }
     return Utilities::MPI::max(error, mpi_communicator);
   }
@@ -150,21 +177,23 @@ namespace aortic
             info.jacobian_builds += sub.jacobian_builds;
             info.linear_iterations += sub.linear_iterations;
             info.final_residual = sub.final_residual;
-            // Every step is judged that has the history for it but the two backward Euler
-            // steps of a conversion: they damp the jump's stiff modes at the step the
-            // control chose, and judged, they would be cut to where they no longer damp
-            // them (measured: the steps after a conversion then stayed at the 1e-5 s
-            // floor). After a conversion the trajectory starts again, at the start of the
-            // converting step (indicator) or at its end (criterion), so the first
-            // Crank-Nicolson step after them has its three levels on it. NaN: not judged.
-            const double error = state.implicit_steps > 0 ?
-                                   std::numeric_limits<double>::quiet_NaN() :
-                                   local_error(h);
+            // Every step is judged that has a level before it on its trajectory, at the
+            // order of its scheme. After a conversion the trajectory starts again, at the
+            // start of the converting step (indicator) or at its end (criterion): the
+            // converting step of an indicator, and the first step after a criterion's
+            // conversion, have nothing before them on it (as the run's first step); the
+            // next backward Euler step is judged at first order from two levels
+            // (backward_euler_error), and the first Crank-Nicolson step after them from
+            // three. NaN: not judged.
+            const double error  = converts ? std::numeric_limits<double>::quiet_NaN() :
+                                             local_error(h);
             const bool   judged = std::isfinite(error);
-            // The size that would put the estimate at the tolerance (the error is O(h^3)),
-            // with a safety factor, grown by at most Maximum step growth, shrunk by at most 10.
+            // The size that would put the estimate at the tolerance (the local error is
+            // O(h^3), O(h^2) for backward Euler), with a safety factor, grown by at most
+            // Maximum step growth, shrunk by at most 10.
+            const double order  = theta_step == 1. ? 2. : 3.;
             const double growth = std::clamp(
-              judged && error > 0. ? tp.safety_factor * std::cbrt(1. / error) :
+              judged && error > 0. ? tp.safety_factor * std::pow(error, -1. / order) :
                                      tp.maximum_step_growth,
               0.1, tp.maximum_step_growth);
             if (!judged || error <= 1. || h <= tp.minimum_time_step * (1. + 1e-9))
@@ -186,12 +215,27 @@ namespace aortic
                 remember_level(h);
                 if (converts)
                   step_before = 0.;
+                if (judged && error > 1.)
+                  {
+                    ++state.floor_steps_above_tolerance;
+                    if (state.floor_steps_above_tolerance <= 3)
+                      std::cout << "Note: the step to t = " << t
+                                << " s is accepted at Time/Minimum time step = "
+                                << tp.minimum_time_step << " s with an error estimate of " << error
+                                << " times the tolerance"
+                                << (state.floor_steps_above_tolerance == 3 ?
+                                      " (further ones are not said; the table's "
+                                      "error_estimate column has every step's)" :
+                                      "")
+                                << std::endl;
+                  }
                 state.unjudged_steps = judged ? 0 : state.unjudged_steps + 1;
                 if (state.unjudged_steps == 5)
                   std::cout << "Note: the error control has judged none of the last 5 steps "
                                "(to t = "
-                            << t << " s): cells converted in or right before each, and the "
-                                    "two backward Euler steps of a conversion are not judged"
+                            << t << " s): cells converted in or right before each, and a "
+                                    "conversion's first step has no level before it to be "
+                                    "judged by"
                             << std::endl;
                 if (state.implicit_steps > 0)
                   --state.implicit_steps;
@@ -251,11 +295,13 @@ namespace aortic
 
   template void FSIProblem<2>::init_error_control();
   template double FSIProblem<2>::local_error(double) const;
+  template double FSIProblem<2>::backward_euler_error(double) const;
   template void FSIProblem<2>::remember_level(double);
   template double FSIProblem<2>::adaptive_step_end(double, double, const RunState &) const;
   template NewtonInfo FSIProblem<2>::advance_adaptive(RunState &, StepRecord &);
   template void FSIProblem<3>::init_error_control();
   template double FSIProblem<3>::local_error(double) const;
+  template double FSIProblem<3>::backward_euler_error(double) const;
   template void FSIProblem<3>::remember_level(double);
   template double FSIProblem<3>::adaptive_step_end(double, double, const RunState &) const;
   template NewtonInfo FSIProblem<3>::advance_adaptive(RunState &, StepRecord &);

@@ -9,8 +9,10 @@
 // [2.5, 6.5]); the error at T = 1 s must stay below the sum of the steps' tolerances; every
 // step's estimate must be at most 1; the steps must land on the output time 0.5 s and end at
 // T exactly. The shifted Crank-Nicolson scheme's theta = 1/2 + dt/s adds a local error of the
-// same order that the estimate leaves out: its figures are printed and its error checked
-// against the same bound.
+// same order, (theta - 1/2) dt^2 x'', which the estimate counts: its figures are printed,
+// its estimates checked to be within the tolerance and its error against the same bound.
+// (The steps after a conversion, backward Euler ones, are judged at first order: the
+// pytest test_every_adaptive_step_after_a_conversion_is_judged.)
 #include "common.h"
 #include "manufactured.h"
 

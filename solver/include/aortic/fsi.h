@@ -673,6 +673,8 @@ namespace aortic
       std::uint64_t     implicit_steps = 0;
       // Adaptive steps in a row that the error control could not judge (said at 5).
       unsigned int      unjudged_steps = 0;
+      // Steps accepted at Time/Minimum time step above the tolerance (the first 3 said).
+      unsigned int      floor_steps_above_tolerance = 0;
     };
     /** How one step of the table went: Newton's step cuts, and with adaptive steps its size
      *  [s], its error estimate (1: at the tolerance) and the sizes the control rejected. */
@@ -727,10 +729,15 @@ namespace aortic
     double
     adaptive_step_end(double t, double h, const RunState &state) const;
     /** The estimated local error of the step of size h [s] just done (1: at the tolerance),
-     *  against the quadratic through the three levels before it; NaN with fewer (the first
-     *  two steps of a run, the steps right after a conversion). */
+     *  against the quadratic through the three levels before it, or for a backward Euler
+     *  step the line through two (backward_euler_error); NaN with fewer (a run's first two
+     *  steps, the first step of the trajectory a conversion starts). */
     double
     local_error(double h) const;
+    /** The local error of a backward Euler step of size h [s] (a conversion's damping
+     *  step) at first order, from the two levels before it. */
+    double
+    backward_euler_error(double h) const;
     /** An accepted step of size h [s]: the old level joins the error control's history. */
     void
     remember_level(double h);
