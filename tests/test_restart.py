@@ -15,6 +15,7 @@ import signal
 import subprocess
 
 import numpy as np
+import pytest
 import yaml
 
 from conftest import BUILD_DIR, ROOT
@@ -291,9 +292,11 @@ def test_a_restart_after_a_criterion_conversion_continues_exactly(tmp_path):
     assert got == expected  # every value, to the last digit printed (10 significant)
 
 
-def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninterrupted_run(tmp_path):
-    """SIGTERM (a cluster's time limit) in the middle of a run: the solver finishes the step
-    under way, writes its checkpoint, leaves its table unfinished (statistics.txt.tmp, no
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninterrupted_run(
+        tmp_path, stop):
+    """SIGTERM (a cluster's time limit) or SIGINT (Ctrl-C) in the middle of a run: the
+    solver finishes the step under way, writes its checkpoint, leaves its table unfinished (statistics.txt.tmp, no
     statistics.txt) and exits 6; run again with --restart, it ends with the table of the
     run that was never stopped. Both write a checkpoint after every step, as the stopped one
     does at the signal, so that both rebuild their Jacobians at the same steps."""
@@ -315,11 +318,11 @@ def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninter
         if line.startswith("Progress:"):
             assert progress.match(line), line
             if progress.match(line)[1] == "3":
-                solver.send_signal(signal.SIGTERM)
+                solver.send_signal(stop)
                 break
     out, err = solver.communicate(timeout=300)
     assert solver.returncode == 6, err
-    assert "stopped by SIGTERM after step" in err and "--restart" in err, err
+    assert f"stopped by {stop.name} after step" in err and "--restart" in err, err
     stopped_at = int(re.search(r"after step (\d+)", err)[1])
     assert 3 <= stopped_at < 20, "stopped part-way, after the step under way"
     assert (folder / "out" / "checkpoint.bin").exists()
@@ -330,6 +333,43 @@ def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninter
     assert again.returncode == 0, again.stderr
     assert f"after step {stopped_at}" in again.stdout
     assert _rows(folder) == _rows(tmp_path / "whole")
+
+
+def test_a_run_stopped_with_the_default_checkpoints_resumes_to_newtons_tolerance(tmp_path):
+    """With the default Checkpoint interval the stopped run writes a checkpoint the
+    uninterrupted one does not, and the restarted run starts with a fresh Jacobian where
+    the other reused its old one: Newton takes other iterations to the same tolerance
+    (relative 1e-9), so the counts may differ, and every other column of the table agrees
+    to 1e-8 of its largest value (measured: 6.5e-10), the residual at convergence aside."""
+    case = {**CASE, "end_time": 0.02}
+    whole = run_channel(tmp_path / "whole", **case)
+    assert whole.returncode == 0, whole.stderr
+    folder = tmp_path / "stopped"
+    run_channel(folder, **{**case, "end_time": 0.001})  # the mesh and parameter file
+    exe = BUILD_DIR / "aortic_solver"
+    solver = subprocess.Popen([str(exe), str(folder / "case.prm"), "--set", "Time/End time=0.02",
+                               "--set", "Output/Progress interval=0"], cwd=folder, text=True,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    for line in solver.stdout:
+        if line.startswith("Progress:") and ", step 3," in line:
+            solver.send_signal(signal.SIGTERM)
+            break
+    _, err = solver.communicate(timeout=300)
+    assert solver.returncode == 6, err
+    again = subprocess.run([str(exe), str(folder / "case.prm"), "--restart", "--set",
+                            "Time/End time=0.02"], cwd=folder, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    header, expected = _rows(tmp_path / "whole")
+    _, got = _rows(folder)
+    assert len(got) == len(expected) == 20
+    skip = ("newton_iterations", "jacobian_builds", "linear_iterations", "residual_l2",
+            "wall_time")
+    for k, name in enumerate(header):
+        if name.startswith(skip):
+            continue
+        a = np.array([float(r[k]) for r in expected])
+        b = np.array([float(r[k]) for r in got])
+        assert np.max(np.abs(a - b)) <= 1e-8 * max(np.max(np.abs(a)), 1e-300), name
 
 
 def assert_within_tolerance_above_the_floor(column):
