@@ -117,6 +117,17 @@ def quantities(name: str, out: Path) -> dict[str, float]:
         q["converted_cells_end"] = float(c["converted_cells"][-1])
         q["false_lumen_area_end"] = float(c["false_lumen_area_cur"][-1])
     q["time_of_min_J_fluid"] = float(t[np.argmin(c["min_J_fluid"])])
+    # the rest of the run's summary (postprocess/timeseries.py), as the README shows it
+    q["newton_iterations_most"] = float(c["newton_iterations"].max())
+    q["time_of_newton_iterations_most"] = float(t[np.argmax(c["newton_iterations"])])
+    q["time_of_min_J_solid"] = float(t[np.argmin(c["min_J_solid"])])
+    if "min_J_converted" in c:
+        q["min_J_converted"] = float(c["min_J_converted"].min())
+        q["time_of_min_J_converted"] = float(t[np.argmin(c["min_J_converted"])])
+    if "false_lumen_area_ref" in c:
+        ref, cur = c["false_lumen_area_ref"], c["false_lumen_area_cur"]
+        q["false_lumen_area_ref_end"] = float(ref[-1])
+        q["false_lumen_area_largest_change"] = float(np.max(np.abs(cur[ref > 0] / ref[ref > 0] - 1)))
     if "converted_length" in c:
         q["converted_length_end"] = float(c["converted_length"][-1])
         q["front_position_end"] = float(c["front_position"][-1])
@@ -138,7 +149,8 @@ def quantities(name: str, out: Path) -> dict[str, float]:
 
 
 # Counts are equal; the sensitive ones are peaks of spiky signals (see the module's text).
-COUNTS = {"time_step_cuts", "converted_cells_first_step", "converted_cells_end"}
+COUNTS = {"time_step_cuts", "converted_cells_first_step", "converted_cells_end",
+          "newton_iterations_most"}
 SENSITIVE = {"lumen_pressure_difference_largest", "v_max"}
 AVERAGE_COUNTS = {"newton_iterations_per_step", "jacobians_per_step"}
 
@@ -172,6 +184,8 @@ def compare(stored: dict, got: dict) -> list[str]:
 
 UNITS = {"p_max": "Pa", "v_max": "m/s", "false_lumen_area_end": "m^2",
          "converted_length_end": "m", "front_position_end": "m", "time_of_min_J_fluid": "s",
+         "time_of_min_J_solid": "s", "time_of_min_J_converted": "s",
+         "time_of_newton_iterations_most": "s", "false_lumen_area_ref_end": "m^2",
          "flap_uy_peak_to_peak": "m", "lumen_pressure_difference_largest": "Pa",
          "lumen_pressure_difference_mean": "Pa"}
 
