@@ -20,8 +20,19 @@ STORED = json.loads(golden.VALUES.read_text())["scenes"]
 def test_the_scene_gives_its_golden_values(scene, tmp_path):
     assert scene in STORED, f"{scene}: no stored values (tests/golden.py --write)"
     assert STORED[scene]["set"] == golden.SCENES[scene]["set"], "stored from another run"
-    got = golden.quantities(scene, golden.run_scene(scene, tmp_path))
+    out = golden.run_scene(scene, tmp_path)
+    got = golden.quantities(scene, out)
     assert golden.compare(STORED[scene]["quantities"], got) == []
+    assert_progress_every_10_s(tmp_path / "solve.log", out)
+
+
+def assert_progress_every_10_s(log, out):
+    """The log a user follows has a progress line every 10 s of wall time (the default
+    Output/Progress interval), Verbose off as the workflow runs it: about as many as the
+    run's wall time over 10 s (the steps' time, from the table, plus the start)."""
+    wall = sum(float(r.split()[-1]) for r in (out / "statistics.txt").read_text().splitlines()[1:])
+    lines = [line for line in log.read_text().splitlines() if line.startswith("Progress: t = ")]
+    assert int(wall // 10) - 1 <= len(lines) <= (wall + 30) / 10, (wall, len(lines))
 
 
 def test_a_changed_value_is_caught_and_its_tolerance_named():
