@@ -292,6 +292,25 @@ def test_a_restart_after_a_criterion_conversion_continues_exactly(tmp_path):
     assert got == expected  # every value, to the last digit printed (10 significant)
 
 
+def _stopped_after(folder, step, stop, solver_args, progress=None):
+    """The solver on folder/case.prm with solver_args, its progress lines every step
+    (checked against ``progress`` if given), sent ``stop`` when step ``step`` is done;
+    its exit code and stderr once it has ended."""
+    solver = subprocess.Popen([str(BUILD_DIR / "aortic_solver"), str(folder / "case.prm"),
+                               *solver_args, "--set", "Output/Progress interval=0"],
+                              cwd=folder, text=True, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE)
+    for line in solver.stdout:  # Verbose is off: the progress lines, whatever it says
+        if line.startswith("Progress:"):
+            if progress is not None:
+                assert progress.match(line), line
+            if f", step {step}," in line:
+                solver.send_signal(stop)
+                break
+    _, err = solver.communicate(timeout=300)
+    return solver.returncode, err
+
+
 @pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninterrupted_run(
         tmp_path, stop):
@@ -308,20 +327,11 @@ def test_sigterm_finishes_the_step_checkpoints_and_a_restart_ends_as_the_uninter
     run_channel(folder, **{**case, "end_time": 0.001})  # the mesh and parameter file
     every_step += ("--set", "Time/End time=0.02")
     exe = BUILD_DIR / "aortic_solver"
-    solver = subprocess.Popen([str(exe), str(folder / "case.prm"), *every_step, "--set",
-                               "Output/Progress interval=0"], cwd=folder, text=True,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     progress = re.compile(r"Progress: t = [\d.e-]+ s of 0\.02 s \([\d.]+ %\), step (\d+), "
                           r"[\d.]+ s per step, [\d.]+ Newton iterations per step, \d+ "
                           r"time-step cut\(s\), ETA \d+ (s|min)")
-    for line in solver.stdout:  # Verbose is off: the progress lines, whatever it says
-        if line.startswith("Progress:"):
-            assert progress.match(line), line
-            if progress.match(line)[1] == "3":
-                solver.send_signal(stop)
-                break
-    out, err = solver.communicate(timeout=300)
-    assert solver.returncode == 6, err
+    returncode, err = _stopped_after(folder, 3, stop, every_step, progress)
+    assert returncode == 6, err
     assert f"stopped by {stop.name} after step" in err and "--restart" in err, err
     stopped_at = int(re.search(r"after step (\d+)", err)[1])
     assert 3 <= stopped_at < 20, "stopped part-way, after the step under way"
@@ -347,15 +357,8 @@ def test_a_run_stopped_with_the_default_checkpoints_resumes_to_newtons_tolerance
     folder = tmp_path / "stopped"
     run_channel(folder, **{**case, "end_time": 0.001})  # the mesh and parameter file
     exe = BUILD_DIR / "aortic_solver"
-    solver = subprocess.Popen([str(exe), str(folder / "case.prm"), "--set", "Time/End time=0.02",
-                               "--set", "Output/Progress interval=0"], cwd=folder, text=True,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    for line in solver.stdout:
-        if line.startswith("Progress:") and ", step 3," in line:
-            solver.send_signal(signal.SIGTERM)
-            break
-    _, err = solver.communicate(timeout=300)
-    assert solver.returncode == 6, err
+    returncode, err = _stopped_after(folder, 3, signal.SIGTERM, ("--set", "Time/End time=0.02"))
+    assert returncode == 6, err
     again = subprocess.run([str(exe), str(folder / "case.prm"), "--restart", "--set",
                             "Time/End time=0.02"], cwd=folder, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr

@@ -32,11 +32,34 @@ namespace aortic
   double
   FSIProblem<dim>::local_error(const double h) const
   {
-    if (previous_step <= 0.)
+    // The largest of error_at(i) * weight over this process's own unconstrained DoFs
+    // (local indices, the same layout in all four vectors; error_weight is zero
+    // elsewhere), then over the processes.
+    const auto largest = [&](const auto &error_at) {
+      double error = 0.;
+      for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
+        if (const double w = error_weight.local_element(i); w != 0.)
+          error = std::max(error, w * std::abs(error_at(i)));
+      return Utilities::MPI::max(error, mpi_communicator);
+    };
+    const double h1 = previous_step, h2 = step_before;
+    if (h1 <= 0.)
       return std::numeric_limits<double>::quiet_NaN(); // one level: nothing to judge by
     if (theta == 1.)
-      return backward_euler_error(h);
-    if (step_before <= 0.)
+      {
+        // A backward Euler step (the damping steps of a conversion) is first order: its
+        // local error is x'' h^2 / 2, judged at that order from the two levels before it,
+        // on the trajectory that starts at the conversion. The line through them,
+        // extrapolated to t_n + h, is off the backward Euler step by x'' h^2 (to leading
+        // order, the level before being a backward Euler step too: for x' = lambda x both
+        // are 1 + lambda (h1 + h) + lambda^2 (...) and differ by lambda^2 h^2): the step's
+        // error is half the distance, whatever the earlier step h1 was.
+        return largest([&](const unsigned int i) {
+          const double x0 = old_solution.local_element(i), x1 = previous_level.local_element(i);
+          return 0.5 * (solution.local_element(i) - (x0 + (h / h1) * (x0 - x1)));
+        });
+      }
+    if (h2 <= 0.)
       return std::numeric_limits<double>::quiet_NaN(); // two levels: not for an O(h^3) error
     // The quadratic through the levels at t_n - h1 - h2, t_n - h1 and t_n (old_solution),
     // evaluated at t_n + h, is off the exact x by -x''' h (h + h1) (h + h1 + h2) / 6, the
@@ -46,7 +69,6 @@ namespace aortic
     // same order, c2 = (theta - 1/2) h^2 x'', with x'' the second divided difference of the
     // three levels (O(h) off, so c2 is O(h^4) off): the step's error is c2 plus the share of
     // the distance that is not c2. (Adaptive refuses the first-order schemes.)
-    const double h1 = previous_step, h2 = step_before;
     const double l0 = h * (h + h1) / (h2 * (h1 + h2)); // the weights of the quadratic
     const double l1 = -h * (h + h1 + h2) / (h1 * h2);
     const double l2 = (h + h1 + h2) * (h + h1) / ((h1 + h2) * h1);
@@ -54,43 +76,13 @@ namespace aortic
     // the weights of x'' from the three levels, times (theta - 1/2) h^2
     const double c = (theta - 0.5) * h * h * 2. / (h1 + h2);
     const double d2 = c / h1, d1 = -c * (1. / h1 + 1. / h2), d0 = c / h2;
-    double       error = 0.;
-    // over this process's own unconstrained DoFs (local indices, the same layout in all
-    // four vectors; error_weight is zero elsewhere), then the largest over the processes
-    for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
-      if (const double w = error_weight.local_element(i); w != 0.)
-        {
-          const double x0 = old_solution.local_element(i), x1 = previous_level.local_element(i),
-                       x2 = level_before.local_element(i);
-          const double extrapolated = l2 * x0 + l1 * x1 + l0 * x2;
-          const double c2           = d2 * x0 + d1 * x1 + d0 * x2;
-          const double distance     = solution.local_element(i) - extrapolated;
-          error = std::max(error, w * std::abs(c2 + share * (distance - c2)));
-        }
-    return Utilities::MPI::max(error, mpi_communicator);
-  }
-
-  template <int dim>
-  double
-  FSIProblem<dim>::backward_euler_error(const double h) const
-  {
-    // A backward Euler step (the damping steps of a conversion) is first order: its local
-    // error is x'' h^2 / 2, judged at that order from the two levels before it, on the
-    // trajectory that starts at the conversion. The line through them, extrapolated to
-    // t_n + h, is off the backward Euler step by x'' h^2 (to leading order, the level
-    // before being a backward Euler step too: for x' = lambda x both are 1 + lambda (h1 +
-    // h) + lambda^2 (...) and differ by lambda^2 h^2): the step's error is half the
-    // distance, whatever the earlier step h1 was.
-    const double h1 = previous_step;
-    double       error = 0.;
-    for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
-      if (const double w = error_weight.local_element(i); w != 0.)
-        {
-          const double x0 = old_solution.local_element(i), x1 = previous_level.local_element(i);
-          const double extrapolated = x0 + (h / h1) * (x0 - x1);
-          error = std::max(error, w * 0.5 * std::abs(solution.local_element(i) - extrapolated));
-        }
-    return Utilities::MPI::max(error, mpi_communicator);
+    return largest([&](const unsigned int i) {
+      const double x0 = old_solution.local_element(i), x1 = previous_level.local_element(i),
+                   x2 = level_before.local_element(i);
+      const double c2       = d2 * x0 + d1 * x1 + d0 * x2;
+      const double distance = solution.local_element(i) - (l2 * x0 + l1 * x1 + l0 * x2);
+      return c2 + share * (distance - c2);
+    });
   }
 
   template <int dim>
@@ -183,7 +175,7 @@ namespace aortic
             // converting step of an indicator, and the first step after a criterion's
             // conversion, have nothing before them on it (as the run's first step); the
             // next backward Euler step is judged at first order from two levels
-            // (backward_euler_error), and the first Crank-Nicolson step after them from
+            // (local_error), and the first Crank-Nicolson step after them from
             // three. NaN: not judged.
             const double error  = converts ? std::numeric_limits<double>::quiet_NaN() :
                                              local_error(h);
@@ -295,13 +287,11 @@ namespace aortic
 
   template void FSIProblem<2>::init_error_control();
   template double FSIProblem<2>::local_error(double) const;
-  template double FSIProblem<2>::backward_euler_error(double) const;
   template void FSIProblem<2>::remember_level(double);
   template double FSIProblem<2>::adaptive_step_end(double, double, const RunState &) const;
   template NewtonInfo FSIProblem<2>::advance_adaptive(RunState &, StepRecord &);
   template void FSIProblem<3>::init_error_control();
   template double FSIProblem<3>::local_error(double) const;
-  template double FSIProblem<3>::backward_euler_error(double) const;
   template void FSIProblem<3>::remember_level(double);
   template double FSIProblem<3>::adaptive_step_end(double, double, const RunState &) const;
   template NewtonInfo FSIProblem<3>::advance_adaptive(RunState &, StepRecord &);

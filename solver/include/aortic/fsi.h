@@ -730,14 +730,11 @@ namespace aortic
     adaptive_step_end(double t, double h, const RunState &state) const;
     /** The estimated local error of the step of size h [s] just done (1: at the tolerance),
      *  against the quadratic through the three levels before it, or for a backward Euler
-     *  step the line through two (backward_euler_error); NaN with fewer (a run's first two
-     *  steps, the first step of the trajectory a conversion starts). */
+     *  step (a conversion's damping step) at first order, the line through two; NaN with
+     *  fewer (a run's first two steps, the first step of the trajectory a conversion
+     *  starts). */
     double
     local_error(double h) const;
-    /** The local error of a backward Euler step of size h [s] (a conversion's damping
-     *  step) at first order, from the two levels before it. */
-    double
-    backward_euler_error(double h) const;
     /** An accepted step of size h [s]: the old level joins the error control's history. */
     void
     remember_level(double h);
