@@ -169,11 +169,14 @@ def test_adaptive_steps_on_two_processes_equal_the_serial_run(tmp_path):
     estimates the error of its own DoFs and the largest over both decides, so both take
     the same steps, reject the same ones and convert cells at the same times as one
     process. The error estimate is the difference of the new level and its extrapolation
-    from the three before, which carries their round-off magnified by how nearly they
-    agree: measured over 104 steps, 2e-8 apart (1e-7 allowed). The step follows it (as its
-    cube root), and the step's round-off adds up in the time: the steps 3e-10 apart, the
-    times 8e-10, and every state column, sampled at those times, up to 1.6e-9 (p_min);
-    1e-8 is allowed there, the counts (steps, rejections, conversions) are equal."""
+    from the three before (or of the step taken whole and as two halves), which carries
+    their round-off magnified by how nearly they agree: measured over 566 steps, 5.6e-8
+    apart. The step follows it (as its cube root), and the step's round-off adds up in
+    the time: the times 3.3e-9 of End time apart (4e-11 s). Every state column is sampled
+    at those times; after the conversion at 6.25 ms the pressure rings at the floor step
+    (1e-5 s), changing by up to 8e6 Pa/s: 3e-4 Pa, 2e-7 of its largest value, in 4e-11 s
+    (measured: 6.1e-8, p_min). So 2e-7 is allowed for the states and the estimate; the
+    counts (steps, rejections, conversions) are equal."""
     adaptive = ("--set", "Time/Adaptive=true", *ONE_THREAD)
     runs = {}
     for processes in (1, 2):
@@ -187,8 +190,7 @@ def test_adaptive_steps_on_two_processes_equal_the_serial_run(tmp_path):
     header, rows = table(tmp_path / "np1" / "out")
     steps = rows[:, header.index("time_step[s]")]
     assert steps.max() > 1.5 * steps[1:].min(), f"the control changes the step: {steps}"
-    assert_equal_tables(tmp_path / "np1" / "out", tmp_path / "np2" / "out", tolerance=1e-8,
-                        loose={"error_estimate[1]": 1e-7})
+    assert_equal_tables(tmp_path / "np1" / "out", tmp_path / "np2" / "out", tolerance=2e-7)
 
 
 def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path):

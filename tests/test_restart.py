@@ -375,36 +375,45 @@ def test_a_run_stopped_with_the_default_checkpoints_resumes_to_newtons_tolerance
         assert np.max(np.abs(a - b)) <= 1e-8 * max(np.max(np.abs(a)), 1e-300), name
 
 
+def at_the_floor(column):
+    """The steps the control takes at Time/Minimum time step (1e-5 s here), accepting them
+    whatever their estimate: those of the floor's size, and a floor step stretched by less
+    than the floor to end where a cell converts (the step after it could not stop short)."""
+    step, converted = column["time_step[s]"], column["converted_cells[1]"]
+    converts = np.diff(converted, prepend=converted[0]) > 0
+    return (step <= 1e-5 * (1 + 1e-9)) | (converts & (step < 2e-5))
+
+
 def assert_within_tolerance_above_the_floor(column):
-    """Every step's error estimate is within the tolerance (at most 1) but where the step
-    is at Time/Minimum time step (1e-5 s here), which the control accepts whatever its
-    estimate, the table showing it."""
-    error, step = column["error_estimate[1]"], column["time_step[s]"]
-    above_floor = step > 1e-5 * (1 + 1e-9)
-    assert np.all(error[above_floor] <= 1.0), (error[above_floor].max(), step[above_floor])
+    """Every step's error estimate is within the tolerance (at most 1) but at the floor,
+    where the table shows the estimate of a step accepted above it."""
+    error, above_floor = column["error_estimate[1]"], ~at_the_floor(column)
+    assert np.all(error[above_floor] <= 1.0), (error[above_floor].max(),
+                                               column["time_step[s]"][above_floor])
 
 
 def test_every_adaptive_step_after_a_conversion_is_judged(tmp_path):
     """After a conversion the trajectory starts again at the converting step's start. The
     converting step, the trajectory's first, has no level before it on it, as the run's
-    first step; the next, backward Euler, is judged at first order from the line through
-    two levels; the Crank-Nicolson steps from the quadratic through three. Unjudged
-    (error_estimate 0): the run's first two steps and each converting step, nothing else;
-    the step after a conversion is judged, and rejected (here at least once) where its
-    error is above the tolerance."""
+    first step: it is judged by step doubling (taken whole and as two halves), as are the
+    run's first two steps; the next, backward Euler, at first order from the line through
+    the halves' two levels; the Crank-Nicolson steps from the quadratic through three. So
+    every row has an error estimate (0 would be a step not judged), and the converting
+    steps too are retried smaller (here at least once) where it is above the tolerance."""
     run = run_channel(tmp_path, solver_args=ADAPTIVE, **{**CASE, "end_time": 0.012,
                                                          "failure_speed": 0.5})
     assert run.returncode == 0, run.stderr
     header, rows = _rows(tmp_path)
     column = {name: np.array([float(row[k]) for row in rows]) for k, name in enumerate(header)}
     converted, error = column["converted_cells[1]"], column["error_estimate[1]"]
-    converting = {k for k in range(1, len(rows)) if converted[k] > converted[k - 1]}
+    converting = [k for k in range(1, len(rows)) if converted[k] > converted[k - 1]]
     assert len(converting) >= 2, f"cells convert in several steps: {converted}"
-    unjudged = {k for k in range(len(rows)) if error[k] == 0}
-    assert unjudged == {0, 1} | converting, (sorted(unjudged), sorted(converting))
-    after = [k + 1 for k in sorted(converting) if k + 1 < len(rows)]
-    assert column["rejected_steps[1]"][after].sum() > 0, "a damping step was judged too large"
+    assert np.all(error > 0), f"steps not judged: {np.flatnonzero(error == 0)}"
+    rejected = column["rejected_steps[1]"]
+    assert rejected[converting].sum() + rejected[[k + 1 for k in converting
+                                                  if k + 1 < len(rows)]].sum() > 0, \
+        "a conversion's steps were judged too large"
     assert_within_tolerance_above_the_floor(column)
     # a step accepted at the floor above the tolerance is said, not only tabled
-    at_floor = (column["time_step[s]"] <= 1e-5 * (1 + 1e-9)) & (error > 1.0)
+    at_floor = at_the_floor(column) & (error > 1.0)
     assert ("is accepted at Time/Minimum time step" in run.stdout) == bool(at_floor.any())

@@ -1,11 +1,28 @@
 // Error-controlled time steps (Time/Adaptive): the local error of a theta step estimated
 // against the quadratic extrapolation of the three levels before it (a Milne device: both
-// are O(h^3) off, with known constants), the next step size from it, and where a step ends
-// (output times, End time, the time the failure front reaches a cell centre).
+// are O(h^3) off, with known constants), or by step doubling where the trajectory has too
+// few levels (the run's start, a conversion), the next step size from it, and where a step
+// ends (output times, End time, the time the failure front reaches a cell centre).
 #include "fsi_internal.h"
 
 namespace aortic
 {
+  namespace
+  {
+    // The largest of error_at(i) * weight over this process's own DoFs of non-zero weight
+    // (local indices, the same layout in every state vector), then over the processes.
+    template <typename ErrorAt>
+    double
+    weighted_largest(const StateVector &weight, const MPI_Comm comm, const ErrorAt &error_at)
+    {
+      double error = 0.;
+      for (unsigned int i = 0; i < weight.locally_owned_size(); ++i)
+        if (const double w = weight.local_element(i); w != 0.)
+          error = std::max(error, w * std::abs(error_at(i)));
+      return Utilities::MPI::max(error, comm);
+    }
+  } // namespace
+
   template <int dim>
   void
   FSIProblem<dim>::init_error_control()
@@ -32,15 +49,9 @@ namespace aortic
   double
   FSIProblem<dim>::local_error(const double h) const
   {
-    // The largest of error_at(i) * weight over this process's own unconstrained DoFs
-    // (local indices, the same layout in all four vectors; error_weight is zero
-    // elsewhere), then over the processes.
+    // Over the unconstrained velocity and displacement DoFs (error_weight is zero elsewhere).
     const auto largest = [&](const auto &error_at) {
-      double error = 0.;
-      for (unsigned int i = 0; i < solution.locally_owned_size(); ++i)
-        if (const double w = error_weight.local_element(i); w != 0.)
-          error = std::max(error, w * std::abs(error_at(i)));
-      return Utilities::MPI::max(error, mpi_communicator);
+      return weighted_largest(error_weight, mpi_communicator, error_at);
     };
     const double h1 = previous_step, h2 = step_before;
     if (h1 <= 0.)
@@ -86,6 +97,20 @@ namespace aortic
   }
 
   template <int dim>
+  double
+  FSIProblem<dim>::doubling_error(const StateVector &whole, const double theta_step) const
+  {
+    // Local errors C h^(p+1) (p = 1 for backward Euler, 2 for the theta schemes near 1/2,
+    // whose theta - 1/2 = h / s term is of that order too): the whole step is off by C h^(p+1),
+    // the two halves by 2 C (h/2)^(p+1) = C h^(p+1) / 2^p, so the halves' error is their
+    // difference divided by 2^p - 1 (Richardson).
+    const double divisor = theta_step == 1. ? 1. : 3.;
+    return weighted_largest(error_weight, mpi_communicator, [&](const unsigned int i) {
+      return (solution.local_element(i) - whole.local_element(i)) / divisor;
+    });
+  }
+
+  template <int dim>
   void
   FSIProblem<dim>::remember_level(const double h)
   {
@@ -113,8 +138,15 @@ namespace aortic
     else if (event - t < 2. * h)
       t_end = t + 0.5 * (event - t); // two even steps rather than a sliver before the event
     // The first conversion on the way: the step ends when the front reaches that centre.
-    const double conversion = cell_states.first_conversion_time(triangulation, t, t_end);
-    return std::max(conversion, std::min(t_end, t + tp.minimum_time_step));
+    // One less than Minimum time step beyond a step's end (not an event's) ends it too:
+    // the next step could not stop short of it, and its cell would convert late (measured:
+    // 8 us after the front's arrival at a floor of 10 us, where a retried converting step
+    // had stopped 2 us short).
+    const double reach      = t_end == event ? t_end : t_end + tp.minimum_time_step;
+    const double conversion = cell_states.first_conversion_time(triangulation, t, reach);
+    if (conversion < reach)
+      t_end = conversion;
+    return std::max(t_end, std::min(event, t + tp.minimum_time_step));
   }
 
   template <int dim>
@@ -161,34 +193,67 @@ namespace aortic
             const bool converts = cell_states.has_failure_zones() && convert_failed_cells(t) > 0;
             if (converts)
               state.implicit_steps = 2;
-            const double     theta_step = state.implicit_steps > 0 ? 1. : tp.theta_for(h);
-            const NewtonInfo sub =
-              do_time_step(t_old, t, theta_step, state.largest_step_residual);
-            state.largest_step_residual = std::max(state.largest_step_residual, sub.initial_residual);
-            info.iterations += sub.iterations;
-            info.jacobian_builds += sub.jacobian_builds;
-            info.linear_iterations += sub.linear_iterations;
-            info.final_residual = sub.final_residual;
-            // Every step is judged that has a level before it on its trajectory, at the
-            // order of its scheme. After a conversion the trajectory starts again, at the
-            // start of the converting step (indicator) or at its end (criterion): the
-            // converting step of an indicator, and the first step after a criterion's
-            // conversion, have nothing before them on it (as the run's first step); the
-            // next backward Euler step is judged at first order from two levels
-            // (local_error), and the first Crank-Nicolson step after them from
-            // three. NaN: not judged.
-            const double error  = converts ? std::numeric_limits<double>::quiet_NaN() :
-                                             local_error(h);
-            const bool   judged = std::isfinite(error);
+            const double theta_step = state.implicit_steps > 0 ? 1. : tp.theta_for(h);
+            // Every step is judged, at the order of its scheme. After a conversion the
+            // trajectory starts again, at the start of the converting step (indicator) or at
+            // its end (criterion). Where it has the levels the scheme's estimate needs (one
+            // before the old level for backward Euler, two for the theta schemes:
+            // local_error), the step is judged by them; where it has fewer (the run's first
+            // two steps, the converting step of an indicator, the first step after a
+            // criterion's conversion), by step doubling: the step is taken whole and again
+            // as two halves from the same start, the halves' result kept, its error from
+            // their difference (doubling_error), and its three levels start the history.
+            const bool from_history =
+              !converts && previous_step > 0. && (theta_step == 1. || step_before > 0.);
+            const auto take = [&](const double from, const double to, const double th) {
+              const NewtonInfo sub = do_time_step(from, to, th, state.largest_step_residual);
+              state.largest_step_residual =
+                std::max(state.largest_step_residual, sub.initial_residual);
+              info.iterations += sub.iterations;
+              info.jacobian_builds += sub.jacobian_builds;
+              info.linear_iterations += sub.linear_iterations;
+              info.final_residual = sub.final_residual;
+            };
+            double      error;
+            StateVector history_start; // doubled: the step's start, the history's first level
+            if (from_history)
+              {
+                take(t_old, t, theta_step);
+                error = local_error(h);
+              }
+            else
+              {
+                // The start as the conversion left it (its cells' pressures started).
+                const StateVector start       = solution;
+                const bool        start_flag  = converted_since_step;
+                take(t_old, t, theta_step);
+                const StateVector whole = solution;
+                solution             = start;
+                old_solution         = start_old;
+                last_step_size       = start_last_step;
+                converted_since_step = start_flag;
+                windkessel_levels    = start_windkessel;
+                const double t_half = t_old + 0.5 * h;
+                const double theta_half = state.implicit_steps > 0 ? 1. : tp.theta_for(0.5 * h);
+                take(t_old, t_half, theta_half);
+                take(t_half, t, theta_half);
+                error = doubling_error(whole, theta_step);
+                history_start = start;
+              }
             // The size that would put the estimate at the tolerance (the local error is
             // O(h^3), O(h^2) for backward Euler), with a safety factor, grown by at most
-            // Maximum step growth, shrunk by at most 10.
-            const double order  = theta_step == 1. ? 2. : 3.;
-            const double growth = std::clamp(
-              judged && error > 0. ? tp.safety_factor * std::pow(error, -1. / order) :
-                                     tp.maximum_step_growth,
+            // Maximum step growth, shrunk by at most 10. The next step is a whole one: after
+            // doubling, its error is 2^p times the halves'.
+            const double order    = theta_step == 1. ? 2. : 3.;
+            const double whole_error = from_history ? error : error * std::pow(2., order - 1.);
+            const double growth   = std::clamp(
+              whole_error > 0. ? tp.safety_factor * std::pow(whole_error, -1. / order) :
+                                 tp.maximum_step_growth,
               0.1, tp.maximum_step_growth);
-            if (!judged || error <= 1. || h <= tp.minimum_time_step * (1. + 1e-9))
+            // At the floor: the step asked for is Minimum time step (the step may be a
+            // little longer, stretched to a conversion), and no smaller one is tried.
+            const bool at_floor = std::min(h, state.next_step) <= tp.minimum_time_step * (1. + 1e-9);
+            if (error <= 1. || at_floor)
               {
                 // Failure computed from the solution at t: more cells than the limit, the
                 // step again, smaller, so that the event is resolved in time.
@@ -202,12 +267,18 @@ namespace aortic
                     continue;
                   }
                 // Accepted (at the floor even above the tolerance: the table shows its error).
-                // The converting step's trajectory starts at its old level: that level is
-                // the history's first, the ones before the jump do not count.
-                remember_level(h);
-                if (converts)
-                  step_before = 0.;
-                if (judged && error > 1.)
+                // From the history: the old level joins it. Doubled: the start, the half
+                // and the end are the trajectory's first three levels (before a conversion
+                // at the start, none count).
+                if (from_history)
+                  remember_level(h);
+                else
+                  {
+                    level_before.swap(history_start);
+                    previous_level = old_solution; // the halves' middle level
+                    previous_step = step_before = 0.5 * h;
+                  }
+                if (error > 1.)
                   {
                     ++state.floor_steps_above_tolerance;
                     if (state.floor_steps_above_tolerance <= 3)
@@ -221,14 +292,6 @@ namespace aortic
                                       "")
                                 << std::endl;
                   }
-                state.unjudged_steps = judged ? 0 : state.unjudged_steps + 1;
-                if (state.unjudged_steps == 5)
-                  std::cout << "Note: the error control has judged none of the last 5 steps "
-                               "(to t = "
-                            << t << " s): cells converted in or right before each, and a "
-                                    "conversion's first step has no level before it to be "
-                                    "judged by"
-                            << std::endl;
                 if (state.implicit_steps > 0)
                   --state.implicit_steps;
                 if (!failing.empty())
@@ -243,7 +306,7 @@ namespace aortic
                 state.next_step =
                   std::clamp(h * growth, tp.minimum_time_step, tp.maximum_time_step);
                 record.size  = h;
-                record.error = judged ? error : 0.; // the table's 0: not judged
+                record.error = error;
                 return info;
               }
             restore();
@@ -287,11 +350,13 @@ namespace aortic
 
   template void FSIProblem<2>::init_error_control();
   template double FSIProblem<2>::local_error(double) const;
+  template double FSIProblem<2>::doubling_error(const StateVector &, double) const;
   template void FSIProblem<2>::remember_level(double);
   template double FSIProblem<2>::adaptive_step_end(double, double, const RunState &) const;
   template NewtonInfo FSIProblem<2>::advance_adaptive(RunState &, StepRecord &);
   template void FSIProblem<3>::init_error_control();
   template double FSIProblem<3>::local_error(double) const;
+  template double FSIProblem<3>::doubling_error(const StateVector &, double) const;
   template void FSIProblem<3>::remember_level(double);
   template double FSIProblem<3>::adaptive_step_end(double, double, const RunState &) const;
   template NewtonInfo FSIProblem<3>::advance_adaptive(RunState &, StepRecord &);

@@ -11,6 +11,13 @@
 // T exactly. The shifted Crank-Nicolson scheme's theta = 1/2 + dt/s adds a local error of the
 // same order, (theta - 1/2) dt^2 x'', which the estimate counts: its figures are printed,
 // its estimates checked to be within the tolerance and its error against the same bound.
+// A run's first two steps have too few levels before them for that estimate and are judged
+// by step doubling (the step whole and as two halves, Richardson's estimate of the halves'
+// error): from the exact state at rest, a run of one step ends with the error of that step
+// alone, which the estimate must match within [0.8, 1.25] (its relative error is O(h), a
+// few per cent at h = 0.01 s). The error is measured over the DoFs the step computes: the
+// weights are zero on the Dirichlet boundaries' velocity and displacement DoFs (the data's
+// values, exact whatever the step) and on the pressure, and 1 / tolerance on every other.
 // (The steps after a conversion, backward Euler ones, are judged at first order: the
 // pytest test_every_adaptive_step_after_a_conversion_is_judged.)
 #include "common.h"
@@ -20,6 +27,7 @@
 #include <aortic/tags.h>
 
 #include <deal.II/base/quadrature.h>
+#include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/grid/grid_generator.h>
 
@@ -47,8 +55,36 @@ namespace
     std::vector<double> times;              // s, of the table's rows
   };
 
+  // The error weights of @p problem against the DoFs of its Dirichlet boundaries (inlet and
+  // channel wall, velocity and displacement), found here from the boundary ids.
+  void
+  check_error_weights(const aortic::FSIProblem<2> &problem, const double tolerance)
+  {
+    const auto &dofs = problem.get_dof_handler();
+    const auto &fe   = problem.get_fe();
+    const FEValuesExtractors::Vector velocity(0), displacement(2);
+    const IndexSet free_motion = DoFTools::extract_dofs(
+      dofs, fe.component_mask(velocity) | fe.component_mask(displacement));
+    const IndexSet dirichlet = DoFTools::extract_boundary_dofs(
+      dofs, fe.component_mask(velocity) | fe.component_mask(displacement),
+      {aortic::tags::boundary::inlet, aortic::tags::boundary::channel_wall});
+    const auto  &weight = problem.get_error_weights();
+    unsigned int wrong = 0, weighted = 0;
+    for (const auto i : dofs.locally_owned_dofs())
+      {
+        const double expected =
+          free_motion.is_element(i) && !dirichlet.is_element(i) ? 1. / tolerance : 0.;
+        wrong += std::abs(weight[i] - expected) > 1e-12 * expected;
+        weighted += weight[i] != 0.;
+      }
+    CHECK(wrong == 0 && weighted > 0 && dirichlet.n_elements() > 0,
+          "the error weights: 1 / tolerance on the free velocity and displacement DoFs, 0 on the "
+          "Dirichlet boundaries' and the pressure (" + std::to_string(wrong) + " wrong)");
+  }
+
   Outcome
-  run(const std::string &scheme, const double tolerance)
+  run(const std::string &scheme, const double tolerance, const double end_time = 1.,
+      const bool check_weights = false)
   {
     const std::string directory = "adaptive_steps_output";
     std::filesystem::remove_all(directory);
@@ -64,7 +100,7 @@ end
 subsection Output
   set Verbose = false
   set Write snapshots = true
-  set Output times = 0.5
+  set Output times = )" + std::string(end_time > 0.5 ? "0.5" : "") + R"(
   set Directory = )" + directory + R"(
 end
 subsection Newton
@@ -73,7 +109,7 @@ subsection Newton
 end
 subsection Time
   set Steady = false
-  set End time = 1
+  set End time = )" + std::to_string(end_time) + R"(
   set Time step = 0.01
   set Scheme = )" + scheme + R"(
   set Adaptive = true
@@ -95,12 +131,14 @@ end
     GridGenerator::subdivided_hyper_cube(problem.get_triangulation(), 4, 0, 1, true);
     label_box(problem.get_triangulation(), [](const Point<2> &) { return aortic::tags::material::bar; });
     problem.setup();
+    if (check_weights)
+      check_error_weights(problem, tolerance);
     problem.run();
 
     // The nodal error of v and u at T, component by component.
     Outcome                      outcome;
     mms::AsFunction              exact(exact_solution);
-    exact.set_time(1.);
+    exact.set_time(end_time);
     const auto                  &fe = problem.get_fe();
     const Quadrature<2>          nodes(fe.base_element(0).get_unit_support_points());
     FEValues<2>                  fv(problem.get_mapping(), fe, nodes, update_quadrature_points);
@@ -144,6 +182,15 @@ main(int argc, char **argv)
   const double tolerance = 1e-5; // m/s and m
   for (const std::string scheme : {"Crank-Nicolson", "shifted Crank-Nicolson"})
     {
+      // One step of 0.01 s from the exact state at rest: its error is the step's own.
+      const Outcome one = run(scheme, tolerance, 0.01, scheme == "Crank-Nicolson");
+      const double  ratio = one.largest_estimate * tolerance / one.error;
+      std::cout << scheme << ": the first step's doubling estimate " << one.largest_estimate * tolerance
+                << ", its error " << one.error << " (ratio " << ratio << ")" << std::endl;
+      CHECK(one.steps == 1 && ratio >= 0.8 && ratio <= 1.25,
+            scheme + ": the first step's estimate (step doubling) is its error: ratio " +
+              std::to_string(ratio));
+
       const Outcome a = run(scheme, tolerance), b = run(scheme, tolerance / 8.);
       std::cout << scheme << ": tolerance " << tolerance << ": " << a.steps << " steps, error "
                 << a.error << "; tolerance " << tolerance / 8. << ": " << b.steps

@@ -326,6 +326,16 @@ namespace aortic
       return timer;
     }
 
+    /** Per DoF, 1 / the tolerance that an adaptive step's local error is measured against
+     *  (Time/Velocity tolerance [m/s], Displacement tolerance [m]; set in setup()): 0 for the
+     *  pressure and for the DoFs the constraints fix (Dirichlet data, hanging nodes), whose
+     *  values are data, not the step's error. */
+    const StateVector &
+    get_error_weights() const
+    {
+      return error_weight;
+    }
+
     /** Fluid, solid or converted, per active cell (set in setup()); assembly reads this. */
     const CellStates<dim> &
     get_cell_states() const
@@ -671,8 +681,6 @@ namespace aortic
       // how many backward Euler steps are still to come after a conversion.
       double            next_step = 0;
       std::uint64_t     implicit_steps = 0;
-      // Adaptive steps in a row that the error control could not judge (said at 5).
-      unsigned int      unjudged_steps = 0;
       // Steps accepted at Time/Minimum time step above the tolerance (the first 3 said).
       unsigned int      floor_steps_above_tolerance = 0;
     };
@@ -732,9 +740,14 @@ namespace aortic
      *  against the quadratic through the three levels before it, or for a backward Euler
      *  step (a conversion's damping step) at first order, the line through two; NaN with
      *  fewer (a run's first two steps, the first step of the trajectory a conversion
-     *  starts). */
+     *  starts: those are judged by doubling_error). */
     double
     local_error(double h) const;
+    /** The estimated local error (1: at the tolerance) of a step taken as two halves, the
+     *  current solution, against the same step taken whole, @p whole, with implicitness
+     *  @p theta_step (1: backward Euler, first order; otherwise second): Richardson's. */
+    double
+    doubling_error(const StateVector &whole, double theta_step) const;
     /** An accepted step of size h [s]: the old level joins the error control's history. */
     void
     remember_level(double h);
