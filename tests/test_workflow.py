@@ -6,6 +6,7 @@ import csv
 import json
 import os
 import shutil
+import re
 import subprocess
 import sys
 import tomllib
@@ -395,8 +396,16 @@ def test_a_benchmark_continued_one_level_finer_from_the_end_of_its_run(workdir):
          "--mesh-dir", "results/benchmarks/meshes", "--work-dir", "results/benchmarks/runs/CSM3_level0",
          "--case-dir", str(ROOT / "solver" / "cases" / "turek_hron"),
          "--set", "Time/End time=0.05", "--set", "Output/Checkpoint interval=10",
+         "--set", "Output/Progress interval=0",
          "--output", "results/benchmarks/runs/CSM3_level0.csv"],
         capture_output=True, text=True, cwd=workdir)
+    # The benchmark's runs show their progress as the solver's do (Verbose off): here after
+    # every step (an interval of 0 s), its last line at the end time.
+    progress = re.findall(r"Progress: t = ([\d.e-]+) s of 0\.05 s \([\d.]+ %\), step (\d+), "
+                          r"[\d.]+ s per step, [\d.]+ Newton iterations per step, \d+ "
+                          r"time-step cut\(s\), ETA \d+ (?:s|min)", source.stdout)
+    assert [int(step) for _, step in progress] == list(range(1, 11)), source.stdout
+    assert float(progress[-1][0]) == pytest.approx(0.05)
     # 10 steps hold no period of the bar: its periodic rows are NaN and miss their targets
     # (exit 4), but the run and its table are there to continue from
     assert source.returncode == 4, source.stdout + source.stderr
