@@ -224,8 +224,8 @@ namespace aortic
             else
               {
                 // The start as the conversion left it (its cells' pressures started).
-                const StateVector start       = solution;
-                const bool        start_flag  = converted_since_step;
+                const StateVector start      = solution;
+                const bool        start_flag = converted_since_step;
                 take(t_old, t, theta_step);
                 const StateVector whole = solution;
                 solution             = start;
@@ -233,7 +233,7 @@ namespace aortic
                 last_step_size       = start_last_step;
                 converted_since_step = start_flag;
                 windkessel_levels    = start_windkessel;
-                const double t_half = t_old + 0.5 * h;
+                const double t_half     = t_old + 0.5 * h;
                 const double theta_half = state.implicit_steps > 0 ? 1. : tp.theta_for(0.5 * h);
                 take(t_old, t_half, theta_half);
                 take(t_half, t, theta_half);
@@ -244,15 +244,16 @@ namespace aortic
             // O(h^3), O(h^2) for backward Euler), with a safety factor, grown by at most
             // Maximum step growth, shrunk by at most 10. The next step is a whole one: after
             // doubling, its error is 2^p times the halves'.
-            const double order    = theta_step == 1. ? 2. : 3.;
+            const double order       = theta_step == 1. ? 2. : 3.;
             const double whole_error = from_history ? error : error * std::pow(2., order - 1.);
-            const double growth   = std::clamp(
+            const double growth      = std::clamp(
               whole_error > 0. ? tp.safety_factor * std::pow(whole_error, -1. / order) :
                                  tp.maximum_step_growth,
               0.1, tp.maximum_step_growth);
             // At the floor: the step asked for is Minimum time step (the step may be a
             // little longer, stretched to a conversion), and no smaller one is tried.
-            const bool at_floor = std::min(h, state.next_step) <= tp.minimum_time_step * (1. + 1e-9);
+            const bool at_floor =
+              std::min(h, state.next_step) <= tp.minimum_time_step * (1. + 1e-9);
             if (error <= 1. || at_floor)
               {
                 // Failure computed from the solution at t: more cells than the limit, the
@@ -276,7 +277,7 @@ namespace aortic
                   {
                     level_before.swap(history_start);
                     previous_level = old_solution; // the halves' middle level
-                    previous_step = step_before = 0.5 * h;
+                    previous_step  = step_before = 0.5 * h;
                   }
                 if (error > 1.)
                   {

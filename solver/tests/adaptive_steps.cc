@@ -185,8 +185,9 @@ main(int argc, char **argv)
       // One step of 0.01 s from the exact state at rest: its error is the step's own.
       const Outcome one = run(scheme, tolerance, 0.01, scheme == "Crank-Nicolson");
       const double  ratio = one.largest_estimate * tolerance / one.error;
-      std::cout << scheme << ": the first step's doubling estimate " << one.largest_estimate * tolerance
-                << ", its error " << one.error << " (ratio " << ratio << ")" << std::endl;
+      std::cout << scheme << ": the first step's doubling estimate "
+                << one.largest_estimate * tolerance << ", its error " << one.error << " (ratio "
+                << ratio << ")" << std::endl;
       CHECK(one.steps == 1 && ratio >= 0.8 && ratio <= 1.25,
             scheme + ": the first step's estimate (step doubling) is its error: ratio " +
               std::to_string(ratio));
