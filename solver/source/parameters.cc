@@ -875,7 +875,7 @@ namespace aortic
             {"Minimum time step", &Time::minimum_time_step, "1e-5", Patterns::Double(),
              "Floor of the cut time step [s], positive: when a cut would go below "
              "it, the run stops (Newton failure). A floor >= Time step disables "
-             "the cuts."},
+             "the cuts; with Adaptive, the smallest step, at most Time step."},
             {"Adaptive", &Time::adaptive, "false", Patterns::Bool(),
              "true: the step size follows an estimate of the local error of each "
              "step (the theta step against the quadratic extrapolation of the three "
@@ -953,6 +953,13 @@ namespace aortic
       // rupture branch: a cut must shrink the step, and the floor must be a time step
       require_fraction(step_cut_factor, "Time/Step cut factor");
       require_positive(minimum_time_step, "Time/Minimum time step");
+      // with Adaptive, Time step is the first step, which the control keeps above the floor
+      if (adaptive && !steady && !(minimum_time_step <= time_step))
+        throw ParameterError("Time/Minimum time step",
+                             "with Adaptive = true, must be at most Time/Time step = " +
+                               std::to_string(time_step) +
+                               " s (the first step, which the floor would replace), got " +
+                               std::to_string(minimum_time_step));
       if (adaptive && !(maximum_time_step >= minimum_time_step))
         throw ParameterError("Time/Maximum time step",
                              "must be at least Time/Minimum time step = " +

@@ -106,6 +106,8 @@ main(int argc, char **argv)
                "Time/Maximum step growth", "a step growth of 1");
   expect_error(with("Time", adaptive + "set Maximum time step = 1e-6"), "Time/Maximum time step",
                "a largest step below the smallest");
+  expect_error(with("Time", adaptive + "set Minimum time step = 0.5"), "Time/Minimum time step",
+               "a floor above the first step");
   // the estimate and the step law are a second-order step's
   expect_error(with("Time", adaptive + "set Scheme = backward Euler"), "Time/Scheme",
                "adaptive steps with backward Euler");
