@@ -4,11 +4,22 @@ dataset per sweep (sweep.nc), and the figures (fields on the domain, time series
     python -m postprocess case RESULT_DIR -o timeseries.nc
     python -m postprocess sweep sweep.yaml -o sweep.nc
     python -m postprocess figures paper RESULT_DIR --out figures/
+    python -m postprocess windkessel --case CASE.yaml ...   (outlet sizing)
 """
 
-from .solver_output import SolverOutputError
-from .sweep import SweepCase, SweptParameter, write_sweep
-from .timeseries import case_dataset, write_case
+from importlib import import_module
 
-__all__ = ["SolverOutputError", "SweepCase", "SweptParameter", "case_dataset", "write_case",
-           "write_sweep"]
+# Where each public name lives. They are imported when first used (PEP 562), so that a
+# light submodule (waveform, which the workflow's parameter script imports) does not pull
+# in xarray and pyvista.
+_PUBLIC = {"SolverOutputError": "solver_output", "SweepCase": "sweep",
+           "SweptParameter": "sweep", "write_sweep": "sweep", "case_dataset": "timeseries",
+           "write_case": "timeseries"}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name):
+    if name in _PUBLIC:
+        return getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -13,7 +13,7 @@ from .figures import (FigureError, front_figure, paper_figures, slices_figure, s
                       timeseries_figure)
 from .solver_output import SolverOutputError
 from .convergence import write_convergence
-from .cycles import Probes, cycles_figure, write_cycles
+from .cycles import MMHG, Probes, cycles_figure, write_cycles
 from .scaling import format_scaling, scaling_run, write_scaling
 from .step_cost import (format_step_costs, missed_counts, missed_targets, step_cost,
                         write_step_costs)
@@ -54,6 +54,29 @@ def _runs(runs: list[str]) -> list[tuple[str, str, str]]:
             raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, got {run!r}")
         parsed.append((resolution, variant, folder))
     return parsed
+
+
+def _windkessel(args) -> int:
+    """The windkessel command: the outlets' RCRs for a target pressure, printed as case
+    file YAML. Imported here, not at the top: the sizing reads case files with meshing's
+    checks, which the other commands do not need."""
+    from .windkessel import (WindkesselError, format_sizing, parse_split, read_case,
+                             size_windkessel)
+
+    unit = MMHG if args.mmhg else 1.0
+    try:
+        case = read_case(args.case)
+        inflow = case.get("inflow")
+        sizing = size_windkessel(inflow.get("waveform") if isinstance(inflow, dict) else None,
+                                 args.mean_pressure * unit, args.pulse_pressure * unit,
+                                 args.mean_flow, parse_split(args.split),
+                                 args.proximal_fraction, args.reference_pressure * unit)
+    except WindkesselError as e:
+        print(f"postprocess: error: {e}", file=sys.stderr)
+        return 2
+    scale = float((case.get("outlet") or {}).get("resistance_scale", 1.0))
+    print(format_sizing(sizing, case["geometry"], str(args.case), scale))
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -114,6 +137,35 @@ def main(argv: list[str] | None = None) -> int:
     cyc.add_argument("--false-lumen-probe", type=int, required=True)
     cyc.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
     cyc.add_argument("--figure", type=Path, help="the figure, file name without suffix")
+    wk = sub.add_parser(
+        "windkessel", help="three-element Windkessel outlets (R_p, C, R_d, P_0) for a target "
+        "mean and pulse pressure, as case file YAML",
+        description="Sizes the RCR outlets of a case for a mean and a pulse pressure: "
+        "R = (P_mean - P_ref) / Q_mean in all, R / f_i at outlet i (a proximal fraction of "
+        "it proximal), C f_i, the total C such that the RCR's periodic solution driven by "
+        "the case's inflow waveform has the pulse pressure. Pressures in Pa (in mmHg with "
+        "--mmhg); flows in m^3/s for a tube (3D), m^2/s per unit depth for a channel (2D).")
+    wk.add_argument("--case", type=Path, required=True,
+                    help="the case file (config/cases/*.yaml): its inflow.waveform and geometry")
+    wk.add_argument("--mean-pressure", type=float, required=True, metavar="P",
+                    help="Pa (mmHg with --mmhg), the cycle's mean outlet pressure")
+    wk.add_argument("--pulse-pressure", type=float, required=True, metavar="P",
+                    help="Pa (mmHg with --mmhg), systolic minus diastolic")
+    wk.add_argument("--mean-flow", type=float, required=True, metavar="Q",
+                    help="m^3/s (tube, 3D) or m^2/s per unit depth (channel, 2D): the mean "
+                         "inflow, which leaves through the outlets")
+    wk.add_argument("--split", required=True, metavar="NAME=FRACTION,...",
+                    help="each outlet's share of the mean flow [1], summing to 1, e.g. "
+                         "TL=0.63,FL=0.37 or outlet=1")
+    wk.add_argument("--proximal-fraction", type=float, default=0.06, metavar="F",
+                    help="1, the share of each outlet's resistance that is proximal, R_p / "
+                         "(R_p + R_d) (default 0.06)")
+    wk.add_argument("--reference-pressure", type=float, default=0.0, metavar="P",
+                    help="Pa (mmHg with --mmhg), P_ref, the pressure beyond the distal "
+                         "resistance (default 0)")
+    wk.add_argument("--mmhg", action="store_true",
+                    help="read --mean-pressure, --pulse-pressure and --reference-pressure in "
+                         "mmHg (1 mmHg = 133.322 Pa) instead of Pa")
     tab = sub.add_parser("table", help="a measurement table for the manual (Markdown) from "
                                        "a target's result file, with when, at which commit "
                                        "and on which machine its runs were made")
@@ -167,6 +219,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.figure:
                 for figure in cycles_figure(args.dataset, probes, args.figure):
                     print(figure)
+        elif args.command == "windkessel":
+            return _windkessel(args)
         elif args.command == "table":
             print(table(args.kind, args.result), end="")
         elif args.command == "summary":

@@ -49,11 +49,12 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from meshing import EntryError, require_finite
 from meshing.channel import FALSE_LUMEN_MATERIALS
+# the waveform's Fourier series, shared with the Windkessel sizing (postprocess windkessel)
+from postprocess.waveform import fourier_coefficients
 
 CHANNEL_WALL_ENDS = [f"{part}_{end}_end" for part in ("lower_wall", "flap", "layer", "outer_wall")
                      for end in ("inlet", "outlet")]
@@ -86,25 +87,6 @@ LAYOUTS = {
 
 def _list(values) -> str:
     return ", ".join(f"{v:.12g}" if isinstance(v, float) else str(v) for v in values)
-
-
-def fourier_coefficients(waveform: dict) -> tuple[float, list[float], list[float]]:
-    """mean, cos and sin coefficients of a waveform: as given, or the first `harmonics`
-    of its table of one cycle (linear between the samples, periodic), by the FFT of 1024
-    samples of that interpolant."""
-    if "table" not in waveform:
-        return (float(waveform.get("mean", 1.0)), [float(a) for a in waveform.get("cos", [])],
-                [float(b) for b in waveform.get("sin", [])])
-    period = float(waveform["period"])
-    t, g = np.array(waveform["table"], dtype=float).T
-    t = t * period / float(waveform.get("table_period", period))  # stretched to the period
-    n, harmonics = 1024, int(waveform.get("harmonics", 10))
-    if harmonics > n // 4:
-        raise EntryError("inflow.waveform.harmonics", f"{harmonics}: at most {n // 4}")
-    samples = np.interp(np.arange(n) * period / n, t, g, period=period)
-    c = np.fft.rfft(samples) / n
-    return (float(c[0].real), [float(2 * c[k].real) for k in range(1, harmonics + 1)],
-            [float(-2 * c[k].imag) for k in range(1, harmonics + 1)])
 
 
 def waveform_expression(waveform: dict) -> str:
