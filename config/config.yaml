@@ -171,8 +171,8 @@ stress_physiological:
 # The cost of a time step (target `step_cost`), results in results/step_cost/: the paper's
 # case through its ramp and start-up at the default and the paper's resolution, each run
 # once with the solver's settings before the step was tuned (a new symbolic analysis for
-# every factorization, OpenBLAS's own threads, a Jacobian whenever Newton contracts by less
-# than 10) and once as they are. Per run: the step's wall time, its Newton iterations and
+# every factorization, OpenBLAS's own threads, iterative refinement of the solves with a
+# fresh Jacobian, a Jacobian whenever Newton contracts by less than 10) and once as they are. Per run: the step's wall time, its Newton iterations and
 # Jacobians, the time per call of each part, and the floor (one residual assembly and one
 # back-substitution per Newton iteration). Each run has the machine to itself (all cores);
 # about 15 min on 2 cores. Fails when a step of `judged` costs more than `target` floors.
@@ -186,6 +186,7 @@ step_cost:
     before:
       Linear solver/Reuse analysis: false
       Linear solver/BLAS threads: 0
+      Linear solver/Iterative refinement: true
       Newton/Reuse contraction: 0.1
     tuned: {}
   judged: tuned

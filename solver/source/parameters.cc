@@ -1084,6 +1084,14 @@ namespace aortic
              "0 leaves them as OPENBLAS_NUM_THREADS says. The fronts of a 2D case "
              "are too small to gain from more, and idle OpenBLAS threads spin and "
              "take the cores from the assembly threads (Output/Threads)."},
+            {"Iterative refinement", &LinearSolver::iterative_refinement, "false",
+             Patterns::Bool(),
+             "MUMPS, UMFPACK and KLU: after a solve with a Jacobian just built, "
+             "back-substitutions with the residual |b - A x| until it no longer "
+             "halves (at most 4). The direct solves reach |b - A x| ~ 1e-11 |b| "
+             "without it on the shipped scenes, and Newton, which reuses old "
+             "Jacobians, needs far less; each refinement costs a back-substitution "
+             "and two products with the matrix, about 3 back-substitutions."},
           });
         return entries;
       }

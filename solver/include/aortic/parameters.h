@@ -239,6 +239,7 @@ namespace aortic
       std::string  block_solves;   // FGMRES: each block's inverse, AMG (V-cycle) or MUMPS
       bool        reuse_analysis; // keep MUMPS's / KLU's symbolic analysis across Jacobians
       unsigned int blas_threads;  // OpenBLAS threads in the factorization (0: as the environment says)
+      bool iterative_refinement; // direct solvers: refine a solve with a fresh Jacobian
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
