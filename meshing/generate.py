@@ -16,12 +16,12 @@ from pathlib import Path
 
 import gmsh
 
-from . import channel, tube, turek_hron
+from . import channel, tbad, tube, turek_hron
 from .blocks import BlockMesher
 from .quality import summarize
 from .tags import BOUNDARIES, BOUNDARY_NAMES, INTERFACES, MATERIALS, MATERIAL_NAMES
 
-GEOMETRIES = {m.NAME: m for m in (channel, turek_hron, tube)}
+GEOMETRIES = {m.NAME: m for m in (channel, turek_hron, tube, tbad)}
 
 
 def sidecar_path(mesh_path: str | Path) -> Path:
