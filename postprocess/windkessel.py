@@ -329,6 +329,7 @@ def parse_split(text: str) -> dict[str, float]:
 UNITS = {  # geometry: flow, resistance, compliance
     "channel": ("m^2/s", "Pa s/m^2", "m^2/Pa"),  # 2D, per unit depth
     "tube": ("m^3/s", "Pa s/m^3", "m^3/Pa"),
+    "tbad": ("m^3/s", "Pa s/m^3", "m^3/Pa"),
 }
 
 

@@ -533,9 +533,9 @@ def _as_tube(case, **changes):
     (lambda c: _as_tube(c, output={"probes": [[0.0, 0.0]]}),
      "output.probes[0]: the tube is 3D: give x, y, z in m, got 2 coordinates"),
     (lambda c: _as_tube(c, output={"probes": [[0.02, 0.0, 0.01]]}),
-     "output.probes[0]: (0.02, 0, 0.01) m lies outside the tube, radius 0.01575 m"),
+     "output.probes[0]: (0.02, 0, 0.01) m lies outside the vessel, radius 0.01575 m"),
     (lambda c: _as_tube(c, physics={"solid": {**c["physics"]["solid"], "hoop_radius": 0.012}}),
-     "physics.solid.hoop_radius: a tube carries its hoop stress itself"),
+     "physics.solid.hoop_radius: a 3D vessel carries its hoop stress itself"),
     (lambda c: _as_tube(c, rupture={"front_start": 0.06}),
      "rupture.front_start: 0.06 m lies at or past the outlet"),
 ], ids=["2D probe", "probe outside", "hoop spring", "front past the outlet"])

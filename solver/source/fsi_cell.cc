@@ -235,8 +235,8 @@ namespace aortic
                                     prm.fluid.density,
                                     prm.fluid.density * prm.fluid.kinematic_viscosity,
                                     prm.solid.density,
-                                    prm.solid.mu(),
-                                    prm.solid.lambda(),
+                                    prm.solid.mu(s.cell->material_id()),
+                                    prm.solid.lambda(s.cell->material_id()),
                                     prm.solid.foundation_stiffness,
                                     prm.solid.foundation_damping,
                                     alpha_u * s.motion_stiffness,
@@ -630,7 +630,8 @@ namespace aortic
               }
           }
         else
-          o.P = svk_piola_stress(F_o, prm.solid.mu(), prm.solid.lambda());
+          o.P = svk_piola_stress(F_o, prm.solid.mu(s.cell->material_id()),
+                                 prm.solid.lambda(s.cell->material_id()));
       }
     return entry.points;
   }

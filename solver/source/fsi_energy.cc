@@ -30,7 +30,7 @@ namespace aortic
     std::vector<types::global_dof_index> dofs(n);
     std::vector<double>                  local(n);
     const double rho_f = prm.fluid.density, mu_f = rho_f * prm.fluid.kinematic_viscosity;
-    const double rho_s = prm.solid.density, mu_s = prm.solid.mu(), lambda_s = prm.solid.lambda();
+    const double rho_s = prm.solid.density;
     const double kappa = prm.solid.foundation_stiffness, eta = prm.solid.foundation_damping;
     PointState<dim, double> st;
     // each process its own cells, the sums then over the processes
@@ -63,6 +63,8 @@ namespace aortic
                 for (unsigned int d = 0; d < dim; ++d)
                   E[d][d] -= 0.5;
                 e.kinetic += 0.5 * rho_s * (st.v * st.v) * dX;
+                const double mu_s     = prm.solid.mu(cell->material_id());
+                const double lambda_s = prm.solid.lambda(cell->material_id());
                 e.elastic += (mu_s * scalar_product(E, E) + 0.5 * lambda_s * trace(E) * trace(E) +
                               0.5 * kappa * (st.u * st.u)) *
                              dX;

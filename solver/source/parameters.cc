@@ -556,6 +556,12 @@ namespace aortic
              "Young's modulus E_s of the St. Venant-Kirchhoff material [Pa], "
              "positive. (Turek-Hron: mu_s = E/(2(1+nu)) = 0.5e6 Pa with nu = 0.4 "
              "gives E = 1.4e6 Pa.)"},
+            {"Young's modulus by material", &Solid::youngs_modulus_by_material_text, "",
+             Patterns::Anything(),
+             "E [Pa] of solid materials whose modulus is not Young's modulus, as "
+             "'materials: E; materials: E' (material names or ids, comma-separated; e.g. "
+             "'flap, entry_tear: 4e5'); every material named must be in Material ids. "
+             "Poisson's ratio is shared. Empty: every solid has Young's modulus."},
             {"Poisson's ratio", &Solid::poisson_ratio, "0.4", Patterns::Double(),
              "Poisson's ratio nu_s [1], in [0, 0.5); lambda_s = 2 nu mu/(1-2 nu)."},
             {"Material ids", &Solid::material_ids_text, "", Patterns::Anything(),
@@ -601,6 +607,45 @@ namespace aortic
                                "material " + std::to_string(r) + " is not in Solid/Material ids");
       require_positive(density, "Solid/Density");
       require_positive(youngs_modulus, "Solid/Young's modulus");
+      youngs_modulus_by_material.clear();
+      const std::string entry = "Solid/Young's modulus by material";
+      for (const std::string &item : split_top_level(youngs_modulus_by_material_text, ';'))
+        {
+          if (item.find_first_not_of(" \t") == std::string::npos)
+            continue;
+          const auto colon = item.rfind(':');
+          if (colon == std::string::npos)
+            throw ParameterError(entry, "'" + item + "' is not 'materials: E' (E in Pa)");
+          double E = 0;
+          try
+            {
+              std::size_t used = 0;
+              const std::string value = item.substr(colon + 1);
+              E = std::stod(value, &used);
+              if (value.find_first_not_of(" \t", used) != std::string::npos)
+                throw std::invalid_argument(value);
+            }
+          catch (const std::logic_error &)
+            {
+              throw ParameterError(entry, "'" + item.substr(colon + 1) +
+                                            "' is not a number (E in Pa) in '" + item + "'");
+            }
+          if (!(E > 0) || !std::isfinite(E))
+            throw ParameterError(entry, "E must be positive and finite [Pa], got '" +
+                                          item.substr(colon + 1) + "' in '" + item + "'");
+          const auto materials = parse_material_list(item.substr(0, colon), entry);
+          if (materials.empty())
+            throw ParameterError(entry, "'" + item + "' names no material");
+          for (const auto m : materials)
+            {
+              if (std::find(material_ids.begin(), material_ids.end(), m) == material_ids.end())
+                throw ParameterError(entry, "material " + std::to_string(m) +
+                                              " is not in Solid/Material ids");
+              if (!youngs_modulus_by_material.emplace(m, E).second)
+                throw ParameterError(entry, "material " + std::to_string(m) +
+                                              " is given twice");
+            }
+        }
       if (!(poisson_ratio >= 0 && poisson_ratio < 0.5))
         throw ParameterError("Solid/Poisson's ratio",
                              "must lie in [0, 0.5) (0.5 is incompressible, which the "
@@ -618,6 +663,25 @@ namespace aortic
     Solid::lambda() const
     {
       return 2 * poisson_ratio * mu() / (1 - 2 * poisson_ratio);
+    }
+
+    double
+    Solid::youngs_modulus_of(const types::material_id m) const
+    {
+      const auto own = youngs_modulus_by_material.find(m);
+      return own == youngs_modulus_by_material.end() ? youngs_modulus : own->second;
+    }
+
+    double
+    Solid::mu(const types::material_id m) const
+    {
+      return youngs_modulus_of(m) / (2 * (1 + poisson_ratio));
+    }
+
+    double
+    Solid::lambda(const types::material_id m) const
+    {
+      return 2 * poisson_ratio * mu(m) / (1 - 2 * poisson_ratio);
     }
 
     // ------------------------------------------------------------------ Inactive

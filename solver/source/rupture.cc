@@ -520,7 +520,6 @@ namespace aortic
     const QGauss<dim>                    quad(fe.degree + 1);
     FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    const double                         mu = solid.mu(), lambda = solid.lambda();
     // Each process measures its own cells; the sum over the processes then gives every
     // process every cell's measure (one term non-zero per cell: exactly the serial values),
     // so that all decide the same conversions.
@@ -531,7 +530,8 @@ namespace aortic
         if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid ||
             !cell->is_locally_owned())
           continue;
-        const auto measure = rupture.criteria[criterion_of[i]].measure;
+        const auto   measure = rupture.criteria[criterion_of[i]].measure;
+        const double mu = solid.mu(cell->material_id()), lambda = solid.lambda(cell->material_id());
         fev.reinit(cell);
         cell->get_dof_indices(dofs);
         double sum = 0, volume = 0, largest = -std::numeric_limits<double>::max();
@@ -699,7 +699,8 @@ namespace aortic
       solid(const typename DoFHandler<dim>::active_cell_iterator &cell, const StateVector &state,
             const parameters::Solid &material)
       {
-        const double mu = material.mu(), lambda = material.lambda();
+        const double mu = material.mu(cell->material_id());
+        const double lambda = material.lambda(cell->material_id());
         return cell_mean(cell, [&](const unsigned int q) {
           const Tensor<2, dim> F = deformation_gradient_at(fe, fev, q, state, dofs);
           return -trace(constitutive::svk_cauchy_stress(F, mu, lambda)) / dim;

@@ -60,6 +60,15 @@ main(int argc, char **argv)
   CHECK(std::abs(p.solid.mu() - 0.5e6) < 1e-6 && std::abs(p.solid.lambda() - 2e6) < 1e-6,
         "default E = 1.4e6 Pa, nu = 0.4 give the Turek-Hron mu = 0.5e6 Pa, lambda = 2e6 Pa");
   CHECK(std::abs(p.time.theta_for(0.01) - 0.51) < 1e-14, "shifted CN: theta = 1/2 + dt");
+  {
+    const auto own = parameters_from(with("Solid", "set Young's modulus by material = bar: 7e5"));
+    const auto bar = aortic::tags::material::bar, flap = aortic::tags::material::flap;
+    CHECK(std::abs(own.solid.mu(bar) - 2.5e5) < 1e-6 &&
+            std::abs(own.solid.lambda(bar) - 1e6) < 1e-6,
+          "a material's own E = 7e5 Pa gives it mu = E/(2(1+nu)) = 2.5e5 Pa, lambda = 1e6 Pa");
+    CHECK(std::abs(own.solid.mu(flap) - 0.5e6) < 1e-6 && std::abs(own.solid.mu() - 0.5e6) < 1e-6,
+          "a material without one of its own keeps Young's modulus");
+  }
 
   expect_error(with("Fluid", "set Viscosity = 1"), "Viscosity", "an unknown entry");
   expect_error(with("Fluid", "set Density = heavy"), "Density", "a non-numeric density");
@@ -68,6 +77,17 @@ main(int argc, char **argv)
                "a zero viscosity");
   expect_error(with("Solid", "set Young's modulus = -5"), "Solid/Young's modulus",
                "a negative Young's modulus");
+  const std::string by_material = "Solid/Young's modulus by material";
+  expect_error(with("Solid", "set Young's modulus by material = fluid: 7e5"), by_material,
+               "a modulus for a material that is not solid");
+  expect_error(with("Solid", "set Young's modulus by material = bar: soft"), by_material,
+               "a modulus that is not a number");
+  expect_error(with("Solid", "set Young's modulus by material = bar: -7e5"), by_material,
+               "a negative modulus of a material");
+  expect_error(with("Solid", "set Young's modulus by material = bar 7e5"), by_material,
+               "a modulus without its material");
+  expect_error(with("Solid", "set Young's modulus by material = bar: 7e5; bar: 8e5"),
+               by_material, "a material given twice");
   expect_error(with("Solid", "set Poisson's ratio = 0.5"), "Solid/Poisson's ratio",
                "nu_s = 0.5");
   expect_error(with("Solid", "set Density = -1000"), "Solid/Density", "a negative solid density");

@@ -206,16 +206,19 @@ def check_run(case, mesh):
                 f"probe {k} does not exist: output.probes has "
                 f"{len(output.get('probes', []))}",
             )
-    if case["geometry"] not in ("channel", "tube"):
+    if case["geometry"] not in ("channel", "tube", "tbad"):
         return
     probes = output.get("probes", [])
-    if case["geometry"] == "tube":
+    if case["geometry"] in ("tube", "tbad"):
         if "hoop_radius" in case.get("physics", {}).get("solid", {}):
             raise EntryError(
                 "physics.solid.hoop_radius",
-                "a tube carries its hoop stress itself: the spring is for the 2D channel",
+                "a 3D vessel carries its hoop stress itself: the spring is for the 2D "
+                "channel",
             )
-        radius, length = mesh.radii()[-1], mesh.length  # m
+        radius = (mesh.radii()[-1] if case["geometry"] == "tube"
+                  else mesh.lumen_radius + mesh.outer_wall_thickness)  # m
+        length = mesh.length  # m
         for i, point in enumerate(probes):
             if len(point) != 3:
                 raise EntryError(
@@ -226,8 +229,10 @@ def check_run(case, mesh):
             if not (math.hypot(x, y) <= radius and 0 <= z <= length):
                 raise EntryError(
                     f"output.probes[{i}]",
-                    f"({x:g}, {y:g}, {z:g}) m lies outside the tube, radius {radius:g} m "
-                    f"(mesh.lumen_radius + mesh.wall_thickness), z in [0, {length:g}] m",
+                    f"({x:g}, {y:g}, {z:g}) m lies outside the vessel, radius {radius:g} m "
+                    f"(mesh.lumen_radius + mesh."
+                    f"{'wall_thickness' if case['geometry'] == 'tube' else 'outer_wall_thickness'}"
+                    f"), z in [0, {length:g}] m",
                 )
     else:
         length, height = mesh.length, mesh.height  # m
@@ -279,7 +284,8 @@ def check_run(case, mesh):
                 "to reach it",
             )
         if (
-            getattr(mesh, "reentry_tear", None) is not None
+            case["geometry"] == "channel"  # tbad's tears are holes: its flap stays fixed
+            and getattr(mesh, "reentry_tear", None) is not None
             and "hoop_radius" not in case["physics"]["solid"]
         ):
             raise EntryError(
@@ -785,9 +791,9 @@ def solver_case(wildcards):
     case = CASES.get(wildcards.case)
     if case is not None:
         where = case_where(wildcards.case)
-        if case["geometry"] not in ("channel", "tube"):
+        if case["geometry"] not in ("channel", "tube", "tbad"):
             raise ValueError(
-                f"{where}: geometry: only channel and tube cases can be solved, got "
+                f"{where}: geometry: only channel, tube and tbad cases can be solved, got "
                 f"{case['geometry']!r} (its mesh can be made: "
                 f"results/{wildcards.case}/mesh.msh)"
             )
@@ -825,7 +831,7 @@ def case_outputs(case):
         outputs += [f"results/{case}/cycles.csv", f"results/{case}/figures/cycles.png"]
     if (CASES[case].get("rupture") or {}).get("criteria"):
         outputs.append(f"results/{case}/figures/front.png")
-    if CASES[case]["geometry"] == "tube" and CASES[case].get("output", {}).get("times"):
+    if CASES[case]["geometry"] in ("tube", "tbad") and CASES[case].get("output", {}).get("times"):
         outputs.append(f"results/{case}/figures/slices.png")
     if PAPER is not None and all(
         t in CASES[case].get("output", {}).get("times", [])

@@ -24,7 +24,7 @@ $defs:
       initial_pressure: {type: number, description: "Pa, P_c at t = 0 (default reference_pressure)"}
 properties:
   geometry:
-    enum: [channel, turek-hron, tube]
+    enum: [channel, turek-hron, tube, tbad]
     description: the mesh family of meshing/
   mesh:
     type: object
@@ -54,6 +54,10 @@ properties:
         properties:
           density: {$ref: "#/$defs/positive", description: "kg/m^3"}
           youngs_modulus: {$ref: "#/$defs/positive", description: "Pa"}
+          youngs_modulus_by_material:
+            type: object
+            description: "Pa, the Young's modulus of solid materials (by tag name, e.g. flap, entry_tear) that differ from youngs_modulus: a flap softer or stiffer than its wall"
+            additionalProperties: {$ref: "#/$defs/positive"}
           poisson_ratio: {type: number, minimum: 0, exclusiveMaximum: 0.5, description: "1"}
           hoop_radius: {$ref: "#/$defs/positive", description: "m, the radius r of the tube the 2D channel is a section of: every wall cell gets the spring -kappa u per volume, kappa = youngs_modulus / r^2, the hoop stiffness the section lacks (default: none)"}
           foundation_damping: {type: number, minimum: 0, description: "Pa s/m^2, a dashpot per volume of every wall cell, -eta du/dt: the wall's viscous damping (default 0)"}

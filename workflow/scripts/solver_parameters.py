@@ -83,6 +83,9 @@ LAYOUTS = {
     "tube": Layout(tuple(TUBE_SOLIDS), tuple(TUBE_WALL_ENDS), "0, 0, {profile}", "0, 0, 0",
                    ("outer_surface",), "z"),
 }
+# The type B dissection (meshing/tbad.py) carries the tube's tags: its flap a septum, its
+# false lumen (rupturable_layer) beside the true lumen instead of around it.
+LAYOUTS["tbad"] = LAYOUTS["tube"]
 
 
 def _list(values) -> str:
@@ -115,11 +118,12 @@ def channel_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
 
 
 def tube_prm(case: dict, mesh: str | Path, out_dir: str | Path) -> str:
-    """The PRM text of a tube case (3D)."""
+    """The PRM text of a tube or type B dissection case (3D)."""
     if "hoop_radius" in case["physics"]["solid"]:
         raise EntryError("physics.solid.hoop_radius",
-                         "a tube carries its hoop stress itself: the spring is for the 2D channel")
-    return layered_prm(case, mesh, out_dir, LAYOUTS["tube"])
+                         "a 3D vessel carries its hoop stress itself: the spring is for the "
+                         "2D channel")
+    return layered_prm(case, mesh, out_dir, LAYOUTS[case["geometry"]])
 
 
 def layered_prm(case: dict, mesh: str | Path, out_dir: str | Path, layout: Layout) -> str:
@@ -128,7 +132,7 @@ def layered_prm(case: dict, mesh: str | Path, out_dir: str | Path, layout: Layou
     output = case.get("output", {})  # no snapshots and no probes without it
     fluid, solid = physics["fluid"], physics["solid"]
     solids = list(layout.solids)
-    if case["mesh"].get("entry_tear"):
+    if case["mesh"].get("entry_tear") or case["geometry"] == "tbad":  # tbad's is always there
         solids.append("entry_tear")
     fluids = ["fluid"]
     false_lumen = case.get("false_lumen") or {}
@@ -154,6 +158,15 @@ def layered_prm(case: dict, mesh: str | Path, out_dir: str | Path, layout: Layou
         profile += f"*(t < {ramp:.12g} ? 0.5*(1 - cos(pi*t/{ramp:.12g})) : 1)"
     if inflow.get("waveform") is not None:
         profile += "*" + waveform_expression(inflow["waveform"])
+    # E [Pa] of the solids that differ from the wall's; a material that is fluid from the
+    # start (an open false lumen's) has no modulus
+    by_material = "; ".join(f"{m}: {float(e):.12g}" for m, e in
+                            solid.get("youngs_modulus_by_material", {}).items() if m in solids)
+    for m in solid.get("youngs_modulus_by_material", {}):
+        if m not in solids and m not in fluids:
+            raise EntryError(f"physics.solid.youngs_modulus_by_material.{m}",
+                             f"no solid material {m!r} in this case (its solids: "
+                             f"{', '.join(solids)})")
     # the hoop stiffness of the tube the channel is a section of, E / r^2 [Pa/m^2]
     hoop = (float(solid["youngs_modulus"]) / float(solid["hoop_radius"]) ** 2
             if "hoop_radius" in solid else 0.0)
@@ -206,6 +219,7 @@ end
 subsection Solid
   set Density = {solid['density']:.12g}
   set Young's modulus = {solid['youngs_modulus']:.12g}
+  set Young's modulus by material = {by_material}
   set Poisson's ratio = {solid['poisson_ratio']:.12g}
   set Foundation stiffness = {hoop:.12g}
   set Foundation damping = {float(solid.get('foundation_damping', 0.0)):.12g}
@@ -252,10 +266,10 @@ end
 
 
 def case_prm(case: dict, mesh, out_dir) -> str:
-    if case["geometry"] == "tube":
+    if case["geometry"] in ("tube", "tbad"):
         return tube_prm(case, mesh, out_dir)
     if case["geometry"] != "channel":
-        raise ValueError(f"geometry {case['geometry']!r}: only channel and tube cases have "
+        raise ValueError(f"geometry {case['geometry']!r}: only channel, tube and tbad cases have "
                          f"solver boundary conditions here")
     return channel_prm(case, mesh, out_dir)
 

@@ -109,11 +109,20 @@ namespace aortic
        *  viscous damping. */
       double foundation_stiffness = 0.; // kappa [Pa/m^2]
       double foundation_damping   = 0.; // eta [Pa s/m^2]
+      /** E [Pa] of the solid materials that differ from youngs_modulus (a flap softer or
+       *  stiffer than the wall it is torn from). */
+      std::map<dealii::types::material_id, double> youngs_modulus_by_material;
       std::string material_ids_text, rigid_material_ids_text, body_force_text;
+      std::string youngs_modulus_by_material_text;
 
-      /** Lamé parameters derived from E and nu (Pa). */
+      /** Young's modulus [Pa] of cells of material @p m: its own, or youngs_modulus. */
+      double youngs_modulus_of(dealii::types::material_id m) const;
+      /** Lamé parameters derived from E and nu (Pa): of youngs_modulus, or of the cells of
+       *  material @p m. */
       double mu() const;
       double lambda() const;
+      double mu(dealii::types::material_id m) const;
+      double lambda(dealii::types::material_id m) const;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
