@@ -628,7 +628,7 @@ def test_unknown_case_target_is_named_before_any_job(workdir):
 
 @pytest.mark.parametrize("case,message", [
     ({"geometry": "turek-hron", "mesh": {}},
-     "geometry: only channel and tube cases can be solved, got 'turek-hron'"),
+     "geometry: only channel, tube and tbad cases can be solved, got 'turek-hron'"),
     ({"geometry": "channel", "mesh": {}},
      "physics: missing; the solver needs the case's physics, inflow and time"),
 ])

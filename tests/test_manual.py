@@ -91,7 +91,9 @@ def test_one_version_everywhere():
     citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
     assert str(citation["version"]) == version
     changelog = (ROOT / "CHANGELOG.md").read_text()
-    first_release = next(line for line in changelog.splitlines() if line.startswith("## "))
+    # the latest release: the first version heading after what is not yet released
+    first_release = next(line for line in changelog.splitlines()
+                         if line.startswith("## ") and line != "## Unreleased")
     assert first_release.startswith(f"## {version} ")
     solver = subprocess.run([str(BUILD_DIR / "aortic_solver"), "--version"],
                             capture_output=True, text=True)

@@ -35,8 +35,8 @@
 #   82 mmHg, the periodic solution's, and the outlet pressures rise to it over 0.1 s.
 # - Wall: E = 1.2 MPa, nearly incompressible (nu = 0.48), damping and the support
 #   k_s = 1e6 Pa/m, c_s = 1e4 Pa s/m of the outer surface as in the 3D scene.
-# - Mesh: 756 hexahedra, 2 across the flap and 6 along its width; one cycle from rest in
-#   about 30-40 min on 2 cores (MUMPS).
+# - Mesh: 756 hexahedra (43,950 DoFs), 2 across the flap and 6 along its width; the first
+#   systole (to 0.14 s) took 5.6 s per step on 2 cores (MUMPS), about 45 min per cycle.
 geometry: tbad
 mesh:
   length: 0.08

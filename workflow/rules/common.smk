@@ -216,8 +216,11 @@ def check_run(case, mesh):
                 "a 3D vessel carries its hoop stress itself: the spring is for the 2D "
                 "channel",
             )
-        radius = (mesh.radii()[-1] if case["geometry"] == "tube"
-                  else mesh.lumen_radius + mesh.outer_wall_thickness)  # m
+        radius = (
+            mesh.radii()[-1]
+            if case["geometry"] == "tube"
+            else mesh.lumen_radius + mesh.outer_wall_thickness
+        )  # m
         length = mesh.length  # m
         for i, point in enumerate(probes):
             if len(point) != 3:
@@ -284,7 +287,8 @@ def check_run(case, mesh):
                 "to reach it",
             )
         if (
-            case["geometry"] == "channel"  # tbad's tears are holes: its flap stays fixed
+            case["geometry"]
+            == "channel"  # tbad's tears are holes: its flap stays fixed
             and getattr(mesh, "reentry_tear", None) is not None
             and "hoop_radius" not in case["physics"]["solid"]
         ):
@@ -831,7 +835,9 @@ def case_outputs(case):
         outputs += [f"results/{case}/cycles.csv", f"results/{case}/figures/cycles.png"]
     if (CASES[case].get("rupture") or {}).get("criteria"):
         outputs.append(f"results/{case}/figures/front.png")
-    if CASES[case]["geometry"] in ("tube", "tbad") and CASES[case].get("output", {}).get("times"):
+    if CASES[case]["geometry"] in ("tube", "tbad") and CASES[case].get(
+        "output", {}
+    ).get("times"):
         outputs.append(f"results/{case}/figures/slices.png")
     if PAPER is not None and all(
         t in CASES[case].get("output", {}).get("times", [])
