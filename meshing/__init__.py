@@ -1,7 +1,8 @@
 """Layered vessel meshes for the solver, made with Gmsh.
 
 Geometries: ``channel`` (the paper's layered 2D channel), ``turek-hron`` (the FSI
-benchmark), ``tube`` (a layered 3D vessel). All meshes are all-quadrilateral /
+benchmark), ``tube`` (a layered 3D vessel), ``tbad`` (a 3D type B dissection whose flap is a
+septum). All meshes are all-quadrilateral /
 all-hexahedral ASCII MSH 4.1 files whose physical groups carry the tags of tags.json.
 """
 

@@ -65,6 +65,11 @@ SCENES = {
         "set": {"time.end": 0.01, "output.times": []},
         "about": "the 3D physiological scene's first 5 steps of 2 ms",
     },
+    "dissection_tbad_acute": {
+        "case": "dissection_tbad_acute",
+        "set": {"time.end": 0.01, "output.times": []},
+        "about": "the acute type B dissection's (the septum flap's) first 5 steps of 2 ms",
+    },
 }
 
 
