@@ -81,6 +81,9 @@ def _run_gmsh(module, params, path: Path) -> None:
             gmsh.model.addPhysicalGroup(module.DIM - 1, entities, tag, BOUNDARY_NAMES[tag])
         gmsh.option.setNumber("Mesh.ElementOrder", 1)
         gmsh.model.mesh.generate(module.DIM)
+        transform = getattr(module, "transform_nodes", None)  # a geometry's last touch
+        if transform is not None:
+            transform(params)
         gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
         gmsh.option.setNumber("Mesh.Binary", 0)  # deal.II reads ASCII only
         gmsh.option.setNumber("Mesh.SaveAll", 0)  # only elements of physical groups

@@ -1,4 +1,4 @@
-"""A straight type B aortic dissection (3D), all hexahedra: the flap is a septum.
+"""A type B aortic dissection (3D), straight or curved, all hexahedra: the flap is a septum.
 
 Cross-section (x, y): the outer wall is a ring of thickness ``outer_wall_thickness``
 outside the circle of radius R = ``lumen_radius``. Inside that circle the flap, a band of
@@ -30,6 +30,14 @@ split at the tears' z-ranges. A tear (the entry tear and an optional re-entry te
 hole through the flap: the flap's cells within its range across the flap, over its
 z-range, have the material ``entry_tear``.
 
+With ``bend_radius`` the straight vessel is bent, node by node after meshing (``bend``):
+its axis, of arc length ``length``, becomes an arc of that radius in the x-z plane whose
+centre lies at x = -bend_radius, so that the FL (+x) runs along the outer curvature, as it
+mostly does in type B dissections. The inlet stays in the plane z = 0; every z above
+(the tears' ranges among them) is an arc length along the axis; each cross-section is
+the straight one, perpendicular to the axis, and the flap's normal there is the radial
+direction of the arc.
+
 Materials: ``fluid`` is the TL, ``rupturable_layer`` the FL (a case opens it as fluid
 with its ``false_lumen``), ``flap``, ``entry_tear`` (both holes) and ``outer_wall``.
 """
@@ -52,6 +60,10 @@ NAME = "tbad"
 DIM = 3
 
 ANGLE_RANGE = (90.0, 200.0)  # false_lumen_angle [degree]
+# bend_radius over the outer radius R + outer_wall_thickness, at least: the inner
+# curvature's cells shrink by 1 - (R + h) / bend_radius along the axis
+MIN_BEND_RATIO = 2.0
+MAX_BEND_ANGLE = 170.0  # length / bend_radius [degree]: an arc, not a loop
 MAX_END_TURN = 30.0  # how far the flap's ends may turn from the chord with a sag [degree]
 MIN_TL_CORNER = 60.0  # smallest angle of the TL's corners where the flap meets the wall [degree]
 TEAR_EDGE_MARGIN = 0.1  # a tear keeps this fraction of the flap's width from each fixed edge
@@ -116,6 +128,11 @@ class TbadParams:
                                                         "(null: none)")
     cells: TbadCells = param(TbadCells(), "1", "cell counts at refinement 0")
     refinement: int = param(0, "1", "refinement level: each level doubles every cell count")
+    bend_radius: Optional[float] = param(None, "m", "radius of curvature of the vessel's "
+                                                    "axis, an arc in the x-z plane bending "
+                                                    "toward -x (the false lumen on the outer "
+                                                    "curvature); z is then the arc length "
+                                                    "along it (null: straight)")
 
     def check(self, prefix: str) -> None:
         for name in ("length", "lumen_radius", "outer_wall_thickness", "flap_thickness"):
@@ -150,6 +167,20 @@ class TbadParams:
                 f"{self.flap_sag:g} m leaves the true lumen a corner of {corner:.1f} degrees "
                 f"where the flap meets the wall, below {MIN_TL_CORNER:g}; at most {most:.4g} m "
                 f"for false_lumen_angle = {self.false_lumen_angle:g}")
+        if self.bend_radius is not None:
+            outer = self.lumen_radius + self.outer_wall_thickness
+            if not self.bend_radius >= MIN_BEND_RATIO * outer:
+                raise MeshConfigError(f"{prefix}.bend_radius",
+                                      f"must be at least {MIN_BEND_RATIO:g} x (lumen_radius + "
+                                      f"outer_wall_thickness) = {MIN_BEND_RATIO * outer:g} m, "
+                                      f"got {self.bend_radius:g} m")
+            angle = math.degrees(self.length / self.bend_radius)
+            if angle > MAX_BEND_ANGLE:
+                raise MeshConfigError(f"{prefix}.bend_radius",
+                                      f"{self.bend_radius:g} m bends the vessel's "
+                                      f"{self.length:g} m by {angle:.0f} degrees, more than "
+                                      f"{MAX_BEND_ANGLE:g}; at least "
+                                      f"{self.length / math.radians(MAX_BEND_ANGLE):.4g} m")
         if not 0 <= self.refinement <= 4:
             raise MeshConfigError(f"{prefix}.refinement", f"must be in 0..4, got {self.refinement}")
         section = _Section(self)
@@ -786,6 +817,39 @@ def build(p: TbadParams, m: BlockMesher):
     return materials, boundaries
 
 
+def bend(points, bend_radius: Optional[float]) -> np.ndarray:
+    """The straight vessel's points (x, y, s) [m], s along its axis, on the curved one: the
+    axis bent into an arc of radius ``bend_radius`` about the centre (-bend_radius, 0, 0)
+    in the x-z plane, s its arc length, each cross-section perpendicular to it. The plane
+    s = 0 stays where it is. ``None``: straight, the points as they are."""
+    points = np.array(points, dtype=float)
+    if bend_radius is None:
+        return points
+    x, y, s = points[..., 0], points[..., 1], points[..., 2]
+    psi, rho = s / bend_radius, bend_radius + x
+    return np.stack([rho * np.cos(psi) - bend_radius, y, rho * np.sin(psi)], axis=-1)
+
+
+def unbend(points, bend_radius: Optional[float]) -> np.ndarray:
+    """The inverse of ``bend``: a point of the curved vessel as (x, y, s) of the straight one."""
+    points = np.array(points, dtype=float)
+    if bend_radius is None:
+        return points
+    q1, y, q2 = points[..., 0] + bend_radius, points[..., 1], points[..., 2]
+    return np.stack([np.hypot(q1, q2) - bend_radius, y,
+                     bend_radius * np.arctan2(q2, q1)], axis=-1)
+
+
+def transform_nodes(p: TbadParams) -> None:
+    """After meshing: bend the straight mesh's nodes (``bend``), when ``p.bend_radius``
+    asks for it. Its entities were tagged on the straight geometry."""
+    if p.bend_radius is None:
+        return
+    tags, coords, _ = gmsh.model.mesh.getNodes()
+    for tag, xyz in zip(tags, bend(coords.reshape(-1, 3), p.bend_radius)):
+        gmsh.model.mesh.setNode(int(tag), xyz.tolist(), [])
+
+
 def metadata(p: TbadParams) -> dict:
     """What the solver, case files and post-processing need to know of the geometry (m)."""
     lay = p.layout()
@@ -807,13 +871,23 @@ def metadata(p: TbadParams) -> dict:
                 "across_points": [xy(sec.mid(s0)), xy(sec.mid(s1))],
                 "center_point": xy(sec.mid(W / 2 + t.center))}
 
+    cylinder = {"kind": "cylinder", "axis": [0.0, 0.0, 1.0], "point": [0.0, 0.0, 0.0],
+                "radius": p.lumen_radius}
+    if p.bend_radius is not None:
+        # the axis an arc about this centre: the wall's cells follow the tube about the
+        # arc, the other cells the cylinders about the arc's own axis (the straight
+        # mesh's flat cells, bent)
+        cylinder["bend_center"] = [-p.bend_radius, 0.0, 0.0]
     return {
         "length": p.length, "axis": [0.0, 0.0, 1.0], "axis_point": [0.0, 0.0, 0.0],
         # the solver places new points of the wall (every cell at or outside R, and the
-        # lumens' and the flap's faces on R) on the cylinder about this axis; the flap's
-        # cells all have vertices inside R
-        "manifolds": [{"kind": "cylinder", "axis": [0.0, 0.0, 1.0], "point": [0.0, 0.0, 0.0],
-                       "radius": p.lumen_radius}],
+        # lumens' and the flap's faces on R) on the cylinder about this axis (at the inlet,
+        # bent with the vessel); the flap's cells all have vertices inside R
+        "manifolds": [cylinder],
+        # null: straight; else the axis is an arc of this radius [m] (bend: a point
+        # (x, y, s) of the straight vessel lies at ((R_b + x) cos(s/R_b) - R_b, y,
+        # (R_b + x) sin(s/R_b)))
+        "bend_radius": p.bend_radius,
         "radii": {"lumen": p.lumen_radius,
                   "outer_wall_outer": p.lumen_radius + p.outer_wall_thickness},
         "lumens": {"true_lumen": "fluid", "false_lumen": "rupturable_layer"},
@@ -827,8 +901,9 @@ def metadata(p: TbadParams) -> dict:
         "areas_unit": "m^2",
         "entry_tear": tear("entry_tear"),
         "reentry_tear": tear("reentry_tear"),
-        # cross-section points (x, y) [m] for probes, at any z; the centroids lie on the
-        # x-axis, the cross-section's axis of symmetry
+        # cross-section points (x, y) [m] for probes, at any z (in a curved vessel:
+        # bent with it); the centroids lie on the x-axis, the cross-section's axis of
+        # symmetry
         "points": {"flap_middle": xy(sec.mid(W / 2)),
                    "true_lumen_centroid": [numbers["true_lumen"][1].real, 0.0],
                    "false_lumen_centroid": [numbers["false_lumen"][1].real, 0.0]},

@@ -358,6 +358,53 @@ def test_probe_points_lie_in_their_materials(meshes, name):
     assert points["flap_middle"] == pytest.approx([x_mid, 0.0], abs=REL * g.R)
 
 
+BEND_RADIUS = 0.05  # m: 2.4 x the default's outer radius, 57 degrees over its 0.05 m
+
+
+def test_a_curved_vessel_is_the_straight_one_bent(tmp_path, meshes):
+    """bend_radius bends the straight mesh node by node: the same cells and tags, every
+    node at the arc length and the distance from the axis it had (so that every check of
+    the straight mesh above holds for it), checked against the arc's own geometry rather
+    than the module's map: the axis a circle of radius R_b about (-R_b, 0, 0) in the x-z
+    plane, the wall's surfaces tubes of radius R and R + h about it, the outlet the plane
+    at the angle length / R_b, the false lumen on the outer curvature."""
+    straight = meshes["default"]
+    bent = WrittenMesh("tbad", {"bend_radius": BEND_RADIUS}, tmp_path / "bent.msh")
+    Rb, L = BEND_RADIUS, bent.params.length
+    R, h = bent.params.lumen_radius, bent.params.outer_wall_thickness
+    assert np.array_equal(bent.cells, straight.cells)
+    assert np.array_equal(bent.cell_tags, straight.cell_tags)
+    assert np.array_equal(bent.faces, straight.faces)
+    assert np.array_equal(bent.face_tags, straight.face_tags)
+    X = bent.points
+    q1, q2 = X[:, 0] + Rb, X[:, 2]
+    psi = np.arctan2(q2, q1)  # the angle along the arc, 0 at the inlet
+    rho = np.hypot(q1, q2)  # the distance from the arc's own axis (the y-axis through it)
+    # the arc length along the axis and the cross-section's coordinates of each node
+    assert np.allclose(Rb * psi, straight.points[:, 2], rtol=0, atol=1e-12)
+    assert np.allclose(rho - Rb, straight.points[:, 0], rtol=0, atol=1e-12)
+    assert np.allclose(X[:, 1], straight.points[:, 1], rtol=0, atol=1e-12)
+    w = np.hypot(rho - Rb, X[:, 1])  # the distance from the arc, the vessel's axis
+    wall = bent.cells[bent.cell_tags == tag("outer_wall")]
+    on_inner = np.isclose(w, R, rtol=REL)
+    assert np.all(on_inner[wall] | np.isclose(w[wall], R + h, rtol=REL)
+                  | ((w[wall] > R) & (w[wall] < R + h)))
+    assert np.isclose(w[wall].max(), R + h, rtol=REL) and np.isclose(w[wall].min(), R, rtol=REL)
+    for boundary, angle in (("inlet", 0.0), ("outlet", L / Rb)):
+        nodes = np.unique(bent.faces[bent.face_tags == BOUNDARIES[boundary]])
+        assert np.allclose(psi[nodes], angle, rtol=0, atol=1e-12), boundary
+    assert np.allclose(X[np.unique(bent.faces[bent.face_tags == BOUNDARIES["inlet"]]), 2], 0,
+                       atol=1e-15)
+    # the false lumen on the outer curvature: farther from the arc's axis than the true one
+    fl = np.unique(bent.cells[bent.cell_tags == tag("rupturable_layer")])
+    tl = np.unique(bent.cells[bent.cell_tags == tag("fluid")])
+    assert rho[fl].mean() > Rb > rho[tl].mean()
+    assert bent.info["summary"]["smallest_scaled_jacobian"] > 0.5
+    cylinder = bent.info["geometry_data"]["manifolds"][0]
+    assert cylinder["bend_center"] == [-Rb, 0.0, 0.0]
+    assert bent.info["geometry_data"]["bend_radius"] == Rb
+
+
 def test_refinement_doubles_every_count(tmp_path, meshes):
     coarse = meshes["default"]
     fine = WrittenMesh("tbad", {"refinement": 1}, tmp_path / "fine.msh")
@@ -392,6 +439,9 @@ BAD = [
     ({"cells": {"flap_width": 6}}, "tbad.cells.flap_width", "more than 60 degrees a cell"),
     ({"cells": {"along": 0}}, "tbad.cells.along", "at least 1 cell"),
     ({"refinement": 5}, "tbad.refinement", "0..4"),
+    ({"bend_radius": 0.02}, "tbad.bend_radius", "at least 2 x (lumen_radius"),
+    ({"bend_radius": -0.1}, "tbad.bend_radius", "at least 2 x (lumen_radius"),
+    ({"bend_radius": 0.03, "length": 0.1}, "tbad.bend_radius", "more than 170"),
     ({"curvature": 0.1}, "tbad.curvature", "unknown entry"),
 ]
 

@@ -1,15 +1,26 @@
 // mesh_info: read a mesh written by meshing/ with deal.II and say what deal.II sees in it:
 // cells per material id, boundary faces per boundary id, faces per material interface.
 // With --json the same as one JSON object on stdout (used by the tests of the contract
-// between meshing/ and solver/).
+// between meshing/ and solver/). With --volumes N: the volume [m^3 in 3D, m^2 in 2D] of
+// each material as the solver sees it, after N uniform refinements, its cells curved by
+// the manifolds the mesh's sidecar records (a tube's, straight or bent) and mapped by
+// the solver's Q2 mapping, as JSON.
 //
 //   mesh_info [--json] mesh.msh
+//   mesh_info --volumes N mesh.msh
 
 #include <aortic/mesh.h>
+#include <aortic/parameters.h>
 
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/tria.h>
 
+#include <iomanip>
 #include <iostream>
+#include <map>
 #include <string>
 
 namespace
@@ -71,21 +82,82 @@ namespace
     else
       print_text(census, dim);
   }
+
+  template <int dim>
+  void
+  print_volumes(const std::string &file, const unsigned int refinements)
+  {
+    dealii::Triangulation<dim> tria;
+    aortic::read_mesh(file, tria);
+    if constexpr (dim == 3)
+      {
+        aortic::parameters::Mesh mesh;
+        mesh.file = file;
+        mesh.read_sidecar_cylinder();
+        if (!mesh.cylindrical_manifold_axis.empty())
+          {
+            const auto &a = mesh.cylindrical_manifold_axis, &p = mesh.cylindrical_manifold_point;
+            dealii::Tensor<1, 3> axis({a[0], a[1], a[2]});
+            aortic::attach_tube_manifolds(tria, axis / axis.norm(), dealii::Point<3>(p[0], p[1], p[2]),
+                                          mesh.cylindrical_manifold_radius,
+                                          mesh.cylindrical_manifold_bend_center);
+          }
+      }
+    tria.refine_global(refinements);
+    const dealii::MappingQ<dim> mapping(2); // the solver's, for its Q2 elements
+    const dealii::FE_Q<dim>     fe(1);      // none of its shape functions are used
+    dealii::FEValues<dim>       values(mapping, fe, dealii::QGauss<dim>(4),
+                                 dealii::update_JxW_values);
+    std::map<dealii::types::material_id, double> volume;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        values.reinit(cell);
+        for (const unsigned int q : values.quadrature_point_indices())
+          volume[cell->material_id()] += values.JxW(q);
+      }
+    std::cout << std::setprecision(15) << "{\"refinements\": " << refinements
+              << ", \"n_cells\": " << tria.n_active_cells() << ", \"volumes\": {";
+    const char *sep = "";
+    for (const auto &[id, v] : volume)
+      {
+        std::cout << sep << '"' << id << "\": " << v;
+        sep = ", ";
+      }
+    std::cout << "}}\n";
+  }
 } // namespace
 
 int
 main(int argc, char **argv)
 {
   bool        json = false;
+  int         refinements = -1; // --volumes N
   std::string file;
   for (int i = 1; i < argc; ++i)
     {
       const std::string arg = argv[i];
       if (arg == "--json")
         json = true;
+      else if (arg == "--volumes" && i + 1 < argc)
+        {
+          try
+            {
+              refinements = std::stoi(argv[++i]);
+            }
+          catch (const std::exception &)
+            {
+              refinements = -2;
+            }
+          if (refinements < 0 || refinements > 4)
+            {
+              std::cerr << "mesh_info: --volumes takes a number of refinements, 0 to 4\n";
+              return 2;
+            }
+        }
       else if (arg == "-h" || arg == "--help")
         {
-          std::cout << "usage: mesh_info [--json] mesh.msh\n";
+          std::cout << "usage: mesh_info [--json] mesh.msh\n"
+                       "       mesh_info --volumes N mesh.msh\n";
           return 0;
         }
       else if (file.empty())
@@ -104,7 +176,10 @@ main(int argc, char **argv)
 
   try
     {
-      if (aortic::mesh_dimension(file) == 3)
+      const int dim = aortic::mesh_dimension(file);
+      if (refinements >= 0)
+        dim == 3 ? print_volumes<3>(file, refinements) : print_volumes<2>(file, refinements);
+      else if (dim == 3)
         describe<3>(file, json);
       else
         describe<2>(file, json);

@@ -268,39 +268,24 @@ namespace aortic
             if (!(axis.norm() > 0))
               throw ParameterError("Mesh/Cylindrical manifold axis", "is the zero vector");
             axis /= axis.norm();
-            const double radius = prm.mesh.cylindrical_manifold_radius;
-            auto         from_axis = [&](const Point<dim> &x) {
-              Tensor<1, dim> r = x - on_axis;
-              r -= (r * axis) * axis;
-              return r.norm();
-            };
-            const double tolerance = 1e-6 * radius; // the mesh's points are exact to round-off
-            unsigned int on_cylinders = 0;
-            for (const auto &cell : tria.active_cell_iterators())
+            const auto  &bend_center = prm.mesh.cylindrical_manifold_bend_center;
+            if (!bend_center.empty())
               {
-                bool outside = true;
-                for (const unsigned int v : cell->vertex_indices())
-                  outside = outside && from_axis(cell->vertex(v)) >= radius - tolerance;
-                if (outside)
-                  {
-                    cell->set_all_manifold_ids(2);
-                    ++on_cylinders;
-                    continue;
-                  }
-                for (const auto &face : cell->face_iterators())
-                  {
-                    bool at_radius = true;
-                    for (const unsigned int v : face->vertex_indices())
-                      at_radius = at_radius && std::abs(from_axis(face->vertex(v)) - radius) <= tolerance;
-                    if (at_radius)
-                      face->set_all_manifold_ids(2);
-                  }
+                const Point<dim> center(bend_center[0], bend_center[1], bend_center[2]);
+                const double     arc = (on_axis - center).norm();
+                if (!(arc > prm.mesh.cylindrical_manifold_radius) ||
+                    std::abs((on_axis - center) * axis) > 1e-9 * arc)
+                  throw ParameterError(
+                    "Mesh/Cylindrical manifold bend center",
+                    "must lie in the plane normal to the axis through its point, farther "
+                    "from it than the radius (the centre of the arc the axis bends along)");
               }
-            if (on_cylinders == 0)
+            if (attach_tube_manifolds(tria, axis, on_axis, prm.mesh.cylindrical_manifold_radius,
+                                      bend_center) == 0)
               throw ParameterError("Mesh/Cylindrical manifold radius",
-                                   "no cell lies outside " + std::to_string(radius) +
+                                   "no cell lies outside " +
+                                     std::to_string(prm.mesh.cylindrical_manifold_radius) +
                                      " m from the axis: is it the lumen's radius?");
-            tria.set_manifold(2, CylindricalManifold<dim>(axis, on_axis));
           }
       }
   }

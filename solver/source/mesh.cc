@@ -4,8 +4,11 @@
 #include <deal.II/base/exceptions.h>
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
 
+#include <cmath>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <sstream>
 
@@ -221,6 +224,124 @@ namespace aortic
       if (tag == id)
         return name;
     return id == 0 ? "untagged" : "unknown(" + std::to_string(id) + ")";
+  }
+
+  BentTubeManifold::BentTubeManifold(const dealii::Point<3> &center, const dealii::Point<3> &start,
+                                     const dealii::Tensor<1, 3> &tangent)
+    : dealii::ChartManifold<3, 3, 3>(2 * M_PI * dealii::Tensor<1, 3>(dealii::Point<3>(0, 1, 0))) // theta
+    , center(center)
+    , radius((start - center).norm())
+  {
+    e1 = (start - center) / radius;
+    e2 = tangent - (tangent * e1) * e1;
+    e2 /= e2.norm();
+    e3 = dealii::cross_product_3d(e1, e2);
+  }
+
+  std::unique_ptr<dealii::Manifold<3, 3>>
+  BentTubeManifold::clone() const
+  {
+    return std::make_unique<BentTubeManifold>(center, center + radius * e1, e2);
+  }
+
+  dealii::Point<3>
+  BentTubeManifold::pull_back(const dealii::Point<3> &x) const
+  {
+    const dealii::Tensor<1, 3> d = x - center;
+    const double q1 = d * e1, q2 = d * e2, q3 = d * e3;
+    const double a  = std::hypot(q1, q2) - radius; // outward from the arc, in its plane
+    return dealii::Point<3>(std::hypot(a, q3), std::atan2(q3, a), std::atan2(q2, q1));
+  }
+
+  dealii::Point<3>
+  BentTubeManifold::push_forward(const dealii::Point<3> &chart) const
+  {
+    const double w = chart[0], theta = chart[1], psi = chart[2];
+    const double rho = radius + w * std::cos(theta);
+    return center + rho * (std::cos(psi) * e1 + std::sin(psi) * e2) + w * std::sin(theta) * e3;
+  }
+
+  dealii::DerivativeForm<1, 3, 3>
+  BentTubeManifold::push_forward_gradient(const dealii::Point<3> &chart) const
+  {
+    const double w = chart[0], theta = chart[1], psi = chart[2];
+    const dealii::Tensor<1, 3> radial = std::cos(psi) * e1 + std::sin(psi) * e2;
+    const dealii::Tensor<1, 3> along  = -std::sin(psi) * e1 + std::cos(psi) * e2;
+    const dealii::Tensor<1, 3> columns[3] = {
+      std::cos(theta) * radial + std::sin(theta) * e3,               // d/dw
+      w * (-std::sin(theta) * radial + std::cos(theta) * e3),        // d/dtheta
+      (radius + w * std::cos(theta)) * along};                       // d/dpsi
+    dealii::DerivativeForm<1, 3, 3> gradient;
+    for (unsigned int i = 0; i < 3; ++i)
+      for (unsigned int j = 0; j < 3; ++j)
+        gradient[i][j] = columns[j][i];
+    return gradient;
+  }
+
+  double
+  BentTubeManifold::distance_from_axis(const dealii::Point<3> &x) const
+  {
+    return pull_back(x)[0];
+  }
+
+  unsigned int
+  attach_tube_manifolds(dealii::Triangulation<3> &tria, const dealii::Tensor<1, 3> &axis,
+                        const dealii::Point<3> &point, const double radius,
+                        const std::vector<double> &bend_center)
+  {
+    constexpr dealii::types::manifold_id wall_id = 2, lumen_id = 3;
+    std::function<double(const dealii::Point<3> &)> from_axis;
+    std::unique_ptr<BentTubeManifold> bent;
+    if (bend_center.empty())
+      from_axis = [&](const dealii::Point<3> &x) {
+        dealii::Tensor<1, 3> r = x - point;
+        r -= (r * axis) * axis;
+        return r.norm();
+      };
+    else
+      {
+        const dealii::Point<3> center(bend_center[0], bend_center[1], bend_center[2]);
+        bent      = std::make_unique<BentTubeManifold>(center, point, axis);
+        from_axis = [&](const dealii::Point<3> &x) { return bent->distance_from_axis(x); };
+        // first the lumens' and the flap's cells, so that the wall's cells and faces
+        // below overwrite the faces and edges they share
+        for (const auto &cell : tria.active_cell_iterators())
+          cell->set_all_manifold_ids(lumen_id);
+      }
+    const double tolerance = 1e-6 * radius; // the mesh's points are exact to round-off
+    unsigned int on_tubes  = 0;
+    for (const auto &cell : tria.active_cell_iterators())
+      {
+        bool outside = true;
+        for (const unsigned int v : cell->vertex_indices())
+          outside = outside && from_axis(cell->vertex(v)) >= radius - tolerance;
+        if (outside)
+          {
+            cell->set_all_manifold_ids(wall_id);
+            ++on_tubes;
+          }
+      }
+    for (const auto &cell : tria.active_cell_iterators())
+      for (const auto &face : cell->face_iterators())
+        {
+          bool at_radius = true;
+          for (const unsigned int v : face->vertex_indices())
+            at_radius = at_radius && std::abs(from_axis(face->vertex(v)) - radius) <= tolerance;
+          if (at_radius)
+            face->set_all_manifold_ids(wall_id);
+        }
+    if (bent)
+      {
+        // the cylinders about the arc's own axis, through its centre normal to its plane
+        const dealii::Point<3> center(bend_center[0], bend_center[1], bend_center[2]);
+        const dealii::Tensor<1, 3> normal =
+          dealii::cross_product_3d(point - center, axis) / ((point - center).norm() * axis.norm());
+        tria.set_manifold(wall_id, *bent);
+        tria.set_manifold(lumen_id, dealii::CylindricalManifold<3>(normal, center));
+      }
+    else
+      tria.set_manifold(wall_id, dealii::CylindricalManifold<3>(axis, point));
+    return on_tubes;
   }
 
   template void

@@ -311,6 +311,13 @@ namespace aortic
             {"Cylindrical manifold radius", &Mesh::cylindrical_manifold_radius,
              "0", Patterns::Double(0),
              "The radius [m] from which on the cells follow the cylinders."},
+            {"Cylindrical manifold bend center", &Mesh::cylindrical_manifold_bend_center_text,
+             "", Patterns::Anything(),
+             "A curved tube: the centre of the arc its axis follows from the point above "
+             "along the axis above, 3 comma-separated coordinates [m]; the wall's cells "
+             "follow tubes about the arc, the other cells cylinders about the arc's own "
+             "axis. Empty: straight, unless the sidecar's cylinder has a bend_center (a "
+             "tbad mesh with bend_radius)."},
           });
         return entries;
       }
@@ -353,6 +360,8 @@ namespace aortic
         parse_doubles(cylindrical_manifold_axis_text, "Mesh/Cylindrical manifold axis");
       cylindrical_manifold_point =
         parse_doubles(cylindrical_manifold_point_text, "Mesh/Cylindrical manifold point");
+      cylindrical_manifold_bend_center = parse_doubles(cylindrical_manifold_bend_center_text,
+                                                       "Mesh/Cylindrical manifold bend center");
       if (cylindrical_manifold_axis.empty())
         {
           read_sidecar_cylinder(); // written back, as the circle above
@@ -375,6 +384,12 @@ namespace aortic
               // to 12.
               entries.write_back(prm, &Mesh::cylindrical_manifold_radius,
                                  list({cylindrical_manifold_radius}));
+              if (!cylindrical_manifold_bend_center.empty())
+                {
+                  cylindrical_manifold_bend_center_text = list(cylindrical_manifold_bend_center);
+                  entries.write_back(prm, &Mesh::cylindrical_manifold_bend_center_text,
+                                     cylindrical_manifold_bend_center_text);
+                }
             }
         }
       if (!cylindrical_manifold_axis.empty() &&
@@ -382,6 +397,11 @@ namespace aortic
         throw ParameterError("Mesh/Cylindrical manifold axis",
                              "needs 3 components, and Mesh/Cylindrical manifold point 3 "
                              "coordinates (a cylinder is a 3D manifold)");
+      if (!cylindrical_manifold_bend_center.empty() &&
+          (cylindrical_manifold_bend_center.size() != 3 || cylindrical_manifold_axis.empty()))
+        throw ParameterError("Mesh/Cylindrical manifold bend center",
+                             "needs 3 coordinates [m] and a cylinder (Mesh/Cylindrical "
+                             "manifold axis) whose axis it bends");
     }
 
     void
@@ -405,6 +425,12 @@ namespace aortic
           for (const auto &[k, c] : manifold.get_child("point"))
             cylindrical_manifold_point.push_back(c.get_value<double>());
           cylindrical_manifold_radius = manifold.get<double>("radius");
+          if (const auto center = manifold.get_child_optional("bend_center"))
+            {
+              cylindrical_manifold_bend_center.clear(); // the sidecar's, with its cylinder
+              for (const auto &[k, c] : *center)
+                cylindrical_manifold_bend_center.push_back(c.get_value<double>());
+            }
           return;
         }
     }

@@ -1,13 +1,17 @@
 // Reading the meshes that meshing/ writes, and describing them by the shared tag table.
 #pragma once
 
+#include <deal.II/base/point.h>
 #include <deal.II/base/types.h>
+#include <deal.II/grid/manifold.h>
 #include <deal.II/grid/tria.h>
 
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace aortic
 {
@@ -61,6 +65,58 @@ namespace aortic
   template <int dim>
   MeshCensus
   take_census(const dealii::Triangulation<dim> &tria);
+
+  /**
+   * A tube whose axis is an arc: the chart (w, theta, psi) of a point at the distance w [m]
+   * from the arc, at the angle theta about it and at the angle psi [rad] along it. The
+   * arc, of radius |start - center|, lies about @p center in the plane of the direction
+   * from @p center to @p start (psi = 0 there) and of @p tangent (the axis's direction
+   * at @p start, psi growing along it); theta = 0 points away from the centre. New points
+   * between points of one cell are placed at the mean of their charts: on tubes about the
+   * arc, and on the arc's planes of constant psi.
+   */
+  class BentTubeManifold : public dealii::ChartManifold<3, 3, 3>
+  {
+  public:
+    BentTubeManifold(const dealii::Point<3> &center, const dealii::Point<3> &start,
+                     const dealii::Tensor<1, 3> &tangent);
+
+    std::unique_ptr<dealii::Manifold<3, 3>>
+    clone() const override;
+
+    dealii::Point<3>
+    pull_back(const dealii::Point<3> &x) const override;
+
+    dealii::Point<3>
+    push_forward(const dealii::Point<3> &chart) const override;
+
+    dealii::DerivativeForm<1, 3, 3>
+    push_forward_gradient(const dealii::Point<3> &chart) const override;
+
+    /** The distance [m] of @p x from the arc (the tube's radius through it). */
+    double
+    distance_from_axis(const dealii::Point<3> &x) const;
+
+  private:
+    const dealii::Point<3>     center;
+    const double               radius; // the arc's [m]
+    dealii::Tensor<1, 3>       e1, e2, e3; // toward start, along the tangent, their normal
+  };
+
+  /**
+   * The manifolds of a tube (meshing/'s tube and tbad): every cell with all vertices at
+   * least @p radius [m] from the axis (the wall) follows tubes about the axis, and so do
+   * the faces at that distance (the lumen's surface). The axis runs through @p point along
+   * @p axis; with @p bend_center (3 coordinates, else empty) it is the arc about that
+   * centre that starts there (BentTubeManifold), and every other cell follows the
+   * cylinders about the arc's own axis (through the centre, normal to its plane), the
+   * straight mesh's flat cells bent alike. The wall's manifold id is 2, the others' 3.
+   * Returns the number of the wall's cells (none: the radius is not the lumen's).
+   */
+  unsigned int
+  attach_tube_manifolds(dealii::Triangulation<3> &tria, const dealii::Tensor<1, 3> &axis,
+                        const dealii::Point<3> &point, double radius,
+                        const std::vector<double> &bend_center);
 
   /** Name of a tag in the tag table, or "untagged" / "unknown(<id>)". */
   std::string

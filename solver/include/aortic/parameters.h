@@ -53,8 +53,12 @@ namespace aortic
        *  follow cylinders about it (a layered tube's wall and the lumen's surface). */
       std::vector<double> cylindrical_manifold_axis, cylindrical_manifold_point;
       double              cylindrical_manifold_radius = 0.;
+      /** A curved tube (3 coordinates [m]; empty: straight): its axis an arc about this
+       *  centre, starting at point along axis (aortic/mesh.h, BentTubeManifold). */
+      std::vector<double> cylindrical_manifold_bend_center;
       std::string spherical_manifold_boundaries_text, spherical_manifold_center_text;
       std::string cylindrical_manifold_axis_text, cylindrical_manifold_point_text;
+      std::string cylindrical_manifold_bend_center_text;
       /** The circle of the mesh's sidecar (meshing/'s .json beside the .msh), if it records
        *  one: fills the two members above (the parameter file left them empty) and returns
        *  the boundaries' names, comma-separated; "" without one. */
