@@ -9,11 +9,11 @@ from pathlib import Path
 import yaml
 
 from .benchmarks import work_precision_figure
-from .figures import (FigureError, check_normal, flap_figure, front_figure, paper_figures,
-                      slices_figure, sweep_figure, timeseries_figure)
+from .figures import (FigureError, flap_figure, front_figure, paper_figures, slices_figure,
+                      sweep_figure, timeseries_figure)
 from .solver_output import SolverOutputError
 from .convergence import write_convergence
-from .cycles import MMHG, Probes, Section, cycles_figure, write_cycles
+from .cycles import MMHG, Probes, Section, check_normal, cycles_figure, write_cycles
 from .scaling import format_scaling, scaling_run, write_scaling
 from .step_cost import (format_step_costs, missed_counts, missed_targets, step_cost,
                         write_step_costs)
@@ -72,8 +72,10 @@ SECTION_ROLES = ("flap", "true_lumen_wall", "false_lumen_wall", "true_lumen", "f
 
 
 def _section(text: str) -> Section:
-    """--section FLAP,TLW,FLW,TL,FL: a probe section's five probe indices."""
-    parts = text.split(",")
+    """--section FLAP,TLW,FLW,TL,FL[:NX,NY,NZ]: a probe section's five probe indices, and
+    the flap's unit normal [1] there where it has one of its own (else --flap-normal's)."""
+    probes, colon, normal = text.partition(":")
+    parts = probes.split(",")
     try:
         indices = [int(k) for k in parts]
     except ValueError:
@@ -82,8 +84,8 @@ def _section(text: str) -> Section:
         raise argparse.ArgumentTypeError(
             f"give a section as five probe indices FLAP,TLW,FLW,TL,FL (the flap's probe, "
             f"the true and the false lumen's wall probe, the two lumens' pressure probes), "
-            f"got {text!r}")
-    return Section(*indices)
+            f"optionally :NX,NY,NZ (the flap's unit normal there), got {text!r}")
+    return Section(*indices, normal=_normal(normal) if colon else None)
 
 
 def _windkessel(args) -> int:
@@ -170,11 +172,13 @@ def main(argv: list[str] | None = None) -> int:
                           "the false lumen (3D, a septum): the flap's motion is then u . n "
                           "(flap_un) instead of the radial u_r")
     cyc.add_argument("--section", type=_section, action="append", default=[],
-                     metavar="FLAP,TLW,FLW,TL,FL", dest="sections",
+                     metavar="FLAP,TLW,FLW,TL,FL[:NX,NY,NZ]", dest="sections",
                      help="a probe section (repeat for more; needs --flap-normal): the probe "
                           "indices of the flap's false-lumen face, the outer wall across the "
                           "true and the false lumen on the line along the normal, and the "
-                          "true and false lumen's pressure probes")
+                          "true and false lumen's pressure probes; after a colon the flap's "
+                          "unit normal [1] at the section, where it is not --flap-normal "
+                          "(a curved vessel)")
     cyc.add_argument("-o", "--output", type=Path, required=True, help="the CSV file")
     cyc.add_argument("--figure", type=Path, help="the figure, file name without suffix")
     wk = sub.add_parser(

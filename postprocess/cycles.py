@@ -13,7 +13,8 @@ With probe sections (a septum's cross-sections: a probe on the flap's false-lume
 two on the outer wall's inner surface across the true and the false lumen on the line
 through it along n, and a pressure probe in each lumen) each cycle also has, per section,
 the flap's u_n there, the flap movement index of Minami et al. 1999 (Kobe J Med Sci
-45:1-11) and the TL - FL pressure difference there.
+45:1-11) and the TL - FL pressure difference there. A section may have a normal of its own
+(a curved vessel, whose flap turns with its axis); without one it uses n.
 """
 
 from __future__ import annotations
@@ -30,9 +31,28 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from .figures import PLOT_STYLE, FigureError, _save, check_normal  # noqa: E402
+from .figures import PLOT_STYLE, FigureError, _save  # noqa: E402
 
 MMHG = 133.322387415  # Pa per mmHg
+NORMAL_TOLERANCE = 1e-6  # 1, how far the flap normal's length may be from 1
+
+
+def check_normal(normal) -> tuple[float, float, float]:
+    """The flap's unit normal as three floats [1], or a FigureError: three finite
+    components whose length is 1 within NORMAL_TOLERANCE."""
+    try:
+        n = tuple(float(c) for c in normal)
+    except (TypeError, ValueError):
+        raise FigureError(f"the flap's normal must be three numbers nx, ny, nz, got "
+                          f"{normal!r}") from None
+    if len(n) != 3:
+        raise FigureError(f"the flap's normal must have three components nx, ny, nz, got "
+                          f"{len(n)}")
+    length = float(np.sqrt(sum(c * c for c in n)))
+    if not np.isfinite(length) or abs(length - 1) > NORMAL_TOLERANCE:
+        raise FigureError(f"the flap's normal must be a unit vector (|n| within "
+                          f"{NORMAL_TOLERANCE:g} of 1): its length is {length:.9g}")
+    return n
 
 
 @dataclass(frozen=True)
@@ -40,13 +60,16 @@ class Section:
     """A probe section across a septum (indices into the case's output.probes): ``flap`` on
     the flap's false-lumen face, ``true_lumen_wall`` and ``false_lumen_wall`` on the outer
     wall's inner surface across the true and the false lumen, on the line through the flap
-    probe along the flap's normal; ``true_lumen`` and ``false_lumen`` pressure probes in
-    the two lumens at that section."""
+    probe along the flap's normal there; ``true_lumen`` and ``false_lumen`` pressure probes
+    in the two lumens at that section. ``normal`` [1], the flap's unit normal at the
+    section (reference coordinates, into the false lumen), where it differs from the
+    flap probe's (a curved vessel); None: the section uses Probes.normal."""
     flap: int
     true_lumen_wall: int
     false_lumen_wall: int
     true_lumen: int
     false_lumen: int
+    normal: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -54,17 +77,23 @@ class Probes:
     """Which probe is where: in the flap, on the true lumen's and the false lumen's centre
     lines (indices into the case's output.probes); the flap's unit normal n [1] in
     reference coordinates, pointing into the false lumen (3D, a septum: the flap's motion
-    is then u . n), and the probe sections across the vessel (which need n)."""
+    is then u . n), and the probe sections across the vessel (which need n, the normal of
+    every section that has none of its own)."""
     flap: int
     true_lumen: int
     false_lumen: int
     normal: tuple[float, float, float] | None = None
     sections: tuple[Section, ...] = ()
 
+    def normal_at(self, section: Section) -> tuple[float, float, float] | None:
+        """The flap's unit normal [1] at ``section``: its own, else the flap probe's."""
+        return self.normal if section.normal is None else section.normal
+
 
 def check_probes(ds: xr.Dataset, probes: Probes) -> None:
     """What a dataset must have for these probes: every probe index, a 3D run for the
-    flap's normal, the normal for sections; a FigureError otherwise."""
+    flap's normal, the normal for sections, unit normals (the sections' own too); a
+    FigureError otherwise."""
     have = {int(k) for k in ds.probe.values} if "probe" in ds.coords else set()
     named = [("flap", probes.flap), ("true_lumen", probes.true_lumen),
              ("false_lumen", probes.false_lumen)]
@@ -83,6 +112,12 @@ def check_probes(ds: xr.Dataset, probes: Probes) -> None:
                               "is u_y")
     if probes.sections and probes.normal is None:
         raise FigureError("probe sections need the flap's normal (output.flap_normal)")
+    for j, section in enumerate(probes.sections):
+        if section.normal is not None:
+            try:
+                check_normal(section.normal)
+            except FigureError as e:
+                raise FigureError(f"section {j}: {e}") from None
 
 
 def _outlets(ds: xr.Dataset) -> list[str]:
@@ -115,7 +150,8 @@ def fd_ad_ratio(ds: xr.Dataset, section: Section, normal) -> np.ndarray:
     """FD / AD over time [1] at a probe section: the false lumen's diameter FD(t) = n . (X_flw
     + u_flw - X_flap - u_flap) over the aorta's AD(t) = n . (X_flw + u_flw - X_tlw - u_tlw)
     [both m], X the probes' reference positions, u their displacements (flw, tlw: the false
-    and the true lumen's wall probe; flap: the flap's, on its false-lumen face)."""
+    and the true lumen's wall probe; flap: the flap's, on its false-lumen face), n the
+    flap's unit normal [1] at the section."""
     n = np.asarray(normal, dtype=float)
 
     def along(probe):  # n . (X + u) [m]
@@ -163,9 +199,10 @@ def cycle_quantities(ds: xr.Dataset, period: float, probes: Probes) -> list[dict
     flap, stem, _ = flap_motion(ds, probes.flap, probes.normal)
     p_tl = p.sel(probe=probes.true_lumen).values
     p_fl = p.sel(probe=probes.false_lumen).values
-    # per section: u_n at its flap probe [m], FD / AD [1], TL - FL [Pa]
-    sections = [(normal_displacement(ds, s.flap, probes.normal),
-                 fd_ad_ratio(ds, s, probes.normal),
+    # per section, along its own normal where it has one: u_n at its flap probe [m],
+    # FD / AD [1], TL - FL [Pa]
+    sections = [(normal_displacement(ds, s.flap, probes.normal_at(s)),
+                 fd_ad_ratio(ds, s, probes.normal_at(s)),
                  p.sel(probe=s.true_lumen).values - p.sel(probe=s.false_lumen).values)
                 for s in probes.sections]
     outlets = _outlets(ds)
@@ -430,7 +467,8 @@ def cycles_figure(dataset: str | Path | xr.Dataset, probes: Probes,
         ax = axes[2]
         if probes.sections:
             for section, label in zip(probes.sections, labels):
-                ax.plot(t, 1e3 * normal_displacement(ds, section.flap, probes.normal),
+                ax.plot(t, 1e3 * normal_displacement(ds, section.flap,
+                                                     probes.normal_at(section)),
                         label=label)
             ax.legend(fontsize=7)
             ax.set_ylabel("flap displacement $u_n$ [mm]")
@@ -450,7 +488,8 @@ def cycles_figure(dataset: str | Path | xr.Dataset, probes: Probes,
         if probes.sections:
             ax = axes[4]
             for section, label in zip(probes.sections, labels):
-                ax.plot(t, fd_ad_ratio(ds, section, probes.normal), label=label)
+                ax.plot(t, fd_ad_ratio(ds, section, probes.normal_at(section)),
+                        label=label)
             ax.set_ylabel("false lumen / aorta\ndiameter FD/AD [1]")
             ax.legend(fontsize=7)
         axes[-1].set_xlabel("time [s]")

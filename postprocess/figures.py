@@ -33,27 +33,6 @@ class FigureError(ValueError):
     """A figure cannot be made from what is there (for example no snapshot at a time)."""
 
 
-NORMAL_TOLERANCE = 1e-6  # 1, how far the flap normal's length may be from 1
-
-
-def check_normal(normal) -> tuple[float, float, float]:
-    """The flap's unit normal as three floats [1], or a FigureError: three finite
-    components whose length is 1 within NORMAL_TOLERANCE."""
-    try:
-        n = tuple(float(c) for c in normal)
-    except (TypeError, ValueError):
-        raise FigureError(f"the flap's normal must be three numbers nx, ny, nz, got "
-                          f"{normal!r}") from None
-    if len(n) != 3:
-        raise FigureError(f"the flap's normal must have three components nx, ny, nz, got "
-                          f"{len(n)}")
-    length = float(np.sqrt(sum(c * c for c in n)))
-    if not np.isfinite(length) or abs(length - 1) > NORMAL_TOLERANCE:
-        raise FigureError(f"the flap's normal must be a unit vector (|n| within "
-                          f"{NORMAL_TOLERANCE:g} of 1): its length is {length:.9g}")
-    return n
-
-
 def snapshot_at(folder: str | Path, time: float, tolerance: float = 1e-9):
     """The snapshot written at ``time`` (s), or a FigureError listing those there are."""
     from .solver_output import read_snapshots
@@ -211,6 +190,8 @@ def flap_figure(folder: str | Path, output: str | Path, time: float,
     the largest |u . n| over the flap's points and where it is (reference coordinates,
     mm) in the title. PNG and PDF. Returns the files and the signed u . n of largest
     magnitude [m]."""
+    from .cycles import check_normal  # here, not at the top: cycles imports this module
+
     n = np.asarray(check_normal(normal))
     path = snapshot_at(folder, time)
     mesh = pv.read(path)
@@ -342,9 +323,11 @@ def front_figure(dataset: str | Path | xr.Dataset, output: str | Path) -> list[P
             ax.set_ylabel("at the front [1]")
             ax.legend(fontsize=8, loc="upper left")
         if "probe_pressure" in ds:
+            from .cycles import MMHG  # here, not at the top: cycles imports this module
+
             twin = ax.twinx()
             for k in ds.probe.values:
-                twin.plot(ds.time, ds.probe_pressure.sel(probe=k) / 133.322, lw=0.8,
+                twin.plot(ds.time, ds.probe_pressure.sel(probe=k) / MMHG, lw=0.8,
                           label=f"probe {k}")
             twin.set_ylabel("pressure [mmHg]")
             twin.legend(fontsize=8, loc="lower right")

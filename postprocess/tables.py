@@ -21,7 +21,7 @@ import json
 import math
 from pathlib import Path
 
-MMHG = 133.322  # Pa
+from .cycles import MMHG  # Pa per mmHg, the cycles' exact conversion
 
 
 class TableError(ValueError):

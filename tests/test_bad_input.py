@@ -10,6 +10,7 @@ as Snakemake runs it at parse time, in milliseconds); a few go through `snakemak
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import subprocess
@@ -593,6 +594,24 @@ def test_a_septum_with_its_normal_and_a_section_is_accepted_and_reaches_its_rule
         names["flap_figure_options"]("plain")
 
 
+def test_a_section_with_a_normal_of_its_own_is_accepted_and_passed_on(workdir):
+    """A section whose probes lie along a normal of its own, (0.6, 0, 0.8) (as a curved
+    vessel's would): its line is checked along it, and the rule gets it after the
+    section's indices; the section without one keeps output.flap_normal."""
+    tilted = [[0.003606 - 0.6 * d, 0.0, 0.045 - 0.8 * d] for d in (0.005, -0.003)]  # m
+
+    def edit(case):
+        _as_tbad(case, flap_normal=[1.0, 0.0, 0.0],
+                 probe_sections=[SECTION, {**SECTION, "true_lumen_wall": 6,
+                                           "false_lumen_wall": 7, "normal": [0.6, 0.0, 0.8]}])
+        case["output"]["probes"] += tilted
+
+    edit_case(workdir, edit)
+    names = validate(workdir)
+    assert names["cycles_options"]("tiny") == (
+        "--flap-normal 1.0,0.0,0.0 --section 3,4,5,1,2 --section 3,6,7,1,2:0.6,0.0,0.8")
+
+
 SEPTUM_CASES = [
     ("non-unit normal", lambda c: _as_tbad(c, flap_normal=[1.0, 0.0, 0.1]),
      "output.flap_normal: must be a unit vector (its length within 1e-06 of 1): its length "
@@ -620,6 +639,27 @@ SEPTUM_CASES = [
         c, flap_normal=[1.0, 0.0, 0.0],
         probe_sections=[{k: v for k, v in SECTION.items() if k != "false_lumen"}]),
      "output.probe_sections[0]: 'false_lumen' is a required property"),
+    ("a section's non-unit normal", lambda c: _as_tbad(
+        c, flap_normal=[1.0, 0.0, 0.0],
+        probe_sections=[SECTION, {**SECTION, "normal": [1.0, 0.0, 0.1]}]),
+     "output.probe_sections[1].normal: must be a unit vector (its length within 1e-06 of "
+     "1): its length is 1.00498756"),
+    ("a section's normal of two components", lambda c: _as_tbad(
+        c, flap_normal=[1.0, 0.0, 0.0],
+        probe_sections=[SECTION, {**SECTION, "normal": [1.0, 0.0]}]),
+     "output.probe_sections[1].normal: [1.0, 0.0] is too short"),
+    # the section's probes lie along +x, not along its own normal
+    ("a section's probes off the line along its normal", lambda c: _as_tbad(
+        c, flap_normal=[1.0, 0.0, 0.0],
+        probe_sections=[SECTION, {**SECTION, "normal": [0.6, 0.0, 0.8]}]),
+     "output.probe_sections[1]: probe 4 (true_lumen_wall) lies 0.0125 m off the line "
+     "through the flap's probe 3 along output.probe_sections[1].normal (at most 1e-06 m)"),
+    ("a section's normal backwards", lambda c: _as_tbad(
+        c, flap_normal=[1.0, 0.0, 0.0],
+        probe_sections=[{**SECTION, "normal": [-1.0, 0.0, 0.0]}]),
+     "output.probe_sections[0]: its probes must lie in the order true_lumen_wall, flap, "
+     "false_lumen_wall along output.probe_sections[0].normal; they lie at 0.01561, 0 and "
+     "-0.008394 m"),
 ]
 
 
@@ -726,3 +766,27 @@ def test_case_the_solver_cannot_run_is_refused_before_any_job(workdir, case, mes
     assert run.returncode != 0
     assert f"config/cases/other.yaml: {message}" in run.output
     assert not (workdir / "results").exists()
+
+
+def test_a_curved_vessels_probes_are_checked_along_its_arc(workdir):
+    """config/cases/dissection_tbad_acute_curved.yaml (the axis an arc of 60 mm radius) as
+    shipped passes; a probe is inside when its distance from the arc and its arc length
+    are, so the straight case's point (0.003106, 0, 0.045), not bent, is 17.5 mm from the
+    arc (3.5 mm outside the 14 mm wall) at 37.2 mm along it: named with where it is."""
+    curved = yaml.safe_load(
+        (ROOT / "config" / "cases" / "dissection_tbad_acute_curved.yaml").read_text())
+
+    def as_curved(case, probe=None):
+        case.clear()
+        case.update(copy.deepcopy(curved))
+        if probe is not None:
+            case["output"]["probes"][0] = probe
+
+    edit_case(workdir, as_curved)
+    names = validate(workdir)
+    assert names["cycles_options"]("tiny").count(":") == 3  # each section its own normal
+    edit_case(workdir, lambda c: as_curved(c, [0.003106, 0.0, 0.045]))
+    refused(workdir, "tiny.yaml: output.probes[0]: (0.003106, 0, 0.045) m lies outside the "
+                     "vessel, radius 0.014 m",
+            "arc length along its axis (mesh.bend_radius 0.06 m) in [0, 0.08] m: it is "
+            "0.0175072 m from the axis at 0.0371673 m")

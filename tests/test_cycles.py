@@ -299,6 +299,84 @@ def test_septum_table_summary_figure_and_command_line(tmp_path, capsys):
     assert "five probe indices FLAP,TLW,FLW,TL,FL" in capsys.readouterr().err
 
 
+# 1, a section's own normal, as a curved vessel's flap has (cos psi, 0, sin psi), and a
+# direction across it in the same plane; N . M_TANGENT = -0.4/3, so that motion along it
+# shows in u . N but not in u . M
+M = np.array([0.6, 0.0, 0.8])
+M_TANGENT = np.array([-0.8, 0.0, 0.6])
+
+
+def curved_dataset() -> xr.Dataset:
+    """septum_dataset() with section 1 turned to M: its probes on the line along M through
+    (0, 0, 60 mm), the TL wall 14 mm before the flap's probe and the FL wall 6 mm beyond,
+    the FL wall moving by 1 mm s along M and the flap's probe by 0.5 mm s along M and
+    2 mm s across it (M_TANGENT): along M, FD = 6 mm + 0.5 mm s, AD = 20 mm + 1 mm s as
+    before, and u . M = 0.5 mm s at the flap; along N (M . N = 2.8/3), u . N = (1.4 -
+    0.8)/3 mm s = 0.2 mm s there."""
+    ds = septum_dataset()
+    s = np.sin(2 * np.pi * ds.time.values / PERIOD)
+    c1 = np.array([0.0, 0.0, 0.060])  # m
+    X = {6: c1, 7: c1 - 14e-3 * M, 8: c1 + 6e-3 * M}  # m
+    u = {6: np.outer(s, 0.5e-3 * M + 2e-3 * M_TANGENT), 7: np.zeros((s.size, 3)),
+         8: np.outer(s, 1e-3 * M)}  # m
+    positions = {axis: ds[f"probe_{axis}"].values.copy() for axis in "xyz"}
+    for k in X:
+        for d, axis in enumerate("xyz"):
+            positions[axis][k] = X[k][d]
+            ds[f"probe_u{axis}"].loc[{"probe": k}] = u[k][:, d]
+    return ds.assign_coords({f"probe_{axis}": ("probe", positions[axis]) for axis in "xyz"})
+
+
+CURVED = Probes(flap=0, true_lumen=1, false_lumen=2, normal=tuple(N),
+                sections=(SECTIONS[0], Section(6, 7, 8, 9, 10, normal=tuple(M))))
+
+
+def test_a_section_with_its_own_normal_is_read_along_it():
+    """Section 1 along its own normal M: u . M peak to peak 1 mm, the index (6.5/21 -
+    5.5/19) / (5.5/19) = 16/231; the motion across M is not read. Section 0, without a
+    normal of its own, is read along the flap's N as before (2/7), and so is the flap
+    probe's u . N."""
+    ds = curved_dataset()
+    last = cycle_quantities(ds, PERIOD, CURVED)[-1]
+    assert last["section1_flap_un_peak_to_peak"] == pytest.approx(1e-3, rel=1e-12)
+    assert abs(last["section1_flap_un_largest"]) == pytest.approx(0.5e-3, rel=1e-12)
+    assert last["section1_flap_movement_index"] == pytest.approx(16 / 231, rel=1e-12)
+    assert last["section0_flap_movement_index"] == pytest.approx(2 / 7, rel=1e-12)
+    assert last["section0_flap_un_peak_to_peak"] == pytest.approx(2e-3, rel=1e-12)
+    assert last["flap_un_peak_to_peak"] == pytest.approx(4 * np.sqrt(2) / 3 * 1e-3, rel=1e-12)
+    # read along N instead, section 1's flap moves by 0.2 mm s, and its index differs
+    along_n = cycle_quantities(ds, PERIOD, Probes(0, 1, 2, tuple(N), SECTIONS))[-1]
+    assert along_n["section1_flap_un_peak_to_peak"] == pytest.approx(0.4e-3, rel=1e-12)
+    assert along_n["section1_flap_movement_index"] != pytest.approx(16 / 231, rel=1e-3)
+    # a section given the flap's normal as its own reads as one without
+    same = Probes(0, 1, 2, tuple(N), (Section(3, 4, 5, 1, 2, normal=tuple(N)), SECTIONS[1]))
+    assert cycle_quantities(septum_dataset(), PERIOD, same) == \
+        cycle_quantities(septum_dataset(), PERIOD, SEPTUM)
+
+
+def test_a_section_normal_on_the_command_line_and_in_the_figure(tmp_path, capsys):
+    ds = curved_dataset()
+    path, _ = write_cycles(ds, PERIOD, CURVED, tmp_path / "cycles.csv")
+    assert all(p.stat().st_size > 0 for p in cycles_figure(ds, CURVED, tmp_path / "cycles"))
+    nc = tmp_path / "timeseries.nc"
+    ds.to_netcdf(nc)
+    args = ["cycles", str(nc), "--period", str(PERIOD), "--flap-probe", "0",
+            "--true-lumen-probe", "1", "--false-lumen-probe", "2",
+            "--flap-normal", ",".join(repr(float(c)) for c in N), "-o",
+            str(tmp_path / "cli.csv"), "--section", "3,4,5,1,2"]
+    assert main(args + ["--section", "6,7,8,9,10:0.6,0.0,0.8"]) == 0
+    assert (tmp_path / "cli.csv").read_text() == path.read_text()
+    for bad, words in (("0.6,0,0.9", "its length is 1.08166538"), ("0.6,0.8", "three components")):
+        with pytest.raises(SystemExit) as exit_:
+            main(args + ["--section", f"6,7,8,9,10:{bad}"])
+        assert exit_.value.code == 2
+        assert words in capsys.readouterr().err
+    # given otherwise than on the command line, a section's normal is checked too
+    bad = Probes(0, 1, 2, tuple(N), (Section(3, 4, 5, 1, 2, normal=(0.6, 0.0, 0.9)),))
+    with pytest.raises(FigureError, match="section 0: the flap's normal must be a unit vector"):
+        cycle_quantities(ds, PERIOD, bad)
+
+
 def test_a_normal_is_for_3d_and_sections_need_it():
     with pytest.raises(FigureError, match="the flap's normal is for a 3D run"):
         cycle_quantities(dataset(), PERIOD, Probes(0, 1, 2, normal=(0.0, 1.0, 0.0)))

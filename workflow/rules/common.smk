@@ -16,6 +16,7 @@ import yaml
 
 from meshing import GEOMETRIES, EntryError, MeshConfigError, load_params, require_finite
 from meshing.channel import FALSE_LUMEN_MATERIALS
+from meshing.tbad import unbend as unbend_tbad
 
 SCHEMAS = Path(workflow.basedir) / "workflow" / "schemas"
 CONFIG_SCHEMA = yaml.safe_load((SCHEMAS / "config.schema.yaml").read_text())
@@ -124,48 +125,72 @@ SECTION_LINE_TOLERANCE = 1e-6
 NORMAL_TOLERANCE = 1e-6
 
 
+# a probe section's entries that are indices into output.probes (all but its normal)
+SECTION_PROBE_ROLES = (
+    "flap",
+    "true_lumen_wall",
+    "false_lumen_wall",
+    "true_lumen",
+    "false_lumen",
+)
+
+
+def check_unit_normal(case, entry, normal):
+    """A flap's normal [1] at ``entry`` (output.flap_normal, output.probe_sections[j].normal):
+    three finite components of length 1 within NORMAL_TOLERANCE, in a 3D case. An
+    EntryError naming the entry."""
+    if len(normal) != 3:
+        raise EntryError(
+            entry, f"give its 3 components nx, ny, nz [1], got {len(normal)}"
+        )
+    if case["geometry"] not in ("tube", "tbad"):
+        raise EntryError(
+            entry,
+            f"is for a 3D vessel (tube, tbad): a {case['geometry']} case is 2D, where "
+            f"the cycles read the flap's u_y",
+        )
+    length = math.sqrt(sum(c * c for c in normal))
+    if not math.isfinite(length) or abs(length - 1) > NORMAL_TOLERANCE:
+        raise EntryError(
+            entry,
+            f"must be a unit vector (its length within {NORMAL_TOLERANCE:g} of 1): "
+            f"its length is {length:.9g}",
+        )
+
+
 def check_flap_sections(case):
-    """output.flap_normal (three components, of length 1, in a 3D case) and
-    output.probe_sections (which need it): every probe a section names exists, and its
-    three displacement probes lie (reference coordinates [m]) on one line along the normal,
-    in the order true lumen wall, flap, false lumen wall. An EntryError naming the entry.
+    """output.flap_normal and output.probe_sections (which need it), each section's own
+    normal where it has one (check_unit_normal): every probe a section names exists, and
+    its three displacement probes lie (reference coordinates [m]) on one line along its
+    normal (its own, else flap_normal), in the order true lumen wall, flap, false lumen
+    wall. An EntryError naming the entry.
     """
     output = case.get("output", {})
-    normal = output.get("flap_normal")
+    flap_normal = output.get("flap_normal")
     sections = output.get("probe_sections", [])
     probes = output.get("probes", [])
-    if normal is not None:
-        if len(normal) != 3:
-            raise EntryError(
-                "output.flap_normal",
-                f"give its 3 components nx, ny, nz [1], got {len(normal)}",
-            )
-        if case["geometry"] not in ("tube", "tbad"):
-            raise EntryError(
-                "output.flap_normal",
-                f"is for a 3D vessel (tube, tbad): a {case['geometry']} case is 2D, where "
-                f"the cycles read the flap's u_y",
-            )
-        length = math.sqrt(sum(c * c for c in normal))
-        if abs(length - 1) > NORMAL_TOLERANCE:
-            raise EntryError(
-                "output.flap_normal",
-                f"must be a unit vector (its length within {NORMAL_TOLERANCE:g} of 1): "
-                f"its length is {length:.9g}",
-            )
-    if sections and normal is None:
+    if flap_normal is not None:
+        check_unit_normal(case, "output.flap_normal", flap_normal)
+    if sections and flap_normal is None:
         raise EntryError(
             "output.probe_sections",
             "needs output.flap_normal: a section's probes lie on a line along it, and its "
             "flap moves along it",
         )
     for j, section in enumerate(sections):
-        for role, k in section.items():
-            if k >= len(probes):
+        for role in SECTION_PROBE_ROLES:
+            if section[role] >= len(probes):
                 raise EntryError(
                     f"output.probe_sections[{j}].{role}",
-                    f"probe {k} does not exist: output.probes has {len(probes)}",
+                    f"probe {section[role]} does not exist: output.probes has "
+                    f"{len(probes)}",
                 )
+        if "normal" in section:
+            name = f"output.probe_sections[{j}].normal"
+            check_unit_normal(case, name, section["normal"])
+            normal = section["normal"]
+        else:
+            name, normal = "output.flap_normal", flap_normal
         line = [
             (role, section[role], probes[section[role]])
             for role in ("true_lumen_wall", "flap", "false_lumen_wall")
@@ -182,7 +207,7 @@ def check_flap_sections(case):
                 raise EntryError(
                     f"output.probe_sections[{j}]",
                     f"probe {k} ({role}) lies {off:.3g} m off the line through the flap's "
-                    f"probe {section['flap']} along output.flap_normal (at most "
+                    f"probe {section['flap']} along {name} (at most "
                     f"{SECTION_LINE_TOLERANCE:g} m): a section's displacement probes lie "
                     f"on one line along the normal",
                 )
@@ -191,7 +216,7 @@ def check_flap_sections(case):
             raise EntryError(
                 f"output.probe_sections[{j}]",
                 f"its probes must lie in the order true_lumen_wall, flap, false_lumen_wall "
-                f"along output.flap_normal; they lie at {along['true_lumen_wall']:.4g}, 0 "
+                f"along {name}; they lie at {along['true_lumen_wall']:.4g}, 0 "
                 f"and {along['false_lumen_wall']:.4g} m along it from the flap's probe",
             )
 
@@ -308,13 +333,23 @@ def check_run(case, mesh):
                     f"the tube is 3D: give x, y, z in m, got {len(point)} coordinates",
                 )
             x, y, z = point
-            if not (math.hypot(x, y) <= radius and 0 <= z <= length):
+            bend_radius = getattr(mesh, "bend_radius", None)  # m; a curved tbad vessel
+            # a curved vessel's point as the straight one's: z its arc length along the axis
+            sx, sy, sz = unbend_tbad(point, bend_radius) if bend_radius else point
+            if not (math.hypot(sx, sy) <= radius and 0 <= sz <= length):
                 raise EntryError(
                     f"output.probes[{i}]",
                     f"({x:g}, {y:g}, {z:g}) m lies outside the vessel, radius {radius:g} m "
                     f"(mesh.lumen_radius + mesh."
                     f"{'wall_thickness' if case['geometry'] == 'tube' else 'outer_wall_thickness'}"
-                    f"), z in [0, {length:g}] m",
+                    f"), "
+                    + (
+                        f"arc length along its axis (mesh.bend_radius {bend_radius:g} m) "
+                        f"in [0, {length:g}] m: it is {math.hypot(sx, sy):g} m from the "
+                        f"axis at {sz:g} m"
+                        if bend_radius
+                        else f"z in [0, {length:g}] m"
+                    ),
                 )
     else:
         length, height = mesh.length, mesh.height  # m
@@ -907,26 +942,26 @@ def cycles_of(case):
     )
 
 
+def vector_option(normal):
+    """A normal [1] as a command-line option's NX,NY,NZ, each component exactly (repr)."""
+    return ",".join(repr(float(c)) for c in normal)
+
+
 def cycles_options(case):
     """The cycles command's options for the flap's normal and the probe sections:
-    --flap-normal NX,NY,NZ and one --section FLAP,TLW,FLW,TL,FL per section ("" without
-    a normal)."""
+    --flap-normal NX,NY,NZ and one --section FLAP,TLW,FLW,TL,FL per section, with
+    :NX,NY,NZ after it where the section has a normal of its own ("" without a normal).
+    """
     _, _, normal, sections = cycles_of(case)
     if normal is None:
         return ""
-    options = "--flap-normal " + ",".join(repr(float(c)) for c in normal)
+    options = "--flap-normal " + vector_option(normal)
     for section in sections:
-        indices = (
-            section[role]
-            for role in (
-                "flap",
-                "true_lumen_wall",
-                "false_lumen_wall",
-                "true_lumen",
-                "false_lumen",
-            )
+        options += " --section " + ",".join(
+            str(section[role]) for role in SECTION_PROBE_ROLES
         )
-        options += " --section " + ",".join(str(k) for k in indices)
+        if "normal" in section:
+            options += ":" + vector_option(section["normal"])
     return options
 
 
@@ -956,7 +991,7 @@ def flap_figure_options(case):
             f"(tube, tbad) with the flap's normal and output.times"
         )
     time, normal = figure
-    return f"--time {time:.12g} --normal " + ",".join(repr(float(c)) for c in normal)
+    return f"--time {time:.12g} --normal " + vector_option(normal)
 
 
 def case_outputs(case):

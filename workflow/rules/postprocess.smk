@@ -198,8 +198,9 @@ rule cycles:
     """A pulsatile case cycle by cycle (its inflow.waveform and output.probe_roles):
     pressures in both lumens and at the outlets, the flap's motion (along
     output.flap_normal where the case gives it), the flow split, each of
-    output.probe_sections' flap motion, flap movement index and TL - FL difference, and
-    the change from one cycle to the next, as CSV, printed and as a figure."""
+    output.probe_sections' flap motion, flap movement index and TL - FL difference (along
+    the section's own normal where it has one), and the change from one cycle to the
+    next, as CSV, printed and as a figure."""
     input:
         "results/{case}/timeseries.nc",
     output:
@@ -210,7 +211,8 @@ rule cycles:
     params:
         period=lambda wildcards: cycles_of(wildcards.case)[0],
         roles=lambda wildcards: cycles_of(wildcards.case)[1],
-        # --flap-normal NX,NY,NZ and a --section per output.probe_sections ("" without)
+        # --flap-normal NX,NY,NZ and a --section per output.probe_sections, :NX,NY,NZ
+        # after it where the section has a normal of its own ("" without)
         flap=lambda wildcards: cycles_options(wildcards.case),
     shell:
         "python -m postprocess cycles {input} --period {params.period}"

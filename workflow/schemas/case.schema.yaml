@@ -7,6 +7,8 @@ type: object
 additionalProperties: false
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
+  # a flap's normal nx, ny, nz [1]; common.smk checks its length is 1 (within 1e-6)
+  unit_normal: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
   windkessel:
     type: object
     additionalProperties: false
@@ -269,10 +271,7 @@ properties:
           true_lumen: {type: integer, minimum: 0, description: "1, the index of the true lumen's probe in output.probes"}
           false_lumen: {type: integer, minimum: 0, description: "1, the index of the false lumen's probe in output.probes"}
       flap_normal:
-        type: array
-        minItems: 3
-        maxItems: 3
-        items: {type: number}
+        $ref: "#/$defs/unit_normal"
         description: >-
           1, the flap's unit normal in reference coordinates, pointing into the false lumen
           (tbad: the septum's normal; without it, 3D reads the radial displacement): the
@@ -283,19 +282,28 @@ properties:
         description: >
           probe sections across the vessel, for the cycles (needs output.flap_normal):
           per section and cycle the flap's u . n, the flap movement index (Minami et al.
-          1999) and the TL - FL pressure difference there. The three displacement probes
-          lie, in reference coordinates, on one line along flap_normal (within 1e-6 m),
-          in the order true lumen wall, flap, false lumen wall
+          1999) and the TL - FL pressure difference there, n the section's own normal
+          where it has one, else flap_normal. The three displacement probes lie, in
+          reference coordinates, on one line along n (within 1e-6 m), in the order true
+          lumen wall, flap, false lumen wall
         items:
           type: object
           additionalProperties: false
           required: [flap, true_lumen_wall, false_lumen_wall, true_lumen, false_lumen]
           properties:
             flap: {type: integer, minimum: 0, description: "1, the index in output.probes of a probe on the flap's false-lumen face"}
-            true_lumen_wall: {type: integer, minimum: 0, description: "1, the index in output.probes of a probe on the outer wall's inner surface across the true lumen, on the line through the flap's probe along flap_normal"}
+            true_lumen_wall: {type: integer, minimum: 0, description: "1, the index in output.probes of a probe on the outer wall's inner surface across the true lumen, on the line through the flap's probe along the section's normal"}
             false_lumen_wall: {type: integer, minimum: 0, description: "1, the index in output.probes of a probe on the outer wall's inner surface across the false lumen, on that line"}
             true_lumen: {type: integer, minimum: 0, description: "1, the index in output.probes of a pressure probe in the true lumen at the section"}
             false_lumen: {type: integer, minimum: 0, description: "1, the index in output.probes of a pressure probe in the false lumen at the section"}
+            normal:
+              $ref: "#/$defs/unit_normal"
+              description: >-
+                1, the flap's unit normal at the section in reference coordinates,
+                pointing into the false lumen, where it is not output.flap_normal (a
+                curved vessel, bend_radius: the normal turns with the axis); the section's
+                u . n, the line of its probes and its FD / AD are then along it (default:
+                output.flap_normal); its length must be 1 within 1e-6
   parallel:
     type: object
     additionalProperties: false
