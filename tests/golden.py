@@ -70,6 +70,11 @@ SCENES = {
         "set": {"time.end": 0.01, "output.times": []},
         "about": "the acute type B dissection's (the septum flap's) first 5 steps of 2 ms",
     },
+    "dissection_tbad_acute_curved": {
+        "case": "dissection_tbad_acute_curved",
+        "set": {"time.end": 0.01, "output.times": []},
+        "about": "the acute type B dissection in the curved vessel, its first 5 steps of 2 ms",
+    },
 }
 
 
