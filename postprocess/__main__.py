@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -56,6 +57,17 @@ def _runs(runs: list[str]) -> list[tuple[str, str, str]]:
             raise SolverOutputError(f"runs must be given as RESOLUTION:VARIANT=FOLDER, got {run!r}")
         parsed.append((resolution, variant, folder))
     return parsed
+
+
+def _point(text: str) -> tuple[float, float, float]:
+    """X,Y,Z: three finite numbers."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"give three numbers X,Y,Z, got {text!r}")
+    return values
 
 
 def _normal(text: str) -> tuple[float, float, float]:
@@ -269,6 +281,12 @@ def main(argv: list[str] | None = None) -> int:
     fl.add_argument("--normal", type=_normal, required=True, metavar="NX,NY,NZ",
                     help="1, the flap's unit normal in reference coordinates, pointing into "
                          "the false lumen")
+    fl.add_argument("--bend-center", type=_point, metavar="X,Y,Z",
+                    help="m, a curved vessel: the centre of the arc its axis follows; the "
+                         "normal at each point is then the direction from the arc's own axis "
+                         "(--bend-axis), with --normal's sign")
+    fl.add_argument("--bend-axis", type=_point, metavar="BX,BY,BZ",
+                    help="1, the arc's own axis (normal to its plane), with --bend-center")
     fl.add_argument("-o", "--output", type=Path, required=True, help="file name without suffix")
     sw = figsub.add_parser("sweep", help="a quantity over the swept parameters")
     sw.add_argument("dataset", type=Path)
@@ -375,7 +393,11 @@ def main(argv: list[str] | None = None) -> int:
             for path in slices_figure(args.folder, args.output, args.time, args.z):
                 print(path)
         elif args.kind == "flap":
-            paths, largest = flap_figure(args.folder, args.output, args.time, args.normal)
+            if (args.bend_center is None) != (args.bend_axis is None):
+                raise FigureError("--bend-center and --bend-axis go together")
+            bend = None if args.bend_center is None else (args.bend_center, args.bend_axis)
+            paths, largest = flap_figure(args.folder, args.output, args.time, args.normal,
+                                         bend)
             print(f"largest |u . n| over the flap: {abs(largest) * 1e3:.4g} mm "
                   f"(u . n = {largest * 1e3:.4g} mm)")
             for path in paths:

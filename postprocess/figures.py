@@ -182,14 +182,31 @@ def flap_cells(mesh: pv.UnstructuredGrid) -> np.ndarray:
                                                      MATERIALS["entry_tear"]]))
 
 
+def bent_normals(points: np.ndarray, normal, bend) -> np.ndarray:
+    """The flap's unit normal at each of ``points`` (reference coordinates [m]) of a
+    vessel whose axis is an arc: ``bend`` = (centre [m], the arc's own axis [1]), the
+    normal the direction from the arc's axis, with the sign of ``normal`` (the flap's
+    normal at one section, into the false lumen). ``bend`` None: ``normal`` everywhere."""
+    n = np.asarray(normal, dtype=float)
+    if bend is None:
+        return np.broadcast_to(n, np.shape(points)).copy()
+    center, axis = (np.asarray(v, dtype=float) for v in bend)
+    axis = axis / np.linalg.norm(axis)
+    d = np.asarray(points, dtype=float) - center
+    d -= np.outer(d @ axis, axis)
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    return d if d.mean(axis=0) @ n >= 0 else -d
+
+
 def flap_figure(folder: str | Path, output: str | Path, time: float,
-                normal) -> tuple[list[Path], float]:
+                normal, bend=None) -> tuple[list[Path], float]:
     """The flap of a 3D snapshot (a septum, the tbad geometry) at ``time`` [s]: its solid
     cells drawn in 3D on the deformed configuration (x + u), coloured by u . n [mm], n
-    the flap's unit normal [1] in reference coordinates, pointing into the false lumen;
-    the largest |u . n| over the flap's points and where it is (reference coordinates,
-    mm) in the title. PNG and PDF. Returns the files and the signed u . n of largest
-    magnitude [m]."""
+    the flap's unit normal [1] in reference coordinates, pointing into the false lumen
+    (in a curved vessel, ``bend`` = (the arc's centre [m], its own axis [1]), the normal
+    at each point, ``bent_normals``); the largest |u . n| over the flap's points and
+    where it is (reference coordinates, mm) in the title. PNG and PDF. Returns the files
+    and the signed u . n of largest magnitude [m]."""
     from .cycles import check_normal  # here, not at the top: cycles imports this module
 
     n = np.asarray(check_normal(normal))
@@ -203,7 +220,7 @@ def flap_figure(folder: str | Path, output: str | Path, time: float,
                           f"t = {time:g} s")
     flap = mesh.extract_cells(ids)
     u = fields.padded(np.asarray(flap.point_data["displacement"]))  # m
-    u_n = u @ n  # m
+    u_n = np.einsum("ij,ij->i", u, bent_normals(np.asarray(flap.points), n, bend))  # m
     k = int(np.argmax(np.abs(u_n)))
     largest, where = float(u_n[k]), 1e3 * np.asarray(flap.points[k])  # m; mm
     flap.point_data["u_n"] = 1e3 * u_n  # mm
@@ -222,7 +239,8 @@ def flap_figure(folder: str | Path, output: str | Path, time: float,
                                       "n_labels": 5, "position_x": 0.2, "width": 0.6})
     # two lines of plain text: VTK's text renders neither a line break nor | as written
     plotter.add_text(f"the flap at t = {time:g} s, deformed; n = ({n[0]:.3g}, {n[1]:.3g}, "
-                     f"{n[2]:.3g})", position=(10, 760), font_size=12, color="black")
+                     f"{n[2]:.3g})" + (", turning with the arc" if bend is not None else ""),
+                     position=(10, 760), font_size=12, color="black")
     plotter.add_text(f"largest magnitude of u . n: {largest * 1e3:.3g} mm at ({where[0]:.4g}, "
                      f"{where[1]:.4g}, {where[2]:.4g}) mm (reference)", position=(10, 728),
                      font_size=12, color="black")

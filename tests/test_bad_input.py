@@ -785,6 +785,9 @@ def test_a_curved_vessels_probes_are_checked_along_its_arc(workdir):
     edit_case(workdir, as_curved)
     names = validate(workdir)
     assert names["cycles_options"]("tiny").count(":") == 3  # each section its own normal
+    # the flap figure's normal turns with the arc about (-0.06, 0, 0) and the y-axis
+    assert names["flap_figure_options"]("tiny").endswith(
+        " --bend-center=-0.06,0.0,0.0 --bend-axis=0.0,1.0,0.0")
     edit_case(workdir, lambda c: as_curved(c, [0.003106, 0.0, 0.045]))
     refused(workdir, "tiny.yaml: output.probes[0]: (0.003106, 0, 0.045) m lies outside the "
                      "vessel, radius 0.014 m",

@@ -488,3 +488,36 @@ def test_the_largest_failure_index_of_each_cycle(tmp_path):
     assert "front_failure_index_largest[1]" in table.read_text().splitlines()[0].split(",")
     assert "the largest failure index beside fluid: 0.7" in summary
     assert "front_failure_index_largest" not in cycle_quantities(dataset(), PERIOD, PROBES)[0]
+
+
+def test_the_flap_figure_of_a_curved_vessel_reads_u_along_the_local_normal(tmp_path):
+    """In a vessel bent about the arc's axis y through C = (-40, 0, 0) mm, the flap's
+    normal at a point is the direction from that axis. Each point displaced by
+    1 mm times it (and 0.5 mm along y, across the normal) has u . n = 1 mm everywhere on
+    the flap with the bend, and at most cos(53 - 25 degrees) = 0.88 mm with the single
+    normal of a section 53 degrees along the arc (the flap's points lie within 25)."""
+    import pyvista as pv
+
+    from postprocess.figures import bent_normals, flap_figure
+
+    mm = 1e-3  # m
+    folder = write_snapshots(tmp_path / "solver")
+    center, axis = (-40 * mm, 0.0, 0.0), (0.0, 1.0, 0.0)
+    for vtu in sorted(folder.glob("solution-*.vtu")):
+        snapshot = pv.read(vtu)
+        radial = bent_normals(snapshot.points, (1.0, 0.0, 0.0), (center, axis))
+        assert np.allclose(np.linalg.norm(radial, axis=1), 1, atol=1e-6)
+        assert np.allclose(radial[:, 1], 0)  # normal to the arc's axis
+        snapshot.point_data["displacement"] = 1 * mm * radial + 0.5 * mm * np.array(axis)
+        snapshot.save(vtu)
+    # the normal of a section at 53 degrees along the arc; the flap spans 0-25 degrees
+    normal = (0.6, 0.0, 0.8)
+    _, bent = flap_figure(folder, tmp_path / "bent", 0.5, normal, (center, axis))
+    assert bent == pytest.approx(1 * mm, rel=1e-5)
+    _, straight = flap_figure(folder, tmp_path / "straight", 0.5, normal)
+    assert abs(straight) < 0.95 * bent
+    # the command line takes both or neither
+    args = ["figures", "flap", str(folder), "--time", "0.5", "--normal", "1,0,0",
+            "-o", str(tmp_path / "cli")]
+    assert main(args + ["--bend-center=-0.04,0,0", "--bend-axis", "0,1,0"]) == 0
+    assert main(args + ["--bend-center=-0.04,0,0"]) == 2

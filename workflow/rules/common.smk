@@ -991,7 +991,14 @@ def flap_figure_options(case):
             f"(tube, tbad) with the flap's normal and output.times"
         )
     time, normal = figure
-    return f"--time {time:.12g} --normal " + vector_option(normal)
+    options = f"--time {time:.12g} --normal " + vector_option(normal)
+    bend_radius = CASES[case]["mesh"].get("bend_radius")  # m
+    if bend_radius:
+        # tbad's arc: about (-R_b, 0, 0) in the x-z plane (meshing/tbad.py, bend)
+        # "=": the value starts with a minus sign, which argparse would take for an option
+        options += " --bend-center=" + vector_option([-bend_radius, 0.0, 0.0])
+        options += " --bend-axis=" + vector_option([0.0, 1.0, 0.0])
+    return options
 
 
 def case_outputs(case):
