@@ -417,3 +417,15 @@ def test_every_adaptive_step_after_a_conversion_is_judged(tmp_path):
     # a step accepted at the floor above the tolerance is said, not only tabled
     at_floor = at_the_floor(column) & (error > 1.0)
     assert ("is accepted at Time/Minimum time step" in run.stdout) == bool(at_floor.any())
+
+
+def test_a_straight_runs_checkpoint_has_the_fingerprint_it_had_before_tubes_could_bend(
+        tmp_path):
+    """The fingerprint leaves out Mesh/Cylindrical manifold bend center while it is empty
+    (straight), so that checkpoints written before the entry existed still continue; a
+    checkpoint holds its fingerprint as text."""
+    first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.005})
+    assert first.returncode == 0, first.stderr
+    checkpoint = (tmp_path / "out" / "checkpoint.bin").read_bytes()
+    assert b"Mesh/Cylindrical manifold point" in checkpoint  # the Mesh entries are there
+    assert b"bend center" not in checkpoint

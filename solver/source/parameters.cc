@@ -1504,6 +1504,10 @@ namespace aortic
             // its older checkpoints can still be continued.
             if (path.size() == 1 && top == "Time" && entry == "Initial state" && value.empty())
               continue;
+            // Likewise a straight tube, from before a tube could bend.
+            if (path.size() == 1 && top == "Mesh" && entry == "Cylindrical manifold bend center" &&
+                value.empty())
+              continue;
             std::string where;
             for (const auto &p : path)
               where += p + "/";
