@@ -955,13 +955,12 @@ def cycles_options(case):
     _, _, normal, sections = cycles_of(case)
     if normal is None:
         return ""
-    options = "--flap-normal " + vector_option(normal)
+    options = f"--flap-normal {vector_option(normal)}"
     for section in sections:
-        options += " --section " + ",".join(
-            str(section[role]) for role in SECTION_PROBE_ROLES
-        )
+        indices = ",".join(str(section[role]) for role in SECTION_PROBE_ROLES)
+        options += f" --section {indices}"
         if "normal" in section:
-            options += ":" + vector_option(section["normal"])
+            options += f":{vector_option(section['normal'])}"
     return options
 
 
@@ -991,13 +990,13 @@ def flap_figure_options(case):
             f"(tube, tbad) with the flap's normal and output.times"
         )
     time, normal = figure
-    options = f"--time {time:.12g} --normal " + vector_option(normal)
+    options = f"--time {time:.12g} --normal {vector_option(normal)}"
     bend_radius = CASES[case]["mesh"].get("bend_radius")  # m
     if bend_radius:
         # tbad's arc: about (-R_b, 0, 0) in the x-z plane (meshing/tbad.py, bend)
         # "=": the value starts with a minus sign, which argparse would take for an option
-        options += " --bend-center=" + vector_option([-bend_radius, 0.0, 0.0])
-        options += " --bend-axis=" + vector_option([0.0, 1.0, 0.0])
+        options += f" --bend-center={vector_option([-bend_radius, 0.0, 0.0])}"
+        options += f" --bend-axis={vector_option([0.0, 1.0, 0.0])}"
     return options
 
 
