@@ -28,7 +28,7 @@ aortic_generate_version_header(${AORTIC_VERSION}
 message(STATUS "aortic-fsci version ${AORTIC_VERSION} (pyproject.toml)")
 
 # The library, one job per file: parameters, meshes, the FSI problem's setup, the physics
-# of a cell, assembly, linear solves, Newton, outputs, checkpoints and the run, the
+# of a cell, assembly, linear solves, Newton, outputs, checkpoints and their file, the run, the
 # Windkessel outlets, the energy terms, adaptive steps, and rupture.
 add_library(aortic STATIC
   source/parameters.cc
@@ -41,6 +41,7 @@ add_library(aortic STATIC
   source/fsi_newton.cc
   source/fsi_outputs.cc
   source/fsi_checkpoint.cc
+  source/checkpoint_file.cc
   source/fsi_run.cc
   source/windkessel_outlets.cc
   source/fsi_energy.cc

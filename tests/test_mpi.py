@@ -146,9 +146,9 @@ def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):
                       rtol=ROUND_OFF)
 
 
-def restarted_on(tmp_path, restart_processes):
-    """The channel case run whole on one process, and run on two processes to step 7
-    with checkpoints every 5 steps, then restarted on ``restart_processes`` to the end:
+def restarted_on(tmp_path, restart_processes, first_processes=2):
+    """The channel case run whole on one process, and run on ``first_processes`` to step
+    7 with checkpoints every 5 steps, then restarted on ``restart_processes`` to the end:
     the restart's result, and the two output folders (whole, restarted)."""
     every_5 = ("--set", "Output/Checkpoint interval=5", *ONE_THREAD)
     whole = run_channel(tmp_path / "whole", solver_args=every_5, **CASE)
@@ -157,7 +157,8 @@ def restarted_on(tmp_path, restart_processes):
     cut.mkdir()
     shutil.copy(tmp_path / "whole" / "mesh.msh", cut / "mesh.msh")
     two = {"launcher": mpirun(2), "env": mpi_environment()}
-    first = run_channel(cut, solver_args=every_5, **two, **{**CASE, "end_time": 0.007})
+    first = run_channel(cut, solver_args=every_5, **(two if first_processes == 2 else {}),
+                        **{**CASE, "end_time": 0.007})
     assert first.returncode == 0, first.stderr
     launch = two if restart_processes == 2 else {}
     again = run_channel(cut, solver_args=("--restart", *every_5), **launch, **CASE)
@@ -166,9 +167,19 @@ def restarted_on(tmp_path, restart_processes):
 
 def test_a_checkpoint_of_two_processes_continues_on_one(tmp_path):
     """Checkpoints keep the state in an order of their own (cell by cell), not the
-    processes' numbering: a run stopped on two processes goes on on one, as if whole."""
+    processes' numbering: a run stopped on two processes, each of which wrote its own
+    DoFs, goes on on one, as if whole."""
     again, whole, restarted = restarted_on(tmp_path, 1)
     assert again.returncode == 0, again.stderr
+    assert "after step 5" in again.stdout
+    assert_equal_tables(whole, restarted)
+
+
+def test_a_checkpoint_of_one_process_continues_on_two(tmp_path):
+    """The other way: each of two processes reads its own DoFs' values from a serial
+    run's checkpoint, and the table equals the uninterrupted serial run's."""
+    again, whole, restarted = restarted_on(tmp_path, 2, first_processes=1)
+    assert again.returncode == 0, again.stdout[-2000:] + again.stderr
     assert "after step 5" in again.stdout
     assert_equal_tables(whole, restarted)
 
@@ -182,6 +193,7 @@ def test_a_run_on_two_processes_restarts_on_two(tmp_path):
     assert again.returncode == 0, again.stdout[-2000:] + again.stderr
     assert "after step 5" in again.stdout
     assert not (restarted / "statistics.txt.tmp").exists()
+    assert not (restarted / "checkpoint.bin.tmp").exists()
     assert_equal_tables(whole, restarted)
 
 

@@ -232,21 +232,31 @@ def test_a_restart_with_other_probe_points_is_refused_naming_the_entry(tmp_path)
 
 
 def test_a_damaged_checkpoint_is_refused(tmp_path):
-    """A checkpoint carries a CRC-32 of its contents: a flipped byte is found, not read as
-    a state (which would continue from garbage that looks fine)."""
+    """A checkpoint carries a CRC-32 of its first part and a checksum of each vector: a
+    flipped byte in either is found, as is a cut file, not read as a state (which would
+    continue from garbage that looks fine)."""
     first = run_channel(tmp_path, solver_args=CHECKPOINT_EVERY_5, **{**CASE, "end_time": 0.005})
     assert first.returncode == 0, first.stderr
     checkpoint = tmp_path / "out" / "checkpoint.bin"
-    data = bytearray(checkpoint.read_bytes())
-    assert data[:8] == b"AORTICCK" and int.from_bytes(data[8:12], "little") == 0x01020304
-    data[len(data) // 2] ^= 0x10
-    checkpoint.write_bytes(bytes(data))
-    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
-    assert again.returncode == 1
-    assert "checksum does not match" in again.stderr, again.stderr
-    checkpoint.write_bytes(bytes(data[: len(data) // 3]))
-    again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
-    assert again.returncode == 1 and "checksum" in again.stderr, again.stderr
+    whole = checkpoint.read_bytes()
+    assert whole[:8] == b"AORTICCK" and int.from_bytes(whole[8:12], "little") == 0x01020304
+    first_part = 12 + 8 + int.from_bytes(whole[12:20], "little") + 3 * 8
+    n_vectors = int.from_bytes(whole[first_part - 24:first_part - 16], "little")
+    n_dofs = int.from_bytes(whole[first_part - 16:first_part - 8], "little")
+    assert n_vectors == 4 and len(whole) == first_part + n_vectors * (n_dofs + 1) * 8
+
+    def restart_with(data):
+        checkpoint.write_bytes(bytes(data))
+        again = run_channel(tmp_path, solver_args=("--restart", *CHECKPOINT_EVERY_5), **CASE)
+        assert again.returncode == 1
+        return again.stderr
+
+    for where in (first_part // 2, first_part + (len(whole) - first_part) // 2):
+        data = bytearray(whole)
+        data[where] ^= 0x10
+        assert "checksum does not match" in restart_with(data)
+    assert "checkpoint is truncated" in restart_with(whole[: len(whole) - 8 * n_dofs])
+    assert "checkpoint is truncated" in restart_with(whole[: first_part // 3])
 
 
 def _tear_growth(folder, end, *solver_args):

@@ -1,169 +1,59 @@
 // Checkpoints: the state of a transient run at the end of a step (the problem's solution,
-// old level, the Windkessel pressures, cell states, last step size, snapshot records and the error control's two
-// earlier levels, and the loop's RunState),
-// written to a temporary name and renamed; read back on a restart, or by another run as its
-// Time/Initial state (on the same mesh, or interpolated onto a refinement of it).
+// old level, the Windkessel pressures, cell states, last step size, snapshot records and the
+// error control's two earlier levels, and the loop's RunState), in a CheckpointFile: each
+// process writes its own DoFs' values; read back on a restart (on any number of
+// processes), or by another run as its Time/Initial state (on the same mesh, or
+// interpolated onto a refinement of it).
 #include "fsi_internal.h"
-
-#include <boost/crc.hpp>
-
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 
 namespace aortic
 {
   namespace fs = std::filesystem;
-
-  namespace internal
-  {
-    namespace
-    {
-      const char          file_tag[8]      = {'A', 'O', 'R', 'T', 'I', 'C', 'C', 'K'};
-      const std::uint32_t byte_order_mark  = 0x01020304u;
-      const std::uint32_t other_byte_order = 0x04030201u;
-
-      std::uint64_t
-      crc32(const char *data, const std::size_t n)
-      {
-        boost::crc_32_type crc;
-        crc.process_bytes(data, n);
-        return crc.checksum();
-      }
-
-      // write(2) all of @p n bytes, or say why not.
-      void
-      write_all(const int fd, const char *data, std::size_t n, const fs::path &path)
-      {
-        while (n > 0)
-          {
-            const ssize_t written = ::write(fd, data, n);
-            if (written < 0 && errno == EINTR)
-              continue; // a signal (SIGTERM asks for a checkpoint) interrupted the call
-            if (written <= 0)
-              throw std::runtime_error("cannot write " + path.string() + ": " +
-                                       std::strerror(errno));
-            data += written;
-            n -= written;
-          }
-      }
-    } // namespace
-
-    void
-    write_checkpoint_file(const fs::path &path, const std::string &contents)
-    {
-      std::string file(file_tag, sizeof file_tag);
-      file.append(reinterpret_cast<const char *>(&byte_order_mark), sizeof byte_order_mark);
-      file += contents;
-      const std::uint64_t checksum = crc32(file.data(), file.size());
-      file.append(reinterpret_cast<const char *>(&checksum), sizeof checksum);
-
-      const fs::path tmp = path.string() + ".tmp";
-      const int      fd  = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd < 0)
-        throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
-      try
-        {
-          write_all(fd, file.data(), file.size(), tmp);
-          if (::fsync(fd) != 0)
-            throw std::runtime_error("cannot flush " + tmp.string() + " to disk: " +
-                                     std::strerror(errno));
-        }
-      catch (...)
-        {
-          ::close(fd);
-          throw;
-        }
-      ::close(fd);
-      fs::rename(tmp, path);
-      // the rename itself on disk: the folder's entry
-      const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-      if (const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY); dir >= 0)
-        {
-          ::fsync(dir);
-          ::close(dir);
-        }
-    }
-
-    std::string
-    read_checkpoint_file(const fs::path &path)
-    {
-      std::ifstream in(path, std::ios::binary);
-      if (!in)
-        throw std::runtime_error("cannot read " + path.string());
-      const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      const std::size_t head = sizeof file_tag + sizeof byte_order_mark, tail = sizeof(std::uint64_t);
-      if (file.size() < sizeof file_tag || file.compare(0, sizeof file_tag, file_tag, sizeof file_tag) != 0)
-        throw std::runtime_error("not a checkpoint of this version of the solver");
-      if (file.size() < head + tail)
-        throw std::runtime_error("the checkpoint is truncated");
-      std::uint32_t order = 0;
-      std::memcpy(&order, file.data() + sizeof file_tag, sizeof order);
-      if (order == other_byte_order)
-        throw std::runtime_error("it was written on a machine of the other byte order");
-      if (order != byte_order_mark)
-        throw std::runtime_error("not a checkpoint of this version of the solver");
-      std::uint64_t stored = 0;
-      std::memcpy(&stored, file.data() + file.size() - tail, tail);
-      if (crc32(file.data(), file.size() - tail) != stored)
-        throw std::runtime_error("its checksum does not match its contents (the file is "
-                                 "damaged or truncated)");
-      return file.substr(head, file.size() - head - tail);
-    }
-  } // namespace internal
 
   template <int dim>
   void
   FSIProblem<dim>::write_checkpoint(const RunState &state, const StepTable &table)
   {
     jacobian_is_current = false; // on every process, as below
-    // The DoF vectors whole, in the canonical order: a run on another number of processes
-    // reads them. Gathered on the first process (collective), which writes them.
-    std::vector<Vector<double>> vectors;
-    for (const StateVector *v : {&solution, &old_solution, &error_control.previous_level,
-                                 &error_control.level_before})
-      vectors.push_back(gather_canonical(*v));
-    if (!is_root())
-      return;
-    const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
-    {
-      std::ostringstream out(std::ios::binary);
-      put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
-                                  state.largest_step_residual, last_step_size});
-      put_vector(out, vectors[0]);
-      put_vector(out, vectors[1]);
-      put_doubles(out, outlets.levels.at_solution);
-      put_doubles(out, outlets.levels.at_old);
-      cell_states.save(out);
-      std::string flags;
-      for (const bool w : state.written)
-        flags += w ? '1' : '0';
-      put_string(out, flags);
-      const std::uint64_t n_records = pvd_records.size();
-      out.write(reinterpret_cast<const char *>(&n_records), sizeof n_records);
-      for (const auto &[t, file] : pvd_records)
-        {
-          out.write(reinterpret_cast<const char *>(&t), sizeof t);
-          put_string(out, file);
-        }
-      put_string(out, table.rows());
-      // the error control (Time/Adaptive): its history and next step size
-      for (const double h : {error_control.previous_step, error_control.step_before, state.next_step})
-        out.write(reinterpret_cast<const char *>(&h), sizeof h);
-      put_vector(out, vectors[2]);
-      put_vector(out, vectors[3]);
-      out.write(reinterpret_cast<const char *>(&state.implicit_steps), sizeof state.implicit_steps);
-      // Cells converted at the end of the step: the next step starts without the
-      // predictor (their pressure was just initialised).
-      const std::uint8_t converted = converted_since_step ? 1 : 0;
-      out.write(reinterpret_cast<const char *>(&converted), sizeof converted);
-      // The table's columns, as this run labels them (their entries are in the
-      // fingerprint; this is what a reader of the table sees).
-      put_string(out, table_header());
-      write_checkpoint_file(checkpoint_path, out.str());
-    }
+    // The small part, which the first process writes; the DoF vectors, which each process
+    // writes its own part of (collective).
+    std::ostringstream out(std::ios::binary);
+    if (is_root())
+      {
+        put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
+                                    state.largest_step_residual, last_step_size});
+        put_doubles(out, outlets.levels.at_solution);
+        put_doubles(out, outlets.levels.at_old);
+        cell_states.save(out);
+        std::string flags;
+        for (const bool w : state.written)
+          flags += w ? '1' : '0';
+        put_string(out, flags);
+        const std::uint64_t n_records = pvd_records.size();
+        out.write(reinterpret_cast<const char *>(&n_records), sizeof n_records);
+        for (const auto &[t, file] : pvd_records)
+          {
+            out.write(reinterpret_cast<const char *>(&t), sizeof t);
+            put_string(out, file);
+          }
+        put_string(out, table.rows());
+        // the error control (Time/Adaptive): its history and next step size
+        for (const double h :
+             {error_control.previous_step, error_control.step_before, state.next_step})
+          out.write(reinterpret_cast<const char *>(&h), sizeof h);
+        out.write(reinterpret_cast<const char *>(&state.implicit_steps),
+                  sizeof state.implicit_steps);
+        // Cells converted at the end of the step: the next step starts without the
+        // predictor (their pressure was just initialised).
+        const std::uint8_t converted = converted_since_step ? 1 : 0;
+        out.write(reinterpret_cast<const char *>(&converted), sizeof converted);
+        // The table's columns, as this run labels them (their entries are in the
+        // fingerprint; this is what a reader of the table sees).
+        put_string(out, table_header());
+      }
+    checkpoint_file.write(fs::path(prm.output.directory) / "checkpoint.bin", out.str(),
+                          {&solution, &old_solution, &error_control.previous_level,
+                           &error_control.level_before});
     jacobian_is_current = false;
   }
 
@@ -171,8 +61,9 @@ namespace aortic
   void
   FSIProblem<dim>::read_checkpoint(RunState &state, StepTable &table)
   {
-    const fs::path checkpoint_path = fs::path(prm.output.directory) / "checkpoint.bin";
-    std::istringstream     in(read_checkpoint_file(checkpoint_path), std::ios::binary);
+    const CheckpointFile::Contents contents =
+      CheckpointFile::read_contents(fs::path(prm.output.directory) / "checkpoint.bin");
+    std::istringstream     in(contents.small_part, std::ios::binary);
     const CheckpointHeader header      = get_checkpoint_header(in);
     const std::string     &fingerprint = header.fingerprint;
     if (fingerprint != parameter_fingerprint)
@@ -189,8 +80,6 @@ namespace aortic
     const std::uint64_t step = header.step;
     state.largest_step_residual = header.largest_step_residual;
     last_step_size           = header.last_step_size;
-    get_canonical_vector(in, solution);
-    get_canonical_vector(in, old_solution);
     get_doubles(in, outlets.levels.at_solution, "Windkessel outlets");
     get_doubles(in, outlets.levels.at_old, "Windkessel outlets");
     cell_states.load(in);
@@ -211,8 +100,6 @@ namespace aortic
     const std::string rows = get_string(in);
     for (double *h : {&error_control.previous_step, &error_control.step_before, &state.next_step})
       in.read(reinterpret_cast<char *>(h), sizeof *h);
-    get_canonical_vector(in, error_control.previous_level);
-    get_canonical_vector(in, error_control.level_before);
     in.read(reinterpret_cast<char *>(&state.implicit_steps), sizeof state.implicit_steps);
     std::uint8_t converted = 0;
     in.read(reinterpret_cast<char *>(&converted), sizeof converted);
@@ -225,6 +112,10 @@ namespace aortic
       throw std::runtime_error("its table has other columns (checkpoint: " +
                                Utilities::trim(header_then) + "; now: " +
                                Utilities::trim(table_header()) + ")");
+    checkpoint_file.read_vector(contents, 0, solution);
+    checkpoint_file.read_vector(contents, 1, old_solution);
+    checkpoint_file.read_vector(contents, 2, error_control.previous_level);
+    checkpoint_file.read_vector(contents, 3, error_control.level_before);
     state.step = static_cast<unsigned int>(step);
     state.t    = header.time;
     table.restore(rows);
@@ -234,8 +125,9 @@ namespace aortic
   double
   FSIProblem<dim>::read_initial_state(const std::string &file, RunState &state)
   {
-    std::istringstream     in(read_checkpoint_file(file), std::ios::binary);
-    const CheckpointHeader header = get_checkpoint_header(in);
+    const CheckpointFile::Contents contents = CheckpointFile::read_contents(file);
+    std::istringstream             in(contents.small_part, std::ios::binary);
+    const CheckpointHeader         header = get_checkpoint_header(in);
     auto              theirs = fingerprint_entries(header.fingerprint);
     auto              ours   = fingerprint_entries(parameter_fingerprint);
     // A run from another's state starts a table of its own: the entries that label the
@@ -272,8 +164,8 @@ namespace aortic
     last_step_size = header.last_step_size;
     if (source_refinements == prm.mesh.global_refinements)
       {
-        get_canonical_vector(in, solution);
-        get_canonical_vector(in, old_solution);
+        checkpoint_file.read_vector(contents, 0, solution);
+        checkpoint_file.read_vector(contents, 1, old_solution);
         get_doubles(in, outlets.levels.at_solution, "Windkessel outlets");
         get_doubles(in, outlets.levels.at_old, "Windkessel outlets");
         cell_states.load(in);
@@ -314,10 +206,14 @@ namespace aortic
                 if (canonical[d] == numbers::invalid_dof_index)
                   canonical[d] = next++;
             }
-          for (auto &values : source_values)
+          if (contents.n_dofs != source_dofs.n_dofs())
+            throw std::runtime_error("the checkpoint has " + std::to_string(contents.n_dofs) +
+                                     " unknowns, its mesh and element have " +
+                                     std::to_string(source_dofs.n_dofs()));
+          for (unsigned int level = 0; level < 2; ++level)
             {
-              Vector<double> in_canonical(source_dofs.n_dofs());
-              get_vector(in, in_canonical);
+              auto                &values       = source_values[level];
+              const Vector<double> in_canonical = CheckpointFile::read_whole_vector(contents, level);
               for (const auto &cell : source_dofs.active_cell_iterators())
                 {
                   cell->get_dof_indices(dofs);
@@ -378,19 +274,10 @@ namespace aortic
     return header.time;
   }
 
-  template <int dim>
-  void
-  FSIProblem<dim>::get_canonical_vector(std::istream &in, StateVector &v) const
-  {
-    Vector<double> canonical(dof_handler.n_dofs());
-    get_vector(in, canonical);
-    scatter_canonical(canonical, v);
-  }
-
   double
   checkpoint_time(const std::string &file)
   {
-    std::istringstream in(read_checkpoint_file(file), std::ios::binary);
+    std::istringstream in(CheckpointFile::read_contents(file).small_part, std::ios::binary);
     return get_checkpoint_header(in).time;
   }
 
@@ -398,9 +285,7 @@ namespace aortic
   template void FSIProblem<2>::write_checkpoint(const RunState &, const StepTable &);
   template void FSIProblem<2>::read_checkpoint(RunState &, StepTable &);
   template double FSIProblem<2>::read_initial_state(const std::string &, RunState &);
-  template void FSIProblem<2>::get_canonical_vector(std::istream &, StateVector &) const;
   template void FSIProblem<3>::write_checkpoint(const RunState &, const StepTable &);
   template void FSIProblem<3>::read_checkpoint(RunState &, StepTable &);
   template double FSIProblem<3>::read_initial_state(const std::string &, RunState &);
-  template void FSIProblem<3>::get_canonical_vector(std::istream &, StateVector &) const;
 } // namespace aortic

@@ -442,7 +442,7 @@ namespace aortic
       return s.str();
     }
 
-    // Binary pieces of a checkpoint: a length-prefixed string, a length-checked vector.
+    // Binary pieces of a checkpoint's small part (CheckpointFile): a length-prefixed string.
     inline void
     put_string(std::ostream &out, const std::string &text)
     {
@@ -461,25 +461,6 @@ namespace aortic
       in.read(text.data(), n);
       return text;
     }
-    inline void
-    put_vector(std::ostream &out, const Vector<double> &v)
-    {
-      const std::uint64_t n = v.size();
-      out.write(reinterpret_cast<const char *>(&n), sizeof n);
-      out.write(reinterpret_cast<const char *>(v.begin()), n * sizeof(double));
-    }
-    inline void
-    get_vector(std::istream &in, Vector<double> &v)
-    {
-      std::uint64_t n = 0;
-      in.read(reinterpret_cast<char *>(&n), sizeof n);
-      if (!in || n != v.size())
-        throw std::runtime_error("the checkpoint has " + std::to_string(n) +
-                                 " unknowns, this mesh and element have " +
-                                 std::to_string(v.size()));
-      in.read(reinterpret_cast<char *>(v.begin()), n * sizeof(double));
-    }
-
     // A length-prefixed list of numbers (the Windkessel pressures), its length checked.
     inline void
     put_doubles(std::ostream &out, const std::vector<double> &v)
@@ -500,19 +481,7 @@ namespace aortic
     }
 
     // What a checkpoint file begins with; a new layout gets a new number.
-    inline const std::string checkpoint_magic = "aortic_solver checkpoint 7";
-
-    // The file around a checkpoint's contents: 8 bytes "AORTICCK", the byte order mark
-    // 0x01020304 as a uint32 in the writer's byte order (the numbers that follow are in it
-    // too), the contents, and their CRC-32 as a uint64. Written under a temporary name,
-    // flushed to disk (fsync) and renamed, so that a checkpoint under its own name is whole
-    // even after a crash of the machine.
-    void
-    write_checkpoint_file(const std::filesystem::path &path, const std::string &contents);
-    // The contents of a checkpoint file, its byte order and checksum checked (a
-    // std::runtime_error that says what is wrong otherwise).
-    std::string
-    read_checkpoint_file(const std::filesystem::path &path);
+    inline const std::string checkpoint_magic = "aortic_solver checkpoint 8";
 
     // The leading part of a checkpoint, after its magic (the state that follows is run()'s):
     // the parameters it was written with (restart_fingerprint), the step it was written

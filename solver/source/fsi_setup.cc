@@ -511,42 +511,17 @@ namespace aortic
       }
     AssertThrow(before_cell[n_cells] == dof_handler.n_dofs(),
                 ExcMessage("the canonical numbering missed DoFs"));
-    // Owned DoFs numbered, then the ghosts' numbers from their owners.
-    StateVector numbers(partitioner);
+    // Each owned DoF's number: the first appearances before its own.
+    std::vector<types::global_dof_index> owned_canonical(n_owned);
     for (std::size_t j = 0; j < n_owned; ++j)
       {
         const std::uint64_t c = key[j] / n, i = key[j] % n;
         std::uint64_t       index = before_cell[c];
         for (unsigned int l = 0; l < i; ++l)
           index += (is_first[c * bytes + l / 8] >> (l % 8)) & 1u;
-        numbers.local_element(j) = static_cast<double>(index); // exact below 2^53
+        owned_canonical[j] = index;
       }
-    numbers.update_ghost_values();
-    const std::size_t n_held = n_owned + partitioner->n_ghost_indices();
-    canonical_index.resize(n_held);
-    for (std::size_t j = 0; j < n_held; ++j)
-      canonical_index[j] = static_cast<types::global_dof_index>(numbers.local_element(j));
-    // The first process writes checkpoints: it has every DoF's number.
-    std::vector<std::uint64_t> mine(canonical_index.begin(), canonical_index.begin() + n_owned),
-      all(is_root() ? dof_handler.n_dofs() : 0);
-    AssertThrowMPI(MPI_Gatherv(mine.data(), static_cast<int>(n_owned), MPI_UINT64_T, all.data(),
-                               owned_counts.data(), owned_offsets.data(), MPI_UINT64_T, 0,
-                               mpi_communicator));
-    canonical_index_of_all.assign(all.begin(), all.end());
-  }
-
-  template <int dim>
-  Vector<double>
-  FSIProblem<dim>::gather_canonical(const StateVector &v) const
-  {
-    Vector<double> values(is_root() ? dof_handler.n_dofs() : 0);
-    AssertThrowMPI(MPI_Gatherv(v.begin(), static_cast<int>(v.locally_owned_size()), MPI_DOUBLE,
-                               values.begin(), owned_counts.data(), owned_offsets.data(),
-                               MPI_DOUBLE, 0, mpi_communicator));
-    Vector<double> canonical(values.size());
-    for (types::global_dof_index i = 0; i < values.size(); ++i)
-      canonical[canonical_index_of_all[i]] = values[i];
-    return canonical;
+    checkpoint_file = CheckpointFile(mpi_communicator, partitioner, owned_canonical);
   }
 
   template <int dim>
@@ -558,17 +533,6 @@ namespace aortic
       AssertThrowMPI(MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, per_dof.data(),
                                     owned_counts.data(), owned_offsets.data(),
                                     MPI_UNSIGNED_CHAR, mpi_communicator));
-  }
-
-  template <int dim>
-  void
-  FSIProblem<dim>::scatter_canonical(const Vector<double> &canonical, StateVector &v) const
-  {
-    AssertDimension(canonical.size(), dof_handler.n_dofs());
-    v.reinit(partitioner);
-    for (std::size_t j = 0; j < canonical_index.size(); ++j)
-      v.local_element(j) = canonical[canonical_index[j]];
-    v.update_ghost_values();
   }
 
   template FSIProblem<2>::FSIProblem(const parameters::All &, ExtraSources<2>);
@@ -583,8 +547,6 @@ namespace aortic
   template void FSIProblem<2>::set_time(double, double, double);
   template Tensor<1, 2> FSIProblem<2>::body_force_at(unsigned int, unsigned int, const Point<2> &) const;
   template void FSIProblem<2>::number_canonically();
-  template Vector<double> FSIProblem<2>::gather_canonical(const StateVector &) const;
-  template void FSIProblem<2>::scatter_canonical(const Vector<double> &, StateVector &) const;
   template void FSIProblem<2>::share_owned_entries(std::vector<unsigned char> &) const;
   template FSIProblem<3>::FSIProblem(const parameters::All &, ExtraSources<3>);
   template void FSIProblem<3>::set_state(const StateVector &, const StateVector &);
@@ -598,7 +560,5 @@ namespace aortic
   template void FSIProblem<3>::set_time(double, double, double);
   template Tensor<1, 3> FSIProblem<3>::body_force_at(unsigned int, unsigned int, const Point<3> &) const;
   template void FSIProblem<3>::number_canonically();
-  template Vector<double> FSIProblem<3>::gather_canonical(const StateVector &) const;
-  template void FSIProblem<3>::scatter_canonical(const Vector<double> &, StateVector &) const;
   template void FSIProblem<3>::share_owned_entries(std::vector<unsigned char> &) const;
 } // namespace aortic

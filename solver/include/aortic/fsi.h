@@ -3,6 +3,7 @@
 // material id of each cell.
 #pragma once
 
+#include <aortic/checkpoint_file.h>
 #include <aortic/parameters.h>
 #include <aortic/rupture.h> // rupture branch
 #include <aortic/state_vector.h>
@@ -411,34 +412,22 @@ namespace aortic
     dealii::TimerOutput                  timer;
     /** The DoFs this process owns (a contiguous range), those its cells touch (owned and
      *  ghosts), the layout of the state vectors over them, and per process the first DoF and
-     *  number it owns: the pieces a whole vector is gathered from. */
+     *  number it owns (share_owned_entries()). */
     dealii::IndexSet                     locally_owned_dofs, locally_relevant_dofs;
     std::shared_ptr<const dealii::Utilities::MPI::Partitioner> partitioner;
     std::vector<int>                     owned_offsets, owned_counts;
-    /** The index of each DoF this process holds (owned, then ghosts, in the layout of the
-     *  state vectors) in the order of the cells and their local DoFs (first appearance),
-     *  which does not depend on the process count: the order of checkpoints. */
-    std::vector<dealii::types::global_dof_index> canonical_index;
-    /** On the first process, the canonical index of every DoF (empty on the others). */
-    std::vector<dealii::types::global_dof_index> canonical_index_of_all;
-    /** The canonical indices (setup()). */
+    /** The checkpoint's file, whose vectors keep each DoF at its index in the order of the
+     *  cells and their local DoFs (first appearance), which does not depend on the process
+     *  count (number_canonically(), in setup()). */
+    CheckpointFile                       checkpoint_file;
+    /** The canonical index of each DoF this process owns, and checkpoint_file made for it. */
     void
     number_canonically();
-    /** @p v whole in the canonical order on the first process (empty on the others):
-     *  what a checkpoint holds. Collective. */
-    dealii::Vector<double>
-    gather_canonical(const StateVector &v) const;
     /** A flag or small number per DoF (in the DoF numbering), set by each process on its
      *  own and ghost cells: every entry from the DoF's owner, on every process (those
      *  that number DoFs globally need them alike). Collective. */
     void
     share_owned_entries(std::vector<unsigned char> &per_dof) const;
-    /** @p v (in the state layout, ghosts updated) from a whole vector in canonical order. */
-    void
-    scatter_canonical(const dealii::Vector<double> &canonical, StateVector &v) const;
-    /** A vector of a checkpoint (canonical order) into @p v, its size checked. */
-    void
-    get_canonical_vector(std::istream &in, StateVector &v) const;
     std::set<dealii::types::material_id> fluid_materials, solid_materials, inactive_materials;
     /** Fluid, solid or converted, per active cell. */
     CellStates<dim>                      cell_states;
