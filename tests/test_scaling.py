@@ -235,6 +235,32 @@ def test_the_configured_studies_plan_their_runs(tmp_path):
     assert unknown.returncode != 0 and "scaling_studies: no study 'nothing'" in unknown.output
 
 
+def test_a_run_on_several_processes_is_the_cluster_executors_mpi_job(tmp_path):
+    """On SLURM a scaling run on N processes is an MPI job as a case's solve is
+    (tests/test_workflow_mpi.py): N tasks of one CPU, the cluster's launcher as its mpi
+    resource and in its command; a run on one process has neither (the executor would
+    take it for an MPI job) and keeps its threads."""
+    workdir = make_workdir(tmp_path)
+    (workdir / "config" / "config.yaml").write_text(f"default_case: tiny\n{SMALL_STUDY}")
+    run = snakemake(workdir, "-n", "-p", "scaling",
+                    "--config", "mpi_launcher=srun --mpi=pmix -n {processes}")
+    assert run.returncode == 0, run.output
+    jobs = {}  # processes -> resources of the run
+    for block in run.output.split("rule scaling_run:")[1:]:
+        lines = [line.strip() for line in block.splitlines()]
+        wildcards = next(line for line in lines if line.startswith("wildcards:"))
+        processes = int(wildcards.split("processes=")[1].split(",")[0])
+        resources = next(line for line in lines if line.startswith("resources:"))
+        jobs.setdefault(processes, []).append(set(resources.split(": ", 1)[1].split(", ")))
+    assert set(jobs) == {1, 2}, run.output
+    for resources in jobs[2]:
+        assert {"tasks=2", "mpi=srun --mpi=pmix -n 2", "cpus_per_task=1"} <= resources
+    for resources in jobs[1]:
+        assert "tasks=1" in resources
+        assert not any(r.startswith(("mpi=", "cpus_per_task=")) for r in resources), resources
+    assert "srun --mpi=pmix -n 2 " in run.output
+
+
 @pytest.mark.parametrize("old, new, message", [
     ("level1: 1}", "level2: 2}", "resolutions: the mesh levels [0, 2] are not consecutive"),
     ("      set:", "      start: 0.0015\n      set:",  # s: between the steps of 1 ms

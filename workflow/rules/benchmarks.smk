@@ -185,6 +185,11 @@ rule scaling_run:
     resources:
         mem_mb=20000,
         runtime=600,
+        # as a case's solve (solve.smk): on several processes the SLURM executor's MPI job,
+        # one task of one CPU per process and the launcher as its mpi; on one, its threads
+        tasks=lambda wildcards: int(wildcards.processes),
+        mpi=lambda wildcards: scaling_command(wildcards)[0] or None,
+        cpus_per_task=lambda wildcards: 1 if int(wildcards.processes) > 1 else None,
     params:
         command=scaling_command,
         out_dir="results/scaling/{study}/{resolution}/{variant}_np{processes}",
