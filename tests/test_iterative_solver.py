@@ -69,3 +69,24 @@ def test_a_newton_failure_says_how_far_fgmres_fell_short(tmp_path):
     assert "after 1 iterations (Linear solver/Tolerance = 1.00e-08, Max iterations = 1)" \
         in run.stderr
     assert not (tmp_path / "out" / "statistics.txt").with_suffix(".txt.tmp").exists()
+
+
+def test_a_shorter_restart_length_takes_more_iterations_to_the_same_steps(tmp_path):
+    """Linear solver/Restart length is FGMRES's m: with 20 Krylov vectors where a solve
+    needs about 30, each restart drops what the vectors held, so the solves take more
+    iterations, and end at the same tolerance, so the steps are the same (measured on this
+    mesh over 3 ms: 1,200 iterations against 533). With 10 they stall short of the
+    tolerance within Max iterations = 300, and Newton takes other steps."""
+    runs = {}
+    for m in (20, 100):
+        runs[m] = run_channel(tmp_path / f"m{m}", end_time=0.003,
+                              solver_args=(*ONE_THREAD, *FGMRES,
+                                           "--set", f"Linear solver/Restart length={m}"))
+        assert runs[m].returncode == 0, runs[m].stderr
+    totals = {}
+    for m in runs:
+        header, rows = table(tmp_path / f"m{m}" / "out")
+        totals[m] = rows[:, header.index("linear_iterations[1]")].sum()
+    assert totals[20] > 1.2 * totals[100], totals
+    assert_equal_tables(tmp_path / "m100" / "out", tmp_path / "m20" / "out",
+                        tolerance=AGREEMENT, loose={"linear_iterations[1]": np.inf})

@@ -112,7 +112,8 @@ namespace aortic
     const double target = prm.linear_solver.tolerance * b_norm;
     SolverControl control(prm.linear_solver.max_iterations, target, false, false);
     SolverFGMRES<TrilinosWrappers::MPI::Vector> fgmres(
-      control, SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(100));
+      control,
+      SolverFGMRES<TrilinosWrappers::MPI::Vector>::AdditionalData(prm.linear_solver.restart_length));
     linear_shortfall.clear();
     try
       {

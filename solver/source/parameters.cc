@@ -1,3 +1,4 @@
+#include <aortic/mesh.h>
 #include <aortic/parameters.h>
 #include <aortic/tags.h>
 
@@ -402,6 +403,35 @@ namespace aortic
         throw ParameterError("Mesh/Cylindrical manifold bend center",
                              "needs 3 coordinates [m] and a cylinder (Mesh/Cylindrical "
                              "manifold axis) whose axis it bends");
+    }
+
+    void
+    Mesh::attach_tube_manifolds(dealii::Triangulation<3> &tria) const
+    {
+      const auto &a = cylindrical_manifold_axis, &p = cylindrical_manifold_point;
+      Tensor<1, 3> axis({a[0], a[1], a[2]});
+      const Point<3> on_axis(p[0], p[1], p[2]);
+      if (!(axis.norm() > 0))
+        throw ParameterError("Mesh/Cylindrical manifold axis", "is the zero vector");
+      axis /= axis.norm();
+      const auto &bend_center = cylindrical_manifold_bend_center;
+      if (!bend_center.empty())
+        {
+          const Point<3> center(bend_center[0], bend_center[1], bend_center[2]);
+          const double   arc = (on_axis - center).norm();
+          if (!(arc > cylindrical_manifold_radius) ||
+              std::abs((on_axis - center) * axis) > 1e-9 * arc)
+            throw ParameterError(
+              "Mesh/Cylindrical manifold bend center",
+              "must lie in the plane normal to the axis through its point, farther "
+              "from it than the radius (the centre of the arc the axis bends along)");
+        }
+      if (aortic::attach_tube_manifolds(tria, axis, on_axis, cylindrical_manifold_radius,
+                                        bend_center) == 0)
+        throw ParameterError("Mesh/Cylindrical manifold radius",
+                             "no cell lies outside " +
+                               std::to_string(cylindrical_manifold_radius) +
+                               " m from the axis: is it the lumen's radius?");
     }
 
     void
@@ -1164,6 +1194,11 @@ namespace aortic
             {"Max iterations", &LinearSolver::max_iterations, "1000", Patterns::Integer(1),
              "FGMRES: iterations of one linear solve at most [1]; Newton judges "
              "the direction a solve that reaches them gives."},
+            {"Restart length", &LinearSolver::restart_length, "100", Patterns::Integer(1),
+             "FGMRES: the Krylov vectors kept before it restarts, m of FGMRES(m) [1]. "
+             "Each holds two vectors of the system's size (16 bytes per DoF; up to 1.6 "
+             "kB per DoF at 100); a solve that needs more iterations than this restarts and "
+             "loses what its vectors held, and converges more slowly after it."},
             {"Reuse analysis", &LinearSolver::reuse_analysis, "true", Patterns::Bool(),
              "MUMPS and KLU: keep the symbolic analysis (fill-reducing ordering, "
              "elimination tree) of the first factorization for every later "

@@ -13,6 +13,7 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/point.h>
 #include <deal.II/base/types.h>
+#include <deal.II/grid/tria.h>
 
 #include <map>
 #include <set>
@@ -65,6 +66,11 @@ namespace aortic
       std::string read_sidecar_manifold();
       /** The cylinder of the sidecar, when the parameter file names none. */
       void read_sidecar_cylinder();
+      /** The tube's manifolds on @p tria from the cylinder's entries (aortic/mesh.h,
+       *  attach_tube_manifolds), which are checked first: a ParameterError naming the entry
+       *  for a zero axis, a bend centre off the plane normal to the axis or nearer than the
+       *  radius, or a radius with no cell outside it. */
+      void attach_tube_manifolds(dealii::Triangulation<3> &tria) const;
 
       static void declare_parameters(dealii::ParameterHandler &prm);
       void        parse_parameters(dealii::ParameterHandler &prm);
@@ -249,6 +255,7 @@ namespace aortic
       std::string solver; // MUMPS, UMFPACK, KLU (direct), FGMRES (iterative)
       double       tolerance;      // FGMRES: |b - A x| <= this |b| [1]
       unsigned int max_iterations; // FGMRES: iterations per linear solve [1]
+      unsigned int restart_length; // FGMRES: Krylov vectors before a restart [1]
       std::string  block_solves;   // FGMRES: each block's inverse, AMG (V-cycle) or MUMPS
       bool        reuse_analysis; // keep MUMPS's / KLU's symbolic analysis across Jacobians
       unsigned int blas_threads;  // OpenBLAS threads in the factorization (0: as the environment says)
