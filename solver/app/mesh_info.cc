@@ -95,13 +95,7 @@ namespace
         mesh.file = file;
         mesh.read_sidecar_cylinder();
         if (!mesh.cylindrical_manifold_axis.empty())
-          {
-            const auto &a = mesh.cylindrical_manifold_axis, &p = mesh.cylindrical_manifold_point;
-            dealii::Tensor<1, 3> axis({a[0], a[1], a[2]});
-            aortic::attach_tube_manifolds(tria, axis / axis.norm(), dealii::Point<3>(p[0], p[1], p[2]),
-                                          mesh.cylindrical_manifold_radius,
-                                          mesh.cylindrical_manifold_bend_center);
-          }
+          mesh.attach_tube_manifolds(tria);
       }
     tria.refine_global(refinements);
     const dealii::MappingQ<dim> mapping(2); // the solver's, for its Q2 elements

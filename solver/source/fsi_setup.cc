@@ -263,36 +263,7 @@ namespace aortic
                                "a cylindrical manifold needs a 3D mesh; this one is " +
                                  std::to_string(dim) + "D");
         else
-          {
-            Tensor<1, dim> axis;
-            Point<dim>     on_axis;
-            for (unsigned int d = 0; d < dim; ++d)
-              {
-                axis[d]    = prm.mesh.cylindrical_manifold_axis[d];
-                on_axis[d] = prm.mesh.cylindrical_manifold_point[d];
-              }
-            if (!(axis.norm() > 0))
-              throw ParameterError("Mesh/Cylindrical manifold axis", "is the zero vector");
-            axis /= axis.norm();
-            const auto  &bend_center = prm.mesh.cylindrical_manifold_bend_center;
-            if (!bend_center.empty())
-              {
-                const Point<dim> center(bend_center[0], bend_center[1], bend_center[2]);
-                const double     arc = (on_axis - center).norm();
-                if (!(arc > prm.mesh.cylindrical_manifold_radius) ||
-                    std::abs((on_axis - center) * axis) > 1e-9 * arc)
-                  throw ParameterError(
-                    "Mesh/Cylindrical manifold bend center",
-                    "must lie in the plane normal to the axis through its point, farther "
-                    "from it than the radius (the centre of the arc the axis bends along)");
-              }
-            if (attach_tube_manifolds(tria, axis, on_axis, prm.mesh.cylindrical_manifold_radius,
-                                      bend_center) == 0)
-              throw ParameterError("Mesh/Cylindrical manifold radius",
-                                   "no cell lies outside " +
-                                     std::to_string(prm.mesh.cylindrical_manifold_radius) +
-                                     " m from the axis: is it the lumen's radius?");
-          }
+          prm.mesh.attach_tube_manifolds(tria); // the entries checked, as in mesh_info
       }
   }
 

@@ -292,6 +292,9 @@ namespace aortic
     constexpr dealii::types::manifold_id wall_id = 2, lumen_id = 3;
     std::function<double(const dealii::Point<3> &)> from_axis;
     std::unique_ptr<BentTubeManifold> bent;
+    const dealii::Point<3>            center =
+      bend_center.empty() ? dealii::Point<3>() :
+                            dealii::Point<3>(bend_center[0], bend_center[1], bend_center[2]);
     if (bend_center.empty())
       from_axis = [&](const dealii::Point<3> &x) {
         dealii::Tensor<1, 3> r = x - point;
@@ -300,7 +303,6 @@ namespace aortic
       };
     else
       {
-        const dealii::Point<3> center(bend_center[0], bend_center[1], bend_center[2]);
         bent      = std::make_unique<BentTubeManifold>(center, point, axis);
         from_axis = [&](const dealii::Point<3> &x) { return bent->distance_from_axis(x); };
         // first the lumens' and the flap's cells, so that the wall's cells and faces
@@ -333,7 +335,6 @@ namespace aortic
     if (bent)
       {
         // the cylinders about the arc's own axis, through its centre normal to its plane
-        const dealii::Point<3> center(bend_center[0], bend_center[1], bend_center[2]);
         const dealii::Tensor<1, 3> normal =
           dealii::cross_product_3d(point - center, axis) / ((point - center).norm() * axis.norm());
         tria.set_manifold(wall_id, *bent);
