@@ -5,7 +5,10 @@
 #include <deal.II/base/types.h>
 #include <deal.II/grid/manifold.h>
 #include <deal.II/grid/tria.h>
+#include <deal.II/grid/tria_accessor.h>
+#include <deal.II/grid/tria_iterator.h>
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -50,6 +53,32 @@ namespace aortic
   template <int dim>
   void
   flatten_mesh(const dealii::Triangulation<dim> &refined, dealii::Triangulation<dim> &flat);
+
+  /**
+   * A cell's place in an order of the cells that does not depend on how they are
+   * distributed over processes: its coarse cell's index, then its child numbers from the
+   * coarse cell down, as digits in base 2^dim. On a globally refined mesh (every active
+   * cell on one level) the active cells' places are 0 .. n - 1, in the order of the same
+   * mesh's active cells refined serially; on a mesh without refinement, the cell's index.
+   */
+  template <int dim>
+  std::uint64_t
+  canonical_cell_index(const dealii::CellAccessor<dim, dim> &cell)
+  {
+    typename dealii::Triangulation<dim>::cell_iterator c(&cell.get_triangulation(),
+                                                         cell.level(), cell.index());
+    std::vector<unsigned int> path; // child numbers, from the cell up
+    while (c->level() > 0)
+      {
+        const auto parent = c->parent();
+        path.push_back(parent->child_iterator_to_index(c));
+        c = parent;
+      }
+    std::uint64_t index = c->index();
+    for (auto child = path.rbegin(); child != path.rend(); ++child)
+      index = index * dealii::GeometryInfo<dim>::max_children_per_cell + *child;
+    return index;
+  }
 
   /** How many cells, boundary faces and interface faces carry each tag. */
   struct MeshCensus
