@@ -135,7 +135,7 @@ namespace aortic
                 // Failure computed from the solution at t: more cells than the limit, the
                 // step again, smaller, so that the event is resolved in time.
                 bool                            repeat  = false;
-                const std::vector<unsigned int> failing = admitted_failures(t, h, repeat);
+                const std::vector<std::uint64_t> failing = admitted_failures(t, h, repeat);
                 if (repeat)
                   {
                     restore();

@@ -18,13 +18,15 @@ namespace aortic
     // The small part, which the first process writes; the DoF vectors, which each process
     // writes its own part of (collective).
     std::ostringstream out(std::ios::binary);
+    std::ostringstream cells(std::ios::binary);
+    cell_states.save(cells); // collective: the cells' states gathered on the first process
     if (is_root())
       {
         put_checkpoint_header(out, {parameter_fingerprint, state.step, state.t,
                                     state.largest_step_residual, last_step_size});
         put_doubles(out, outlets.levels.at_solution);
         put_doubles(out, outlets.levels.at_old);
-        cell_states.save(out);
+        out << cells.str();
         std::string flags;
         for (const bool w : state.written)
           flags += w ? '1' : '0';

@@ -15,25 +15,6 @@ namespace aortic
 
   namespace
   {
-    // Every process holds every cell's state and must convert the same cells, or their
-    // systems part ways and the next collective call waits forever: checked by a checksum
-    // of the cells decided, the same on all processes or the same error on all of them.
-    void
-    require_same_on_all_processes(const std::vector<unsigned int> &cells, const double t,
-                                  const char *cause, const MPI_Comm communicator)
-    {
-      if (Utilities::MPI::n_mpi_processes(communicator) == 1)
-        return;
-      std::uint64_t checksum = cells.size();
-      for (const unsigned int i : cells)
-        checksum = checksum * 1000003u + i;
-      if (Utilities::MPI::min(checksum, communicator) != Utilities::MPI::max(checksum, communicator))
-        throw std::runtime_error(std::string("the MPI processes decided different cells to "
-                                             "convert by the ") +
-                                 cause + " at t = " + std::to_string(t) +
-                                 " s: a bug, please report it");
-    }
-
     // SIGTERM (a cluster's time limit, `kill`) and SIGINT (Ctrl-C) ask the run to stop after
     // the step under way; a second one ends it at once (SA_RESETHAND: the default action).
     volatile std::sig_atomic_t stop_signal = 0;
@@ -96,13 +77,14 @@ namespace aortic
   {
     if (!cell_states.has_failure_zones())
       return 0; // a scene without failure zones pays nothing
-    TimerOutput::Scope timer_scope(timer, "rupture: conversion");
+    TimerOutput::Scope              timer_scope(timer, "rupture: conversion");
+    const unsigned int              before    = cell_states.n_converted();
     const std::vector<unsigned int> converted = cell_states.convert(triangulation, t);
-    require_same_on_all_processes(converted, t, "indicator", mpi_communicator);
-    if (converted.empty())
+    const unsigned int              n         = cell_states.n_converted() - before;
+    if (n == 0)
       return 0;
-    started_conversion(converted, t, "indicator");
-    return converted.size();
+    started_conversion(converted, n, t, "indicator");
+    return n;
   }
 
   template <int dim>
@@ -114,19 +96,18 @@ namespace aortic
 
   template <int dim>
   void
-  FSIProblem<dim>::convert_cells(const std::vector<unsigned int> &cells, const double t)
+  FSIProblem<dim>::convert_cells(const std::vector<std::uint64_t> &cells, const double t)
   {
     if (cells.empty())
       return;
     TimerOutput::Scope timer_scope(timer, "rupture: conversion");
-    cell_states.convert_cells(cells, t);
-    started_conversion(cells, t, "failure criterion");
+    started_conversion(cell_states.convert_cells(cells, t), cells.size(), t, "failure criterion");
   }
 
   template <int dim>
   void
-  FSIProblem<dim>::started_conversion(const std::vector<unsigned int> &converted, const double t,
-                                      const char *cause)
+  FSIProblem<dim>::started_conversion(const std::vector<unsigned int> &converted,
+                                      const unsigned int n, const double t, const char *cause)
   {
     initialize_converted_pressure(mapping, dof_handler, cell_states, converted, prm.solid,
                                   solution);
@@ -135,13 +116,13 @@ namespace aortic
     jacobian_is_current = false;
     have_factorization  = false;
     if (prm.output.verbose)
-      std::cout << "  rupture: " << converted.size() << " cell(s) converted at t = " << t
+      std::cout << "  rupture: " << n << " cell(s) converted at t = " << t
                 << " s by the " << cause << " (" << cell_states.n_converted() << " in all)"
                 << std::endl;
   }
 
   template <int dim>
-  std::vector<unsigned int>
+  std::vector<std::uint64_t>
   FSIProblem<dim>::admitted_failures(const double t, const double h, bool &repeat)
   {
     repeat = false;
@@ -149,8 +130,8 @@ namespace aortic
       return {};
     const auto field = failure_field(solution);
     failure_criteria.accumulate_damage(cell_states, field, h);
-    std::vector<unsigned int> failing = failure_criteria.failing(triangulation, cell_states, field);
-    require_same_on_all_processes(failing, t, "failure criteria", mpi_communicator);
+    // the same list on every process (gathered from the cells' owners)
+    std::vector<std::uint64_t> failing = failure_criteria.failing(triangulation, cell_states, field);
     const unsigned int        limit   = prm.rupture.max_conversions_per_step;
     if (failing.size() <= limit)
       return failing;
@@ -449,7 +430,7 @@ namespace aortic
             // Failure computed from the solution at t: the cells convert at t, and the steps
             // after this one see them as fluid. More than the limit: the step again, smaller.
             bool                            repeat  = false;
-            const std::vector<unsigned int> failing = admitted_failures(t, t - t_old, repeat);
+            const std::vector<std::uint64_t> failing = admitted_failures(t, t - t_old, repeat);
             if (repeat)
               {
                 solution            = start_state;
@@ -520,11 +501,11 @@ namespace aortic
 
   template unsigned int FSIProblem<2>::convert_failed_cells(double);
   template typename FailureCriteria<2>::Field FSIProblem<2>::failure_field(const StateVector &) const;
-  template void FSIProblem<2>::convert_cells(const std::vector<unsigned int> &, double);
+  template void FSIProblem<2>::convert_cells(const std::vector<std::uint64_t> &, double);
   template typename FailureCriteria<3>::Field FSIProblem<3>::failure_field(const StateVector &) const;
-  template void FSIProblem<3>::convert_cells(const std::vector<unsigned int> &, double);
-  template std::vector<unsigned int> FSIProblem<2>::admitted_failures(double, double, bool &);
-  template std::vector<unsigned int> FSIProblem<3>::admitted_failures(double, double, bool &);
+  template void FSIProblem<3>::convert_cells(const std::vector<std::uint64_t> &, double);
+  template std::vector<std::uint64_t> FSIProblem<2>::admitted_failures(double, double, bool &);
+  template std::vector<std::uint64_t> FSIProblem<3>::admitted_failures(double, double, bool &);
   template void FSIProblem<2>::run();
   template unsigned int FSIProblem<2>::start_transient(RunState &, StepTable &);
   template NewtonInfo FSIProblem<2>::advance(double, double, RunState &, unsigned int &);

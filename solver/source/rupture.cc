@@ -14,14 +14,18 @@
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_tools.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/numerics/rtree.h>
 
 #include <algorithm>
-#include <cstdint>
-#include <stdexcept>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
 #include <sstream>
+#include <stdexcept>
+#include <tuple>
 
 namespace aortic
 {
@@ -307,6 +311,7 @@ namespace aortic
     converted_at      = other.converted_at;
     damage_of         = other.damage_of;
     n_converted_cells = other.n_converted_cells;
+    tria              = other.tria;
     zones.clear();
     for (const auto &z : other.zones)
       zones.push_back(
@@ -339,6 +344,7 @@ namespace aortic
   CellStates<dim>::initialize(const Triangulation<dim>                        &tria,
                               const std::function<bool(types::material_id)> &is_fluid_material)
   {
+    this->tria = &tria;
     states.assign(tria.n_active_cells(), CellState::solid);
     converted_at.assign(tria.n_active_cells(), -1.);
     damage_of.assign(tria.n_active_cells(), 0.);
@@ -366,14 +372,44 @@ namespace aortic
 
   template <int dim>
   std::vector<unsigned int>
+  CellStates<dim>::update_ghosts()
+  {
+    // A ghost's conversion time says all: -1 intact (or fluid from the start), else the
+    // time it converted; the damage is read on own cells only.
+    std::vector<unsigned int> converted;
+    if (Utilities::MPI::n_mpi_processes(tria->get_communicator()) == 1)
+      return converted;
+    GridTools::exchange_cell_data_to_ghosts<double, Triangulation<dim>>(
+      *tria,
+      [this](const typename Triangulation<dim>::active_cell_iterator &cell) {
+        return converted_at[cell->active_cell_index()];
+      },
+      [this, &converted](const typename Triangulation<dim>::active_cell_iterator &cell,
+                         const double                                            t) {
+        const unsigned int i = cell->active_cell_index();
+        if (t >= 0. && states[i] == CellState::solid)
+          {
+            states[i]       = CellState::converted;
+            converted_at[i] = t;
+            converted.push_back(i);
+          }
+      });
+    return converted;
+  }
+
+  template <int dim>
+  std::vector<unsigned int>
   CellStates<dim>::convert(const Triangulation<dim> &tria, const double t)
   {
     std::vector<unsigned int> converted;
     if (zones.empty())
       return converted;
     AssertDimension(states.size(), tria.n_active_cells());
+    unsigned int own = 0;
     for (const auto &cell : tria.active_cell_iterators())
       {
+        if (!cell->is_locally_owned())
+          continue;
         const unsigned int i = cell->active_cell_index();
         if (states[i] != CellState::solid)
           continue; // fluid from the start, or converted already: conversion is monotone
@@ -383,24 +419,42 @@ namespace aortic
             states[i]       = CellState::converted;
             converted_at[i] = t;
             converted.push_back(i);
-            ++n_converted_cells;
+            ++own;
           }
       }
+    const std::vector<unsigned int> ghosts = update_ghosts();
+    converted.insert(converted.end(), ghosts.begin(), ghosts.end());
+    std::sort(converted.begin(), converted.end());
+    n_converted_cells += Utilities::MPI::sum(own, tria.get_communicator());
     return converted;
   }
 
   template <int dim>
-  void
-  CellStates<dim>::convert_cells(const std::vector<unsigned int> &cells, const double t)
+  std::vector<unsigned int>
+  CellStates<dim>::convert_cells(const std::vector<std::uint64_t> &cells, const double t)
   {
-    for (const unsigned int i : cells)
-      {
-        AssertThrow(states[i] == CellState::solid,
-                    ExcMessage("cell " + std::to_string(i) + " is not solid and cannot fail"));
-        states[i]       = CellState::converted;
-        converted_at[i] = t;
-        ++n_converted_cells;
-      }
+    std::vector<unsigned int> converted;
+    if (cells.empty())
+      return converted;
+    std::vector<std::uint64_t> sorted = cells;
+    std::sort(sorted.begin(), sorted.end());
+    for (const auto &cell : tria->active_cell_iterators())
+      if (cell->is_locally_owned() &&
+          std::binary_search(sorted.begin(), sorted.end(), canonical_cell_index(*cell)))
+        {
+          const unsigned int i = cell->active_cell_index();
+          AssertThrow(states[i] == CellState::solid,
+                      ExcMessage("cell " + std::to_string(canonical_cell_index(*cell)) +
+                                 " is not solid and cannot fail"));
+          states[i]       = CellState::converted;
+          converted_at[i] = t;
+          converted.push_back(i);
+        }
+    const std::vector<unsigned int> ghosts = update_ghosts();
+    converted.insert(converted.end(), ghosts.begin(), ghosts.end());
+    std::sort(converted.begin(), converted.end());
+    n_converted_cells += cells.size();
+    return converted;
   }
 
   template <int dim>
@@ -413,7 +467,7 @@ namespace aortic
     double first = t_end;
     for (const auto &cell : tria.active_cell_iterators())
       {
-        if (states[cell->active_cell_index()] != CellState::solid)
+        if (!cell->is_locally_owned() || states[cell->active_cell_index()] != CellState::solid)
           continue;
         const Point<dim> centre = cell->center(/*respect_manifold=*/true);
         if (!(indicator(cell, centre, first) <= 0.) || indicator(cell, centre, t_begin) <= 0.)
@@ -426,7 +480,7 @@ namespace aortic
           }
         first = hi;
       }
-    return first;
+    return Utilities::MPI::min(first, tria.get_communicator());
   }
 
   // ------------------------------------------------------------------ failure criteria
@@ -443,44 +497,122 @@ namespace aortic
   void
   FailureCriteria<dim>::initialize(const Triangulation<dim> &tria)
   {
-    criterion_of.assign(tria.n_active_cells(), -1);
-    neighbours.assign(tria.n_active_cells(), {});
+    const unsigned int n_cells = tria.n_active_cells();
+    criterion_of.assign(n_cells, -1);
+    neighbours.assign(n_cells, {});
+    sent_to.clear();
+    first_slot_from.clear();
+    n_received = 0;
     if (empty())
       return;
-    std::vector<Point<dim>> centre(tria.n_active_cells());
-    std::vector<double>     volume(tria.n_active_cells());
-    std::vector<std::vector<unsigned int>> members(rupture.criteria.size());
+    // The cells a neighbourhood may hold: this process's own cells of a criterion (their
+    // slot the active cell index), then those of other processes near them.
+    struct Candidate
+    {
+      unsigned int  slot;
+      int           criterion;
+      Point<dim>    centre;
+      double        volume;
+      std::uint64_t canonical;
+    };
+    std::vector<Candidate> candidates;
     for (const auto &cell : tria.active_cell_iterators())
-      for (unsigned int k = 0; k < rupture.criteria.size(); ++k)
-        {
-          const auto &ids = rupture.criteria[k].material_ids;
-          if (std::find(ids.begin(), ids.end(), cell->material_id()) == ids.end())
-            continue;
-          const unsigned int i = cell->active_cell_index();
-          criterion_of[i]      = static_cast<int>(k);
-          centre[i]            = cell->center(/*respect_manifold=*/true);
-          volume[i]            = cell->measure();
-          members[k].push_back(i);
-        }
+      if (!cell->is_artificial())
+        for (unsigned int k = 0; k < rupture.criteria.size(); ++k)
+          {
+            const auto &ids = rupture.criteria[k].material_ids;
+            if (std::find(ids.begin(), ids.end(), cell->material_id()) == ids.end())
+              continue;
+            const unsigned int i = cell->active_cell_index();
+            criterion_of[i]      = static_cast<int>(k);
+            if (cell->is_locally_owned())
+              candidates.push_back({i, static_cast<int>(k), cell->center(/*respect_manifold=*/true),
+                                    cell->measure(), canonical_cell_index(*cell)});
+          }
     const double l = rupture.nonlocal_length;
     if (l <= 0.)
       return;
+    const std::size_t n_own    = candidates.size();
+    const MPI_Comm    comm     = tria.get_communicator();
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+    if (n_ranks > 1)
+      {
+        // Each process's box of its own cells' centres, to every process; to each, the own
+        // cells within l of its box: (canonical index, criterion, centre, volume).
+        std::vector<double> box; // lower corner, upper corner; empty: no own cells
+        if (n_own > 0)
+          {
+            box.assign(dim, std::numeric_limits<double>::max());
+            box.resize(2 * dim, -std::numeric_limits<double>::max());
+          }
+        for (std::size_t c = 0; c < n_own; ++c)
+          for (unsigned int d = 0; d < dim; ++d)
+            {
+              box[d]       = std::min(box[d], candidates[c].centre[d]);
+              box[dim + d] = std::max(box[dim + d], candidates[c].centre[d]);
+            }
+        const std::vector<std::vector<double>> boxes = Utilities::MPI::all_gather(comm, box);
+        const unsigned int                     me    = Utilities::MPI::this_mpi_process(comm);
+        std::map<unsigned int, std::vector<double>> send;
+        for (unsigned int q = 0; q < n_ranks; ++q)
+          {
+            if (q == me || boxes[q].empty())
+              continue;
+            for (std::size_t c = 0; c < n_own; ++c)
+              {
+                bool near = true;
+                for (unsigned int d = 0; d < dim; ++d)
+                  near = near && candidates[c].centre[d] >= boxes[q][d] - l &&
+                         candidates[c].centre[d] <= boxes[q][dim + d] + l;
+                if (!near)
+                  continue;
+                sent_to[q].push_back(candidates[c].slot);
+                auto &out = send[q];
+                out.push_back(static_cast<double>(candidates[c].canonical)); // < 2^53
+                out.push_back(candidates[c].criterion);
+                for (unsigned int d = 0; d < dim; ++d)
+                  out.push_back(candidates[c].centre[d]);
+                out.push_back(candidates[c].volume);
+              }
+          }
+        const auto         received = Utilities::MPI::some_to_some(comm, send);
+        const unsigned int stride   = dim + 3;
+        for (const auto &[q, data] : received)
+          {
+            first_slot_from[q] = n_cells + n_received;
+            for (std::size_t r = 0; r + stride <= data.size(); r += stride)
+              {
+                Point<dim> x;
+                for (unsigned int d = 0; d < dim; ++d)
+                  x[d] = data[r + 2 + d];
+                candidates.push_back({n_cells + n_received++, static_cast<int>(data[r + 1]), x,
+                                      data[r + 2 + dim], static_cast<std::uint64_t>(data[r])});
+              }
+          }
+      }
     // The bell-shaped weight of nonlocal damage models (Bazant and Jirasek 2002), in the
     // reference configuration: the neighbourhoods are fixed, computed once. The cells
     // within l of a centre come from an R-tree of the centres (O(N log N), where comparing
-    // every pair of a layer of 10^5 cells would take 10^10 distances), in the order of
-    // their index, so that the weighted sums do not depend on the tree.
-    for (const auto &cells : members)
+    // every pair of a layer of 10^5 cells would take 10^10 distances), in canonical order,
+    // so that the weighted sums depend neither on the tree nor on the processes.
+    for (unsigned int k = 0; k < rupture.criteria.size(); ++k)
       {
-        std::vector<Point<dim>> points;
-        points.reserve(cells.size());
-        for (const unsigned int i : cells)
-          points.push_back(centre[i]);
-        const auto              tree = pack_rtree_of_indices(points);
+        std::vector<std::size_t> members;
+        std::vector<Point<dim>>  points;
+        for (std::size_t c = 0; c < candidates.size(); ++c)
+          if (candidates[c].criterion == static_cast<int>(k))
+            {
+              members.push_back(c);
+              points.push_back(candidates[c].centre);
+            }
+        const auto               tree = pack_rtree_of_indices(points);
         std::vector<std::size_t> hits;
-        for (const unsigned int i : cells)
+        for (const std::size_t c : members)
           {
-            Point<dim> lower = centre[i], upper = centre[i];
+            if (c >= n_own)
+              continue; // another process's cell: its owner averages over it
+            const Point<dim> &x     = candidates[c].centre;
+            Point<dim>        lower = x, upper = x;
             for (unsigned int d = 0; d < dim; ++d)
               {
                 lower[d] -= l;
@@ -489,15 +621,21 @@ namespace aortic
             hits.clear();
             tree.query(boost::geometry::index::intersects(BoundingBox<dim>({lower, upper})),
                        std::back_inserter(hits));
-            std::sort(hits.begin(), hits.end());
+            std::vector<std::pair<std::uint64_t, std::pair<unsigned int, double>>> near;
             for (const std::size_t h : hits)
               {
-                const unsigned int j  = cells[h];
-                const double       r2 = centre[i].distance_square(centre[j]);
+                const Candidate &other = candidates[members[h]];
+                const double     r2    = x.distance_square(other.centre);
                 if (r2 < l * l)
-                  neighbours[i].emplace_back(j, Utilities::fixed_power<2>(1. - r2 / (l * l)) *
-                                                  volume[j]);
+                  near.push_back({other.canonical,
+                                  {other.slot,
+                                   Utilities::fixed_power<2>(1. - r2 / (l * l)) * other.volume}});
               }
+            std::sort(near.begin(), near.end(),
+                      [](const auto &a, const auto &b) { return a.first < b.first; });
+            auto &list = neighbours[candidates[c].slot];
+            for (const auto &entry : near)
+              list.push_back(entry.second);
           }
       }
   }
@@ -520,10 +658,11 @@ namespace aortic
     const QGauss<dim>                    quad(fe.degree + 1);
     FEValues<dim>                        fev(mapping, fe, quad, update_gradients | update_JxW_values);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    // Each process measures its own cells; the sum over the processes then gives every
-    // process every cell's measure (one term non-zero per cell: exactly the serial values),
-    // so that all decide the same conversions.
-    std::vector<double>                  local(n_cells, 0.);
+    // Each process measures its own cells; the nonlocal averages also need those of other
+    // processes' cells near its own, which their owners send (initialize() found them):
+    // slot n_cells + r is the r-th received, with whether it is intact.
+    std::vector<double>                  local(n_cells + n_received, 0.);
+    std::vector<unsigned char>           intact(n_cells + n_received, 0);
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         const unsigned int i = cell->active_cell_index();
@@ -553,14 +692,34 @@ namespace aortic
             volume += fev.JxW(q);
             largest = std::max(largest, value);
           }
-        local[i] = rupture.quadrature_maximum ? largest : sum / volume;
+        local[i]  = rupture.quadrature_maximum ? largest : sum / volume;
+        intact[i] = 1;
       }
     const MPI_Comm communicator = dof_handler.get_triangulation().get_communicator();
-    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
-      Utilities::MPI::sum(ArrayView<const double>(local), communicator, ArrayView<double>(local));
-    for (unsigned int i = 0; i < n_cells; ++i)
+    if (rupture.nonlocal_length > 0. && Utilities::MPI::n_mpi_processes(communicator) > 1)
       {
-        if (criterion_of[i] < 0 || cell_states.state(i) != CellState::solid)
+        std::map<unsigned int, std::vector<double>> send;
+        for (const auto &[q, cells] : sent_to)
+          for (const unsigned int i : cells)
+            {
+              send[q].push_back(intact[i]);
+              send[q].push_back(local[i]);
+            }
+        for (const auto &[q, data] : Utilities::MPI::some_to_some(communicator, send))
+          {
+            unsigned int slot = first_slot_from.at(q);
+            for (std::size_t r = 0; r + 2 <= data.size(); r += 2, ++slot)
+              {
+                intact[slot] = data[r] != 0.;
+                local[slot]  = data[r + 1];
+              }
+          }
+      }
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        const unsigned int i = cell->active_cell_index();
+        if (!cell->is_locally_owned() || criterion_of[i] < 0 ||
+            cell_states.state(i) != CellState::solid)
           continue;
         double m = local[i];
         if (rupture.nonlocal_length > 0.)
@@ -568,7 +727,7 @@ namespace aortic
             // over the intact cells of the neighbourhood: a converted cell carries no stress
             double weighted = 0, weight = 0;
             for (const auto &[j, w] : neighbours[i])
-              if (cell_states.state(j) == CellState::solid)
+              if (intact[j])
                 {
                   weighted += w * local[j];
                   weight += w;
@@ -595,24 +754,37 @@ namespace aortic
   }
 
   template <int dim>
-  std::vector<unsigned int>
+  std::vector<std::uint64_t>
   FailureCriteria<dim>::failing(const Triangulation<dim> &tria, const CellStates<dim> &cell_states,
                                 const Field &field) const
   {
-    std::vector<unsigned int> out;
+    std::vector<std::uint64_t> out;
     if (empty())
       return out;
-    const bool damage = rupture.damage_time > 0.;
+    const bool          damage = rupture.damage_time > 0.;
+    std::vector<double> own; // (index, canonical index) of each own failing cell
     for (const auto &cell : tria.active_cell_iterators())
       {
+        if (!cell->is_locally_owned())
+          continue;
         const unsigned int i = cell->active_cell_index();
         if ((damage ? cell_states.damage(i) >= 1. : field.index[i] >= 1.) &&
             at_front(cell, cell_states))
-          out.push_back(i);
+          {
+            own.push_back(field.index[i]);
+            own.push_back(static_cast<double>(canonical_cell_index(*cell))); // < 2^53
+          }
       }
-    std::stable_sort(out.begin(), out.end(), [&field](const unsigned int a, const unsigned int b) {
-      return field.index[a] > field.index[b];
-    }); // with damage all have d = 1: the most loaded first
+    std::vector<std::pair<double, std::uint64_t>> all;
+    for (const auto &part : Utilities::MPI::all_gather(tria.get_communicator(), own))
+      for (std::size_t r = 0; r + 2 <= part.size(); r += 2)
+        all.emplace_back(part[r], static_cast<std::uint64_t>(part[r + 1]));
+    // with damage all have d = 1: the most loaded first
+    std::sort(all.begin(), all.end(), [](const auto &a, const auto &b) {
+      return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
+    for (const auto &entry : all)
+      out.push_back(entry.second);
     return out;
   }
 
@@ -651,12 +823,14 @@ namespace aortic
     if (empty())
       return largest;
     for (const auto &cell : tria.active_cell_iterators())
-      if (at_front(cell, cell_states))
+      if (cell->is_locally_owned() && at_front(cell, cell_states))
         {
           const unsigned int i = cell->active_cell_index();
           largest.first        = std::max(largest.first, field.index[i]);
           largest.second       = std::max(largest.second, cell_states.damage(i));
         }
+    largest.first  = Utilities::MPI::max(largest.first, tria.get_communicator());
+    largest.second = Utilities::MPI::max(largest.second, tria.get_communicator());
     return largest;
   }
 
@@ -765,63 +939,89 @@ namespace aortic
                                 const std::vector<unsigned int> &converted,
                                 const parameters::Solid &solid, StateVector &state)
   {
-    if (converted.empty())
-      return;
+    // Collective: a process may have none of the fresh cells.
     require_ghosts(state, "the converted cells' start pressure");
     CellPressure<dim> pressure(mapping, dof_handler.get_fe());
     const unsigned int n_cells = dof_handler.get_triangulation().n_active_cells();
     std::vector<typename DoFHandler<dim>::active_cell_iterator> cell_of(n_cells);
     for (const auto &cell : dof_handler.active_cell_iterators())
       cell_of[cell->active_cell_index()] = cell;
-
-    // Known pressures: every fluid cell that was fluid before this conversion.
     std::vector<char> fresh(cell_states.size(), 0);
     for (const unsigned int i : converted)
       fresh[i] = 1;
-    // What the sweeps below read of the state: the mean pressure of the fluid cells beside
-    // the fresh ones, and the solid's pressure in the fresh ones, each from the process
-    // that owns the cell, then on every process (one non-zero term per cell in the sum), so
-    // that all run the sweeps alike. Two numbers per cell, once per conversion.
-    std::vector<double> mean_of(n_cells, 0.), solid_of(n_cells, 0.);
+
+    // What the sweeps below read, from the process that owns each freshly converted cell:
+    // the solid's pressure in it, and per face with a fluid neighbour the face's measure
+    // and either that neighbour's mean pressure (fluid before this conversion; a ghost's
+    // from the ghost values) or, for a fresh neighbour, its canonical index. These
+    // records, a few numbers per fresh cell, go to every process, which runs the sweeps
+    // alike, in canonical order, as one process would.
+    // A record: canonical index, solid pressure, number of faces, then per face
+    // (1 fresh / 0 known, canonical index / mean pressure, face measure).
+    std::vector<double> own;
     for (const unsigned int i : converted)
       {
         const auto &cell = cell_of[i];
-        if (cell->is_locally_owned())
-          solid_of[i] = pressure.solid(cell, state, solid);
+        if (!cell->is_locally_owned())
+          continue;
+        own.push_back(static_cast<double>(canonical_cell_index(*cell))); // < 2^53
+        own.push_back(pressure.solid(cell, state, solid));
+        const std::size_t count = own.size();
+        own.push_back(0);
         for (const unsigned int f : cell->face_indices())
-          if (!cell->at_boundary(f) && cell->neighbor(f)->is_active())
-            {
-              const unsigned int j = cell->neighbor(f)->active_cell_index();
-              if (cell_states.is_fluid(j) && !fresh[j] && cell_of[j]->is_locally_owned())
-                mean_of[j] = pressure.mean(cell_of[j], state);
-            }
+          {
+            if (cell->at_boundary(f) || !cell->neighbor(f)->is_active())
+              continue;
+            const unsigned int j = cell->neighbor(f)->active_cell_index();
+            if (!cell_states.is_fluid(j))
+              continue;
+            if (fresh[j])
+              {
+                own.push_back(1);
+                own.push_back(static_cast<double>(canonical_cell_index(*cell_of[j])));
+              }
+            else
+              {
+                own.push_back(0);
+                own.push_back(pressure.mean(cell_of[j], state));
+              }
+            own.push_back(cell->face(f)->measure());
+            own[count] += 1;
+          }
       }
+    struct FreshCell
+    {
+      double                                        solid_pressure;
+      std::vector<std::tuple<bool, double, double>> faces; // fresh?, canonical / p, |f|
+    };
+    std::map<std::uint64_t, FreshCell> cells; // in canonical order
     const MPI_Comm communicator = dof_handler.get_triangulation().get_communicator();
-    if (Utilities::MPI::n_mpi_processes(communicator) > 1)
-      for (std::vector<double> *v : {&mean_of, &solid_of})
-        Utilities::MPI::sum(ArrayView<const double>(*v), communicator, ArrayView<double>(*v));
+    for (const auto &part : Utilities::MPI::all_gather(communicator, own))
+      for (std::size_t r = 0; r < part.size();)
+        {
+          FreshCell          &c = cells[static_cast<std::uint64_t>(part[r])];
+          c.solid_pressure        = part[r + 1];
+          const unsigned int n_faces = static_cast<unsigned int>(part[r + 2]);
+          r += 3;
+          for (unsigned int k = 0; k < n_faces; ++k, r += 3)
+            c.faces.emplace_back(part[r] != 0., part[r + 1], part[r + 2]);
+        }
 
-    std::map<unsigned int, double> known_fresh; // freshly converted cells with a value
-    auto neighbour_value = [&](const unsigned int i, double &value) {
+    std::map<std::uint64_t, double> known_fresh; // freshly converted cells with a value
+    auto neighbour_value = [&](const FreshCell &c, double &value) {
       // Face-weighted mean over the neighbours whose pressure is known:
       // p = sum_f |f| p_N(f) / sum_f |f|.
       double weighted = 0, weight = 0;
-      const auto &cell = cell_of[i];
-      for (const unsigned int f : cell->face_indices())
+      for (const auto &[is_fresh, what, area] : c.faces)
         {
-          if (cell->at_boundary(f) || !cell->neighbor(f)->is_active())
-            continue;
-          const unsigned int j = cell->neighbor(f)->active_cell_index();
-          if (!cell_states.is_fluid(j))
-            continue;
           double pj;
-          if (!fresh[j])
-            pj = mean_of[j];
-          else if (known_fresh.count(j))
-            pj = known_fresh[j];
+          if (!is_fresh)
+            pj = what;
+          else if (const auto k = known_fresh.find(static_cast<std::uint64_t>(what));
+                   k != known_fresh.end())
+            pj = k->second;
           else
             continue;
-          const double area = cell->face(f)->measure();
           weighted += area * pj;
           weight += area;
         }
@@ -832,33 +1032,35 @@ namespace aortic
     };
     // Sweeps: a freshly converted cell takes the value of its known neighbours; repeat until
     // nothing changes, so that a converted region connected to the lumen gets its pressure.
-    std::vector<unsigned int> pending = converted;
+    std::vector<std::uint64_t> pending;
+    for (const auto &entry : cells)
+      pending.push_back(entry.first);
     for (bool progress = true; progress && !pending.empty();)
       {
         progress = false;
-        std::vector<unsigned int> still;
-        for (const unsigned int i : pending)
+        std::vector<std::uint64_t> still;
+        for (const std::uint64_t c : pending)
           {
             double value;
-            if (neighbour_value(i, value))
+            if (neighbour_value(cells.at(c), value))
               {
-                known_fresh[i] = value;
+                known_fresh[c] = value;
                 progress       = true;
               }
             else
-              still.push_back(i);
+              still.push_back(c);
           }
         pending.swap(still);
       }
     // A region cut off from the lumen starts from the solid's own pressure.
-    for (const unsigned int i : pending)
-      known_fresh[i] = solid_of[i];
+    for (const std::uint64_t c : pending)
+      known_fresh[c] = cells.at(c).solid_pressure;
 
     // Each process its own cells' pressure unknowns (a cell's own: the pressure is
     // discontinuous), then the ghosts.
-    for (const auto &[i, p0] : known_fresh)
+    for (const unsigned int i : converted)
       if (cell_of[i]->is_locally_owned())
-        pressure.set(cell_of[i], p0, state);
+        pressure.set(cell_of[i], known_fresh.at(canonical_cell_index(*cell_of[i])), state);
     state.update_ghost_values();
   }
 
@@ -866,11 +1068,38 @@ namespace aortic
   void
   CellStates<dim>::save(std::ostream &out) const
   {
-    const std::uint64_t n = states.size();
+    // (canonical index, state, conversion time, damage) of each own cell, to the first
+    // process, which writes them in canonical order: the layout does not depend on the
+    // processes.
+    std::vector<double> own;
+    for (const auto &cell : tria->active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          const unsigned int i = cell->active_cell_index();
+          own.insert(own.end(), {static_cast<double>(canonical_cell_index(*cell)),
+                                 static_cast<double>(states[i]), converted_at[i], damage_of[i]});
+        }
+    const MPI_Comm communicator = tria->get_communicator();
+    const auto     parts        = Utilities::MPI::gather(communicator, own, 0);
+    if (Utilities::MPI::this_mpi_process(communicator) != 0)
+      return;
+    const std::uint64_t    n = tria->n_global_active_cells();
+    std::vector<CellState> all_states(n, CellState::solid);
+    std::vector<double>    all_times(n, -1.), all_damage(n, 0.);
+    std::uint64_t          seen = 0;
+    for (const auto &part : parts)
+      for (std::size_t r = 0; r + 4 <= part.size(); r += 4, ++seen)
+        {
+          const auto c  = static_cast<std::uint64_t>(part[r]);
+          all_states[c] = static_cast<CellState>(static_cast<unsigned char>(part[r + 1]));
+          all_times[c]  = part[r + 2];
+          all_damage[c] = part[r + 3];
+        }
+    AssertThrow(seen == n, ExcMessage("the cells' owners did not send every cell"));
     out.write(reinterpret_cast<const char *>(&n), sizeof n);
-    out.write(reinterpret_cast<const char *>(states.data()), n * sizeof(CellState));
-    out.write(reinterpret_cast<const char *>(converted_at.data()), n * sizeof(double));
-    out.write(reinterpret_cast<const char *>(damage_of.data()), n * sizeof(double));
+    out.write(reinterpret_cast<const char *>(all_states.data()), n * sizeof(CellState));
+    out.write(reinterpret_cast<const char *>(all_times.data()), n * sizeof(double));
+    out.write(reinterpret_cast<const char *>(all_damage.data()), n * sizeof(double));
   }
 
   template <int dim>
@@ -879,16 +1108,30 @@ namespace aortic
   {
     std::uint64_t n = 0;
     in.read(reinterpret_cast<char *>(&n), sizeof n);
-    if (!in || n != states.size())
+    if (!in || n != tria->n_global_active_cells())
       throw std::runtime_error("the checkpoint has cell states for " + std::to_string(n) +
-                               " cells, the mesh has " + std::to_string(states.size()));
-    in.read(reinterpret_cast<char *>(states.data()), n * sizeof(CellState));
-    in.read(reinterpret_cast<char *>(converted_at.data()), n * sizeof(double));
-    in.read(reinterpret_cast<char *>(damage_of.data()), n * sizeof(double));
+                               " cells, the mesh has " +
+                               std::to_string(tria->n_global_active_cells()));
+    // The whole list passes by (the file's small part is read whole on every process);
+    // each process keeps its own cells' and its ghosts'.
+    std::vector<CellState> all_states(n);
+    std::vector<double>    all_times(n), all_damage(n);
+    in.read(reinterpret_cast<char *>(all_states.data()), n * sizeof(CellState));
+    in.read(reinterpret_cast<char *>(all_times.data()), n * sizeof(double));
+    in.read(reinterpret_cast<char *>(all_damage.data()), n * sizeof(double));
     if (!in)
       throw std::runtime_error("the checkpoint ends inside the cell states");
+    for (const auto &cell : tria->active_cell_iterators())
+      if (!cell->is_artificial())
+        {
+          const unsigned int  i = cell->active_cell_index();
+          const std::uint64_t c = canonical_cell_index(*cell);
+          states[i]             = all_states[c];
+          converted_at[i]       = all_times[c];
+          damage_of[i]          = all_damage[c];
+        }
     n_converted_cells = static_cast<unsigned int>(
-      std::count(states.begin(), states.end(), CellState::converted));
+      std::count(all_states.begin(), all_states.end(), CellState::converted));
   }
 
   // ------------------------------------------------------------------ functionals
@@ -919,11 +1162,11 @@ namespace aortic
     double                               min_J = std::numeric_limits<double>::max();
     std::vector<std::pair<double, double>> ranges; // along the axis, of the converted cells [m]
     out.front_position = -std::numeric_limits<double>::max();
-    // The geometry from every converted cell (the mesh is whole on each process), the
-    // state's share from this process's own, then over the processes.
+    // Each process its own converted cells, then over the processes (the ranges gathered).
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        if (cell_states.state(cell->active_cell_index()) != CellState::converted)
+        if (!cell->is_locally_owned() ||
+            cell_states.state(cell->active_cell_index()) != CellState::converted)
           continue;
         out.front_position =
           std::max(out.front_position, cell->center(/*respect_manifold=*/true)[vessel_axis]);
@@ -935,8 +1178,6 @@ namespace aortic
             range.second = std::max(range.second, cell->vertex(v)[vessel_axis]);
           }
         ranges.push_back(range);
-        if (!cell->is_locally_owned())
-          continue;
         fev.reinit(cell);
         fev_J.reinit(cell);
         cell->get_dof_indices(dofs);
@@ -956,6 +1197,14 @@ namespace aortic
         out.area_reference = Utilities::MPI::sum(out.area_reference, communicator);
         out.area_current   = Utilities::MPI::sum(out.area_current, communicator);
         min_J              = Utilities::MPI::min(min_J, communicator);
+        out.front_position = Utilities::MPI::max(out.front_position, communicator);
+        std::vector<double> own;
+        for (const auto &[a, b] : ranges)
+          own.insert(own.end(), {a, b});
+        ranges.clear();
+        for (const auto &part : Utilities::MPI::all_gather(communicator, own))
+          for (std::size_t r = 0; r + 2 <= part.size(); r += 2)
+            ranges.emplace_back(part[r], part[r + 1]);
       }
     out.min_J_converted = min_J;
     // The union of the ranges: sorted by start, overlapping ranges merged.

@@ -355,13 +355,15 @@ namespace aortic
     unsigned int
     convert_failed_cells(double t);
 
-    /** The failure measure and index of every cell at @p state (Rupture/Failure criteria). */
+    /** The failure measure and index of this process's cells at @p state (Rupture/Failure
+     *  criteria). Collective. */
     typename FailureCriteria<dim>::Field
     failure_field(const StateVector &state) const;
-    /** Rupture computed from the solution: convert @p cells at time t [s], start their
-     *  pressure unknowns in @p solution and invalidate the Jacobian. */
+    /** Rupture computed from the solution: convert @p cells (canonical_cell_index(), the
+     *  same list on every process) at time t [s], start their pressure unknowns in
+     *  @p solution and invalidate the Jacobian. */
     void
-    convert_cells(const std::vector<unsigned int> &cells, double t);
+    convert_cells(const std::vector<std::uint64_t> &cells, double t);
 
     /** What one Windkessel outlet (Boundary conditions/Windkessel, in its order) has at a
      *  state: the volume flux out through it Q [m^2/s in 2D, m^3/s in 3D], the pressure it
@@ -433,14 +435,16 @@ namespace aortic
     CellStates<dim>                      cell_states;
     /** Failure computed from the solution (Rupture/Failure criteria). */
     FailureCriteria<dim>                 failure_criteria;
-    /** After cells converted at t [s]: their start pressure, the Jacobian invalidated. */
+    /** After @p n cells converted at t [s] (over all processes; @p converted those of this
+     *  process's own and ghost cells): their start pressure, the Jacobian invalidated. */
     void
-    started_conversion(const std::vector<unsigned int> &converted, double t, const char *cause);
+    started_conversion(const std::vector<unsigned int> &converted, unsigned int n, double t,
+                       const char *cause);
     /** At the end of a step of size h [s] to t [s]: the damage of the step, and the cells
      *  that fail by the criteria and convert now; empty with @p repeat set when more than
      *  Maximum conversions per step would and the step can be cut (Time/Step cut factor)
      *  above Time/Minimum time step (the caller restores the cell states, damage too). */
-    std::vector<unsigned int>
+    std::vector<std::uint64_t>
     admitted_failures(double t, double h, bool &repeat);
 
     bool

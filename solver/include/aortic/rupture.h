@@ -16,6 +16,7 @@
 #include <deal.II/grid/tria.h>
 #include <deal.II/lac/vector.h>
 
+#include <cstdint>
 #include <functional>
 #include <istream>
 #include <limits>
@@ -56,8 +57,11 @@ namespace aortic
   };
 
   /**
-   * The state of every active cell and the failure zones that change it. Copyable, so that
-   * a time step that fails can restore the states it started from.
+   * The state of the active cells a process holds (its own and its ghosts; indexed by the
+   * active cell index, which is this process's own numbering) and the failure zones that
+   * change it. A cell's state is decided by the process that owns it and sent to the
+   * processes that have the cell as a ghost. Copyable, so that a time step that fails can
+   * restore the states it started from.
    */
   template <int dim>
   class CellStates
@@ -76,7 +80,8 @@ namespace aortic
     void
     check_against_mesh(const MeshCensus &census) const;
 
-    /** States from the material ids (after refinement): fluid or solid, nothing converted. */
+    /** States from the material ids (after refinement): fluid or solid, nothing converted.
+     *  The states belong to @p tria from then on (its cells' owners and ghosts). */
     void
     initialize(const dealii::Triangulation<dim>                       &tria,
                const std::function<bool(dealii::types::material_id)> &is_fluid_material);
@@ -89,13 +94,18 @@ namespace aortic
       return !zones.empty() || has_criteria;
     }
 
-    /** Convert the listed solid cells at time t [s] (failure computed from the solution). */
-    void
-    convert_cells(const std::vector<unsigned int> &cells, double t);
+    /** Convert the solid cells of @p cells (canonical_cell_index(), the same list on every
+     *  process; failure computed from the solution) at time t [s]. Collective. Returns the
+     *  active cell indices of this process's cells (own and ghosts) converted by this
+     *  call, in increasing order. */
+    std::vector<unsigned int>
+    convert_cells(const std::vector<std::uint64_t> &cells, double t);
 
     /**
-     * Convert every solid cell of a zone whose centre X_c satisfies phi(X_c, t) <= 0.
-     * Returns the active cell indices converted by this call (in increasing order).
+     * Convert every solid cell of a zone whose centre X_c satisfies phi(X_c, t) <= 0: each
+     * process its own cells, then the ghosts from their owners. Collective. Returns the
+     * active cell indices of this process's cells (own and ghosts) converted by this call
+     * (in increasing order).
      */
     std::vector<unsigned int>
     convert(const dealii::Triangulation<dim> &tria, double t);
@@ -137,6 +147,7 @@ namespace aortic
     {
       return converted_at[active_cell_index];
     }
+    /** Converted cells over all processes. */
     unsigned int
     n_converted() const
     {
@@ -148,10 +159,13 @@ namespace aortic
       return states.size();
     }
 
-    /** The states and conversion times (binary, for checkpoints; not the zones). */
+    /** The states, conversion times and damage of all cells in canonical order (binary, for
+     *  checkpoints; not the zones), gathered from their owners: collective, the first
+     *  process writes them to @p out, the others nothing. */
     void
     save(std::ostream &out) const;
-    /** Read what save() wrote, for the same mesh; std::runtime_error if it does not fit. */
+    /** Read what save() wrote, for the same mesh (each process its own cells and ghosts);
+     *  std::runtime_error if it does not fit. */
     void
     load(std::istream &in);
 
@@ -161,6 +175,9 @@ namespace aortic
     double
     indicator(const typename dealii::Triangulation<dim>::active_cell_iterator &cell,
               const dealii::Point<dim> &centre, double t) const;
+    /** The ghosts' states from their owners; returns the ghosts converted since. */
+    std::vector<unsigned int>
+    update_ghosts();
 
     struct Zone
     {
@@ -174,13 +191,14 @@ namespace aortic
     std::vector<CellState>             states;
     std::vector<double>                converted_at;
     std::vector<double>                damage_of; // [1], per active cell
-    unsigned int                       n_converted_cells = 0;
+    unsigned int                       n_converted_cells = 0; // over all processes
+    const dealii::Triangulation<dim>  *tria              = nullptr;
   };
 
   /**
    * The failure criteria (Rupture/Failure criteria) on a mesh: which cells each covers, the
-   * nonlocal weights, and at a state the failure measure of every cell and its failure index
-   * measure / strength [1]. The measure is computed from the solution at the end of a step:
+   * nonlocal weights, and at a state the failure measure of every cell a process owns and
+   * its failure index measure / strength [1]. The measure is computed from the solution at the end of a step:
    * the Cauchy stress sigma = J^-1 F S F^T of the St. Venant-Kirchhoff law (the solid's
    * own stress, not the foundation's) at the Gauss points, reduced per cell (mean or
    * maximum), then averaged over the nonlocal length.
@@ -189,8 +207,8 @@ namespace aortic
   class FailureCriteria
   {
   public:
-    /** The measure [Pa or J/m^3] and index [1] per active cell; 0 outside the criteria and
-     *  in cells that are not solid. */
+    /** The measure [Pa or J/m^3] and index [1] per active cell of this process, set on the
+     *  cells it owns; 0 elsewhere, outside the criteria and in cells that are not solid. */
     struct Field
     {
       std::vector<double> measure, index;
@@ -209,10 +227,12 @@ namespace aortic
     /** Every criterion's material must occur in the mesh: ParameterError naming the entry. */
     void
     check_against_mesh(const MeshCensus &census) const;
-    /** Each cell's criterion and the nonlocal neighbours, for the final (refined) mesh. */
+    /** Each cell's criterion and the nonlocal neighbours, for the final (refined) mesh: those
+     *  of a process's own cells, which other processes' cells within the nonlocal length
+     *  are among (collective). */
     void
     initialize(const dealii::Triangulation<dim> &tria);
-    /** The measure and index of every cell at @p state. */
+    /** The measure and index of this process's cells at @p state (collective). */
     Field
     evaluate(const dealii::Mapping<dim> &mapping, const dealii::DoFHandler<dim> &dof_handler,
              const CellStates<dim> &cell_states, const parameters::Solid &solid,
@@ -225,10 +245,11 @@ namespace aortic
      * The cells that fail at @p field: intact solid cells of a criterion with index >= 1
      * (with a damage time: with damage 1)
      * that share a face with a cell fluid now (lumen, tear, converted), so that the front
-     * moves at most one cell per evaluation and never jumps over intact cells. Largest index
-     * first (ties by cell index).
+     * moves at most one cell per evaluation and never jumps over intact cells. Their
+     * canonical_cell_index(), from all processes (collective, the same list on each),
+     * largest index first (ties by canonical index).
      */
-    std::vector<unsigned int>
+    std::vector<std::uint64_t>
     failing(const dealii::Triangulation<dim> &tria, const CellStates<dim> &cell_states,
             const Field &field) const;
     /** Whether an intact cell of a criterion shares a face with a cell fluid now: where the
@@ -237,7 +258,7 @@ namespace aortic
     at_front(const typename dealii::Triangulation<dim>::active_cell_iterator &cell,
              const CellStates<dim>                                          &cell_states) const;
     /** At the front (at_front()): the largest failure index [1] and the largest damage [1]
-     *  (0: no such cell), how near the tear is to growing. */
+     *  (0: no such cell) over all processes (collective), how near the tear is to growing. */
     std::pair<double, double>
     front_state(const dealii::Triangulation<dim> &tria, const CellStates<dim> &cell_states,
                 const Field &field) const;
@@ -245,9 +266,16 @@ namespace aortic
   private:
     parameters::Rupture rupture;
     std::vector<int>    criterion_of; // per active cell: its criterion, -1 none
-    /** Per active cell of a criterion with a nonlocal length: (cell, w(r) |K|) of the cells
-     *  of its criterion within the length, itself included. */
+    /** Per own active cell of a criterion with a nonlocal length: (slot, w(r) |K|) of the
+     *  cells of its criterion within the length, itself included, in canonical order. A
+     *  slot below the number of active cells is one of this process's own cells, above it
+     *  (minus that number) a cell of another process, received in evaluate(). */
     std::vector<std::vector<std::pair<unsigned int, double>>> neighbours;
+    /** Per other process: this process's own cells (active cell index) whose measure it
+     *  needs, and where in the received slots those of that process go. */
+    std::map<unsigned int, std::vector<unsigned int>> sent_to;
+    std::map<unsigned int, unsigned int>              first_slot_from;
+    unsigned int                                      n_received = 0;
   };
 
   /**
