@@ -5,6 +5,7 @@ does, run by the solver), and compared with the values stored in tests/golden/va
     .venv/bin/python tests/golden.py            # run every scene, print against the stored
     .venv/bin/python tests/golden.py --write    # ... and store what this run gives
     .venv/bin/python tests/golden.py --markdown # the stored values as the manual's table
+    .venv/bin/python tests/golden.py --processes 2  # each scene on 2 MPI processes
 
 Each stored quantity carries its tolerance and why: a count must be equal; a smooth
 quantity (a pressure level, a minimum of det F, a mean) is held to a relative 1e-6, far
@@ -22,6 +23,8 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -86,8 +89,9 @@ def set_entry(case: dict, dotted: str, value) -> None:
     node[last] = value
 
 
-def run_scene(name: str, folder: Path) -> Path:
-    """The scene run into folder/out as the workflow runs it; the output folder."""
+def run_scene(name: str, folder: Path, processes: int = 1) -> Path:
+    """The scene run into folder/out as the workflow runs it (on `processes` MPI processes
+    of one thread each, or one process of two threads); the output folder."""
     scene = SCENES[name]
     case = copy.deepcopy(yaml.safe_load(
         (ROOT / "config" / "cases" / f"{scene['case']}.yaml").read_text()))
@@ -98,8 +102,14 @@ def run_scene(name: str, folder: Path) -> Path:
     write_mesh(case["geometry"], load_params(case["geometry"], case["mesh"]), mesh)
     prm = folder / "case.prm"
     prm.write_text(solver_parameters.case_prm(case, mesh, folder / "out"))
-    run = subprocess.run([str(SOLVER), str(prm), "--set", "Output/Threads=2"],
-                         capture_output=True, text=True, cwd=folder)
+    launcher, threads, env = [], 2, None
+    if processes > 1:
+        launcher = [shutil.which("mpirun") or "mpirun", "-np", str(processes), "--oversubscribe"]
+        threads = 1
+        env = {**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+               "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
+    run = subprocess.run([*launcher, str(SOLVER), str(prm), "--set", f"Output/Threads={threads}"],
+                         capture_output=True, text=True, cwd=folder, env=env)
     if run.returncode != 0:
         raise RuntimeError(f"{name}: the solver ended with {run.returncode}: {run.stderr}")
     (folder / "solve.log").write_text(run.stdout)
@@ -221,14 +231,19 @@ def main(argv=None) -> int:
                         help="print the stored values as a Markdown table, run nothing")
     parser.add_argument("--scenes", nargs="*", default=list(SCENES))
     parser.add_argument("--folder", type=Path, default=ROOT / "results" / "golden")
+    parser.add_argument("--processes", type=int, default=1,
+                        help="MPI processes per run (mpirun; one thread each); the stored "
+                             "values hold on any number, to their tolerances")
     args = parser.parse_args(argv)
+    if args.processes > 1 and args.write:
+        parser.error("--write stores the values of one process; leave out --processes")
     stored = json.loads(VALUES.read_text()) if VALUES.exists() else {"scenes": {}}
     if args.markdown:
         print(markdown(stored))
         return 0
     failed = False
     for name in args.scenes:
-        got = quantities(name, run_scene(name, args.folder / name))
+        got = quantities(name, run_scene(name, args.folder / name, args.processes))
         old = stored["scenes"].get(name, {}).get("quantities", {})
         for quantity, value in got.items():
             before = old.get(quantity, {}).get("value")

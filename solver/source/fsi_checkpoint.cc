@@ -231,23 +231,41 @@ namespace aortic
         }
         get_doubles(in, outlets.levels.at_solution, "Windkessel outlets");
         get_doubles(in, outlets.levels.at_old, "Windkessel outlets");
-        // Refined as this mesh was, its active cells are this mesh's in the same order; each
-        // one's values are its source ancestor's, prolongated down the children between.
+        // Refined as this mesh was, its active cells are this mesh's, each by its canonical
+        // cell index (the same on both: the same coarse mesh, globally refined); each cell
+        // this process holds takes its source ancestor's values, prolongated down the
+        // children between. (The source is a whole serial mesh on every process anyway, and
+        // so is this table of its cells.)
         hierarchy.refine_global(prm.mesh.global_refinements - source_refinements);
-        AssertThrow(hierarchy.n_active_cells() == triangulation.n_active_cells(),
+        AssertThrow(hierarchy.n_active_cells() == triangulation.n_global_active_cells(),
                     ExcMessage("the refined source mesh is not this mesh"));
+        std::vector<typename Triangulation<dim>::active_cell_iterator> fine_of(
+          hierarchy.n_active_cells(), hierarchy.end_active(hierarchy.n_levels() - 1));
+        for (const auto &fine : hierarchy.active_cell_iterators())
+          {
+            const std::uint64_t index = canonical_cell_index(*fine);
+            AssertThrow(index < fine_of.size(),
+                        ExcMessage("the refined source mesh is not globally refined"));
+            fine_of[index] = fine;
+          }
         StateVector *targets[2] = {&solution, &old_solution};
         for (StateVector *v : targets)
           v->reinit(partitioner);
         Vector<double> local(fe.n_dofs_per_cell()), child(fe.n_dofs_per_cell());
-        for (const auto &fine : hierarchy.active_cell_iterators())
+        // The cells held in canonical order, as the cells of a serial run: a DoF shared by
+        // cells takes the last one's values whatever the distribution (round-off apart).
+        std::vector<std::pair<std::uint64_t, typename DoFHandler<dim>::active_cell_iterator>> held;
+        for (const auto &cell : dof_handler.active_cell_iterators())
+          if (!cell->is_artificial())
+            held.emplace_back(canonical_cell_index(*cell), cell);
+        std::sort(held.begin(), held.end(),
+                  [](const auto &a, const auto &b) { return a.first < b.first; });
+        for (const auto &[index, cell] : held)
           {
-            const typename DoFHandler<dim>::active_cell_iterator cell(
-              &triangulation, 0, fine->active_cell_index(), &dof_handler);
-            if (cell->is_artificial())
-              continue;
+            AssertThrow(index < fine_of.size() && fine_of[index]->level() == cell->level(),
+                        ExcMessage("the refined source mesh is not this mesh"));
             std::vector<unsigned int> path; // child numbers, from the source cell down
-            typename Triangulation<dim>::cell_iterator ancestor = fine;
+            typename Triangulation<dim>::cell_iterator ancestor = fine_of[index];
             while (ancestor->level() > static_cast<int>(source_refinements))
               {
                 const auto parent = ancestor->parent();

@@ -109,14 +109,14 @@ namespace aortic
       }
 
     // The state at each probe from the process that owns its cell, then on every process.
-    for (const auto &[index, unit] : probe_cells)
+    for (const auto &probe : probe_cells)
       {
-        const typename DoFHandler<dim>::active_cell_iterator cell(&triangulation, 0, index,
-                                                                  &dof_handler);
-        std::array<double, dim + 1> value{}; // u [m], p [Pa]
-        if (cell->is_locally_owned())
+        std::array<double, dim + 1> value{}; // u [m], p [Pa]; 0 but on the owner
+        if (probe.owned)
           {
-            FEValues<dim> at_point(mapping, fe, Quadrature<dim>(unit), update_values);
+            const typename DoFHandler<dim>::active_cell_iterator cell(
+              &triangulation, probe.cell->level(), probe.cell->index(), &dof_handler);
+            FEValues<dim> at_point(mapping, fe, Quadrature<dim>(probe.unit), update_values);
             at_point.reinit(cell);
             std::vector<Vector<double>> values(1, Vector<double>(2 * dim + 1));
             at_point.get_function_values(state, values);
@@ -196,7 +196,7 @@ namespace aortic
     write_atomically(directory / "resources.txt", [&](std::ostream &out) {
       out << "processes[1] cells[1] dofs[1] peak_memory_largest[MB] peak_memory_all[MB] "
              "linear_iterations[1]\n"
-          << n_ranks << " " << triangulation.n_active_cells() << " " << dof_handler.n_dofs()
+          << n_ranks << " " << triangulation.n_global_active_cells() << " " << dof_handler.n_dofs()
           << " " << std::setprecision(6) << largest << " " << all << " " << linear_iterations
           << "\n";
     });

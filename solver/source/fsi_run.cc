@@ -167,7 +167,7 @@ namespace aortic
     RunState  state;
     state.written.assign(prm.output.output_times.size(), false);
 
-    std::cout << "Mesh: " << triangulation.n_active_cells() << " cells, " << dof_handler.n_dofs()
+    std::cout << "Mesh: " << triangulation.n_global_active_cells() << " cells, " << dof_handler.n_dofs()
               << " DoFs (Q" << fe.degree << "^" << dim << " x Q" << fe.degree << "^" << dim
               << " x P" << fe.degree - 1 << "disc)";
     if (n_ranks > 1)

@@ -143,14 +143,14 @@ namespace aortic
     cell_states.check_against_mesh(census); // rupture branch
     failure_criteria.check_against_mesh(census);
 
-    // --- the mesh refined, then distributed: its cells the coarse cells of the forest ---
+    // --- the mesh as read the coarse mesh of the forest, which p4est refines: each process
+    // then holds its own cells, their ghost layer and the coarse cells elsewhere ---
     if (!distributed())
       {
-        attach_manifolds(reference_mesh); // refinement follows them
-        if (prm.mesh.global_refinements > 0)
-          reference_mesh.refine_global(prm.mesh.global_refinements);
         flatten_mesh(reference_mesh, triangulation);
-        attach_manifolds(triangulation); // the mapping follows them
+        attach_manifolds(triangulation); // refinement and the mapping follow them
+        if (prm.mesh.global_refinements > 0)
+          triangulation.refine_global(prm.mesh.global_refinements);
         reference_mesh.clear();
       }
 
@@ -163,7 +163,9 @@ namespace aortic
     failure_criteria.initialize(triangulation);
     smallest_cell_measure = std::numeric_limits<double>::max();
     for (const auto &cell : triangulation.active_cell_iterators())
-      smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
+      if (cell->is_locally_owned())
+        smallest_cell_measure = std::min(smallest_cell_measure, cell->measure());
+    smallest_cell_measure = Utilities::MPI::min(smallest_cell_measure, mpi_communicator);
     dof_handler.distribute_dofs(fe);
     old_levels.assign(triangulation.n_active_cells(), {}); // none computed on this mesh yet
     {
@@ -271,46 +273,78 @@ namespace aortic
   void
   FSIProblem<dim>::locate_probes()
   {
-    // Every process alike over all cells (each has the whole mesh's geometry): the cells
-    // whose box holds the point, then the lowest index of those whose reference cell holds
-    // it, so that all name the same cell even for a point on a face or vertex.
-    probe_cells.clear();
-    for (const auto &pp : prm.output.probe_points)
+    // Each process over the cells it owns: the cells whose box holds the point, and of
+    // those whose reference cell holds it the lowest canonical index; over the processes,
+    // the lowest of these owns the probe, so that one cell is chosen whatever the
+    // distribution, even for a point on a face or vertex.
+    constexpr std::uint64_t none = std::numeric_limits<std::uint64_t>::max();
+    const unsigned int      n_probes = prm.output.probe_points.size();
+    probe_cells.assign(n_probes, {});
+    std::vector<std::uint64_t> lowest(n_probes, none);
+    for (unsigned int k = 0; k < n_probes; ++k)
       {
         Point<dim> X;
         for (unsigned int d = 0; d < dim; ++d)
-          X[d] = pp[d];
-        bool found = false;
+          X[d] = prm.output.probe_points[k][d];
         for (const auto &cell : triangulation.active_cell_iterators())
           {
+            if (!cell->is_locally_owned())
+              continue;
             BoundingBox<dim> box = cell->bounding_box();
             box.extend(1e-6 * box.side_length(0)); // curved faces bulge past the vertices
             if (!box.point_inside(X))
+              continue;
+            const std::uint64_t index = canonical_cell_index(*cell);
+            if (index >= lowest[k])
               continue;
             try
               {
                 const Point<dim> unit = mapping.transform_real_to_unit_cell(cell, X);
                 if (GeometryInfo<dim>::is_inside_unit_cell(unit, 1e-10))
                   {
-                    probe_cells.emplace_back(cell->active_cell_index(),
-                                             GeometryInfo<dim>::project_to_unit_cell(unit));
-                    found = true;
-                    break; // the cells come in increasing index
+                    lowest[k]           = index;
+                    probe_cells[k].cell = cell;
+                    probe_cells[k].unit = GeometryInfo<dim>::project_to_unit_cell(unit);
                   }
               }
             catch (const typename Mapping<dim>::ExcTransformationFailed &)
               {} // far outside this cell
           }
-        if (!found)
+      }
+    std::vector<std::uint64_t> owner_index(lowest);
+    AssertThrowMPI(MPI_Allreduce(MPI_IN_PLACE, owner_index.data(), n_probes, MPI_UINT64_T,
+                                 MPI_MIN, mpi_communicator));
+    for (unsigned int k = 0; k < n_probes; ++k)
+      {
+        probe_cells[k].owned = lowest[k] != none && lowest[k] == owner_index[k];
+        if (owner_index[k] != none)
+          continue;
+        // In no process's cells: every process says so, with the whole mesh's extent.
+        Point<dim> X, lower, upper;
+        for (unsigned int d = 0; d < dim; ++d)
           {
-            const BoundingBox<dim> box = GridTools::compute_bounding_box(triangulation);
-            std::ostringstream     msg;
-            msg << "the point " << format_point(X) << " lies in no cell of the mesh, which spans "
-                << format_point(box.get_boundary_points().first) << " to "
-                << format_point(box.get_boundary_points().second)
-                << " (holes, such as a rigid obstacle's, have no cells)";
-            throw ParameterError("Output/Probe points", msg.str());
+            X[d]     = prm.output.probe_points[k][d];
+            lower[d] = std::numeric_limits<double>::max();
+            upper[d] = -std::numeric_limits<double>::max();
           }
+        for (const auto &cell : triangulation.active_cell_iterators())
+          if (cell->is_locally_owned())
+            for (const unsigned int v : cell->vertex_indices())
+              for (unsigned int d = 0; d < dim; ++d)
+                {
+                  lower[d] = std::min(lower[d], cell->vertex(v)[d]);
+                  upper[d] = std::max(upper[d], cell->vertex(v)[d]);
+                }
+        for (unsigned int d = 0; d < dim; ++d)
+          {
+            lower[d] = Utilities::MPI::min(lower[d], mpi_communicator);
+            upper[d] = Utilities::MPI::max(upper[d], mpi_communicator);
+          }
+        std::ostringstream msg;
+        msg << "the point " << format_point(X) << " lies in no cell of the mesh, which spans "
+            << format_point(lower) << " to " << format_point(upper)
+            << " (holes, such as a rigid obstacle's, have no cells)";
+        throw ParameterError("Output/Probe points", msg.str());
       }
   }
 
@@ -441,55 +475,197 @@ namespace aortic
   void
   FSIProblem<dim>::number_canonically()
   {
-    // The first appearance of each DoF this process owns, as cell * n + i for local DoF i
-    // of the cell: over the cells around it, which are all this process's own or ghosts.
+    // A DoF's canonical index: the number of first appearances before its own, over the
+    // cells in canonical order (canonical_cell_index()) and their local DoFs in order. What
+    // a process keeps is per cell it holds (own, ghost, artificial: those of the coarse mesh)
+    // and per DoF it owns, never per cell or DoF of the whole mesh.
+    constexpr std::uint64_t none    = std::numeric_limits<std::uint64_t>::max();
     const unsigned int      n       = fe.n_dofs_per_cell();
-    const unsigned int      n_cells = triangulation.n_active_cells();
+    const unsigned int      words   = (n + 63) / 64; // a bit per local DoF of a cell
+    const unsigned int      n_cells = triangulation.n_active_cells(); // this process's
     const auto              n_owned = locally_owned_dofs.n_elements();
     const auto              first   = owned_offsets[this_rank];
-    std::vector<std::uint64_t> key(n_owned, std::numeric_limits<std::uint64_t>::max());
+    // The indices are distinct (and the order that of the serially refined mesh) when all
+    // active cells are on one level, as under global refinement.
+    const int level = static_cast<int>(triangulation.n_global_levels()) - 1;
+    std::vector<std::uint64_t> canonical(n_cells, none); // per cell held, own and ghost
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (!cell->is_artificial())
+        {
+          AssertThrow(cell->level() == level,
+                      ExcMessage("the canonical numbering needs a globally refined mesh"));
+          canonical[cell->active_cell_index()] = canonical_cell_index(*cell);
+        }
+
+    // (a) The first appearance of each DoF this process owns: the lowest (cell, local DoF)
+    // over the cells around it, which are all this process's own or ghosts.
+    std::vector<std::uint64_t>           key_cell(n_owned, none); // canonical index
+    std::vector<unsigned int>            key_local(n_owned), key_i(n_owned);
     std::vector<types::global_dof_index> dofs(n);
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (!cell->is_artificial())
         {
+          const std::uint64_t c = canonical[cell->active_cell_index()];
           cell->get_dof_indices(dofs);
           for (unsigned int i = 0; i < n; ++i)
             if (locally_owned_dofs.is_element(dofs[i]))
               {
-                std::uint64_t &k = key[dofs[i] - first];
-                k = std::min<std::uint64_t>(k, std::uint64_t(cell->active_cell_index()) * n + i);
+                const auto j = dofs[i] - first;
+                if (c < key_cell[j] || (c == key_cell[j] && i < key_i[j]))
+                  {
+                    key_cell[j]  = c;
+                    key_local[j] = cell->active_cell_index();
+                    key_i[j]     = i;
+                  }
               }
         }
-    // Which local DoFs of each cell are first appearances, from all processes (a bit per
-    // cell and local DoF): the canonical index is the number of first appearances before.
-    const unsigned int         bytes = (n + 7) / 8;
-    std::vector<unsigned char> is_first(std::size_t(n_cells) * bytes, 0);
-    for (const std::uint64_t k : key)
+    // Which local DoFs of each cell held are first appearances: this process's DoFs', and
+    // on its own cells, after (b), every process's.
+    std::vector<std::uint64_t> is_first(std::size_t(n_cells) * words, 0);
+    for (std::size_t j = 0; j < n_owned; ++j)
       {
-        AssertThrow(k != std::numeric_limits<std::uint64_t>::max(), ExcMessage("a DoF on no cell"));
-        is_first[(k / n) * bytes + (k % n) / 8] |= static_cast<unsigned char>(1u << ((k % n) % 8));
+        AssertThrow(key_cell[j] != none, ExcMessage("a DoF on no cell"));
+        is_first[std::size_t(key_local[j]) * words + key_i[j] / 64] |= std::uint64_t(1)
+                                                                       << (key_i[j] % 64);
       }
+
+    // (b) The bits set on ghost cells, to the cells' owners: per cell its canonical index
+    // and bits; the owner finds the cell from the coarse cell down its child numbers.
+    const auto cell_of = [&](std::uint64_t index) {
+      std::uint64_t scale = 1;
+      for (int l = 0; l < level; ++l)
+        scale *= GeometryInfo<dim>::max_children_per_cell;
+      typename Triangulation<dim>::cell_iterator cell(&triangulation, 0, index / scale);
+      for (int l = level; l > 0; --l)
+        {
+          index %= scale;
+          scale /= GeometryInfo<dim>::max_children_per_cell;
+          cell = cell->child(index / scale);
+        }
+      AssertThrow(cell->is_active() && cell->is_locally_owned(),
+                  ExcMessage("a ghost cell's bits sent to a process that does not own it"));
+      return cell->active_cell_index();
+    };
     if (n_ranks > 1)
-      AssertThrowMPI(MPI_Allreduce(MPI_IN_PLACE, is_first.data(), is_first.size(),
-                                   MPI_UNSIGNED_CHAR, MPI_BOR, mpi_communicator));
-    std::vector<std::uint64_t> before_cell(n_cells + 1, 0);
-    for (unsigned int c = 0; c < n_cells; ++c)
       {
-        unsigned int count = 0;
-        for (unsigned int b = 0; b < bytes; ++b)
-          count += __builtin_popcount(is_first[std::size_t(c) * bytes + b]);
-        before_cell[c + 1] = before_cell[c] + count;
+        std::map<unsigned int, std::vector<std::uint64_t>> to_owners;
+        for (const auto &cell : triangulation.active_cell_iterators())
+          if (cell->is_ghost())
+            {
+              const std::uint64_t *bits = &is_first[std::size_t(cell->active_cell_index()) * words];
+              if (std::none_of(bits, bits + words, [](const std::uint64_t w) { return w != 0; }))
+                continue;
+              auto &message = to_owners[cell->subdomain_id()];
+              message.push_back(canonical[cell->active_cell_index()]);
+              message.insert(message.end(), bits, bits + words);
+            }
+        for (const auto &[from, message] : Utilities::MPI::some_to_some(mpi_communicator, to_owners))
+          {
+            (void)from;
+            AssertThrow(message.size() % (words + 1) == 0, ExcMessage("a garbled message"));
+            for (std::size_t k = 0; k < message.size(); k += words + 1)
+              {
+                const unsigned int local = cell_of(message[k]);
+                for (unsigned int w = 0; w < words; ++w)
+                  is_first[std::size_t(local) * words + w] |= message[k + 1 + w];
+              }
+          }
       }
-    AssertThrow(before_cell[n_cells] == dof_handler.n_dofs(),
+
+    // (c) The first appearances before each own cell. This process's cells in canonical
+    // order, in runs of consecutive indices: no other cell lies inside a run, so the
+    // appearances before a run are those of the runs (of all processes) before it, and
+    // every process has the runs of all (few: p4est's parts are contiguous within a coarse
+    // cell, so a part has about a run per coarse cell it has, and not more in all than
+    // there are coarse cells and processes; correct for any partition).
+    const auto count_of = [&](const unsigned int local) {
+      unsigned int count = 0;
+      for (unsigned int w = 0; w < words; ++w)
+        count += __builtin_popcountll(is_first[std::size_t(local) * words + w]);
+      return count;
+    };
+    std::vector<std::pair<std::uint64_t, unsigned int>> own; // (canonical index, local index)
+    for (const auto &cell : triangulation.active_cell_iterators())
+      if (cell->is_locally_owned())
+        own.emplace_back(canonical[cell->active_cell_index()], cell->active_cell_index());
+    std::sort(own.begin(), own.end());
+    std::vector<std::uint64_t> runs; // (first index, last index, first appearances) each
+    for (const auto &[index, local] : own)
+      {
+        if (runs.empty() || runs[runs.size() - 2] + 1 != index)
+          runs.insert(runs.end(), {index, index, 0});
+        else
+          runs[runs.size() - 2] = index;
+        runs.back() += count_of(local);
+      }
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> all_runs; // (first index, count)
+    for (const auto &part : Utilities::MPI::all_gather(mpi_communicator, runs))
+      for (std::size_t r = 0; r < part.size(); r += 3)
+        all_runs.emplace_back(part[r], part[r + 2]);
+    std::sort(all_runs.begin(), all_runs.end());
+    std::vector<std::uint64_t> before_run(all_runs.size() + 1, 0);
+    for (std::size_t r = 0; r < all_runs.size(); ++r)
+      before_run[r + 1] = before_run[r] + all_runs[r].second;
+    AssertThrow(before_run.back() == dof_handler.n_dofs(),
                 ExcMessage("the canonical numbering missed DoFs"));
-    // Each owned DoF's number: the first appearances before its own.
+    std::vector<std::uint64_t> before_cell(n_cells, none); // per cell held, own and ghost
+    {
+      std::uint64_t before = 0, run_end = none;
+      for (const auto &[index, local] : own)
+        {
+          if (run_end == none || run_end + 1 != index) // a run begins
+            {
+              const auto r = std::lower_bound(all_runs.begin(), all_runs.end(),
+                                              std::make_pair(index, std::uint64_t(0))) -
+                             all_runs.begin();
+              AssertThrow(r < static_cast<std::ptrdiff_t>(all_runs.size()) &&
+                            all_runs[r].first == index,
+                          ExcMessage("a run of this process's cells missing"));
+              before = before_run[r];
+            }
+          run_end            = index;
+          before_cell[local] = before;
+          before += count_of(local);
+        }
+    }
+
+    // (d) Each own cell's first appearances before it and its bits, to its ghost copies.
+    if (n_ranks > 1)
+      {
+        using Data = std::vector<std::uint64_t>;
+        using Iterator = typename parallel::distributed::Triangulation<dim>::active_cell_iterator;
+        const std::function<std_cxx17::optional<Data>(const Iterator &)> pack =
+          [&](const Iterator &cell) -> std_cxx17::optional<Data> {
+          const std::size_t local = cell->active_cell_index();
+          Data              data(1 + words);
+          data[0] = before_cell[local];
+          std::copy(&is_first[local * words], &is_first[local * words] + words, data.begin() + 1);
+          return data;
+        };
+        const std::function<void(const Iterator &, const Data &)> unpack =
+          [&](const Iterator &cell, const Data &data) {
+            AssertThrow(data.size() == 1 + words, ExcMessage("a garbled message"));
+            const std::size_t local = cell->active_cell_index();
+            before_cell[local]      = data[0];
+            std::copy(data.begin() + 1, data.end(), &is_first[local * words]);
+          };
+        GridTools::exchange_cell_data_to_ghosts<Data, parallel::distributed::Triangulation<dim>>(
+          triangulation, pack, unpack);
+      }
+
+    // (e) Each owned DoF's number: the first appearances before its own.
     std::vector<types::global_dof_index> owned_canonical(n_owned);
     for (std::size_t j = 0; j < n_owned; ++j)
       {
-        const std::uint64_t c = key[j] / n, i = key[j] % n;
-        std::uint64_t       index = before_cell[c];
-        for (unsigned int l = 0; l < i; ++l)
-          index += (is_first[c * bytes + l / 8] >> (l % 8)) & 1u;
+        const std::size_t local = key_local[j];
+        const unsigned int i    = key_i[j];
+        AssertThrow(before_cell[local] != none, ExcMessage("a ghost cell without its numbers"));
+        std::uint64_t index = before_cell[local];
+        for (unsigned int w = 0; w < i / 64; ++w)
+          index += __builtin_popcountll(is_first[local * words + w]);
+        if (i % 64 != 0)
+          index += __builtin_popcountll(is_first[local * words + i / 64] &
+                                        ((std::uint64_t(1) << (i % 64)) - 1));
         owned_canonical[j] = index;
       }
     checkpoint_file = CheckpointFile(mpi_communicator, partitioner, owned_canonical);

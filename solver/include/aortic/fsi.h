@@ -165,8 +165,8 @@ namespace aortic
 
     /** Before setup(): the reference mesh, read by read_mesh() or filled here by the caller
      *  (material and boundary ids from aortic/tags.h), whole on every process. setup()
-     *  refines it and makes its cells those of the distributed triangulation, in the same
-     *  order; from then on this is the distributed triangulation. */
+     *  makes it the coarse mesh of the distributed triangulation, in the same order, which
+     *  p4est then refines; from then on this is the distributed triangulation. */
     dealii::Triangulation<dim> &
     get_triangulation()
     {
@@ -178,14 +178,16 @@ namespace aortic
      * parameters present), attach manifolds, distribute DoFs, build sparsity and the
      * constraints. Call after read_mesh() or after filling get_triangulation().
      *
-     * The refined mesh becomes a distributed triangulation (p4est): on N MPI processes
-     * (mpirun -np N) each owns a part of the cells in p4est's space-filling order, assembles
-     * them and owns a contiguous range of the DoFs; the Jacobian is a distributed matrix
-     * factorised by MUMPS on all processes. The state vectors hold a process's own DoFs and,
-     * as ghosts, those of the cells around its own. What decides the run (norms,
-     * functionals, rupture) is reduced over the processes, so that all take the same
-     * decisions. The cells themselves (vertices, material ids, rupture states) are on every
-     * process: p4est's coarse mesh, which is this refined mesh.
+     * The mesh as read becomes the coarse mesh of a distributed triangulation (p4est), which
+     * refines it Mesh/Global refinements times: on N MPI processes (mpirun -np N) each owns a
+     * part of the refined cells in p4est's space-filling order, assembles them and owns a
+     * contiguous range of the DoFs; the Jacobian is a distributed matrix factorised by MUMPS
+     * on all processes. A process holds only its own cells, the ghost cells around them and
+     * the coarse cells elsewhere (artificial); the state vectors hold its own DoFs and, as
+     * ghosts, those of the ghost cells. What decides the run (norms, functionals, rupture)
+     * is reduced over the processes, so that all take the same decisions. A cell's identity
+     * over the processes is canonical_cell_index() (aortic/mesh.h), not its active cell
+     * index, which is this process's own.
      */
     void
     setup();
@@ -382,12 +384,15 @@ namespace aortic
     const ExtraSources<dim>              sources;
     const MPI_Comm                       mpi_communicator;
     const unsigned int                   n_ranks, this_rank;
-    /** The mesh as read (or filled by the caller), refined in setup(), and released there. */
+    /** The mesh as read (or filled by the caller), until setup() makes it the coarse mesh
+     *  of the distributed triangulation and releases it. */
     dealii::Triangulation<dim>           reference_mesh;
-    /** Its refined cells as the coarse cells of a p4est forest: every cell is on every
-     *  process (the active cell index names the same cell on all), its geometry and
-     *  material id too; each process owns a part (in p4est's space-filling order) and has
-     *  the DoFs of its own cells and of the ghost layer around them only. */
+    /** The p4est forest whose coarse mesh is the mesh as read, refined by p4est (Mesh/Global
+     *  refinements): each process holds the cells it owns (a part in p4est's space-filling
+     *  order), the ghost layer around them and, elsewhere, artificial cells of the coarse
+     *  mesh only, so n_active_cells() and active_cell_index() are this process's own (a
+     *  cell's identity over the processes is canonical_cell_index(), aortic/mesh.h); it has
+     *  the DoFs of its own cells and of the ghost cells only. */
     dealii::parallel::distributed::Triangulation<dim> triangulation;
     /** Whether setup() has made the distributed triangulation (it is empty until then). */
     bool
@@ -399,11 +404,18 @@ namespace aortic
      *  the tube's cylinders. */
     void
     attach_manifolds(dealii::Triangulation<dim> &tria) const;
-    /** Per probe point (Output/Probe points): the cell it lies in (active cell index; of the
-     *  cells around a point on a face, the lowest) and its position in the cell's reference
-     *  cell, the same on every process (setup()). */
-    std::vector<std::pair<unsigned int, dealii::Point<dim>>> probe_cells;
-    /** probe_cells, or a ParameterError naming a point outside the mesh. */
+    /** Per probe point (Output/Probe points), set in setup(): whether this process owns
+     *  the cell the point lies in (of the cells around a point on a face or vertex, the one
+     *  of lowest canonical_cell_index(), which one process owns whatever the distribution),
+     *  and on that process the cell and the point's position in its reference cell. */
+    struct ProbeCell
+    {
+      bool                                                      owned = false;
+      typename dealii::Triangulation<dim>::active_cell_iterator cell;
+      dealii::Point<dim>                                        unit;
+    };
+    std::vector<ProbeCell> probe_cells;
+    /** probe_cells, or a ParameterError (on every process) naming a point outside the mesh. */
     void
     locate_probes();
     dealii::FESystem<dim>                fe;
@@ -422,7 +434,10 @@ namespace aortic
      *  cells and their local DoFs (first appearance), which does not depend on the process
      *  count (number_canonically(), in setup()). */
     CheckpointFile                       checkpoint_file;
-    /** The canonical index of each DoF this process owns, and checkpoint_file made for it. */
+    /** The canonical index of each DoF this process owns, and checkpoint_file made for it:
+     *  the number of first appearances before the DoF's own, over the cells in
+     *  canonical_cell_index() order and their local DoFs in order. Each process keeps data
+     *  of its own cells, its ghost cells and the coarse cells only. Collective. */
     void
     number_canonically();
     /** A flag or small number per DoF (in the DoF numbering), set by each process on its
@@ -579,7 +594,8 @@ namespace aortic
     double                              time = 0, time_old = 0, theta = 1;
     /** Scales body forces and Dirichlet data (load continuation of steady solves). */
     double                              load_factor = 1.;
-    /** Smallest cell area (volume) of the reference mesh [m^dim], for the cell size stiffening. */
+    /** Smallest cell area (volume) of the refined reference mesh [m^dim], over all processes,
+     *  for the cell size stiffening. */
     double                              smallest_cell_measure = 1.;
     dealii::AffineConstraints<double>   zero_constraints;
     dealii::TrilinosWrappers::SparseMatrix trilinos_matrix;
