@@ -146,6 +146,34 @@ def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):
                       rtol=ROUND_OFF)
 
 
+def test_a_mesh_refined_by_p4est_is_split_between_the_processes_and_equals_the_serial_run(
+        tmp_path):
+    """With Mesh/Global refinements the mesh as read is p4est's coarse mesh and p4est
+    refines it, so each of 2 processes holds its own cells and its ghosts, not the whole
+    refined mesh (before, the refined mesh was p4est's coarse mesh, whole on each). The
+    paper's case with its moving front must still convert the same cells at the same
+    steps as on one process: each cell's owner decides, and sends the state to the
+    processes that have the cell as a ghost."""
+    args = (*ONE_THREAD, "--set", "Mesh/Global refinements=1")
+    serial = run_channel(tmp_path / "one", solver_args=args, **CASE)
+    assert serial.returncode == 0, serial.stderr
+    (tmp_path / "two").mkdir()
+    shutil.copy(tmp_path / "one" / "mesh.msh", tmp_path / "two" / "mesh.msh")
+    parallel = run_channel(tmp_path / "two", solver_args=args, launcher=mpirun(2),
+                           env=mpi_environment(), **CASE)
+    assert parallel.returncode == 0, parallel.stderr
+    held = re.search(r"Mesh: (\d+) cells.*each holding at most (\d+) of the cells",
+                     parallel.stdout)
+    assert held, parallel.stdout
+    total, most = int(held[1]), int(held[2])
+    # half the cells each, and a ghost layer along the cut (measured: 2x about 900 of 1760)
+    assert most < 0.6 * total, (most, total)
+    header, rows = table(tmp_path / "one" / "out")
+    converted = rows[:, header.index("converted_cells[1]")]
+    assert converted[-1] > converted[0] > 0, f"cells convert during the run: {converted}"
+    assert_equal_tables(tmp_path / "one" / "out", tmp_path / "two" / "out")
+
+
 def restarted_on(tmp_path, restart_processes, first_processes=2):
     """The channel case run whole on one process, and run on ``first_processes`` to step
     7 with checkpoints every 5 steps, then restarted on ``restart_processes`` to the end:
@@ -226,21 +254,27 @@ def test_adaptive_steps_on_two_processes_equal_the_serial_run(tmp_path):
     assert_equal_tables(tmp_path / "np1" / "out", tmp_path / "np2" / "out", tolerance=2e-7)
 
 
-def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path):
+@pytest.mark.parametrize("refinements", [0, 1])
+def test_the_stress_driven_tear_on_two_processes_equals_the_serial_run(tmp_path, refinements):
     """The tear grown by the computed stress (config/cases/dissection_tear_growth.yaml) with
     a nonlocal measure and damage, and the energy balance: each process measures its own
     cells and sums its own part of the energies, and both must still decide the same
     conversions at the same steps as one process. A strength of 100 Pa and a damage time
     of 2 ms (instead of 1 kPa, 20 ms) make cells fail within the 12 steps of the tiny
-    mesh (measured: 1 -> 14 converted cells)."""
+    mesh (measured: 1 -> 14 converted cells). Refined once by p4est, each process holds
+    only its own cells and ghosts: the nonlocal averages over 6 mm (several cells) then
+    take the measures of the other process's cells near the cut from their owner."""
     case = yaml.safe_load((ROOT / "config" / "cases" / "dissection_tear_growth.yaml").read_text())
     case["mesh"].update(TINY_MESH)
     case["inflow"]["ramp_time"] = 0.01  # s
-    case["time"]["end"] = 0.012  # s
+    # refined, the torn region's cells are smaller and the mesh inverts past 10 ms
+    end = 0.012 if refinements == 0 else 0.01  # s
+    case["time"]["end"] = end
     case["rupture"]["criteria"][0]["strength"] = 100.0  # Pa
     case["rupture"].update(nonlocal_length=0.006, damage_time=0.002)  # m, s
-    case["output"] = {"times": [0.012]}
-    outputs = run_on_one_and_two(case, tmp_path, ("--set", "Output/Energy balance=true"))
+    case["output"] = {"times": [end]}
+    outputs = run_on_one_and_two(case, tmp_path, ("--set", "Output/Energy balance=true",
+                                                  "--set", f"Mesh/Global refinements={refinements}"))
     header, rows = table(outputs[1])
     converted = rows[:, header.index("converted_cells[1]")]
     assert converted[-1] >= converted[0] + 5, f"the stress converts cells: {converted}"

@@ -171,7 +171,16 @@ namespace aortic
               << " DoFs (Q" << fe.degree << "^" << dim << " x Q" << fe.degree << "^" << dim
               << " x P" << fe.degree - 1 << "disc)";
     if (n_ranks > 1)
-      std::cout << " on " << n_ranks << " MPI processes";
+      {
+        // What p4est left each process of the refined mesh: its own cells and its ghosts
+        // (the coarse mesh's other cells beside them)
+        unsigned int held = 0;
+        for (const auto &cell : triangulation.active_cell_iterators())
+          held += cell->is_artificial() ? 0 : 1;
+        std::cout << " on " << n_ranks << " MPI processes, each holding at most "
+                  << Utilities::MPI::max(held, mpi_communicator)
+                  << " of the cells (its own and its ghosts)";
+      }
     std::cout << std::endl;
 
     if (prm.time.steady)
