@@ -162,11 +162,12 @@ def test_a_mesh_refined_by_p4est_is_split_between_the_processes_and_equals_the_s
     parallel = run_channel(tmp_path / "two", solver_args=args, launcher=mpirun(2),
                            env=mpi_environment(), **CASE)
     assert parallel.returncode == 0, parallel.stderr
-    held = re.search(r"Mesh: (\d+) cells.*each holding at most (\d+) of the cells",
-                     parallel.stdout)
+    held = re.search(r"Mesh: (\d+) cells.*their ghosts \(at most (\d+)\) beside the coarse "
+                     r"mesh's (\d+)", parallel.stdout)
     assert held, parallel.stdout
-    total, most = int(held[1]), int(held[2])
-    # half the cells each, and a ghost layer along the cut (measured: 2x about 900 of 1760)
+    total, most, coarse = int(held[1]), int(held[2]), int(held[3])
+    assert total == 4 * coarse
+    # half the cells each, and a ghost layer along the cut
     assert most < 0.6 * total, (most, total)
     header, rows = table(tmp_path / "one" / "out")
     converted = rows[:, header.index("converted_cells[1]")]

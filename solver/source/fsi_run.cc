@@ -172,14 +172,14 @@ namespace aortic
               << " x P" << fe.degree - 1 << "disc)";
     if (n_ranks > 1)
       {
-        // What p4est left each process of the refined mesh: its own cells and its ghosts
-        // (the coarse mesh's other cells beside them)
+        // What each process holds of the refined mesh: its own cells and its ghosts, and
+        // the whole coarse mesh (Mesh/Global refinements = 0: the mesh itself)
         unsigned int held = 0;
         for (const auto &cell : triangulation.active_cell_iterators())
           held += cell->is_artificial() ? 0 : 1;
-        std::cout << " on " << n_ranks << " MPI processes, each holding at most "
-                  << Utilities::MPI::max(held, mpi_communicator)
-                  << " of the cells (its own and its ghosts)";
+        std::cout << " on " << n_ranks << " MPI processes, each holding its own cells and "
+                  << "their ghosts (at most " << Utilities::MPI::max(held, mpi_communicator)
+                  << ") beside the coarse mesh's " << triangulation.n_cells(0);
       }
     std::cout << std::endl;
 

@@ -288,7 +288,9 @@ namespace aortic
              "m. Physical surface tags are material ids, physical curve tags boundary "
              "ids (meshing/tags.json)."},
             {"Global refinements", &Mesh::global_refinements, "0", Patterns::Integer(0, 10),
-             "Number of uniform refinements of the mesh read from the file [1]."},
+             "Number of uniform refinements of the mesh read from the file [1], made by "
+             "p4est on the processes: the mesh as read is on every process, each refined "
+             "cell only on the process that owns it and on those that have it as a ghost."},
             {"Spherical manifold boundaries", &Mesh::spherical_manifold_boundaries_text,
              "", Patterns::Anything(),
              "Comma-separated boundary names/ids that lie on a circle (sphere) with "

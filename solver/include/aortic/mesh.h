@@ -47,8 +47,8 @@ namespace aortic
   /**
    * The active cells of @p refined as the coarse cells of @p flat (empty, such as a
    * parallel::distributed triangulation), in the same order, with their material ids and
-   * the boundary ids of their boundary faces: a refined mesh whose cells all exist on every
-   * process. Manifold ids are not copied (they are set from the geometry).
+   * the boundary ids of their boundary faces: the mesh as read becomes p4est's coarse mesh
+   * so. Manifold ids are not copied (they are set from the geometry).
    */
   template <int dim>
   void
