@@ -111,14 +111,21 @@ def run_on_one_and_two(case: dict, folder, solver_args=(), timeout=600):
     return outputs
 
 
-def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):
-    serial = run_channel(tmp_path / "one", solver_args=ONE_THREAD, **CASE)
+def papers_case_on_one_and_two(tmp_path, solver_args=ONE_THREAD):
+    """The paper's case (CASE, tiny mesh) in tmp_path/one on 1 process and in tmp_path/two
+    on 2, the same mesh; the two runs' results."""
+    serial = run_channel(tmp_path / "one", solver_args=solver_args, **CASE)
     assert serial.returncode == 0, serial.stderr
     (tmp_path / "two").mkdir()
     shutil.copy(tmp_path / "one" / "mesh.msh", tmp_path / "two" / "mesh.msh")
-    parallel = run_channel(tmp_path / "two", solver_args=ONE_THREAD, launcher=mpirun(2),
+    parallel = run_channel(tmp_path / "two", solver_args=solver_args, launcher=mpirun(2),
                            env=mpi_environment(), **CASE)
     assert parallel.returncode == 0, parallel.stderr
+    return serial, parallel
+
+
+def test_the_papers_case_on_two_processes_equals_the_serial_run(tmp_path):
+    _, parallel = papers_case_on_one_and_two(tmp_path)
     assert "on 2 MPI processes" in parallel.stdout
     assert parallel.stdout.count("Mesh: ") == 1, "only the first process speaks"
     _, rows = table(tmp_path / "one" / "out")
@@ -154,14 +161,8 @@ def test_a_mesh_refined_by_p4est_is_split_between_the_processes_and_equals_the_s
     paper's case with its moving front must still convert the same cells at the same
     steps as on one process: each cell's owner decides, and sends the state to the
     processes that have the cell as a ghost."""
-    args = (*ONE_THREAD, "--set", "Mesh/Global refinements=1")
-    serial = run_channel(tmp_path / "one", solver_args=args, **CASE)
-    assert serial.returncode == 0, serial.stderr
-    (tmp_path / "two").mkdir()
-    shutil.copy(tmp_path / "one" / "mesh.msh", tmp_path / "two" / "mesh.msh")
-    parallel = run_channel(tmp_path / "two", solver_args=args, launcher=mpirun(2),
-                           env=mpi_environment(), **CASE)
-    assert parallel.returncode == 0, parallel.stderr
+    _, parallel = papers_case_on_one_and_two(
+        tmp_path, (*ONE_THREAD, "--set", "Mesh/Global refinements=1"))
     held = re.search(r"Mesh: (\d+) cells.*their ghosts \(at most (\d+)\) beside the coarse "
                      r"mesh's (\d+)", parallel.stdout)
     assert held, parallel.stdout
