@@ -282,3 +282,10 @@ scaling:
           processes: [1, 2]
           settings: {Linear solver/Solver: FGMRES, Linear solver/Pressure Schur complement: SIMPLE,
                      Linear solver/Pressure coarse space: none}
+        # inner solves: GMRES on each AMG block to 1e-4 of its residual, which makes the
+        # blocks nearly exact; the outer counts are then those of the block structure (at
+        # about twice the default's time per step on level 2)
+        fgmres_inner:
+          processes: [1, 8]
+          settings: {Linear solver/Solver: FGMRES, Linear solver/Inner tolerance: 1e-4,
+                     Linear solver/Inner iterations: 100}

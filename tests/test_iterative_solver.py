@@ -16,8 +16,13 @@ iterations instead.
 
 The case is the paper's on a tiny mesh with a moving failure front (cells convert, the
 wall-lumen split of the preconditioner changes), serially and on two processes (the Q1 coarse
-space's prolongation then spans the processes' boundary), and serially with SIMPLE (Linear
-solver/Pressure Schur complement = SIMPLE, Pressure coarse space = none).
+space's prolongation then spans the processes' boundary), serially with SIMPLE (Linear
+solver/Pressure Schur complement = SIMPLE, Pressure coarse space = none), and serially with
+inner solves (Linear solver/Inner tolerance = 1e-4: GMRES on each AMG block to 1e-4 of its
+residual), whose steps must be the same. On this tiny mesh each AMG's coarsest level is a
+direct solve, so the blocks are exact already and each inner solve takes one iteration
+(the outer counts are the default's); on the physiological scene's levels 0-3 they make
+the outer counts those of exact blocks (docs/tutorials/mpi_3d.md).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ FGMRES = ("--set", "Linear solver/Solver=FGMRES", "--set", "Linear solver/Max it
 # the earlier default: SIMPLE's pressure Schur complement, L^-1 by one AMG V-cycle
 SIMPLE = ("--set", "Linear solver/Pressure Schur complement=SIMPLE",
           "--set", "Linear solver/Pressure coarse space=none")
+INNER = ("--set", "Linear solver/Inner tolerance=1e-4", "--set", "Linear solver/Inner iterations=100")
 
 
 def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
@@ -50,8 +56,12 @@ def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
     simple = run_channel(tmp_path / "fgmres_simple", solver_args=(*ONE_THREAD, *FGMRES, *SIMPLE),
                          **CASE)
     assert simple.returncode == 0, simple.stderr
+    inner = run_channel(tmp_path / "fgmres_inner", solver_args=(*ONE_THREAD, *FGMRES, *INNER),
+                        **CASE)
+    assert inner.returncode == 0, inner.stderr
 
-    for run in ("fgmres", "fgmres_np2", "fgmres_simple"):
+    runs = ("fgmres", "fgmres_np2", "fgmres_simple", "fgmres_inner")
+    for run in runs:
         header, rows = table(tmp_path / run / "out")
         converted = rows[:, header.index("converted_cells[1]")]
         assert converted[-1] > converted[0], "cells convert during the run"
@@ -60,7 +70,7 @@ def test_fgmres_gives_the_direct_solvers_steps_in_few_iterations(tmp_path):
         per_step = linear / newton
         assert np.all(per_step <= ITERATIONS_PER_NEWTON_STEP), (run, per_step)
         assert np.all(linear > 0)
-    for run in ("fgmres", "fgmres_np2", "fgmres_simple"):
+    for run in runs:
         assert_equal_tables(tmp_path / "direct" / "out", tmp_path / run / "out",
                             tolerance=AGREEMENT, same_columns=False)
 

@@ -4,6 +4,8 @@
 
 #include "fsi_internal.h"
 
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_sparsity_pattern.h>
 
@@ -115,13 +117,61 @@ namespace aortic
       }
     };
 
-    // One block's approximate inverse: an AMG V-cycle, or a direct solve (MUMPS).
+    // An Epetra matrix as an operator of deal.II's solvers.
+    struct EpetraOperator
+    {
+      const Epetra_RowMatrix &A;
+      void
+      vmult(TrilinosVector &dst, const TrilinosVector &src) const
+      {
+        A.Multiply(false, src.trilinos_vector(), dst.trilinos_vector());
+      }
+    };
+
+    // Inner iterations (Linear solver/Inner tolerance > 0): dst ~ A^-1 src by GMRES, right-
+    // preconditioned by M so that it stops on the true residual, |src - A dst| <= tolerance
+    // |src|, or after max_iterations with what it reached (an application of a
+    // preconditioner need not converge; GMRES never makes its residual larger than src's).
+    // Its count.
+    template <typename Operator, typename Preconditioner>
+    unsigned int
+    inner_solve(const Operator &A, const Preconditioner &M, TrilinosVector &dst,
+                const TrilinosVector &src, const double tolerance,
+                const unsigned int max_iterations)
+    {
+      SolverControl control(max_iterations, tolerance * src.l2_norm(), false, false);
+      SolverGMRES<TrilinosVector> gmres(
+        control, typename SolverGMRES<TrilinosVector>::AdditionalData(max_iterations + 2, true));
+      dst = 0.;
+      try
+        {
+          gmres.solve(A, dst, src, M);
+        }
+      catch (const SolverControl::NoConvergence &)
+        {
+        }
+      return control.last_step();
+    }
+
+    // What Linear solver/Inner tolerance and Inner iterations ask of the AMG blocks, and
+    // the inner iterations they took (for AORTIC_DEBUG).
+    struct InnerSolves
+    {
+      double                tolerance      = 0.; // 0: one application, no inner iterations
+      unsigned int          max_iterations = 0;
+      mutable unsigned long iterations     = 0;
+    };
+
+    // One block's approximate inverse: an AMG V-cycle (or GMRES with it, InnerSolves), or a
+    // direct solve (MUMPS).
     struct BlockInverse
     {
       TrilinosWrappers::PreconditionAMG             amg;
       mutable std::unique_ptr<Epetra_LinearProblem> problem;
       mutable std::unique_ptr<Amesos_BaseSolver>    direct;
       bool                                          exact = false;
+      const Epetra_RowMatrix                       *matrix = nullptr;
+      const InnerSolves                            *inner  = nullptr;
 
       // before the matrix it was built for goes
       void
@@ -136,7 +186,8 @@ namespace aortic
       initialize(const Epetra_RowMatrix &A, const TrilinosWrappers::PreconditionAMG::AdditionalData &data,
                  bool exact_in, const std::vector<std::vector<double>> *mode_values = nullptr)
       {
-        exact = exact_in;
+        exact  = exact_in;
+        matrix = &A;
         // mode_values: the near-null space's values in place of the first of
         // data.constant_modes's 0/1 modes (its count sets ML's DoFs per node; the same owned
         // DoFs)
@@ -163,6 +214,12 @@ namespace aortic
       void
       vmult(TrilinosVector &dst, const TrilinosVector &src) const
       {
+        if (!exact && inner && inner->tolerance > 0.)
+          {
+            inner->iterations += inner_solve(EpetraOperator{*matrix}, amg, dst, src,
+                                             inner->tolerance, inner->max_iterations);
+            return;
+          }
         if (!exact)
           return amg.vmult(dst, src);
         Epetra_Vector &x = *dst.trilinos_vector()(0);
@@ -207,9 +264,11 @@ namespace aortic
       initialize(const Epetra_CrsMatrix &A_in, const std::vector<unsigned char> &in_wall,
                  const std::vector<unsigned char> &components, const unsigned int dim,
                  const IndexSet &owned, MPI_Comm comm,
-                 TrilinosWrappers::PreconditionAMG::AdditionalData data)
+                 TrilinosWrappers::PreconditionAMG::AdditionalData data,
+                 const InnerSolves *inner_solves)
       {
         clear();
+        lumen.inner = inner_solves;
         std::vector<unsigned char> parts(in_wall.size());
         for (std::size_t i = 0; i < parts.size(); ++i)
           parts[i] = in_wall[i] ? W : L;
@@ -234,7 +293,11 @@ namespace aortic
           }
       }
 
-      // dst = the sweep applied to src
+      // dst = the sweep applied to src. (With Inner tolerance, GMRES is on the lumen's
+      // block inside the sweep. GMRES on the whole block with the sweep as its
+      // preconditioner, to 1e-4, took 28.4 FGMRES iterations per Newton iteration on the
+      // physiological scene's level 1 against 17.0: the wall's rows, orders of magnitude
+      // larger, then set the residual the tolerance judges.)
       void
       vmult(TrilinosVector &dst, const TrilinosVector &src) const
       {
@@ -300,6 +363,8 @@ namespace aortic
       bool                              direct_blocks = false; // MUMPS on each block
       bool                              least_squares_commutator = false; // LSC, not SIMPLE
       unsigned int                      pressure_cycles = 1; // AMG V-cycles per S_p^-1
+      // of the lumen's velocity and displacement and of L, each with its own count
+      InnerSolves                       inner[3];
       bool                              have_patterns = false;
 
       // The blocks' numbering and the owned ranges from the DoFs' components, and the
@@ -438,10 +503,21 @@ namespace aortic
             // scene at peak systole, levels 0 and 1: 31.1 and 47.4 FGMRES iterations per
             // Newton step against 25.3 and 37.5; with LSC, more Chebyshev sweeps or
             // V-cycles made it worse)
+            // Smoothed aggregation as for an elliptic block (ML's SA), not its variant for
+            // non-symmetric ones (NSSA, whose restriction minimises an energy): on the
+            // physiological scene's level 3 at peak systole GMRES with NSSA's V-cycle
+            // gained no digit in 100 iterations, and FGMRES diverged; with SA it converges, 52, 51, 44 FGMRES iterations in the first
+            // Newton iterations. On levels 0-2: 16.3, 19.4, 27.9 per Newton iteration
+            // against 17.8, 20.5, 28.0, each V-cycle dearer (a level-2 step 47 s against 33
+            // s).
             if (b == V)
-              data.smoother_type = "symmetric Gauss-Seidel";
+              {
+                data.smoother_type = "symmetric Gauss-Seidel";
+                data.elliptic      = true;
+              }
             inverse.initialize(b == V ? *S_v : block[U][U].trilinos_matrix(), wall,
-                               components_in_block[b], dim, blocks.owned[b], comm, data);
+                               components_in_block[b], dim, blocks.owned[b], comm, data,
+                               direct_blocks ? nullptr : &inner[b]);
           }
         // The pressure's Schur complement is a diffusion (negative definite, its diagonal
         // too, so that the smoother's D^-1 S_p is positive): smoothed aggregation with
@@ -487,11 +563,32 @@ namespace aortic
           }
       }
 
+      // y = L^-1 x approximately: GMRES on L with the AMG below (InnerSolves), or that AMG
+      // alone
+      void
+      apply_inverse_L(TrilinosVector &y, const TrilinosVector &x) const
+      {
+        const InnerSolves &inner_L = inner[P];
+        if (direct_blocks || inner_L.tolerance == 0.)
+          return apply_amg_of_L(y, x);
+        struct
+        {
+          const BlockPreconditioner *self;
+          void
+          vmult(TrilinosVector &dst, const TrilinosVector &src) const
+          {
+            self->apply_amg_of_L(dst, src);
+          }
+        } amg_of_L{this};
+        inner_L.iterations += inner_solve(EpetraOperator{*S_p}, amg_of_L, y, x, inner_L.tolerance,
+                                          inner_L.max_iterations);
+      }
+
       // y = L^-1 x approximately: the AMG of L (Pressure V-cycles), or with Pressure coarse
       // space = Q1 that AMG, a correction from the continuous pressures, and that AMG again
       // (symmetric, as L is)
       void
-      apply_inverse_L(TrilinosVector &y, const TrilinosVector &x) const
+      apply_amg_of_L(TrilinosVector &y, const TrilinosVector &x) const
       {
         inverse_p.vmult(y, x);
         if (!coarse_p)

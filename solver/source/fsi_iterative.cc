@@ -240,6 +240,8 @@ namespace aortic
         block_preconditioner->least_squares_commutator =
           prm.linear_solver.pressure_schur == "LSC";
         block_preconditioner->pressure_cycles = prm.linear_solver.pressure_cycles;
+        for (auto &inner : block_preconditioner->inner)
+          inner = {prm.linear_solver.inner_tolerance, prm.linear_solver.inner_iterations, 0};
         block_preconditioner->coarse_correction = prm.linear_solver.pressure_coarse_space == "Q1";
         if (block_preconditioner->coarse_correction)
           pressure_prolongation(dof_handler, mapping, block_preconditioner->blocks.index_in_part,
@@ -325,8 +327,17 @@ namespace aortic
       }
     linear_iterations += control.last_step();
     if (getenv("AORTIC_DEBUG"))
-      std::cout << "      FGMRES: " << control.last_step() << " iterations, |b - A x| / |b| = "
-                << control.last_value() / b_norm << std::endl;
+      {
+        std::cout << "      FGMRES: " << control.last_step() << " iterations, |b - A x| / |b| = "
+                  << control.last_value() / b_norm;
+        const auto &inner = block_preconditioner->inner;
+        if (inner[0].tolerance > 0.)
+          std::cout << ", inner iterations of v, u, L: " << inner[0].iterations << ", "
+                    << inner[1].iterations << ", " << inner[2].iterations;
+        std::cout << std::endl;
+      }
+    for (auto &inner : block_preconditioner->inner)
+      inner.iterations = 0;
     x.reinit(partitioner);
     for (const auto i : locally_owned_dofs)
       x[i] = y[i];

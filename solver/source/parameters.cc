@@ -1210,6 +1210,15 @@ namespace aortic
              "the same cells (P^T L P by AMG, P the L2 projection of Q1 onto each cell's "
              "pressure basis), and that AMG again; or none, that AMG alone, whose error in "
              "the smooth pressures grows as the mesh is refined (fsi_iterative.cc)."},
+            {"Inner tolerance", &LinearSolver::inner_tolerance, "0", Patterns::Double(0, 1),
+             "FGMRES with Block solves = AMG: 0, one application of each AMG block's "
+             "inverse (the lumen's velocity and displacement, L of the pressure) per use; "
+             "above 0, GMRES on that block preconditioned by its AMG, to |b - A x| <= this "
+             "|b| or Inner iterations, which makes the outer FGMRES iterations those of "
+             "nearly exact blocks at the cost of the inner ones [1]."},
+            {"Inner iterations", &LinearSolver::inner_iterations, "30", Patterns::Integer(1),
+             "FGMRES with Inner tolerance > 0: GMRES iterations of one inner solve at most "
+             "[1]; what it reached by then is used."},
             {"Max iterations", &LinearSolver::max_iterations, "1000", Patterns::Integer(1),
              "FGMRES: iterations of one linear solve at most [1]; Newton judges "
              "the direction a solve that reaches them gives."},

@@ -260,6 +260,8 @@ namespace aortic
       std::string  pressure_schur; // FGMRES: the pressure Schur complement, SIMPLE or LSC
       unsigned int pressure_cycles; // FGMRES: AMG V-cycles per application of its inverse
       std::string  pressure_coarse_space; // FGMRES: none, or Q1 (L^-1's continuous correction)
+      double       inner_tolerance;  // FGMRES: inner GMRES on the AMG blocks to this |r|/|b| (0: none) [1]
+      unsigned int inner_iterations; // FGMRES: inner GMRES iterations at most [1]
       bool        reuse_analysis; // keep MUMPS's / KLU's symbolic analysis across Jacobians
       unsigned int blas_threads;  // OpenBLAS threads in the factorization (0: as the environment says)
       bool iterative_refinement; // direct solvers: refine a solve with a fresh Jacobian
