@@ -289,3 +289,23 @@ scaling:
           processes: [1, 8]
           settings: {Linear solver/Solver: FGMRES, Linear solver/Inner tolerance: 1e-4,
                      Linear solver/Inner iterations: 100}
+    # The physiological scene in 3D (the tube) at peak systole: level 0 (680 hexahedra) runs
+    # from rest to there with the direct solver, and p4est refines its mesh for level 1
+    # (5,440), which starts from that state interpolated (MUMPS would need about 20 GB to
+    # factorise level 1; level 2, about 2.3e6 DoFs, does not fit 24 GB).
+    physiological_3d:
+      base: dissection_physiological_3d
+      start: 0.13              # s: peak systole
+      refined_by: solver
+      set:
+        time.end: 0.134        # s: two steps of 2 ms past the start
+        output.times: []       # s: the case's 0.13-1 s lie past this end
+      resolutions: {level0: 0, level1: 1}
+      variants:
+        fgmres:
+          processes: [2]
+          settings: {Linear solver/Solver: FGMRES}
+        fgmres_inner:
+          processes: [2]
+          settings: {Linear solver/Solver: FGMRES, Linear solver/Inner tolerance: 1e-4,
+                     Linear solver/Inner iterations: 100}

@@ -217,7 +217,9 @@ def test_the_configured_studies_plan_their_runs(tmp_path):
                for s in studies.values() for v in s["variants"].values())
     run = snakemake(workdir, "-n", "-p", "scaling")
     assert run.returncode == 0, run.output
-    spin_ups = sum(len(s["resolutions"]) for s in studies.values() if "start" in s)
+    # a study refined by the solver spins up its coarsest level only
+    spin_ups = sum(1 if s.get("refined_by") == "solver" else len(s["resolutions"])
+                   for s in studies.values() if "start" in s)
     assert _jobs(run, "scaling_run") == runs and _jobs(run, "scaling_spin_up") == spin_ups > 0
     start = studies["physiological"]["start"]  # s
     assert f"--set 'Time/End time={start:g}'" in run.output
@@ -225,6 +227,15 @@ def test_the_configured_studies_plan_their_runs(tmp_path):
     assert ("--set 'Time/Initial state=results/scaling/physiological/level0/spin_up/"
             "checkpoint.bin'") in run.output
     assert "mpirun -np 8 --oversubscribe" in run.output
+    # the 3D study's level 1: level 0's mesh refined by p4est, from level 0's spin-up
+    assert studies["physiological_3d"]["refined_by"] == "solver"
+    level1 = [block for block in run.output.split("rule scaling_run:")
+              if "study=physiological_3d, resolution=level1" in block]
+    assert level1 and all(
+        "--set 'Mesh/Global refinements=1'" in block and
+        "Time/Initial state=results/scaling/physiological_3d/level0/spin_up/checkpoint.bin"
+        in block for block in level1), run.output
+    assert "physiological_3d/level1/spin_up" not in run.output
     one = snakemake(workdir, "-n", "scaling", "--config", "scaling_studies=paper")
     assert one.returncode == 0, one.output
     assert _jobs(one, "scaling_run") == sum(
@@ -305,3 +316,44 @@ scaling:
     assert float(row["linear_per_newton"]) == pytest.approx(
         recorded_iterations(folder / "fgmres_np1")[0])
     assert "growth: nothing to judge" in run.output
+
+
+def test_a_study_refined_by_the_solver_starts_every_level_from_the_coarsest(tmp_path):
+    """Refined by the solver, both levels read level 0's mesh and p4est refines it once for
+    level 1 (four times the cells); only level 0 spins up, and level 1 starts from that
+    checkpoint interpolated onto its cells, at the same time. The physiological scene (2D,
+    704 cells), two steps of 2 ms from rest and two from there: a case with failure zones
+    starts only from a checkpoint on its own mesh."""
+    workdir = make_workdir(tmp_path)
+    config = workdir / "config" / "config.yaml"
+    config.write_text(config.read_text() + f"""
+scaling:
+  level_growth_target: {LEVEL_TARGET}
+  process_growth_target: {PROCESS_TARGET}
+  studies:
+    refined:
+      base: dissection_physiological
+      start: 0.004
+      refined_by: solver
+      set: {{time.end: 0.008, output.times: []}}
+      resolutions: {{level0: 0, level1: 1}}
+      variants:
+        fgmres: {{settings: {{Linear solver/Solver: FGMRES}}}}
+""")
+    run = snakemake(workdir, "--cores", "2", "scaling")
+    study = workdir / "results" / "scaling" / "refined"
+    assert (study.parent / "scaling.csv").is_file(), run.output
+    assert (study / "level0" / "spin_up" / "checkpoint.bin").is_file()
+    assert not (study / "level1" / "spin_up").exists()
+    assert (study / "level0" / "mesh.msh").read_bytes() == (study / "level1" / "mesh.msh").read_bytes()
+    rows = {r["resolution"]: r for r in read_rows(study.parent / "scaling.csv")}
+    assert int(rows["level1"]["cells"]) == 4 * int(rows["level0"]["cells"])
+    assert int(rows["level1"]["dofs"]) > 3 * int(rows["level0"]["dofs"])
+    log = (study / "level1" / "fgmres_np1" / "solve.log").read_text()
+    assert "level0/spin_up/checkpoint.bin" in log, log
+    times = [float(line.split()[0]) for line in
+             (study / "level1" / "fgmres_np1" / "statistics.txt").read_text().splitlines()[1:]]
+    assert times == pytest.approx([0.004, 0.006, 0.008])
+    assert float(rows["level1"]["level_growth"]) == pytest.approx(
+        recorded_iterations(study / "level1" / "fgmres_np1")[0]
+        / recorded_iterations(study / "level0" / "fgmres_np1")[0])

@@ -859,7 +859,10 @@ if SCALING is not None:
                 f"consecutive (the growth is judged per refinement)"
             )
         for name, level in definition["resolutions"].items():
-            entries = {**definition.get("set", {}), "mesh.refinement": level}
+            # refined by the solver, every level reads the coarsest level's mesh
+            solver = definition.get("refined_by", "mesh") == "solver"
+            mesh_level = levels[0] if solver else level
+            entries = {**definition.get("set", {}), "mesh.refinement": mesh_level}
             case = check_case(
                 derived_case(definition["base"], entries, where),
                 f"{where}.resolutions.{name}",
@@ -896,11 +899,28 @@ def scaling_folder(study, resolution, variant, processes):
     return f"results/scaling/{study}/{resolution}/{variant}_np{processes}"
 
 
+def scaling_solver_refinements(study, resolution):
+    """The refinements [1] p4est makes of the mesh it reads: for a study refined by the
+    solver, the resolution's level above the coarsest; none for one refined by Gmsh."""
+    definition = SCALING["studies"][study]
+    if definition.get("refined_by", "mesh") == "mesh":
+        return 0
+    levels = definition["resolutions"]
+    return levels[resolution] - min(levels.values())
+
+
 def scaling_spin_up(wildcards):
-    """The checkpoint a study's runs start from (its spin-up's), none without a start."""
-    if SCALING["studies"][wildcards.study].get("start") is None:
+    """The checkpoint a study's runs start from (its spin-up's), none without a start. A
+    study refined by the solver spins up its coarsest level only: the finer levels start
+    from that state interpolated onto their cells (Time/Initial state of a coarser mesh)."""
+    definition = SCALING["studies"][wildcards.study]
+    if definition.get("start") is None:
         return []
-    return f"results/scaling/{wildcards.study}/{wildcards.resolution}/spin_up/checkpoint.bin"
+    resolution = wildcards.resolution
+    if definition.get("refined_by", "mesh") == "solver":
+        levels = definition["resolutions"]
+        resolution = min(levels, key=levels.get)
+    return f"results/scaling/{wildcards.study}/{resolution}/spin_up/checkpoint.bin"
 
 
 def scaling_spin_up_steps(wildcards):
@@ -918,6 +938,12 @@ def scaling_command(wildcards):
     processes = int(wildcards.processes)
     launcher = launcher_of(processes) if processes > 1 else ""
     entries = dict(study["variants"][wildcards.variant].get("settings", {}))
+    refinements = scaling_solver_refinements(wildcards.study, wildcards.resolution)
+    if refinements:  # the coarsest level's mesh, as the spin-up it starts from read it
+        levels = study["resolutions"]
+        coarsest = min(levels, key=levels.get)
+        entries["Mesh/File"] = f"results/scaling/{wildcards.study}/{coarsest}/mesh.msh"
+        entries["Mesh/Global refinements"] = refinements
     start = scaling_spin_up(wildcards)
     if start:
         entries["Time/Initial state"] = start

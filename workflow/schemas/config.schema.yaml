@@ -242,12 +242,17 @@ properties:
             start:
               type: number
               exclusiveMinimum: 0
-              description: "s, the time the runs start at: each resolution runs from rest to it once (its spin-up, with the case's own solver) and every run starts from that checkpoint (Time/Initial state); a time step of the case before its time.end"
+              description: "s, the time the runs start at: each resolution runs from rest to it once (its spin-up, with the case's own solver) and every run starts from that checkpoint (Time/Initial state); a time step of the case before its time.end. Refined by the solver, only the coarsest level spins up and the finer ones start from its state interpolated onto their cells"
+            refined_by:
+              type: string
+              enum: [mesh, solver]
+              default: mesh
+              description: "how a level is made: 'mesh', Gmsh meshes it (mesh.refinement = the level); 'solver', every level reads the coarsest level's mesh and p4est refines it (Mesh/Global refinements = the level above the coarsest), so the finer levels need no spin-up of their own"
             resolutions:
               type: object
               minProperties: 1
               propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
-              description: "mesh levels by name (mesh.refinement of each), consecutive"
+              description: "mesh levels by name (mesh.refinement of each, or the solver's refinements past the coarsest, by refined_by), consecutive"
               additionalProperties: {type: integer, minimum: 0}
             variants:
               type: object
