@@ -285,22 +285,29 @@ def test_a_bad_study_is_refused_before_any_job(tmp_path, old, new, message):
     assert run.returncode != 0 and message in run.output, run.output
 
 
-def test_a_study_with_a_start_runs_from_its_spin_up(tmp_path):
-    """The tiny case from rest to 1 ms (its spin-up, the direct solver), then FGMRES from
-    that checkpoint to 3 ms: the run's table starts at 1 ms, and its two steps are counted."""
+def workdir_with_studies(tmp_path, studies):
+    """A scratch project whose config has these scaling studies (YAML, indented as
+    entries of ``scaling.studies``) and the issue's targets."""
     workdir = make_workdir(tmp_path)
     config = workdir / "config" / "config.yaml"
     config.write_text(config.read_text() + f"""
 scaling:
   level_growth_target: {LEVEL_TARGET}
   process_growth_target: {PROCESS_TARGET}
-  studies:
+  studies:{studies}""")
+    return workdir
+
+
+def test_a_study_with_a_start_runs_from_its_spin_up(tmp_path):
+    """The tiny case from rest to 1 ms (its spin-up, the direct solver), then FGMRES from
+    that checkpoint to 3 ms: the run's table starts at 1 ms, and its two steps are counted."""
+    workdir = workdir_with_studies(tmp_path, """
     started:
       base: tiny
       start: 0.001
-      resolutions: {{level0: 0}}
+      resolutions: {level0: 0}
       variants:
-        fgmres: {{settings: {{Linear solver/Solver: FGMRES}}}}
+        fgmres: {settings: {Linear solver/Solver: FGMRES}}
 """)
     run = snakemake(workdir, "--cores", "2", "scaling")
     assert run.returncode == 0, run.output
@@ -324,21 +331,15 @@ def test_a_study_refined_by_the_solver_starts_every_level_from_the_coarsest(tmp_
     checkpoint interpolated onto its cells, at the same time. The physiological scene (2D,
     704 cells), two steps of 2 ms from rest and two from there: a case with failure zones
     starts only from a checkpoint on its own mesh."""
-    workdir = make_workdir(tmp_path)
-    config = workdir / "config" / "config.yaml"
-    config.write_text(config.read_text() + f"""
-scaling:
-  level_growth_target: {LEVEL_TARGET}
-  process_growth_target: {PROCESS_TARGET}
-  studies:
+    workdir = workdir_with_studies(tmp_path, """
     refined:
       base: dissection_physiological
       start: 0.004
       refined_by: solver
-      set: {{time.end: 0.008, output.times: []}}
-      resolutions: {{level0: 0, level1: 1}}
+      set: {time.end: 0.008, output.times: []}
+      resolutions: {level0: 0, level1: 1}
       variants:
-        fgmres: {{settings: {{Linear solver/Solver: FGMRES}}}}
+        fgmres: {settings: {Linear solver/Solver: FGMRES}}
 """)
     run = snakemake(workdir, "--cores", "2", "scaling")
     study = workdir / "results" / "scaling" / "refined"
