@@ -276,6 +276,8 @@ def test_a_run_on_several_processes_is_the_cluster_executors_mpi_job(tmp_path):
     ("level1: 1}", "level2: 2}", "resolutions: the mesh levels [0, 2] are not consecutive"),
     ("      set:", "      start: 0.0015\n      set:",  # s: between the steps of 1 ms
      "scaling.studies.paper.start: 0.0015 s is not a time step"),
+    ("      set:", "      start: 0.001\n      refined_by: solver\n      set:",  # s
+     "scaling.studies.paper.refined_by: solver with a start: the case's failure zones"),
 ])
 def test_a_bad_study_is_refused_before_any_job(tmp_path, old, new, message):
     workdir = make_workdir(tmp_path)

@@ -879,6 +879,13 @@ if SCALING is not None:
                         f"case before its end (time.step = {step:g} s, time.end = "
                         f"{end:g} s)"
                     )
+                if solver and case.get("rupture"):
+                    raise ValueError(
+                        f"config: {where}.refined_by: solver with a start: the case's "
+                        f"failure zones (rupture) let a run start only from a checkpoint "
+                        f"on its own mesh, not from the coarsest level's (refined_by: mesh "
+                        f"spins up every level)"
+                    )
             CASES[f"scaling/{study}/{name}"] = case
 
 

@@ -247,7 +247,7 @@ properties:
               type: string
               enum: [mesh, solver]
               default: mesh
-              description: "how a level is made: 'mesh', Gmsh meshes it (mesh.refinement = the level); 'solver', every level reads the coarsest level's mesh and p4est refines it (Mesh/Global refinements = the level above the coarsest), so the finer levels need no spin-up of their own"
+              description: "how a level is made: 'mesh', Gmsh meshes it (mesh.refinement = the level); 'solver', every level reads the coarsest level's mesh and p4est refines it (Mesh/Global refinements = the level above the coarsest), so the finer levels need no spin-up of their own (with a start, not for a case with failure zones, whose runs start only from a checkpoint on their own mesh)"
             resolutions:
               type: object
               minProperties: 1
