@@ -919,7 +919,8 @@ def scaling_solver_refinements(study, resolution):
 def scaling_spin_up(wildcards):
     """The checkpoint a study's runs start from (its spin-up's), none without a start. A
     study refined by the solver spins up its coarsest level only: the finer levels start
-    from that state interpolated onto their cells (Time/Initial state of a coarser mesh)."""
+    from that state interpolated onto their cells (Time/Initial state of a coarser mesh).
+    """
     definition = SCALING["studies"][wildcards.study]
     if definition.get("start") is None:
         return []
