@@ -906,14 +906,16 @@ def scaling_folder(study, resolution, variant, processes):
     return f"results/scaling/{study}/{resolution}/{variant}_np{processes}"
 
 
-def scaling_solver_refinements(study, resolution):
-    """The refinements [1] p4est makes of the mesh it reads: for a study refined by the
-    solver, the resolution's level above the coarsest; none for one refined by Gmsh."""
+def scaling_source(study, resolution):
+    """The resolution whose mesh (and spin-up) a run reads, and the refinements [1] p4est
+    makes of that mesh: the run's own and none for a study refined by Gmsh, the coarsest
+    and the level above it for one refined by the solver."""
     definition = SCALING["studies"][study]
     if definition.get("refined_by", "mesh") == "mesh":
-        return 0
+        return resolution, 0
     levels = definition["resolutions"]
-    return levels[resolution] - min(levels.values())
+    coarsest = min(levels, key=levels.get)
+    return coarsest, levels[resolution] - levels[coarsest]
 
 
 def scaling_spin_up(wildcards):
@@ -921,14 +923,10 @@ def scaling_spin_up(wildcards):
     study refined by the solver spins up its coarsest level only: the finer levels start
     from that state interpolated onto their cells (Time/Initial state of a coarser mesh).
     """
-    definition = SCALING["studies"][wildcards.study]
-    if definition.get("start") is None:
+    if SCALING["studies"][wildcards.study].get("start") is None:
         return []
-    resolution = wildcards.resolution
-    if definition.get("refined_by", "mesh") == "solver":
-        levels = definition["resolutions"]
-        resolution = min(levels, key=levels.get)
-    return f"results/scaling/{wildcards.study}/{resolution}/spin_up/checkpoint.bin"
+    source, _ = scaling_source(wildcards.study, wildcards.resolution)
+    return f"results/scaling/{wildcards.study}/{source}/spin_up/checkpoint.bin"
 
 
 def scaling_spin_up_steps(wildcards):
@@ -946,11 +944,9 @@ def scaling_command(wildcards):
     processes = int(wildcards.processes)
     launcher = launcher_of(processes) if processes > 1 else ""
     entries = dict(study["variants"][wildcards.variant].get("settings", {}))
-    refinements = scaling_solver_refinements(wildcards.study, wildcards.resolution)
+    source, refinements = scaling_source(wildcards.study, wildcards.resolution)
     if refinements:  # the coarsest level's mesh, as the spin-up it starts from read it
-        levels = study["resolutions"]
-        coarsest = min(levels, key=levels.get)
-        entries["Mesh/File"] = f"results/scaling/{wildcards.study}/{coarsest}/mesh.msh"
+        entries["Mesh/File"] = f"results/scaling/{wildcards.study}/{source}/mesh.msh"
         entries["Mesh/Global refinements"] = refinements
     start = scaling_spin_up(wildcards)
     if start:
