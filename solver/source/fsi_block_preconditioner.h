@@ -19,6 +19,19 @@ namespace aortic
   {
     using TrilinosVector = TrilinosWrappers::MPI::Vector;
 
+    // AORTIC_DEBUG: the resident memory of all processes at a stage of the setup [MB]
+    inline void
+    memory_note(const char *stage, MPI_Comm comm)
+    {
+      if (!getenv("AORTIC_DEBUG"))
+        return;
+      Utilities::System::MemoryStats memory;
+      Utilities::System::get_memory_stats(memory);
+      const double all = Utilities::MPI::sum(memory.VmRSS / 1024., comm);
+      if (Utilities::MPI::this_mpi_process(comm) == 0)
+        std::cout << "      memory " << stage << ": " << all << " MB" << std::endl;
+    }
+
     // The indices of a matrix in N parts: per index its part and its index within the part
     // (in the order of the indices, so that each process owns a contiguous range of each
     // part), the sub-matrices, and vectors split into parts and joined again.
@@ -50,37 +63,58 @@ namespace aortic
           }
       }
 
-      // The N x N sub-matrices of A; their patterns made anew unless keep_patterns.
+      // What split makes of a sub-matrix: nothing (it is left empty, its memory freed), its
+      // values in the pattern it has, a new pattern and its values, or a new pattern of
+      // its nonzero entries only (for a block zero on most of its pattern).
+      enum class Make : unsigned char
+      {
+        none,
+        values,
+        pattern,
+        nonzeros
+      };
+
+      // The N x N sub-matrices of A, each as make says.
       void
       split(const Epetra_CrsMatrix &A, TrilinosWrappers::SparseMatrix (&sub)[N][N],
-            const bool keep_patterns, MPI_Comm comm) const
+            const Make (&make)[N][N], MPI_Comm comm) const
       {
-        if (!keep_patterns)
-          {
-            std::vector<TrilinosWrappers::SparsityPattern> patterns(N * N);
-            for (unsigned int b = 0; b < N; ++b)
-              for (unsigned int c = 0; c < N; ++c)
-                patterns[N * b + c].reinit(owned[b], owned[c], comm);
-            for_each_entry(A, [&](const auto row, const auto col, double) {
-              patterns[N * part_of[row] + part_of[col]].add(index_in_part[row],
-                                                            index_in_part[col]);
-            });
-            for (unsigned int b = 0; b < N; ++b)
-              for (unsigned int c = 0; c < N; ++c)
-                {
-                  patterns[N * b + c].compress();
-                  sub[b][c].reinit(patterns[N * b + c]);
-                }
-          }
+        std::vector<TrilinosWrappers::SparsityPattern> patterns(N * N);
+        bool                                           new_patterns = false;
         for (unsigned int b = 0; b < N; ++b)
           for (unsigned int c = 0; c < N; ++c)
-            sub[b][c] = 0;
+            if (make[b][c] == Make::pattern || make[b][c] == Make::nonzeros)
+              {
+                patterns[N * b + c].reinit(owned[b], owned[c], comm);
+                new_patterns = true;
+              }
+            else if (make[b][c] == Make::none)
+              sub[b][c].clear();
+        if (new_patterns)
+          for_each_entry(A, [&](const auto row, const auto col, const double value) {
+            const Make m = make[part_of[row]][part_of[col]];
+            if (m == Make::pattern || (m == Make::nonzeros && value != 0.))
+              patterns[N * part_of[row] + part_of[col]].add(index_in_part[row],
+                                                            index_in_part[col]);
+          });
+        for (unsigned int b = 0; b < N; ++b)
+          for (unsigned int c = 0; c < N; ++c)
+            if (make[b][c] == Make::pattern || make[b][c] == Make::nonzeros)
+              {
+                patterns[N * b + c].compress();
+                sub[b][c].reinit(patterns[N * b + c]);
+              }
+            else if (make[b][c] == Make::values)
+              sub[b][c] = 0;
         for_each_entry(A, [&](const auto row, const auto col, const double value) {
-          sub[part_of[row]][part_of[col]].set(index_in_part[row], index_in_part[col], value);
+          const Make m = make[part_of[row]][part_of[col]];
+          if (m != Make::none && (m != Make::nonzeros || value != 0.))
+            sub[part_of[row]][part_of[col]].set(index_in_part[row], index_in_part[col], value);
         });
         for (unsigned int b = 0; b < N; ++b)
           for (unsigned int c = 0; c < N; ++c)
-            sub[b][c].compress(VectorOperation::insert);
+            if (make[b][c] != Make::none)
+              sub[b][c].compress(VectorOperation::insert);
       }
 
       void
@@ -250,38 +284,51 @@ namespace aortic
       TrilinosWrappers::SparseMatrix S[2][2];
       BlockInverse                  wall, lumen;
       bool                          present[2] = {false, false};
+      std::vector<unsigned char>    parts; // of each DoF of the block: W or L
       mutable TrilinosVector        r[2], x[2], t[2];
       void
       clear()
       {
         wall.clear();
         lumen.clear();
+        for (auto &row : S)
+          for (auto &block : row)
+            block.clear();
       }
 
-      // in_wall: of every DoF of the block (block numbering); components: each DoF's
-      // component, for the lumen's translations
+      // The parts of A_in (its own matrix then no longer needed); in_wall: of every DoF
+      // of the block (block numbering).
       void
-      initialize(const Epetra_CrsMatrix &A_in, const std::vector<unsigned char> &in_wall,
-                 const std::vector<unsigned char> &components, const unsigned int dim,
-                 const IndexSet &owned, MPI_Comm comm,
-                 TrilinosWrappers::PreconditionAMG::AdditionalData data,
-                 const InnerSolves *inner_solves)
+      split(const Epetra_CrsMatrix &A_in, const std::vector<unsigned char> &in_wall,
+            const IndexSet &owned, MPI_Comm comm)
       {
+        using Make = typename Partition<2>::Make;
         clear();
-        lumen.inner = inner_solves;
-        std::vector<unsigned char> parts(in_wall.size());
+        parts.resize(in_wall.size());
         for (std::size_t i = 0; i < parts.size(); ++i)
           parts[i] = in_wall[i] ? W : L;
         partition.number(parts, owned);
-        partition.split(A_in, S, false, comm);
+        partition.split(A_in, S, {{Make::pattern, Make::pattern}, {Make::pattern, Make::pattern}},
+                        comm);
         for (unsigned int b = 0; b < 2; ++b)
           {
             present[b] = partition.owned[b].size() > 0;
             for (auto *v : {&r[b], &x[b], &t[b]})
               v->reinit(partition.owned[b], comm);
           }
+      }
+
+      // The wall's factorization and the lumen's AMG, after split. components: each DoF's
+      // component, for the lumen's translations.
+      void
+      build(const std::vector<unsigned char> &components, const unsigned int dim,
+            const IndexSet &owned, TrilinosWrappers::PreconditionAMG::AdditionalData data,
+            const InnerSolves *inner_solves)
+      {
+        lumen.inner = inner_solves;
         if (present[W])
           wall.initialize(S[W][W].trilinos_matrix(), data, true);
+        memory_note("  the wall's factorization", S[W][W].get_mpi_communicator());
         if (present[L])
           {
             data.constant_modes.assign(dim, std::vector<bool>(partition.owned[L].n_elements()));
@@ -342,7 +389,8 @@ namespace aortic
       // Pi: each displacement DoF (row) to the velocity DoF of its support point and
       // component (column), block numbering
       TrilinosWrappers::SparseMatrix velocity_of_displacement;
-      std::unique_ptr<Epetra_CrsMatrix> S_v, S_p;
+      // S_p; S_v is block[V][V] (A_vv made S_v in place), kept after the setup for LSC only
+      std::unique_ptr<Epetra_CrsMatrix> S_p;
       BlockInverse                      inverse_p;
       WallLumenInverse                  inverse_v, inverse_u;
       mutable TrilinosVector            r[3], y[3], t[3];
@@ -426,6 +474,42 @@ namespace aortic
         return std::unique_ptr<Epetra_CrsMatrix>(S);
       }
 
+      // A -= B diag(d) C, in A's pattern where it holds that of B diag(d) C (A_vv holds
+      // that of A_vu diag(e) Pi: a displacement DoF's velocity partner has its support and
+      // cells), else in the union of the two (a new matrix).
+      static void
+      subtract_product(TrilinosWrappers::SparseMatrix &A, const TrilinosWrappers::SparseMatrix &B,
+                       const TrilinosVector &d, const TrilinosWrappers::SparseMatrix &C)
+      {
+        TrilinosWrappers::SparseMatrix BdC;
+        B.mmult(BdC, C, d);
+        const Epetra_CrsMatrix &a = A.trilinos_matrix(), &bdc = BdC.trilinos_matrix();
+        bool                    contained = true;
+        for (int row = 0; row < bdc.NumMyRows() && contained; ++row)
+          {
+            int     n = 0, n_a = 0;
+            double *values = nullptr, *values_a = nullptr;
+            int    *columns = nullptr, *columns_a = nullptr;
+            bdc.ExtractMyRowView(row, n, values, columns);
+            a.ExtractMyRowView(a.LRID(bdc.GRID(row)), n_a, values_a, columns_a);
+            for (int k = 0; k < n && contained; ++k)
+              {
+                const int column = a.LCID(bdc.GCID(columns[k]));
+                // (a filled Epetra matrix's row is sorted)
+                contained = column >= 0 && std::binary_search(columns_a, columns_a + n_a, column);
+              }
+          }
+        if (Utilities::MPI::min(contained ? 1 : 0, A.get_mpi_communicator()) == 1)
+          return A.add(-1., BdC);
+        memory_note("S_v in a pattern of its own", A.get_mpi_communicator());
+        Epetra_CrsMatrix *S = nullptr;
+        AssertThrow(EpetraExt::MatrixMatrix::Add(a, false, 1.0, bdc, false, -1.0, S) == 0,
+                    ExcMessage("the Schur complement's sum failed"));
+        S->FillComplete(a.DomainMap(), a.RangeMap());
+        const std::unique_ptr<Epetra_CrsMatrix> sum(S);
+        A.reinit(*sum);
+      }
+
       // 1 / the diagonal of a block (1 where it vanishes: rows without that unknown).
       static TrilinosVector
       inverse_diagonal(const Epetra_CrsMatrix &A, const IndexSet &owned, MPI_Comm comm)
@@ -466,16 +550,59 @@ namespace aortic
       void
       initialize(const TrilinosWrappers::SparseMatrix &J, const std::vector<unsigned char> &in_wall)
       {
+        // What the last setup built goes first, so that it does not add to the new one's
+        // peak.
         inverse_p.clear();
         inverse_u.clear();
         inverse_v.clear();
-        blocks.split(J.trilinos_matrix(), block, have_patterns, comm);
+        inverse_coarse_p.clear();
+        coarse_p.reset();
+        S_p.reset();
+        memory_note("before the preconditioner", comm);
+        if (getenv("AORTIC_DEBUG") && Utilities::MPI::this_mpi_process(comm) == 0)
+          std::cout << "      the Jacobian: " << J.n_nonzero_elements() << " entries, "
+                    << J.memory_consumption() / 1e6 << " MB on process 0" << std::endl;
+        // The blocks vmult uses keep their patterns from one setup to the next. A_vv (made
+        // S_v) and A_uu are needed here only, for the wall's and the lumen's parts, so they
+        // are made anew and freed after use (SIMPLE's A_pp likewise, in S_p only; LSC
+        // keeps S_v and A_pp). A_uv is the kinematics' -theta M in the wall and zero in the
+        // lumen: its nonzeros only. The sweep does not use A_up (the mesh motion and the
+        // kinematics have no pressure).
+        using Make        = Partition<3>::Make;
+        const Make kept   = have_patterns ? Make::values : Make::pattern;
+        const Make lsc    = least_squares_commutator ? kept : Make::pattern;
+        blocks.split(J.trilinos_matrix(), block,
+                     {{lsc, kept, kept}, {Make::nonzeros, Make::pattern, Make::none},
+                      {kept, kept, lsc}},
+                     comm);
         have_patterns = true;
+        memory_note("blocks", comm);
         // u eliminated through the kinematic rows: S_v = A_vv - A_vu diag(e) Pi, the
         // solid's mass / dt plus theta dt times its stiffness A_vu, the fluid's A_vv
-        S_v            = schur(block[V][V], block[V][U], kinematic_factor(), velocity_of_displacement);
-        D_v = inverse_diagonal(*S_v, blocks.owned[V], comm);
+        subtract_product(block[V][V], block[V][U], kinematic_factor(), velocity_of_displacement);
+        const Epetra_CrsMatrix &S_v = block[V][V].trilinos_matrix();
+        D_v = inverse_diagonal(S_v, blocks.owned[V], comm);
         S_p = schur(block[P][P], block[P][V], D_v, block[V][P]);
+        if (!least_squares_commutator)
+          block[P][P].clear();
+        memory_note("S_v, S_p", comm);
+        // Each block's wall and lumen parts, their source freed (S_v is LSC's still) before
+        // the factorizations and hierarchies are built
+        for (const unsigned int b : {V, U})
+          {
+            // MUMPS blocks: all in the wall
+            std::vector<unsigned char> wall(blocks.owned[b].size(), 1);
+            if (!direct_blocks)
+              for (types::global_dof_index i = 0; i < in_wall.size(); ++i)
+                if (blocks.part_of[i] == b)
+                  wall[blocks.index_in_part[i]] = in_wall[i];
+            (b == V ? inverse_v : inverse_u)
+              .split(b == V ? S_v : block[U][U].trilinos_matrix(), wall, blocks.owned[b], comm);
+          }
+        block[U][U].clear();
+        if (!least_squares_commutator)
+          block[V][V].clear();
+        memory_note("wall and lumen parts", comm);
         // Velocity and displacement: vector-valued, convection and ALE terms make them
         // non-symmetric; the pressure's Schur complement is a (negative) diffusion of the
         // discontinuous pressure.
@@ -486,12 +613,6 @@ namespace aortic
         vector_data.aggregation_threshold = 0.02;
         for (const unsigned int b : {V, U})
           {
-            // MUMPS blocks: all in the wall
-            std::vector<unsigned char> wall(blocks.owned[b].size(), 1);
-            if (!direct_blocks)
-              for (types::global_dof_index i = 0; i < in_wall.size(); ++i)
-                if (blocks.part_of[i] == b)
-                  wall[blocks.index_in_part[i]] = in_wall[i];
             WallLumenInverse &inverse = b == V ? inverse_v : inverse_u;
             auto data = vector_data;
             // the mesh motion's stiffness varies by orders of magnitude with the cell size
@@ -515,9 +636,9 @@ namespace aortic
                 data.smoother_type = "symmetric Gauss-Seidel";
                 data.elliptic      = true;
               }
-            inverse.initialize(b == V ? *S_v : block[U][U].trilinos_matrix(), wall,
-                               components_in_block[b], dim, blocks.owned[b], comm, data,
-                               direct_blocks ? nullptr : &inner[b]);
+            inverse.build(components_in_block[b], dim, blocks.owned[b], data,
+                          direct_blocks ? nullptr : &inner[b]);
+            memory_note(b == V ? "inverse of S_v" : "inverse of A_uu", comm);
           }
         // The pressure's Schur complement is a diffusion (negative definite, its diagonal
         // too, so that the smoother's D^-1 S_p is positive): smoothed aggregation with
@@ -538,8 +659,7 @@ namespace aortic
         scalar_data.smoother_sweeps = 4;
         scalar_data.n_cycles        = pressure_cycles;
         inverse_p.initialize(*S_p, scalar_data, direct_blocks, &pressure_mode_values);
-        inverse_coarse_p.clear();
-        coarse_p.reset();
+        memory_note("inverse of S_p", comm);
         if (coarse_correction && !direct_blocks)
           {
             // P^T L P: the continuous pressures' diffusion in the lumen (and the pinned
@@ -630,7 +750,7 @@ namespace aortic
       void
       S_v_vmult(TrilinosVector &dst, const TrilinosVector &src) const
       {
-        S_v->Multiply(false, src.trilinos_vector(), dst.trilinos_vector());
+        block[V][V].vmult(dst, src);
       }
 
       // dst = P^-1 src (the sweep of fsi_iterative.cc's comment), on the Jacobian's owned
