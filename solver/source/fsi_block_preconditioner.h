@@ -466,12 +466,19 @@ namespace aortic
       {
         TrilinosWrappers::SparseMatrix BdC;
         B.mmult(BdC, C, d);
+        return difference(A.trilinos_matrix(), BdC.trilinos_matrix());
+      }
+
+      // A - M, as a new matrix with the union of the patterns.
+      static std::unique_ptr<Epetra_CrsMatrix>
+      difference(const Epetra_CrsMatrix &A, const Epetra_CrsMatrix &M)
+      {
         Epetra_CrsMatrix *S = nullptr;
-        AssertThrow(EpetraExt::MatrixMatrix::Add(A.trilinos_matrix(), false, 1.0,
-                                                 BdC.trilinos_matrix(), false, -1.0, S) == 0,
+        AssertThrow(EpetraExt::MatrixMatrix::Add(A, false, 1.0, M, false, -1.0, S) == 0,
                     ExcMessage("the Schur complement's sum failed"));
-        S->FillComplete(A.trilinos_matrix().DomainMap(), A.trilinos_matrix().RangeMap());
-        return std::unique_ptr<Epetra_CrsMatrix>(S);
+        std::unique_ptr<Epetra_CrsMatrix> result(S);
+        result->FillComplete(A.DomainMap(), A.RangeMap());
+        return result;
       }
 
       // A -= B diag(d) C, in A's pattern where it holds that of B diag(d) C (A_vv holds
@@ -502,12 +509,7 @@ namespace aortic
         if (Utilities::MPI::min(contained ? 1 : 0, A.get_mpi_communicator()) == 1)
           return A.add(-1., BdC);
         memory_note("S_v in a pattern of its own", A.get_mpi_communicator());
-        Epetra_CrsMatrix *S = nullptr;
-        AssertThrow(EpetraExt::MatrixMatrix::Add(a, false, 1.0, bdc, false, -1.0, S) == 0,
-                    ExcMessage("the Schur complement's sum failed"));
-        S->FillComplete(a.DomainMap(), a.RangeMap());
-        const std::unique_ptr<Epetra_CrsMatrix> sum(S);
-        A.reinit(*sum);
+        A.reinit(*difference(a, bdc));
       }
 
       // 1 / the diagonal of a block (1 where it vanishes: rows without that unknown).
